@@ -1,0 +1,64 @@
+#pragma once
+// The one catch site of every gerosim app: parses the command line, runs the chosen command and
+// turns errors into a message on stderr and an exit code from gerosim::ExitCode
+// (docs/exit-codes.md). Each command is a class: declare options, validate, execute.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <new>
+#include <vector>
+
+#include "gerosim/core/error.hpp"
+#include "gerosim/core/version.hpp"
+
+namespace gerosim::apps {
+
+class Command {
+public:
+  virtual ~Command() = default;
+  /// Registers the subcommand and its options on the app.
+  virtual CLI::App* declare(CLI::App& app) = 0;
+  /// Checks option values beyond what CLI11 checks; throws InputError.
+  virtual void validate() {}
+  virtual void execute() = 0;
+};
+
+inline int run_app(int argc, char** argv, const std::string& name, const std::string& description,
+                   const std::vector<std::unique_ptr<Command>>& commands) {
+  CLI::App app{description, name};
+  app.set_version_flag("--version", fmt::format("{} {} (git {})", name, version(), git_commit()));
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, Command*>> registered;
+  for (const auto& c : commands) registered.emplace_back(c->declare(app), c.get());
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int rc = app.exit(e);  // prints help/version or the parse error
+    return rc == 0 ? 0 : static_cast<int>(ExitCode::usage);
+  }
+  try {
+    for (auto [sub, command] : registered)
+      if (sub->parsed()) {
+        command->validate();
+        command->execute();
+      }
+    return 0;
+  } catch (const Error& e) {
+    std::cerr << fmt::format("{}: error: {}\n", name, e.what());
+    return static_cast<int>(e.code());
+  } catch (const std::bad_alloc&) {
+    std::cerr << fmt::format("{}: error: out of memory\n", name);
+    return static_cast<int>(ExitCode::internal);
+  } catch (const std::exception& e) {
+    std::cerr << fmt::format("{}: internal error (please report): {}\n", name, e.what());
+    return static_cast<int>(ExitCode::internal);
+  }
+}
+
+/// Progress line on stderr, rewritten in place when stderr is a terminal.
+void print_progress(const char* what, int done, int total);
+
+}  // namespace gerosim::apps

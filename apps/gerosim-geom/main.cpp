@@ -1,0 +1,233 @@
+// gerosim-geom: geometry of a gerotor from CAD files or parameters; audit, table build, export
+// and pictures. Commands and exit codes: docs/cli-gerosim-geom.md, docs/exit-codes.md.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+
+#include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/error.hpp"
+#include "gerosim/geometry/audit.hpp"
+#include "gerosim/geometry/cad_io.hpp"
+#include "gerosim/geometry/case_file.hpp"
+#include "gerosim/geometry/generator.hpp"
+#include "gerosim/geometry/table_build.hpp"
+#include "gerosim/table/table.hpp"
+#include "run_app.hpp"
+
+namespace gerosim::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace gerosim::geometry;
+
+geometry::Profile circle(double radius, double spacing) {
+  geometry::Profile c;
+  const int n = std::max(32, static_cast<int>(std::ceil(2 * std::numbers::pi * radius / spacing)));
+  for (int i = 0; i < n; ++i)
+    c.points.push_back({radius * std::cos(2 * std::numbers::pi * i / n), radius * std::sin(2 * std::numbers::pi * i / n)});
+  return c;
+}
+
+class Generate : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("generate", "write parametric gerotor profiles and ports as TXT, STL and DXF");
+    c->add_option("-o,--output", folder_, "output folder")->required();
+    c->add_option("--name", name_, "file name prefix")->capture_default_str();
+    c->add_option("--inner-teeth", p_.inner_teeth, "z_i (outer rotor has z_i + 1)")->capture_default_str();
+    c->add_option("--eccentricity-mm", p_.eccentricity_mm, "e")->capture_default_str();
+    c->add_option("--arc-radius-mm", p_.arc_radius_mm, "r, outer tooth arc radius")->capture_default_str();
+    c->add_option("--arc-centre-radius-mm", p_.arc_centre_radius_mm, "R, radius of the arc centres")->capture_default_str();
+    c->add_option("--root-radius-mm", p_.root_radius_mm, "R_root, outer pocket radius")->capture_default_str();
+    c->add_option("--width-mm", p_.width_mm, "b, rotor width (STL extrusion)")->capture_default_str();
+    c->add_option("--tip-clearance-mm", p_.tip_clearance_mm, "c_tip")->capture_default_str();
+    c->add_option("--resolution-mm", p_.resolution_mm, "rotor point spacing")->capture_default_str();
+    c->add_option("--port-resolution-mm", port_resolution_mm_, "port point spacing")->capture_default_str();
+    c->add_option("--outer-diameter-mm", outer_diameter_mm_, "outer rotor outside diameter (STL)")->capture_default_str();
+    c->add_option("--bore-diameter-mm", bore_diameter_mm_, "inner rotor bore diameter (STL, 0: none)")->capture_default_str();
+    return c;
+  }
+  void validate() override {
+    p_.check();
+    if (outer_diameter_mm_ / 2 <= p_.root_radius_mm)
+      throw InputError(fmt::format("--outer-diameter-mm {} must exceed 2 x root radius {}", outer_diameter_mm_,
+                                   2 * p_.root_radius_mm));
+  }
+  void execute() override {
+    const GerotorProfiles rotors = generate_rotors(p_);
+    GerotorParameters port_p = p_;
+    port_p.resolution_mm = port_resolution_mm_;
+    const PortProfiles ports = generate_ports(port_p, {});
+    const std::string params = fmt::format(
+        "gerosim-geom generate: z_i = {}, e = {} mm, r = {} mm, R = {} mm, R_root = {} mm, b = {} mm, "
+        "c_tip = {} mm, resolution = {} mm",
+        p_.inner_teeth, p_.eccentricity_mm, p_.arc_radius_mm, p_.arc_centre_radius_mm, p_.root_radius_mm,
+        p_.width_mm, p_.tip_clearance_mm, p_.resolution_mm);
+    const fs::path f = folder_;
+    write_txt(f / (name_ + "_inner.txt"), rotors.inner, params + "\ninner rotor outline, rotor frame, mm");
+    write_txt(f / (name_ + "_outer.txt"), rotors.outer, params + "\nouter rotor working outline, rotor frame, mm");
+    write_txt(f / (name_ + "_suction.txt"), ports.suction, params + "\nsuction kidney, housing frame, mm");
+    write_txt(f / (name_ + "_delivery.txt"), ports.delivery, params + "\ndelivery kidney, housing frame, mm");
+    const Profile bore = circle(bore_diameter_mm_ / 2, p_.resolution_mm);
+    const Profile rim = circle(outer_diameter_mm_ / 2, 4 * p_.resolution_mm);
+    write_stl(f / (name_ + "_inner.stl"), rotors.inner, bore_diameter_mm_ > 0 ? &bore : nullptr, p_.width_mm);
+    write_stl(f / (name_ + "_outer.stl"), rim, &rotors.outer, p_.width_mm);
+    write_dxf(f / (name_ + "_inner.dxf"), bore_diameter_mm_ > 0 ? std::vector{rotors.inner, bore} : std::vector{rotors.inner});
+    write_dxf(f / (name_ + "_outer.dxf"), {rim, rotors.outer});
+    std::cerr << fmt::format("wrote {}_{{inner,outer}}.{{txt,stl,dxf}} and {}_{{suction,delivery}}.txt to {}\n",
+                             name_, name_, f.string());
+  }
+
+private:
+  GerotorParameters p_;
+  std::string folder_, name_ = "gerotor";
+  double port_resolution_mm_ = 0.2, outer_diameter_mm_ = 60, bore_diameter_mm_ = 10;
+};
+
+class Build : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("build", "compute the geometry table of a case over one outer-rotor revolution");
+    c->add_option("case", case_, "case file (TOML)")->required();
+    c->add_option("-o,--output", output_, "table file to write")->required();
+    c->add_option("--angle-steps", steps_, "override the case's angle steps");
+    c->add_option("-j,--threads", threads_, "worker threads (0: all cores)")->capture_default_str();
+    c->add_flag("--quiet", quiet_, "no progress on stderr");
+    return c;
+  }
+  void validate() override {
+    if (steps_ && *steps_ < 16) throw InputError(fmt::format("--angle-steps {} must be >= 16", *steps_));
+    if (threads_ < 0) throw InputError(fmt::format("--threads {} must be >= 0", threads_));
+  }
+  void execute() override {
+    const Case c = load_case(case_);
+    const Pump pump(c.design);
+    BuildOptions options;
+    options.angle_steps = steps_.value_or(c.angle_steps);
+    options.threads = threads_;
+    if (!quiet_) options.progress = [](int done, int total) { print_progress("build", done, total); };
+    table::Table table = build_table(pump, options);
+    add_provenance(table, c, "gerosim-geom build");
+    table::write_table(output_, table);
+    if (!quiet_) std::cerr << fmt::format("wrote {} ({} angles x {} chambers, {} columns)\n", output_,
+                                          table.angle.values.size(), table.chambers, table.columns.size());
+  }
+
+private:
+  std::string case_, output_;
+  std::optional<int> steps_;
+  int threads_ = 0;
+  bool quiet_ = false;
+};
+
+class AuditCommand : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("audit", "check a case: profiles, seals, volumes, displacement, port timing");
+    c->add_option("case", case_, "case file (TOML)")->required();
+    c->add_option("--table", table_, "use this table instead of computing the geometry");
+    c->add_option("--angle-steps", steps_, "override the case's angle steps");
+    c->add_option("--plots", plots_, "folder for features.svg and rotors.svg");
+    c->add_flag("--json", json_, "print the audit as JSON on stdout");
+    c->add_option("-j,--threads", threads_, "worker threads (0: all cores)");
+    return c;
+  }
+  void execute() override {
+    const Case c = load_case(case_);
+    const Pump pump(c.design);
+    table::Table table;
+    if (table_.empty()) {
+      BuildOptions options;
+      options.angle_steps = steps_.value_or(c.angle_steps);
+      options.threads = threads_;
+      options.progress = [](int done, int total) { print_progress("audit", done, total); };
+      table = build_table(pump, options);
+    } else {
+      table = table::read_table(table_);
+    }
+    const Audit audit = audit_table(table);
+    if (json_) std::cout << audit_json(audit, &pump) << '\n';
+    else std::cout << audit_text(audit);
+    if (!plots_.empty()) {
+      write_feature_plots(fs::path(plots_) / "features.svg", table);
+      write_rotor_pictures(fs::path(plots_) / "rotors.svg", pump);
+      std::cerr << fmt::format("wrote {}/features.svg and {}/rotors.svg\n", plots_, plots_);
+    }
+  }
+
+private:
+  std::string case_, table_, plots_;
+  std::optional<int> steps_;
+  bool json_ = false;
+  int threads_ = 0;
+};
+
+class Export : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("export", "write a table as CSV (one row per angle and DC, units in the column names)");
+    c->add_option("table", table_, "table file")->required();
+    c->add_flag("--csv", csv_, "CSV output (the only format so far)");
+    c->add_option("-o,--output", output_, "output file (default: stdout)");
+    return c;
+  }
+  void validate() override {
+    if (!csv_) throw InputError("export: say --csv (the only export format so far)");
+  }
+  void execute() override {
+    const table::Table t = table::read_table(table_);
+    if (output_.empty()) table::write_csv(std::cout, t);
+    else write_file_atomically(output_, [&](std::ostream& out) { table::write_csv(out, t); });
+  }
+
+private:
+  std::string table_, output_;
+  bool csv_ = false;
+};
+
+class Plot : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("plot", "pictures of a case: features vs angle, rotors and chambers, VTK for ParaView");
+    c->add_option("case", case_, "case file (TOML)")->required();
+    c->add_option("-o,--output", folder_, "output folder")->required();
+    c->add_option("--table", table_, "table of the case (computed if not given)");
+    c->add_option("--dc", dc_, "chamber whose features are plotted")->capture_default_str();
+    c->add_option("--vtk-frames", vtk_frames_, "angles in the VTK series (0: no VTK)")->capture_default_str();
+    return c;
+  }
+  void execute() override {
+    const Case c = load_case(case_);
+    const Pump pump(c.design);
+    if (dc_ < 0 || dc_ >= pump.chambers())
+      throw InputError(fmt::format("--dc {} must be between 0 and {}", dc_, pump.chambers() - 1));
+    const table::Table table = table_.empty() ? build_table(pump, {c.angle_steps, 0, {}}) : table::read_table(table_);
+    const fs::path f = folder_;
+    write_feature_plots(f / "features.svg", table, dc_);
+    write_rotor_pictures(f / "rotors.svg", pump);
+    if (vtk_frames_ > 0) write_vtk_series(f / "vtk", pump, vtk_frames_);
+    std::cerr << fmt::format("wrote {}/features.svg, {}/rotors.svg{}\n", folder_, folder_,
+                             vtk_frames_ > 0 ? fmt::format(" and {} VTK frames in {}/vtk", vtk_frames_, folder_) : "");
+  }
+
+private:
+  std::string case_, folder_, table_;
+  int dc_ = 0, vtk_frames_ = 48;
+};
+
+}  // namespace
+}  // namespace gerosim::apps
+
+int main(int argc, char** argv) {
+  using namespace gerosim::apps;
+  std::vector<std::unique_ptr<Command>> commands;
+  commands.push_back(std::make_unique<Generate>());
+  commands.push_back(std::make_unique<Build>());
+  commands.push_back(std::make_unique<AuditCommand>());
+  commands.push_back(std::make_unique<Export>());
+  commands.push_back(std::make_unique<Plot>());
+  return run_app(argc, argv, "gerosim-geom", "Gerotor geometry from CAD: audit, table build, export, pictures", commands);
+}

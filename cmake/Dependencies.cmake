@@ -1,0 +1,42 @@
+# Every dependency comes from a Debian 12 package; a missing one stops the configure step
+# and names the package to install (scripts/install-deps.sh installs them all).
+
+macro(gerosim_require name debian_package)
+  find_package(${name} ${ARGN} QUIET)
+  if(NOT ${name}_FOUND)
+    message(FATAL_ERROR "gerosim needs ${name}: install the Debian package '${debian_package}' "
+                        "(apt-get install ${debian_package}, or run scripts/install-deps.sh)")
+  endif()
+endmacro()
+
+gerosim_require(Threads "libc6-dev")
+gerosim_require(Boost "libboost-dev" 1.74)
+gerosim_require(CGAL "libcgal-dev")
+gerosim_require(Eigen3 "libeigen3-dev" NO_MODULE)
+gerosim_require(fmt "libfmt-dev")
+gerosim_require(nlohmann_json "nlohmann-json3-dev")
+gerosim_require(CLI11 "libcli11-dev")
+gerosim_require(tomlplusplus "libtomlplusplus-dev")
+gerosim_require(OpenSSL "libssl-dev")
+
+# dxflib ships a static library and a pkg-config file, no CMake package.
+find_library(DXFLIB_LIBRARY NAMES dxflib)
+find_path(DXFLIB_INCLUDE_DIR NAMES dl_dxf.h PATH_SUFFIXES dxflib)
+if(NOT DXFLIB_LIBRARY OR NOT DXFLIB_INCLUDE_DIR)
+  message(FATAL_ERROR "gerosim needs dxflib: install the Debian package 'libdxflib-dev'")
+endif()
+add_library(gerosim_dxflib INTERFACE)
+target_include_directories(gerosim_dxflib SYSTEM INTERFACE ${DXFLIB_INCLUDE_DIR})
+target_link_libraries(gerosim_dxflib INTERFACE ${DXFLIB_LIBRARY})
+
+if(GEROSIM_BUILD_TESTS)
+  gerosim_require(GTest "libgtest-dev")
+endif()
+if(GEROSIM_BUILD_BENCHMARKS)
+  gerosim_require(benchmark "libbenchmark-dev")
+endif()
+
+# Warnings for our own targets only.
+function(gerosim_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+endfunction()

@@ -1,0 +1,20 @@
+# gerosim::core: errors and exit codes shared by all modules and apps, the version and git
+# commit (in one translation unit), atomic file output.
+find_package(Git QUIET)
+set(GEROSIM_GIT_COMMIT "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse --short=12 HEAD
+                  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE _commit OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE _rc ERROR_QUIET)
+  if(_rc EQUAL 0)
+    set(GEROSIM_GIT_COMMIT ${_commit})
+  endif()
+endif()
+configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
+
+add_library(gerosim_core src/error.cpp src/atomic_file.cpp src/sha256.cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_library(gerosim::core ALIAS gerosim_core)
+target_include_directories(gerosim_core PUBLIC include)
+target_link_libraries(gerosim_core PUBLIC fmt::fmt PRIVATE OpenSSL::Crypto)
+gerosim_warnings(gerosim_core)

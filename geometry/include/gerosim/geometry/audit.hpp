@@ -1,0 +1,61 @@
+#pragma once
+// The geometry audit: what a designer checks before any fluid simulation. Computed from the
+// table alone (so it also audits tables built elsewhere), plus pictures from the pump.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "gerosim/geometry/pump.hpp"
+#include "gerosim/table/table.hpp"
+
+namespace gerosim::geometry {
+
+struct ChamberAudit {
+  int dc = 0;
+  double volume_min_mm3 = 0, volume_max_mm3 = 0;
+  double angle_at_min_deg = 0, angle_at_max_deg = 0;
+};
+
+/// An angle range in which a DC is open to both ports at once (a short circuit from delivery
+/// to suction) or connected to neither while its volume changes (trapped: compression or
+/// cavitation).
+struct TimingFault {
+  int dc = 0;
+  std::string kind;          ///< "open_to_both_ports" or "trapped"
+  double from_deg = 0, to_deg = 0;
+  double worst = 0;          ///< both: min of the two areas (mm2); trapped: |volume change| (mm3)
+};
+
+struct Audit {
+  std::vector<ChamberAudit> chambers;
+  /// Theoretical displacement per shaft revolution: sum over DCs of (V_max - V_min) * z_i / z_o
+  /// (= z_i (V_max - V_min) when the chambers are alike).
+  double displacement_cm3_per_rev = 0;
+  /// (q_max - q_min) / q_mean of the kinematic flow q = sum over DCs of max(0, -dV/dangle).
+  double kinematic_flow_irregularity = 0;
+  double port_area_max_mm2[2] = {0, 0};  ///< [suction, delivery], over DCs and angles
+  double gap_height_min_mm = 0, gap_height_max_mm = 0;
+  /// max |V(j+1) - V(j) - trapezoid of dV/dangle| over angles and DCs, relative to the volume
+  /// swing: small when the volume curve is continuous and its derivative consistent with it.
+  double volume_continuity_residual = 0;
+  /// max - min over angles of the sum of all DC volumes (the chambers partition the free
+  /// space, so this must be round-off for rigid rotors).
+  double volume_sum_variation_mm3 = 0;
+  std::vector<TimingFault> faults;
+};
+
+Audit audit_table(const table::Table& table);
+
+/// Audit as JSON text (keys carry units), optionally with the pump's profile checks and seals.
+std::string audit_json(const Audit& audit, const Pump* pump);
+/// Human-readable summary for the terminal.
+std::string audit_text(const Audit& audit);
+
+/// SVG of the features vs angle of one DC (the paper's figure 6) and the volumes of all DCs.
+void write_feature_plots(const std::filesystem::path& path, const table::Table& table, int dc = 0);
+/// SVG of rotors, ports, chambers and seals at `count` angles over one tooth pitch.
+void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, int count = 4);
+/// Legacy-VTK polydata of the chambers at `frames` angles plus a ParaView .vtk.series index.
+void write_vtk_series(const std::filesystem::path& folder, const Pump& pump, int frames);
+
+}  // namespace gerosim::geometry

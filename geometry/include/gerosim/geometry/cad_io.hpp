@@ -1,0 +1,48 @@
+#pragma once
+// CAD input and output: TXT point lists, STL meshes (sliced), DXF drawings.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gerosim/geometry/profile.hpp"
+
+namespace gerosim::geometry {
+
+/// Closed loops found in a CAD file, in the file's own coordinates and units.
+/// TXT: one loop, one "x y [z]" point per line (spaces, tabs or commas), '#' comments, blank
+///      lines, closing point optional.
+/// STL (ASCII or binary): the mesh sliced by the plane z = slice_z (default: half-way between
+///      the lowest and highest vertex, i.e. mid-width of an extruded rotor).
+/// DXF: LINE, ARC, CIRCLE, LWPOLYLINE and POLYLINE (with bulges) chained into closed loops.
+/// Throws InputError naming the file (and line for TXT) on anything malformed.
+struct CadReadOptions {
+  std::optional<double> slice_z;  ///< STL only, file units
+  double arc_resolution = 0.05;   ///< DXF arcs: chord length in file units
+};
+std::vector<Profile> read_cad_loops(const std::filesystem::path& path, const CadReadOptions& options = {});
+
+/// What a loop is for: chooses among several loops of one file (docs/case-file.md).
+enum class LoopRole {
+  rotor_outline,   ///< inner rotor: its outermost loop (a bore is ignored)
+  rotor_working,   ///< outer rotor: the working profile, i.e. its inner boundary
+  port,            ///< port kidney: the largest loop
+};
+
+/// Picks one loop: with pick_point, the smallest loop containing it; otherwise by role.
+/// Throws InputError listing the loops found when the choice is impossible.
+Profile pick_loop(const std::vector<Profile>& loops, LoopRole role, std::optional<Vec2> pick_point,
+                  const std::string& file);
+
+/// Writes "x y" lines with a header comment, atomically.
+void write_txt(const std::filesystem::path& path, const Profile& profile, const std::string& comment);
+
+/// Writes a binary STL of the solid between `outline` (outer boundary) and an optional hole,
+/// extruded from z = 0 to z = width (atomically).
+void write_stl(const std::filesystem::path& path, const Profile& outline, const Profile* hole,
+               double width, bool ascii = false);
+
+/// Writes a DXF (R12, LWPOLYLINE per loop) atomically.
+void write_dxf(const std::filesystem::path& path, const std::vector<Profile>& loops);
+
+}  // namespace gerosim::geometry

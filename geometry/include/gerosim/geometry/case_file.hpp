@@ -1,0 +1,27 @@
+#pragma once
+// Case files (TOML, docs/case-file.md): which CAD files make the pump, in what units and
+// placement, and the angle grid. Every error names file:line:column.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gerosim/geometry/generator.hpp"
+#include "gerosim/geometry/pump.hpp"
+
+namespace gerosim::geometry {
+
+struct Case {
+  std::filesystem::path path;
+  std::string name, description;
+  PumpDesign design;
+  int angle_steps = 1440;                     ///< over one outer-rotor revolution
+  std::vector<std::filesystem::path> cad_files;  ///< sources, for provenance hashes
+  std::optional<GerotorParameters> generator;  ///< set when the rotors come from parameters
+  std::string case_json;                       ///< the case as read, JSON text, for provenance
+};
+
+/// Reads, validates and loads the profiles. Relative CAD paths are relative to the case file.
+Case load_case(const std::filesystem::path& path);
+
+}  // namespace gerosim::geometry

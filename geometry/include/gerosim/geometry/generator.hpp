@@ -1,0 +1,51 @@
+#pragma once
+// Parametric gerotor with circular-arc outer teeth (the classic Hill gerotor) and kidney ports.
+//
+// Conventions (docs/conventions.md): each rotor profile is given in its own frame with the
+// rotor axis at the origin and tooth 0 on +x. The outer rotor's working profile is the boundary
+// of disk(root_radius) minus z_o tooth disks of radius arc_radius centred on circle
+// arc_centre_radius. In the inner-rotor frame the arc centres trace
+//   P(t) = R e^{it} - e e^{i z_o t},
+// and the inner profile is P offset inward by arc_radius + tip_clearance.
+#include "gerosim/geometry/profile.hpp"
+
+namespace gerosim::geometry {
+
+struct GerotorParameters {
+  int inner_teeth = 7;                 ///< z_i; the outer rotor has z_i + 1
+  double eccentricity_mm = 2.0;        ///< e
+  double arc_radius_mm = 6.0;          ///< r, outer tooth arc radius
+  double arc_centre_radius_mm = 21.0;  ///< R, radius of the circle carrying the arc centres
+  double root_radius_mm = 20.0;        ///< R_root, outer pocket circle radius
+  double width_mm = 10.0;              ///< b
+  double tip_clearance_mm = 0.03;      ///< c_tip
+  double resolution_mm = 0.1;          ///< target point spacing along the profiles
+  /// Throws InputError naming the parameter when the combination cannot make a gerotor.
+  void check() const;
+};
+
+struct GerotorProfiles {
+  Profile inner;  ///< inner rotor outline, inner-rotor frame, CCW, z_i-fold symmetric
+  Profile outer;  ///< outer rotor working (inner) outline, outer-rotor frame, CCW
+};
+
+GerotorProfiles generate_rotors(const GerotorParameters& parameters);
+
+struct PortParameters {
+  double inner_margin_mm = 0.5;   ///< kidney inner circle = (R - e - r) + margin around inner centre
+  double outer_margin_mm = 0.5;   ///< kidney outer circle = R_root - margin around the origin
+  double suction_from_deg = 20, suction_to_deg = 160;
+  double delivery_from_deg = 200, delivery_to_deg = 340;
+};
+
+struct PortProfiles {
+  Profile suction, delivery;  ///< housing frame (outer-rotor centre at origin)
+};
+
+PortProfiles generate_ports(const GerotorParameters& rotors, const PortParameters& ports);
+
+/// Arc-centre locus P(t) of the inner-rotor frame and its derivative, for analytic checks.
+Vec2 arc_centre_locus(const GerotorParameters& p, double t);
+Vec2 arc_centre_locus_derivative(const GerotorParameters& p, double t);
+
+}  // namespace gerosim::geometry

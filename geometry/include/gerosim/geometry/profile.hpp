@@ -1,0 +1,35 @@
+#pragma once
+// Closed planar profiles (rotor outlines, port kidneys) and their validation.
+#include <string>
+#include <vector>
+
+#include "gerosim/geometry/vec2.hpp"
+
+namespace gerosim::geometry {
+
+/// A closed polygon, counter-clockwise, last point not repeated, in millimetres.
+struct Profile {
+  std::vector<Vec2> points;
+  std::string source;  ///< where it came from, for error messages ("g78_inner.txt", "generator")
+};
+
+double signed_area(const std::vector<Vec2>& polygon);  ///< shoelace (paper eq. 1), > 0 if CCW
+double perimeter(const std::vector<Vec2>& polygon);
+
+/// Problems that make a profile unusable, one message each naming where (empty if valid):
+/// too few points, repeated points, zero area, self-intersection (with the two segments and the
+/// crossing point). Uses an O(n log n) sweep; exact orientation predicates.
+std::vector<std::string> profile_problems(const Profile& profile);
+
+/// Removes a repeated closing point and consecutive duplicates, makes the profile CCW, then
+/// throws InputError listing profile_problems() if any remain. `what` names the role
+/// ("inner rotor") in the message.
+Profile validated(Profile profile, const std::string& what);
+
+/// True if p is strictly inside the polygon (even-odd rule).
+bool contains(const std::vector<Vec2>& polygon, Vec2 p);
+
+/// Profile moved by a rigid motion.
+std::vector<Vec2> transformed(const std::vector<Vec2>& points, const Pose& pose);
+
+}  // namespace gerosim::geometry

@@ -1,0 +1,98 @@
+#pragma once
+// A placed gerotor: rotor profiles, ports and placement, and the displacement chambers (DCs)
+// with their features at any shaft angle (paper section 2.1, eqs. 1-2, figures 3-5).
+//
+// Frames (docs/conventions.md): housing frame with the nominal outer-rotor centre at the origin
+// and the nominal inner-rotor centre at (e, 0). The inner rotor is the drive and turns
+// counter-clockwise by the shaft angle; the outer rotor turns by shaft angle * z_i / z_o.
+// DC k lies between outer teeth k and k+1; seal k is the minimum-distance point pair at tooth k.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "gerosim/geometry/profile.hpp"
+
+namespace gerosim::geometry {
+
+struct Placement {
+  double eccentricity_mm = 0;      ///< nominal centre distance
+  Vec2 inner_offset_mm;            ///< centring error of the inner-rotor centre
+  Vec2 outer_offset_mm;            ///< centring error of the outer-rotor centre
+  double relative_rotation_deg = 0;  ///< extra rotation of the inner rotor (phase error)
+  /// Rotate the drive (inner) rotor at each angle by the small angle that closes the clearance
+  /// on the driving flank (paper figure 5).
+  bool contact_rotation = false;
+  double contact_gap_mm = 1e-4;    ///< gap left at the contact so that chambers stay polygons
+};
+
+struct PumpDesign {
+  Profile inner;       ///< inner-rotor outline in its own frame (axis at origin, tooth 0 on +x)
+  Profile outer;       ///< outer-rotor working outline in its own frame (tooth 0 on +x)
+  Profile suction;     ///< suction kidney, housing frame
+  Profile delivery;    ///< delivery kidney, housing frame
+  int inner_teeth = 0; ///< z_i; outer teeth z_o = z_i + 1
+  double width_mm = 0; ///< rotor width b
+  Placement placement;
+  double gap_length_factor = 0.1;  ///< t: l_t spans the gap where height <= h_t (1 + t)
+};
+
+/// Minimum-distance point pair between the rotors at one outer tooth.
+struct Seal {
+  Vec2 outer_point, inner_point;  ///< housing frame, mm
+  double gap_mm = 0;              ///< signed: < 0 means the rotors overlap there
+  std::size_t outer_segment = 0;  ///< outer polyline segment holding outer_point
+  double outer_t = 0;
+  std::size_t inner_segment = 0;
+  double inner_t = 0;
+};
+
+/// Features of one DC at one angle. The gap quantities describe the seal at its leading tooth
+/// k+1, i.e. the path from DC k to DC k+1.
+struct ChamberFeatures {
+  double area_mm2 = 0, volume_mm3 = 0;
+  double port_area_mm2[2] = {0, 0};      ///< [suction, delivery], paper eq. 2 numerator
+  double port_perimeter_mm[2] = {0, 0};  ///< perimeter of the intersection polygon
+  double port_dh_mm[2] = {0, 0};         ///< hydraulic diameter 4A/P (0 where closed)
+  double gap_height_mm = 0, gap_length_mm = 0;
+  double gap_inner_radius_mm = 0, gap_outer_radius_mm = 0;  ///< seal points to rotor centres
+  /// Wall speeds at the gap per unit shaft angular speed, projected on the direction from DC k
+  /// to DC k+1 (mm/rad): the Couette term uses them.
+  double gap_inner_wall_speed_mm_per_rad = 0, gap_outer_wall_speed_mm_per_rad = 0;
+};
+
+/// Everything at one shaft angle.
+struct Snapshot {
+  double shaft_angle_deg = 0;
+  double contact_rotation_deg = 0;  ///< extra drive-rotor rotation applied (0 without contact)
+  Pose inner_pose, outer_pose;
+  std::vector<Seal> seals;                        ///< z_o, seal k at outer tooth k
+  std::vector<std::vector<Vec2>> chamber_polygons;  ///< z_o, housing frame, CCW
+  std::vector<ChamberFeatures> chambers;          ///< z_o
+};
+
+class Pump {
+public:
+  /// Validates the design (profiles, teeth count, star-shaped outlines) and indexes it.
+  /// Throws InputError or GeometryError with what is wrong and where.
+  explicit Pump(PumpDesign design);
+  ~Pump();
+  Pump(Pump&&) noexcept;
+
+  const PumpDesign& design() const;
+  int chambers() const;                 ///< z_o
+  double period_deg() const;            ///< one outer-rotor revolution in shaft angle, 360 z_o/z_i
+  /// Angular position of each outer tooth tip in the outer-rotor frame (deg).
+  const std::vector<double>& outer_tooth_angles_deg() const;
+
+  /// Seals, chambers and all features at one shaft angle. Thread-safe (const).
+  /// Throws GeometryError if the rotors interfere at this angle (angle, place, depth).
+  Snapshot evaluate(double shaft_angle_deg) const;
+  /// Like evaluate() but only placement and seals (cheap; no booleans).
+  Snapshot seals(double shaft_angle_deg) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gerosim::geometry

@@ -1,0 +1,34 @@
+#pragma once
+// Plain 2-D vector for profile arithmetic (millimetres unless a name says otherwise).
+#include <cmath>
+
+namespace gerosim::geometry {
+
+struct Vec2 {
+  double x = 0, y = 0;
+  friend Vec2 operator+(Vec2 a, Vec2 b) { return {a.x + b.x, a.y + b.y}; }
+  friend Vec2 operator-(Vec2 a, Vec2 b) { return {a.x - b.x, a.y - b.y}; }
+  friend Vec2 operator*(double s, Vec2 a) { return {s * a.x, s * a.y}; }
+  friend Vec2 operator*(Vec2 a, double s) { return {s * a.x, s * a.y}; }
+  friend bool operator==(Vec2 a, Vec2 b) = default;
+};
+
+inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
+inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
+inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+inline double norm2(Vec2 a) { return a.x * a.x + a.y * a.y; }
+inline Vec2 perp(Vec2 a) { return {-a.y, a.x}; }  ///< rotated +90 degrees
+inline Vec2 rotate(Vec2 a, double angle_rad) {
+  const double c = std::cos(angle_rad), s = std::sin(angle_rad);
+  return {c * a.x - s * a.y, s * a.x + c * a.y};
+}
+
+/// Rigid motion p -> origin + R(angle) p, the placement of a rotor frame in the housing frame.
+struct Pose {
+  Vec2 origin;
+  double angle_rad = 0;
+  Vec2 apply(Vec2 p) const { return origin + rotate(p, angle_rad); }
+  Vec2 inverse(Vec2 p) const { return rotate(p - origin, -angle_rad); }
+};
+
+}  // namespace gerosim::geometry

@@ -1,0 +1,166 @@
+#include "gerosim/geometry/audit.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "gerosim/core/error.hpp"
+
+namespace gerosim::geometry {
+
+using nlohmann::json;
+
+Audit audit_table(const table::Table& t) {
+  Audit a;
+  const auto& volume = t.column("volume").data;
+  const auto& dvolume = t.column("dvolume_dangle").data;
+  const auto& area_s = t.column("area_suction").data;
+  const auto& area_d = t.column("area_delivery").data;
+  const auto& gap = t.column("gap_height").data;
+  const std::size_t n = t.angle.values.size();
+  const int zo = t.chambers;
+  const json info = json::parse(t.header_json);
+  const int zi = info.at("pump").at("inner_teeth").get<int>();
+  const double step = t.angle.period / static_cast<double>(n);
+  auto angle = [&](std::size_t j) { return t.angle.values[j]; };
+
+  double swing_sum = 0;
+  for (int k = 0; k < zo; ++k) {
+    ChamberAudit c{k, 1e300, -1e300, 0, 0};
+    for (std::size_t j = 0; j < n; ++j) {
+      const double v = volume[t.index(0, j, k)];
+      if (v < c.volume_min_mm3) c.volume_min_mm3 = v, c.angle_at_min_deg = angle(j);
+      if (v > c.volume_max_mm3) c.volume_max_mm3 = v, c.angle_at_max_deg = angle(j);
+    }
+    swing_sum += c.volume_max_mm3 - c.volume_min_mm3;
+    a.chambers.push_back(c);
+  }
+  a.displacement_cm3_per_rev = swing_sum * zi / zo / 1000.0;
+
+  std::vector<double> q(n, 0.0), total(n, 0.0);
+  a.gap_height_min_mm = 1e300, a.gap_height_max_mm = -1e300;
+  double residual = 0;
+  for (std::size_t j = 0; j < n; ++j)
+    for (int k = 0; k < zo; ++k) {
+      const std::size_t i = t.index(0, j, k), next = t.index(0, (j + 1) % n, k);
+      q[j] += std::max(0.0, -dvolume[i]);
+      total[j] += volume[i];
+      a.port_area_max_mm2[0] = std::max(a.port_area_max_mm2[0], area_s[i]);
+      a.port_area_max_mm2[1] = std::max(a.port_area_max_mm2[1], area_d[i]);
+      a.gap_height_min_mm = std::min(a.gap_height_min_mm, gap[i]);
+      a.gap_height_max_mm = std::max(a.gap_height_max_mm, gap[i]);
+      if (j + 1 < n)  // the wrap-around may differ for a non-periodic CAD inner rotor
+        residual = std::max(residual, std::abs(volume[next] - volume[i] - 0.5 * step * (dvolume[i] + dvolume[next])));
+    }
+  const double mean_swing = swing_sum / zo;
+  a.volume_continuity_residual = mean_swing > 0 ? residual / mean_swing : 0;
+  const auto [qmin, qmax] = std::minmax_element(q.begin(), q.end());
+  double qmean = 0;
+  for (double v : q) qmean += v / static_cast<double>(n);
+  a.kinematic_flow_irregularity = qmean > 0 ? (*qmax - *qmin) / qmean : 0;
+  const auto [tmin, tmax] = std::minmax_element(total.begin(), total.end());
+  a.volume_sum_variation_mm3 = *tmax - *tmin;
+
+  // Timing faults as angle ranges per DC.
+  const double trapped_threshold = 1e-3 * mean_swing;  // ignore volume changes below 0.1% of swing
+  for (int k = 0; k < zo; ++k) {
+    for (int kind = 0; kind < 2; ++kind) {
+      auto flagged = [&](std::size_t j) {
+        const std::size_t i = t.index(0, j, k);
+        return kind == 0 ? (area_s[i] > 0 && area_d[i] > 0) : (area_s[i] <= 0 && area_d[i] <= 0);
+      };
+      std::size_t j = 0;
+      while (j < n) {
+        if (!flagged(j)) {
+          ++j;
+          continue;
+        }
+        const std::size_t start = j;
+        double worst = 0, v0 = volume[t.index(0, j, k)], vmin = v0, vmax = v0;
+        for (; j < n && flagged(j); ++j) {
+          const std::size_t i = t.index(0, j, k);
+          worst = std::max(worst, std::min(area_s[i], area_d[i]));
+          vmin = std::min(vmin, volume[i]), vmax = std::max(vmax, volume[i]);
+        }
+        TimingFault f{k, kind == 0 ? "open_to_both_ports" : "trapped", angle(start), angle(j - 1), worst};
+        if (kind == 1) f.worst = vmax - vmin;
+        if (kind == 0 || f.worst > trapped_threshold) a.faults.push_back(f);
+      }
+    }
+  }
+  return a;
+}
+
+std::string audit_json(const Audit& a, const Pump* pump) {
+  json j;
+  j["displacement_cm3_per_rev"] = a.displacement_cm3_per_rev;
+  j["kinematic_flow_irregularity"] = a.kinematic_flow_irregularity;
+  j["port_area_max_mm2"] = {{"suction", a.port_area_max_mm2[0]}, {"delivery", a.port_area_max_mm2[1]}};
+  j["gap_height_min_mm"] = a.gap_height_min_mm;
+  j["gap_height_max_mm"] = a.gap_height_max_mm;
+  j["volume_continuity_residual"] = a.volume_continuity_residual;
+  j["volume_sum_variation_mm3"] = a.volume_sum_variation_mm3;
+  j["chambers"] = json::array();
+  for (const auto& c : a.chambers)
+    j["chambers"].push_back({{"dc", c.dc},
+                             {"volume_min_mm3", c.volume_min_mm3},
+                             {"volume_max_mm3", c.volume_max_mm3},
+                             {"angle_at_min_deg", c.angle_at_min_deg},
+                             {"angle_at_max_deg", c.angle_at_max_deg}});
+  j["timing_faults"] = json::array();
+  for (const auto& f : a.faults)
+    j["timing_faults"].push_back({{"dc", f.dc},
+                                  {"kind", f.kind},
+                                  {"from_deg", f.from_deg},
+                                  {"to_deg", f.to_deg},
+                                  {f.kind == "trapped" ? "volume_change_mm3" : "min_open_area_mm2", f.worst}});
+  if (pump) {
+    const PumpDesign& d = pump->design();
+    auto profile = [](const Profile& p) {
+      double rmin = 1e300, rmax = 0;
+      for (Vec2 v : p.points) rmin = std::min(rmin, norm(v)), rmax = std::max(rmax, norm(v));
+      return json{{"source", p.source},     {"points", p.points.size()}, {"area_mm2", signed_area(p.points)},
+                  {"perimeter_mm", perimeter(p.points)}, {"radius_min_mm", rmin}, {"radius_max_mm", rmax},
+                  {"closed_simple_ccw", true}};
+    };
+    j["profiles"] = {{"inner_rotor", profile(d.inner)},
+                     {"outer_rotor", profile(d.outer)},
+                     {"suction_port", profile(d.suction)},
+                     {"delivery_port", profile(d.delivery)}};
+    j["profiles"]["note_radius"] = "rotor radii about the rotor axis; port radii about the housing origin";
+    const Snapshot s = pump->seals(0.0);
+    j["seals_at_0_deg"] = json::array();
+    for (std::size_t k = 0; k < s.seals.size(); ++k)
+      j["seals_at_0_deg"].push_back({{"tooth", k},
+                                     {"outer_point_mm", {s.seals[k].outer_point.x, s.seals[k].outer_point.y}},
+                                     {"inner_point_mm", {s.seals[k].inner_point.x, s.seals[k].inner_point.y}},
+                                     {"gap_mm", s.seals[k].gap_mm}});
+    j["contact_rotation_at_0_deg"] = s.contact_rotation_deg;
+    j["outer_tooth_angles_deg"] = pump->outer_tooth_angles_deg();
+  }
+  return j.dump(2);
+}
+
+std::string audit_text(const Audit& a) {
+  std::string s;
+  s += fmt::format("displacement            {:.4f} cm3/rev\n", a.displacement_cm3_per_rev);
+  s += fmt::format("kinematic irregularity  {:.4f} (q_max - q_min) / q_mean\n", a.kinematic_flow_irregularity);
+  s += fmt::format("max port area           suction {:.3f} mm2, delivery {:.3f} mm2\n", a.port_area_max_mm2[0],
+                   a.port_area_max_mm2[1]);
+  s += fmt::format("radial gap h_t          {:.5f} .. {:.5f} mm\n", a.gap_height_min_mm, a.gap_height_max_mm);
+  s += fmt::format("volume continuity       {:.2e} (residual / swing)\n", a.volume_continuity_residual);
+  s += fmt::format("sum of DC volumes       varies by {:.3e} mm3 over the revolution\n", a.volume_sum_variation_mm3);
+  for (const auto& c : a.chambers)
+    s += fmt::format("DC {}: V_min {:9.3f} mm3 at {:7.2f} deg, V_max {:9.3f} mm3 at {:7.2f} deg\n", c.dc,
+                     c.volume_min_mm3, c.angle_at_min_deg, c.volume_max_mm3, c.angle_at_max_deg);
+  if (a.faults.empty()) s += "port timing: no DC is open to both ports or trapped\n";
+  for (const auto& f : a.faults)
+    s += fmt::format("port timing: DC {} {} from {:.2f} to {:.2f} deg ({} {:.4g})\n", f.dc,
+                     f.kind == "trapped" ? "trapped (no port)" : "open to both ports", f.from_deg, f.to_deg,
+                     f.kind == "trapped" ? "volume change mm3" : "min open area mm2", f.worst);
+  return s;
+}
+
+}  // namespace gerosim::geometry

@@ -1,0 +1,15 @@
+#pragma once
+// Format readers behind read_cad_loops().
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "gerosim/geometry/profile.hpp"
+
+namespace gerosim::geometry {
+std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::optional<double> slice_z);
+std::vector<Profile> read_dxf_loops(const std::filesystem::path& path, double arc_resolution);
+/// Joins segments whose end points coincide within tolerance into closed loops.
+std::vector<Profile> chain_segments(const std::vector<std::pair<Vec2, Vec2>>& segments,
+                                    double tolerance, const std::string& source);
+}  // namespace gerosim::geometry

@@ -1,0 +1,56 @@
+#pragma once
+// The CGAL-backed kernels, all in exact.cpp so that CGAL's slow headers compile once.
+// Exact predicates throughout; booleans use the exact-constructions kernel (Epeck).
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "gerosim/geometry/vec2.hpp"
+
+namespace gerosim::geometry::exact {
+
+/// CGAL::is_simple_2 with exact predicates.
+bool is_simple(const std::vector<Vec2>& polygon);
+
+/// Area and boundary length of the intersection of a polygon with a fixed one.
+struct Overlap {
+  double area_mm2 = 0;
+  double perimeter_mm = 0;
+};
+
+/// Exact boolean intersection against a fixed set of polygons (the ports). One instance per
+/// thread: CGAL's lazy exact numbers are not safe to share between threads.
+class Clipper {
+public:
+  explicit Clipper(const std::vector<std::vector<Vec2>>& fixed_polygons);
+  ~Clipper();
+  Clipper(Clipper&&) noexcept;
+  /// Intersection of `polygon` (simple, CCW) with fixed polygon `which`.
+  Overlap intersect(std::size_t which, const std::vector<Vec2>& polygon) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Closest-point queries on a closed polyline (AABB tree of its segments).
+class ClosestPoint {
+public:
+  explicit ClosestPoint(const std::vector<Vec2>& closed_polyline);
+  ~ClosestPoint();
+  ClosestPoint(ClosestPoint&&) noexcept;
+
+  struct Hit {
+    Vec2 point;            ///< closest point on the polyline
+    std::size_t segment;   ///< segment i runs from vertex i to vertex i+1 (mod n)
+    double t;              ///< position along that segment, [0, 1]
+    double distance;       ///< >= 0
+  };
+  Hit closest(Vec2 query) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gerosim::geometry::exact

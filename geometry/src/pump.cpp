@@ -1,0 +1,416 @@
+#include "gerosim/geometry/pump.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "exact.hpp"
+#include "gerosim/core/error.hpp"
+
+namespace gerosim::geometry {
+
+namespace {
+constexpr double pi = std::numbers::pi;
+constexpr double deg = pi / 180;
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+Vec2 unit(Vec2 v) {
+  const double n = norm(v);
+  return n > 0 ? v * (1.0 / n) : Vec2{};
+}
+double wrap_angle(double a) {  // to [-pi, pi)
+  return a - 2 * pi * std::floor((a + pi) / (2 * pi));
+}
+
+// Vertex of the parabola through three samples (s, d), clamped to [sa, sc]; sb if not convex.
+double parabola_minimum(double sa, double da, double sb, double db, double sc, double dc) {
+  const double p = (sb - sa) * (db - dc), q = (sb - sc) * (db - da);
+  const double denominator = p - q;
+  if (!(std::abs(denominator) > 1e-300)) return sb;
+  const double shift = 0.5 * ((sb - sa) * p - (sb - sc) * q) / denominator;
+  if (!std::isfinite(shift)) return sb;
+  return std::clamp(sb - shift, sa, sc);
+}
+}  // namespace
+
+struct Pump::Impl {
+  PumpDesign design;
+  int zi = 0, zo = 0;
+  const std::vector<Vec2>* inner = nullptr;
+  const std::vector<Vec2>* outer = nullptr;
+  std::vector<Vec2> inner_normals;  // outward pseudo-normal at each inner vertex
+  std::unique_ptr<exact::ClosestPoint> inner_index;
+  std::vector<double> tooth_angles_deg;
+  // Tooth k's window: outer vertices window_start[k], ... (window_size[k] of them, mod n),
+  // with cumulative arc length from the window start.
+  std::vector<std::size_t> window_start, window_size;
+  std::vector<std::vector<double>> window_s;
+
+  Pose inner_pose(double shaft_rad, double extra_rad) const {
+    const Placement& p = design.placement;
+    return {Vec2{p.eccentricity_mm, 0} + p.inner_offset_mm,
+            shaft_rad + p.relative_rotation_deg * deg + extra_rad};
+  }
+  Pose outer_pose(double shaft_rad) const {
+    return {design.placement.outer_offset_mm, shaft_rad * zi / zo};
+  }
+
+  // Distance from a point (inner-rotor frame) to the inner outline, negative inside the rotor.
+  double signed_distance(Vec2 q, exact::ClosestPoint::Hit* out = nullptr) const {
+    const auto hit = inner_index->closest(q);
+    if (out) *out = hit;
+    const std::size_t n = inner->size();
+    Vec2 normal;
+    if (hit.t <= 0.0) {
+      normal = inner_normals[hit.segment];
+    } else if (hit.t >= 1.0) {
+      normal = inner_normals[(hit.segment + 1) % n];
+    } else {
+      const Vec2 d = (*inner)[(hit.segment + 1) % n] - (*inner)[hit.segment];
+      normal = {d.y, -d.x};
+    }
+    return dot(q - hit.point, normal) >= 0 ? hit.distance : -hit.distance;
+  }
+
+  Vec2 outer_vertex(int tooth, std::size_t offset) const {
+    return (*outer)[(window_start[tooth] + offset) % outer->size()];
+  }
+
+  struct ToothSearch {
+    const Impl& pump;
+    int tooth;
+    Pose inner_pose, outer_pose;
+    std::vector<double> d;  // cached signed distance per window offset (NaN = not yet)
+
+    double distance_at(std::size_t i) {
+      if (std::isnan(d[i]))
+        d[i] = pump.signed_distance(inner_pose.inverse(outer_pose.apply(pump.outer_vertex(tooth, i))));
+      return d[i];
+    }
+    // Outer-frame point at window arc length s.
+    std::pair<std::size_t, double> locate(double s) const {
+      const auto& ws = pump.window_s[tooth];
+      std::size_t i = static_cast<std::size_t>(std::upper_bound(ws.begin(), ws.end(), s) - ws.begin());
+      i = std::clamp<std::size_t>(i, 1, ws.size() - 1) - 1;
+      const double u = std::clamp((s - ws[i]) / (ws[i + 1] - ws[i]), 0.0, 1.0);
+      return {i, u};
+    }
+    Vec2 point_at(double s) const {
+      const auto [i, u] = locate(s);
+      const Vec2 a = pump.outer_vertex(tooth, i), b = pump.outer_vertex(tooth, i + 1);
+      return a + u * (b - a);
+    }
+    double distance_at_s(double s) const {
+      return pump.signed_distance(inner_pose.inverse(outer_pose.apply(point_at(s))));
+    }
+  };
+
+  // Seal at tooth k: minimum distance from the outer window to the inner outline, located with
+  // sub-segment accuracy. The discrete minimum over outer vertices jumps from vertex to vertex
+  // as the rotors turn; a parabola through the three samples around it, blended with the one
+  // around the runner-up neighbour so that the estimate is continuous when the two swap, gives a
+  // seal position that moves continuously (the paper's warning about volume discontinuities).
+  Seal seal(int k, const Pose& ip, const Pose& op) const {
+    const std::size_t n = window_size[k];
+    ToothSearch search{*this, k, ip, op, std::vector<double>(n, nan)};
+    const std::size_t stride = std::max<std::size_t>(1, n / 24);
+    std::size_t best = 0;
+    for (std::size_t i = 0; i < n; i += stride)
+      if (search.distance_at(i) < search.distance_at(best)) best = i;
+    const std::size_t lo = best >= stride ? best - stride : 0, hi = std::min(n - 1, best + stride);
+    for (std::size_t i = lo; i <= hi; ++i)
+      if (search.distance_at(i) < search.distance_at(best)) best = i;
+    const auto& ws = window_s[k];
+    double s_star = ws[best];
+    if (best > 0 && best + 1 < n) {
+      const double da = search.distance_at(best - 1), db = search.distance_at(best),
+                   dc = search.distance_at(best + 1);
+      const double s_best = parabola_minimum(ws[best - 1], da, ws[best], db, ws[best + 1], dc);
+      const bool right = dc < da;
+      const std::size_t j = right ? best + 1 : best - 1;  // runner-up neighbour
+      const double d_runner = right ? dc : da, d_other = right ? da : dc;
+      double s_runner = s_best;
+      if (j > 0 && j + 1 < n)
+        s_runner = parabola_minimum(ws[j - 1], search.distance_at(j - 1), ws[j], d_runner, ws[j + 1],
+                                    search.distance_at(j + 1));
+      const double spread = d_other - db;
+      const double w = spread > 0 ? 0.5 * (d_other - d_runner) / spread : 0.0;
+      s_star = (1 - w) * s_best + w * s_runner;
+    }
+    const auto [i, u] = search.locate(s_star);
+    const Vec2 q_outer = search.point_at(s_star);
+    const Vec2 q_house = op.apply(q_outer);
+    exact::ClosestPoint::Hit hit;
+    const double gap = signed_distance(ip.inverse(q_house), &hit);
+    Seal seal;
+    seal.outer_point = q_house;
+    seal.inner_point = ip.apply(hit.point);
+    seal.gap_mm = gap;
+    seal.outer_segment = (window_start[k] + i) % outer->size();
+    seal.outer_t = u;
+    seal.inner_segment = hit.segment;
+    seal.inner_t = hit.t;
+    return seal;
+  }
+
+  double min_gap(double shaft_rad, double extra_rad) const {
+    const Pose ip = inner_pose(shaft_rad, extra_rad), op = outer_pose(shaft_rad);
+    double g = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < zo; ++k) g = std::min(g, seal(k, ip, op).gap_mm);
+    return g;
+  }
+
+  // Drive-rotor rotation that leaves exactly contact_gap at the tightest seal (paper fig. 5).
+  double contact_rotation(double shaft_rad) const {
+    const double target = design.placement.contact_gap_mm;
+    auto f = [&](double x) { return min_gap(shaft_rad, x) - target; };
+    double a = 0, fa = f(0);
+    if (std::abs(fa) < 1e-9) return 0;
+    // Expand a bracket: forward (closing the driving flank) if there is play, backward if the
+    // rotors overlap at the nominal phase.
+    const double direction = fa > 0 ? 1 : -1;
+    double step = std::max(std::abs(fa), 1e-5) / 20.0;  // rad, gap over a ~20 mm lever
+    double b = a, fb = fa;
+    for (int i = 0; i < 40 && (fb > 0) == (fa > 0); ++i) {
+      a = b, fa = fb;
+      b = a + direction * step;
+      fb = f(b);
+      step *= 2;
+      if (std::abs(b) > 10 * deg) break;
+    }
+    if ((fb > 0) == (fa > 0))
+      throw GeometryError(fmt::format("contact rotation: no drive-rotor rotation within +-10 deg "
+                                      "closes the clearance at shaft angle {:.4f} deg (min gap "
+                                      "{:.5f} mm); the rotors interfere on both flanks or never meet",
+                                      shaft_rad / deg, fa + target));
+    // Illinois regula falsi: superlinear and never leaves the bracket.
+    int side = 0;
+    for (int it = 0; it < 100; ++it) {
+      const double c = (a * fb - b * fa) / (fb - fa);
+      const double fc = f(c);
+      if (std::abs(fc) < 1e-10 || std::abs(b - a) < 1e-13) return c;
+      if ((fc > 0) == (fb > 0)) {
+        b = c, fb = fc;
+        if (side == -1) fa /= 2;
+        side = -1;
+      } else {
+        a = c, fa = fc;
+        if (side == +1) fb /= 2;
+        side = +1;
+      }
+    }
+    return 0.5 * (a + b);
+  }
+
+  // Gap length l_t at seal k: distance between the points either side of the seal where the gap
+  // has opened to h_t (1 + t) (paper figure 4C).
+  double gap_length(int k, const Seal& s, const Pose& ip, const Pose& op) const {
+    if (s.gap_mm <= 0) return 0;
+    const double target = s.gap_mm * (1 + design.gap_length_factor);
+    ToothSearch search{*this, k, ip, op, std::vector<double>(window_size[k], nan)};
+    const auto& ws = window_s[k];
+    const std::size_t n = window_size[k];
+    const std::size_t offset = (s.outer_segment + outer->size() - window_start[k]) % outer->size();
+    const double s0 = ws[offset] + s.outer_t * (ws[offset + 1] - ws[offset]);
+    auto crossing = [&](long dir) {
+      double s_prev = s0, d_prev = s.gap_mm;
+      for (long i = dir > 0 ? static_cast<long>(offset) + 1 : static_cast<long>(offset);
+           i >= 0 && i < static_cast<long>(n); i += dir) {
+        const double si = ws[i];
+        if ((si - s0) * static_cast<double>(dir) <= 0) continue;  // the vertex at the seal itself
+        const double di = search.distance_at(static_cast<std::size_t>(i));
+        if (di >= target) {
+          const double u = (target - d_prev) / (di - d_prev);
+          return search.point_at(s_prev + u * (si - s_prev));
+        }
+        s_prev = si, d_prev = di;
+      }
+      return search.point_at(dir > 0 ? ws[n - 1] : ws[0]);  // gap never opened that far
+    };
+    return norm(crossing(+1) - crossing(-1));
+  }
+};
+
+Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.design = std::move(design);
+  const PumpDesign& d = m.design;
+  if (d.inner_teeth < 3)
+    throw InputError(fmt::format("inner_teeth = {} must be at least 3", d.inner_teeth));
+  if (!(d.width_mm > 0)) throw InputError(fmt::format("width_mm = {} must be > 0", d.width_mm));
+  if (!(d.gap_length_factor > 0))
+    throw InputError(fmt::format("gap length factor t = {} must be > 0", d.gap_length_factor));
+  m.zi = d.inner_teeth;
+  m.zo = d.inner_teeth + 1;
+  m.inner = &m.design.inner.points;
+  m.outer = &m.design.outer.points;
+  m.design.inner = validated(m.design.inner, "inner rotor");
+  m.design.outer = validated(m.design.outer, "outer rotor");
+  m.design.suction = validated(m.design.suction, "suction port");
+  m.design.delivery = validated(m.design.delivery, "delivery port");
+
+  // Both outlines must be star-shaped about their axes: the polar angle increases along them.
+  auto check_star = [](const Profile& p, const char* what) {
+    double turned = 0;
+    for (std::size_t i = 0; i < p.points.size(); ++i) {
+      const Vec2 a = p.points[i], b = p.points[(i + 1) % p.points.size()];
+      const double step = wrap_angle(std::atan2(b.y, b.x) - std::atan2(a.y, a.x));
+      if (!(step > 0))
+        throw GeometryError(fmt::format(
+            "{}: the {} outline is not star-shaped about its axis near point {} ({:.4f}, {:.4f}) "
+            "mm: check the rotor axis position in the case file",
+            p.source, what, i, a.x, a.y));
+      turned += step;
+    }
+    if (std::abs(turned - 2 * pi) > 1e-6)
+      throw GeometryError(fmt::format("{}: the {} outline does not go round its axis once", p.source, what));
+  };
+  check_star(m.design.inner, "inner rotor");
+  check_star(m.design.outer, "outer rotor");
+
+  const std::size_t ni = m.inner->size(), no = m.outer->size();
+  m.inner_normals.resize(ni);
+  for (std::size_t i = 0; i < ni; ++i) {
+    const Vec2 before = (*m.inner)[i] - (*m.inner)[(i + ni - 1) % ni];
+    const Vec2 after = (*m.inner)[(i + 1) % ni] - (*m.inner)[i];
+    m.inner_normals[i] = unit(Vec2{before.y, -before.x}) + unit(Vec2{after.y, -after.x});
+  }
+  m.inner_index = std::make_unique<exact::ClosestPoint>(*m.inner);
+
+  // Outer teeth: the tip of tooth k is the vertex nearest the axis within +-half a pitch of
+  // its nominal direction 360 k / z_o (tooth 0 on +x).
+  std::vector<std::size_t> tips(m.zo, no);
+  for (std::size_t i = 0; i < no; ++i) {
+    const Vec2 p = (*m.outer)[i];
+    const double a = std::atan2(p.y, p.x);
+    const int k = static_cast<int>(std::lround(a / (2 * pi / m.zo) + m.zo)) % m.zo;
+    if (tips[k] == no || norm2(p) < norm2((*m.outer)[tips[k]])) tips[k] = i;
+  }
+  for (int k = 0; k < m.zo; ++k) {
+    if (tips[k] == no)
+      throw GeometryError(fmt::format("{}: no outer tooth found near {:.1f} deg; the case says "
+                                      "z_i = {}, so the outer rotor needs {} teeth",
+                                      d.outer.source, 360.0 * k / m.zo, m.zi, m.zo));
+    const Vec2 p = (*m.outer)[tips[k]];
+    m.tooth_angles_deg.push_back(std::atan2(p.y, p.x) / deg);
+  }
+  // Windows run between the bisectors of neighbouring tips.
+  auto angle_of = [&](std::size_t i) { return std::atan2((*m.outer)[i].y, (*m.outer)[i].x); };
+  std::vector<std::size_t> boundaries(m.zo);  // first vertex of tooth k's window
+  for (int k = 0; k < m.zo; ++k) {
+    const int prev = (k + m.zo - 1) % m.zo;
+    double a_prev = m.tooth_angles_deg[prev] * deg, a_k = m.tooth_angles_deg[k] * deg;
+    const double bisector = a_prev + 0.5 * wrap_angle(a_k - a_prev);
+    std::size_t i = tips[k];
+    while (wrap_angle(angle_of(i) - bisector) > 0) i = (i + no - 1) % no;
+    boundaries[k] = (i + 1) % no;
+  }
+  for (int k = 0; k < m.zo; ++k) {
+    const std::size_t start = boundaries[k], end = boundaries[(k + 1) % m.zo];
+    const std::size_t size = (end + no - start) % no + 1;  // include the next window's first vertex
+    if (size < 5)
+      throw GeometryError(fmt::format("{}: outer tooth {} has only {} points; refine the profile",
+                                      d.outer.source, k, size));
+    m.window_start.push_back(start);
+    m.window_size.push_back(size);
+    std::vector<double> s(size, 0.0);
+    for (std::size_t j = 1; j < size; ++j)
+      s[j] = s[j - 1] + norm((*m.outer)[(start + j) % no] - (*m.outer)[(start + j - 1) % no]);
+    m.window_s.push_back(std::move(s));
+  }
+}
+
+Pump::~Pump() = default;
+Pump::Pump(Pump&&) noexcept = default;
+
+const PumpDesign& Pump::design() const { return impl_->design; }
+int Pump::chambers() const { return impl_->zo; }
+double Pump::period_deg() const { return 360.0 * impl_->zo / impl_->zi; }
+const std::vector<double>& Pump::outer_tooth_angles_deg() const { return impl_->tooth_angles_deg; }
+
+Snapshot Pump::seals(double shaft_angle_deg) const {
+  const Impl& m = *impl_;
+  Snapshot snap;
+  snap.shaft_angle_deg = shaft_angle_deg;
+  const double shaft = shaft_angle_deg * deg;
+  const double extra = m.design.placement.contact_rotation ? m.contact_rotation(shaft) : 0.0;
+  snap.contact_rotation_deg = extra / deg;
+  snap.inner_pose = m.inner_pose(shaft, extra);
+  snap.outer_pose = m.outer_pose(shaft);
+  for (int k = 0; k < m.zo; ++k) snap.seals.push_back(m.seal(k, snap.inner_pose, snap.outer_pose));
+  for (int k = 0; k < m.zo; ++k) {
+    const Seal& s = snap.seals[k];
+    if (s.gap_mm <= 0)
+      throw GeometryError(fmt::format(
+          "the rotors interfere at shaft angle {:.4f} deg: outer tooth {} enters the inner rotor "
+          "by {:.5f} mm at ({:.4f}, {:.4f}) mm (housing frame){}",
+          shaft_angle_deg, k, -s.gap_mm, s.outer_point.x, s.outer_point.y,
+          m.design.placement.contact_rotation ? "" : "; enable contact_rotation or check the clearances"));
+  }
+  return snap;
+}
+
+Snapshot Pump::evaluate(double shaft_angle_deg) const {
+  const Impl& m = *impl_;
+  Snapshot snap = seals(shaft_angle_deg);
+  const auto& inner = *m.inner;
+  const auto& outer = *m.outer;
+  const std::size_t ni = inner.size(), no = outer.size();
+  const exact::Clipper clipper({m.design.suction.points, m.design.delivery.points});
+  const Pose& ip = snap.inner_pose;
+  const Pose& op = snap.outer_pose;
+  snap.chamber_polygons.resize(m.zo);
+  snap.chambers.resize(m.zo);
+  for (int k = 0; k < m.zo; ++k) {
+    const Seal& a = snap.seals[k];
+    const Seal& b = snap.seals[(k + 1) % m.zo];
+    // Outline, counter-clockwise: along the outer rotor from seal k to seal k+1, across the gap,
+    // back along the inner rotor to seal k, across the gap again.
+    std::vector<Vec2>& poly = snap.chamber_polygons[k];
+    auto push = [&](Vec2 p) {
+      if (poly.empty() || norm2(p - poly.back()) > 1e-24) poly.push_back(p);
+    };
+    push(a.outer_point);
+    for (std::size_t i = (a.outer_segment + 1) % no;; i = (i + 1) % no) {
+      push(op.apply(outer[i]));
+      if (i == b.outer_segment) break;
+    }
+    push(b.outer_point);
+    push(b.inner_point);
+    for (std::size_t i = b.inner_segment;; i = (i + ni - 1) % ni) {
+      if (i == a.inner_segment) break;
+      push(ip.apply(inner[i]));
+    }
+    push(a.inner_point);
+    if (norm2(poly.front() - poly.back()) <= 1e-24) poly.pop_back();
+    if (!exact::is_simple(poly))
+      throw GeometryError(fmt::format(
+          "chamber {} at shaft angle {:.4f} deg is not a simple polygon: the rotors interfere "
+          "between their seals (check profiles, clearances and placement)",
+          k, shaft_angle_deg));
+
+    ChamberFeatures& f = snap.chambers[k];
+    f.area_mm2 = signed_area(poly);
+    f.volume_mm3 = f.area_mm2 * m.design.width_mm;
+    for (std::size_t port = 0; port < 2; ++port) {
+      const exact::Overlap o = clipper.intersect(port, poly);
+      f.port_area_mm2[port] = o.area_mm2;
+      f.port_perimeter_mm[port] = o.perimeter_mm;
+      f.port_dh_mm[port] = o.perimeter_mm > 0 ? 4 * o.area_mm2 / o.perimeter_mm : 0.0;
+    }
+    const int lead = (k + 1) % m.zo;
+    f.gap_height_mm = b.gap_mm;
+    f.gap_length_mm = m.gap_length(lead, b, ip, op);
+    f.gap_inner_radius_mm = norm(b.inner_point - ip.origin);
+    f.gap_outer_radius_mm = norm(b.outer_point - op.origin);
+    const Vec2 along = unit(rotate(outer[(b.outer_segment + 1) % no] - outer[b.outer_segment], op.angle_rad));
+    f.gap_inner_wall_speed_mm_per_rad = dot(perp(b.inner_point - ip.origin), along);
+    f.gap_outer_wall_speed_mm_per_rad = dot(perp(b.outer_point - op.origin), along) * m.zi / m.zo;
+  }
+  return snap;
+}
+
+}  // namespace gerosim::geometry

@@ -1,0 +1,117 @@
+// Pictures of the geometry: feature curves (SVG), rotor snapshots (SVG), chambers for ParaView.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "gerosim/core/atomic_file.hpp"
+#include "gerosim/geometry/audit.hpp"
+#include "gerosim/plot/svg.hpp"
+
+namespace gerosim::geometry {
+
+namespace {
+std::vector<double> column_of(const table::Table& t, const char* name, int dc) {
+  std::vector<double> out;
+  const auto& data = t.column(name).data;
+  for (std::size_t j = 0; j < t.angle.values.size(); ++j) out.push_back(data[t.index(0, j, dc)]);
+  return out;
+}
+
+std::vector<std::pair<double, double>> pairs(const std::vector<Vec2>& pts) {
+  std::vector<std::pair<double, double>> out;
+  for (Vec2 p : pts) out.emplace_back(p.x, p.y);
+  return out;
+}
+}  // namespace
+
+void write_feature_plots(const std::filesystem::path& path, const table::Table& t, int dc) {
+  const auto& x = t.angle.values;
+  using plot::LineChart, plot::Series;
+  std::vector<LineChart> charts;
+  const std::string tag = fmt::format("DC {}", dc);
+  charts.push_back({tag + ": volume (eq. 1 x width)", "shaft angle [deg]", "volume [mm3]",
+                    {{"volume", x, column_of(t, "volume", dc)}}});
+  charts.push_back({tag + ": dV/d(angle)", "shaft angle [deg]", "dV/dangle [mm3/deg]",
+                    {{"dV/dangle", x, column_of(t, "dvolume_dangle", dc)}}});
+  charts.push_back({tag + ": port connection area", "shaft angle [deg]", "area [mm2]",
+                    {{"suction", x, column_of(t, "area_suction", dc)},
+                     {"delivery", x, column_of(t, "area_delivery", dc)}}});
+  charts.push_back({tag + ": hydraulic diameter (eq. 2)", "shaft angle [deg]", "D_H [mm]",
+                    {{"suction", x, column_of(t, "dh_suction", dc)},
+                     {"delivery", x, column_of(t, "dh_delivery", dc)}}});
+  charts.push_back({tag + ": radial gap height h_t to DC " + std::to_string((dc + 1) % t.chambers),
+                    "shaft angle [deg]", "h_t [mm]", {{"h_t", x, column_of(t, "gap_height", dc)}}});
+  charts.push_back({tag + ": equivalent gap length l_t", "shaft angle [deg]", "l_t [mm]",
+                    {{"l_t", x, column_of(t, "gap_length", dc)}}});
+  LineChart all{"volume of every DC", "shaft angle [deg]", "volume [mm3]", {}};
+  for (int k = 0; k < t.chambers; ++k) all.series.push_back({fmt::format("DC {}", k), x, column_of(t, "volume", k)});
+  charts.push_back(all);
+  // Kinematic flow: what an ideal pump would deliver.
+  std::vector<double> q(x.size(), 0.0);
+  for (int k = 0; k < t.chambers; ++k) {
+    const auto dv = column_of(t, "dvolume_dangle", k);
+    for (std::size_t j = 0; j < x.size(); ++j) q[j] += std::max(0.0, -dv[j]) * 360.0 / 1000.0;
+  }
+  charts.push_back({"kinematic delivery flow", "shaft angle [deg]", "flow per shaft speed [cm3/rev]",
+                    {{"sum of -dV/dangle over compressing DCs", x, q}}});
+  write_file_atomically(path, plot::render_svg(charts, 2, 640, 360));
+}
+
+void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, int count) {
+  std::vector<plot::Drawing> drawings;
+  const double pitch = pump.period_deg() / pump.chambers();
+  for (int i = 0; i < count; ++i) {
+    const double angle = pitch * i / count;
+    const Snapshot s = pump.evaluate(angle);
+    plot::Drawing d;
+    d.title = fmt::format("shaft angle {:.2f} deg", angle);
+    const PumpDesign& design = pump.design();
+    d.shapes.push_back({pairs(design.suction.points), "#9ecae1", "#3182bd", 0.5, 1.0, true, "suction"});
+    d.shapes.push_back({pairs(design.delivery.points), "#fcae91", "#de2d26", 0.5, 1.0, true, "delivery"});
+    for (int k = 0; k < pump.chambers(); ++k)
+      d.shapes.push_back({pairs(s.chamber_polygons[k]), plot::palette(k), "#222", 0.35, 0.6, true,
+                          fmt::format("DC{}", k)});
+    d.shapes.push_back({pairs(transformed(design.outer.points, s.outer_pose)), "none", "#000", 0, 1.2, true, ""});
+    d.shapes.push_back({pairs(transformed(design.inner.points, s.inner_pose)), "#bbbbbb", "#000", 0.5, 1.2, true, ""});
+    for (const Seal& seal : s.seals)
+      d.shapes.push_back({pairs({seal.outer_point, seal.inner_point, seal.outer_point + Vec2{0.3, 0.3}}),
+                          "#000", "#000", 1.0, 2.0, false, ""});
+    drawings.push_back(std::move(d));
+  }
+  write_file_atomically(path, plot::render_svg(drawings, 2, 480));
+}
+
+void write_vtk_series(const std::filesystem::path& folder, const Pump& pump, int frames) {
+  nlohmann::json series = {{"file-series-version", "1.0"}, {"files", nlohmann::json::array()}};
+  for (int f = 0; f < frames; ++f) {
+    const double angle = pump.period_deg() * f / frames;
+    const Snapshot s = pump.evaluate(angle);
+    std::string points, polygons, dc_ids, volumes;
+    std::size_t n_points = 0, n_entries = 0;
+    for (int k = 0; k < pump.chambers(); ++k) {
+      const auto& poly = s.chamber_polygons[k];
+      polygons += std::to_string(poly.size());
+      for (Vec2 p : poly) {
+        points += fmt::format("{:.6f} {:.6f} 0\n", p.x, p.y);
+        polygons += " " + std::to_string(n_points++);
+      }
+      polygons += "\n";
+      n_entries += poly.size() + 1;
+      dc_ids += std::to_string(k) + "\n";
+      volumes += fmt::format("{:.6f}\n", s.chambers[k].volume_mm3);
+    }
+    const std::string name = fmt::format("chambers_{:04d}.vtk", f);
+    write_file_atomically(folder / name,
+                          fmt::format("# vtk DataFile Version 3.0\ngerosim chambers at shaft angle {:.4f} deg\n"
+                                      "ASCII\nDATASET POLYDATA\nPOINTS {} double\n{}POLYGONS {} {}\n{}"
+                                      "CELL_DATA {}\nSCALARS dc int 1\nLOOKUP_TABLE default\n{}"
+                                      "SCALARS volume_mm3 double 1\nLOOKUP_TABLE default\n{}",
+                                      angle, n_points, points, pump.chambers(), n_entries, polygons,
+                                      pump.chambers(), dc_ids, volumes));
+    series["files"].push_back({{"name", name}, {"time", angle}});
+  }
+  write_file_atomically(folder / "chambers.vtk.series", series.dump(1));
+}
+
+}  // namespace gerosim::geometry

@@ -1,0 +1,176 @@
+#include "gerosim/plot/svg.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace gerosim::plot {
+
+namespace {
+
+const char* const colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                               "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+std::string escape(const std::string& text) {
+  std::string out;
+  for (char c : text) {
+    switch (c) {
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '&': out += "&amp;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+// "Nice" tick step (1, 2 or 5 times a power of ten) giving about `target` ticks over span.
+double nice_step(double span, int target) {
+  const double raw = span / std::max(target, 1);
+  const double power = std::pow(10.0, std::floor(std::log10(raw)));
+  const double fraction = raw / power;
+  const double nice = fraction < 1.5 ? 1 : fraction < 3 ? 2 : fraction < 7 ? 5 : 10;
+  return nice * power;
+}
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  void add(double v) {
+    if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  }
+  void settle() {
+    if (!std::isfinite(lo)) lo = 0, hi = 1;
+    if (hi - lo < 1e-12 * std::max(1.0, std::abs(hi))) {
+      const double pad = std::max(1e-9, std::abs(hi) * 0.05 + 1e-9);
+      lo -= pad, hi += pad;
+    }
+  }
+};
+
+std::string tick_label(double v, double step) {
+  if (std::abs(v) < step * 1e-6) v = 0;
+  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  if (std::abs(v) >= 1e5 || (std::abs(v) < 1e-3 && v != 0)) return fmt::format("{:.3g}", v);
+  return fmt::format("{:.{}f}", v, decimals);
+}
+
+void render_chart(std::string& svg, const LineChart& chart, double ox, double oy, double w, double h) {
+  const double left = ox + 70, right = ox + w - 20, top = oy + 30, bottom = oy + h - 50;
+  Range xr, yr;
+  for (const Series& s : chart.series) {
+    for (double v : s.x) xr.add(v);
+    for (double v : s.y) yr.add(v);
+  }
+  xr.settle(), yr.settle();
+  const double ystep = nice_step(yr.hi - yr.lo, 6);
+  yr.lo = std::floor(yr.lo / ystep) * ystep, yr.hi = std::ceil(yr.hi / ystep) * ystep;
+  const double xstep = nice_step(xr.hi - xr.lo, 8);
+  auto px = [&](double x) { return left + (x - xr.lo) / (xr.hi - xr.lo) * (right - left); };
+  auto py = [&](double y) { return bottom - (y - yr.lo) / (yr.hi - yr.lo) * (bottom - top); };
+
+  svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" stroke="#999"/>)"
+                     "\n", left, top, right - left, bottom - top);
+  for (double t = std::ceil(xr.lo / xstep) * xstep; t <= xr.hi + 1e-9 * xstep; t += xstep) {
+    svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#e5e5e5"/>)"
+                       R"(<text x="{0:.1f}" y="{3:.1f}" text-anchor="middle">{4}</text>)" "\n",
+                       px(t), top, bottom, bottom + 16, tick_label(t, xstep));
+  }
+  for (double t = yr.lo; t <= yr.hi + 1e-9 * ystep; t += ystep) {
+    svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{2:.1f}" y2="{1:.1f}" stroke="#e5e5e5"/>)"
+                       R"(<text x="{3:.1f}" y="{4:.1f}" text-anchor="end">{5}</text>)" "\n",
+                       left, py(t), right, left - 5, py(t) + 4, tick_label(t, ystep));
+  }
+  svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold">{}</text>)" "\n",
+                     (left + right) / 2, oy + 18, escape(chart.title));
+  svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{}</text>)" "\n",
+                     (left + right) / 2, bottom + 36, escape(chart.x_label));
+  svg += fmt::format(R"~(<text transform="translate({:.1f},{:.1f}) rotate(-90)" text-anchor="middle">{}</text>)~" "\n",
+                     ox + 16, (top + bottom) / 2, escape(chart.y_label));
+  for (std::size_t i = 0; i < chart.series.size(); ++i) {
+    const Series& s = chart.series[i];
+    const std::string colour = s.colour.empty() ? colours[i % std::size(colours)] : s.colour;
+    std::string path;
+    bool pen_down = false;
+    for (std::size_t j = 0; j < std::min(s.x.size(), s.y.size()); ++j) {
+      if (!std::isfinite(s.x[j]) || !std::isfinite(s.y[j])) {
+        pen_down = false;
+        continue;
+      }
+      path += fmt::format("{}{:.2f},{:.2f} ", pen_down ? 'L' : 'M', px(s.x[j]), py(s.y[j]));
+      pen_down = true;
+    }
+    svg += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>)" "\n", path,
+                       colour, s.dashed ? R"( stroke-dasharray="5,3")" : "");
+    if (!s.label.empty() && chart.series.size() > 1) {
+      const double ly = top + 14 + 15 * static_cast<double>(i);
+      svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="2"/>)"
+                         R"(<text x="{:.1f}" y="{:.1f}">{}</text>)" "\n",
+                         right - 150, ly - 4, right - 130, ly - 4, colour, right - 125, ly, escape(s.label));
+    }
+  }
+}
+
+std::string open_svg(double width, double height) {
+  return fmt::format(R"(<?xml version="1.0" encoding="UTF-8"?>)" "\n"
+                     R"(<svg xmlns="http://www.w3.org/2000/svg" width="{0:.0f}" height="{1:.0f}" viewBox="0 0 {0:.0f} {1:.0f}" font-family="sans-serif" font-size="12">)"
+                     "\n" R"(<rect width="100%" height="100%" fill="white"/>)" "\n",
+                     width, height);
+}
+
+}  // namespace
+
+const char* palette(std::size_t i) { return colours[i % std::size(colours)]; }
+
+std::string render_svg(const std::vector<LineChart>& charts, int columns, int cell_width, int cell_height) {
+  columns = std::max(1, columns);
+  const int rows = (static_cast<int>(charts.size()) + columns - 1) / columns;
+  std::string svg = open_svg(columns * cell_width, std::max(rows, 1) * cell_height);
+  for (std::size_t i = 0; i < charts.size(); ++i)
+    render_chart(svg, charts[i], (static_cast<int>(i) % columns) * cell_width,
+                 (static_cast<int>(i) / columns) * cell_height, cell_width, cell_height);
+  return svg + "</svg>\n";
+}
+
+std::string render_svg(const std::vector<Drawing>& drawings, int columns, int cell_size) {
+  columns = std::max(1, columns);
+  const int rows = (static_cast<int>(drawings.size()) + columns - 1) / columns;
+  std::string svg = open_svg(columns * cell_size, std::max(rows, 1) * cell_size);
+  for (std::size_t i = 0; i < drawings.size(); ++i) {
+    const Drawing& d = drawings[i];
+    const double ox = (static_cast<int>(i) % columns) * cell_size;
+    const double oy = (static_cast<int>(i) / columns) * cell_size;
+    Range xr, yr;
+    for (const Shape& s : d.shapes)
+      for (auto [x, y] : s.points) xr.add(x), yr.add(y);
+    xr.settle(), yr.settle();
+    const double span = std::max(xr.hi - xr.lo, yr.hi - yr.lo);
+    const double scale = (cell_size - 40) / span;
+    const double cx = (xr.lo + xr.hi) / 2, cy = (yr.lo + yr.hi) / 2;
+    auto px = [&](double x) { return ox + cell_size / 2.0 + (x - cx) * scale; };
+    auto py = [&](double y) { return oy + cell_size / 2.0 + 10 - (y - cy) * scale; };  // y up
+    svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold">{}</text>)" "\n",
+                       ox + cell_size / 2.0, oy + 16, escape(d.title));
+    for (const Shape& s : d.shapes) {
+      std::string pts;
+      double sx = 0, sy = 0;
+      for (auto [x, y] : s.points) {
+        pts += fmt::format("{:.2f},{:.2f} ", px(x), py(y));
+        sx += x, sy += y;
+      }
+      svg += fmt::format(R"(<{} points="{}" fill="{}" fill-opacity="{}" stroke="{}" stroke-width="{}"/>)" "\n",
+                         s.closed ? "polygon" : "polyline", pts, s.closed ? s.fill : "none",
+                         s.fill_opacity, s.stroke, s.stroke_width_px);
+      if (!s.label.empty() && !s.points.empty()) {
+        const double n = static_cast<double>(s.points.size());
+        svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="10">{}</text>)" "\n",
+                           px(sx / n), py(sy / n) + 3, escape(s.label));
+      }
+    }
+  }
+  return svg + "</svg>\n";
+}
+
+}  // namespace gerosim::plot

@@ -1,0 +1,254 @@
+#include "gerosim/table/table.hpp"
+
+#include <fmt/format.h>
+
+#include <bit>
+#include <boost/crc.hpp>
+#include <boost/endian/conversion.hpp>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/error.hpp"
+
+namespace gerosim::table {
+
+namespace {
+
+using nlohmann::json;
+
+constexpr char magic[8] = {'G', 'E', 'R', 'O', 'T', 'B', 'L', '\n'};
+constexpr std::uint32_t byte_order_mark = 0x01020304u;
+constexpr std::size_t fixed_header_bytes = 24;
+
+// All multi-byte values are little-endian on disk, whatever the host.
+template <class T>
+void put(std::string& out, T value) {
+  boost::endian::native_to_little_inplace(value);
+  out.append(reinterpret_cast<const char*>(&value), sizeof value);
+}
+void put_double(std::string& out, double value) { put(out, std::bit_cast<std::uint64_t>(value)); }
+
+template <class T>
+T get(const std::string& in, std::size_t offset) {
+  T value;
+  std::memcpy(&value, in.data() + offset, sizeof value);
+  return boost::endian::little_to_native(value);
+}
+double get_double(const std::string& in, std::size_t offset) {
+  return std::bit_cast<double>(get<std::uint64_t>(in, offset));
+}
+
+std::uint32_t crc32(const char* data, std::size_t size) {
+  boost::crc_32_type crc;
+  crc.process_bytes(data, size);
+  return crc.checksum();
+}
+
+json axis_json(const Axis& axis) {
+  return {{"name", axis.name}, {"unit", axis.unit}, {"size", axis.values.size()},
+          {"period", axis.period}};
+}
+
+void check_axis(const Axis& axis, std::vector<std::string>& problems) {
+  if (axis.name.empty()) problems.push_back("an axis has no name");
+  if (axis.values.empty()) problems.push_back(fmt::format("axis '{}' is empty", axis.name));
+  for (std::size_t i = 0; i < axis.values.size(); ++i) {
+    if (!std::isfinite(axis.values[i])) {
+      problems.push_back(fmt::format("axis '{}' value {} is not finite", axis.name, i));
+    } else if (i > 0 && !(axis.values[i] > axis.values[i - 1])) {
+      problems.push_back(
+          fmt::format("axis '{}' is not strictly increasing at index {}", axis.name, i));
+      break;
+    }
+  }
+  if (axis.period < 0 || !std::isfinite(axis.period))
+    problems.push_back(fmt::format("axis '{}' has an invalid period {}", axis.name, axis.period));
+  if (axis.period > 0 && !axis.values.empty() &&
+      axis.values.back() - axis.values.front() >= axis.period)
+    problems.push_back(fmt::format("periodic axis '{}' spans its whole period: the last value "
+                                   "must lie before first + period",
+                                   axis.name));
+}
+
+}  // namespace
+
+std::size_t Table::position_count() const {
+  std::size_t count = 1;
+  for (const Axis& axis : position_axes) count *= axis.values.size();
+  return count;
+}
+
+const Column* Table::find_column(const std::string& name) const {
+  for (const Column& column : columns)
+    if (column.name == name) return &column;
+  return nullptr;
+}
+
+const Column& Table::column(const std::string& name) const {
+  if (const Column* found = find_column(name)) return *found;
+  throw InputError(fmt::format("table has no column '{}'", name));
+}
+
+Column& Table::add_column(std::string name, std::string unit) {
+  columns.push_back({std::move(name), std::move(unit), std::vector<double>(values_per_column())});
+  return columns.back();
+}
+
+std::vector<std::string> Table::validate() const {
+  std::vector<std::string> problems;
+  check_axis(angle, problems);
+  if (angle.period <= 0) problems.push_back("the angle axis must be periodic (period > 0)");
+  for (const Axis& axis : position_axes) check_axis(axis, problems);
+  if (chambers <= 0) problems.push_back(fmt::format("chamber count {} must be > 0", chambers));
+  if (json::accept(header_json) == false || !json::parse(header_json).is_object())
+    problems.push_back("header_json is not a JSON object");
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const Column& column = columns[c];
+    if (column.name.empty()) problems.push_back(fmt::format("column {} has no name", c));
+    for (std::size_t d = 0; d < c; ++d)
+      if (columns[d].name == column.name)
+        problems.push_back(fmt::format("column name '{}' appears twice", column.name));
+    if (column.data.size() != values_per_column()) {
+      problems.push_back(fmt::format("column '{}' has {} values, expected {}", column.name,
+                                     column.data.size(), values_per_column()));
+      continue;
+    }
+    for (std::size_t i = 0; i < column.data.size(); ++i)
+      if (!std::isfinite(column.data[i])) {
+        problems.push_back(fmt::format("column '{}' has a non-finite value at index {}",
+                                       column.name, i));
+        break;
+      }
+  }
+  return problems;
+}
+
+void write_table(const std::filesystem::path& path, const Table& table) {
+  if (auto problems = table.validate(); !problems.empty()) {
+    std::string joined;
+    for (const auto& p : problems) joined += "\n  - " + p;
+    throw InputError(fmt::format("{}: refusing to write an invalid table:{}", path.string(), joined));
+  }
+  json header;
+  header["layout"]["chambers"] = table.chambers;
+  header["layout"]["angle_axis"] = axis_json(table.angle);
+  header["layout"]["position_axes"] = json::array();
+  for (const Axis& axis : table.position_axes)
+    header["layout"]["position_axes"].push_back(axis_json(axis));
+  header["layout"]["columns"] = json::array();
+  for (const Column& column : table.columns)
+    header["layout"]["columns"].push_back({{"name", column.name}, {"unit", column.unit}});
+  header["info"] = json::parse(table.header_json);
+  std::string header_text = header.dump(1);
+  while ((fixed_header_bytes + header_text.size()) % 8 != 0) header_text.push_back(' ');
+
+  std::string bytes(magic, sizeof magic);
+  put<std::uint16_t>(bytes, format_major);
+  put<std::uint16_t>(bytes, format_minor);
+  put<std::uint32_t>(bytes, byte_order_mark);
+  put<std::uint64_t>(bytes, header_text.size());
+  bytes += header_text;
+  for (double v : table.angle.values) put_double(bytes, v);
+  for (const Axis& axis : table.position_axes)
+    for (double v : axis.values) put_double(bytes, v);
+  for (const Column& column : table.columns)
+    for (double v : column.data) put_double(bytes, v);
+  put<std::uint32_t>(bytes, crc32(bytes.data(), bytes.size()));
+  write_file_atomically(path, bytes);
+}
+
+Table read_table(const std::filesystem::path& path) {
+  const std::string where = path.string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(fmt::format("{}: cannot open table file", where));
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto fail = [&](const std::vector<std::string>& problems) {
+    std::string joined;
+    for (const auto& p : problems) joined += "\n  - " + p;
+    throw InputError(fmt::format("{}: not a valid gerosim table:{}", where, joined));
+  };
+  if (bytes.size() < fixed_header_bytes + 4 || std::memcmp(bytes.data(), magic, sizeof magic) != 0)
+    fail({"missing the 'GEROTBL' magic bytes at offset 0 (not a gerosim table, or empty)"});
+  const auto major = get<std::uint16_t>(bytes, 8);
+  const auto minor = get<std::uint16_t>(bytes, 10);
+  if (major != format_major)
+    fail({fmt::format("format version {}.{} is not readable by this gerosim (it reads major "
+                      "version {}); rebuild the table with this version's gerosim-geom",
+                      major, minor, format_major)});
+  std::vector<std::string> problems;
+  if (get<std::uint32_t>(bytes, 12) != byte_order_mark)
+    problems.push_back("byte-order mark is wrong (file corrupt or written with another byte order)");
+  const std::uint32_t stored_crc = get<std::uint32_t>(bytes, bytes.size() - 4);
+  const std::uint32_t actual_crc = crc32(bytes.data(), bytes.size() - 4);
+  if (stored_crc != actual_crc)
+    problems.push_back(fmt::format("checksum mismatch (stored {:08x}, computed {:08x}): the file "
+                                   "is truncated or corrupt",
+                                   stored_crc, actual_crc));
+  const auto header_size = get<std::uint64_t>(bytes, 16);
+  if (header_size > bytes.size() - fixed_header_bytes - 4) {
+    problems.push_back(fmt::format("header length {} exceeds the file size {}", header_size,
+                                   bytes.size()));
+    fail(problems);
+  }
+  json header = json::parse(bytes.begin() + fixed_header_bytes,
+                            bytes.begin() + fixed_header_bytes + static_cast<long>(header_size),
+                            nullptr, false);
+  if (header.is_discarded() || !header.is_object()) {
+    problems.push_back("the JSON header does not parse");
+    fail(problems);
+  }
+  Table table;
+  std::size_t offset = fixed_header_bytes + header_size;
+  std::size_t value_count = 0;
+  try {
+    const json& layout = header.at("layout");
+    table.chambers = layout.at("chambers").get<int>();
+    auto read_axis_meta = [](const json& j) {
+      Axis axis;
+      axis.name = j.at("name").get<std::string>();
+      axis.unit = j.at("unit").get<std::string>();
+      axis.values.resize(j.at("size").get<std::size_t>());
+      axis.period = j.value("period", 0.0);
+      return axis;
+    };
+    table.angle = read_axis_meta(layout.at("angle_axis"));
+    for (const json& j : layout.at("position_axes")) table.position_axes.push_back(read_axis_meta(j));
+    value_count += table.angle.values.size();
+    for (const Axis& axis : table.position_axes) value_count += axis.values.size();
+    for (const json& j : layout.at("columns")) {
+      table.columns.push_back({j.at("name").get<std::string>(), j.at("unit").get<std::string>(), {}});
+      value_count += table.values_per_column();
+    }
+    table.header_json = header.value("info", json::object()).dump();
+  } catch (const json::exception& e) {
+    problems.push_back(fmt::format("header is missing a required key: {}", e.what()));
+    fail(problems);
+  }
+  const std::size_t expected = offset + 8 * value_count + 4;
+  if (bytes.size() != expected) {
+    problems.push_back(fmt::format("file has {} bytes but its header describes {} (truncated?)",
+                                   bytes.size(), expected));
+    fail(problems);
+  }
+  auto read_values = [&](std::vector<double>& values) {
+    for (double& v : values) {
+      v = get_double(bytes, offset);
+      offset += 8;
+    }
+  };
+  read_values(table.angle.values);
+  for (Axis& axis : table.position_axes) read_values(axis.values);
+  for (Column& column : table.columns) {
+    column.data.resize(table.values_per_column());
+    read_values(column.data);
+  }
+  for (auto& p : table.validate()) problems.push_back(p);
+  if (!problems.empty()) fail(problems);
+  return table;
+}
+
+}  // namespace gerosim::table

@@ -25,15 +25,6 @@ double wrap_angle(double a) {  // to [-pi, pi)
   return a - 2 * pi * std::floor((a + pi) / (2 * pi));
 }
 
-// Vertex of the parabola through three samples (s, d), clamped to [sa, sc]; sb if not convex.
-double parabola_minimum(double sa, double da, double sb, double db, double sc, double dc) {
-  const double p = (sb - sa) * (db - dc), q = (sb - sc) * (db - da);
-  const double denominator = p - q;
-  if (!(std::abs(denominator) > 1e-300)) return sb;
-  const double shift = 0.5 * ((sb - sa) * p - (sb - sc) * q) / denominator;
-  if (!std::isfinite(shift)) return sb;
-  return std::clamp(sb - shift, sa, sc);
-}
 }  // namespace
 
 struct Pump::Impl {
@@ -124,21 +115,48 @@ struct Pump::Impl {
     for (std::size_t i = lo; i <= hi; ++i)
       if (search.distance_at(i) < search.distance_at(best)) best = i;
     const auto& ws = window_s[k];
-    double s_star = ws[best];
-    if (best > 0 && best + 1 < n) {
-      const double da = search.distance_at(best - 1), db = search.distance_at(best),
-                   dc = search.distance_at(best + 1);
-      const double s_best = parabola_minimum(ws[best - 1], da, ws[best], db, ws[best + 1], dc);
-      const bool right = dc < da;
-      const std::size_t j = right ? best + 1 : best - 1;  // runner-up neighbour
-      const double d_runner = right ? dc : da, d_other = right ? da : dc;
-      double s_runner = s_best;
-      if (j > 0 && j + 1 < n)
-        s_runner = parabola_minimum(ws[j - 1], search.distance_at(j - 1), ws[j], d_runner, ws[j + 1],
-                                    search.distance_at(j + 1));
-      const double spread = d_other - db;
-      const double w = spread > 0 ? 0.5 * (d_other - d_runner) / spread : 0.0;
-      s_star = (1 - w) * s_best + w * s_runner;
+    // Smooth local model of the gap: weighted least-squares quadratic d(s) = c0 + c1 u + c2 u^2
+    // over +-4 vertex spacings with biweight weights (zero, with zero slope, at the window edge,
+    // so that vertices enter and leave the fit continuously), re-centred on its own minimum
+    // until it settles. Sampling noise of the polylines (chord sagitta, ~1e-4 mm at 0.1 mm
+    // spacing on a 6 mm arc) averages out instead of jerking the seal from vertex to vertex.
+    const double spacing = ws.back() / static_cast<double>(n - 1);
+    const double half_width = 4 * spacing;
+    double s_star = ws[best], fitted_gap = search.distance_at(best);
+    for (int iteration = 0; iteration < 8; ++iteration) {
+      double m[3][3] = {}, r[3] = {};
+      const auto first = static_cast<std::size_t>(std::lower_bound(ws.begin(), ws.end(), s_star - half_width) - ws.begin());
+      int used = 0;
+      for (std::size_t i = first; i < n && ws[i] < s_star + half_width; ++i) {
+        const double u = ws[i] - s_star, x = u / half_width;
+        const double w = (1 - x * x) * (1 - x * x);
+        const double basis[3] = {1, u, u * u};
+        for (int p = 0; p < 3; ++p) {
+          r[p] += w * basis[p] * search.distance_at(i);
+          for (int q = 0; q < 3; ++q) m[p][q] += w * basis[p] * basis[q];
+        }
+        ++used;
+      }
+      if (used < 4) break;  // at the end of the window (a corner seal): keep the vertex
+      // Solve the 3x3 normal equations by Cramer's rule (well conditioned: u scaled by spacing).
+      auto det3 = [](const double a[3][3]) {
+        return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
+               a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
+      };
+      const double det = det3(m);
+      if (!(std::abs(det) > 0)) break;
+      double c[3];
+      for (int col = 0; col < 3; ++col) {
+        double t[3][3];
+        for (int p = 0; p < 3; ++p)
+          for (int q = 0; q < 3; ++q) t[p][q] = q == col ? r[p] : m[p][q];
+        c[col] = det3(t) / det;
+      }
+      if (!(c[2] > 0)) break;  // no interior minimum: keep the current point
+      const double shift = std::clamp(-c[1] / (2 * c[2]), -spacing, spacing);
+      fitted_gap = c[0] + c[1] * shift + c[2] * shift * shift;
+      s_star = std::clamp(s_star + shift, ws.front(), ws.back());
+      if (std::abs(shift) < 1e-12 * spacing) break;
     }
     const auto [i, u] = search.locate(s_star);
     const Vec2 q_outer = search.point_at(s_star);
@@ -149,6 +167,7 @@ struct Pump::Impl {
     seal.outer_point = q_house;
     seal.inner_point = ip.apply(hit.point);
     seal.gap_mm = gap;
+    seal.smooth_gap_mm = fitted_gap;
     seal.outer_segment = (window_start[k] + i) % outer->size();
     seal.outer_t = u;
     seal.inner_segment = hit.segment;

@@ -39,7 +39,10 @@ struct PumpDesign {
 /// Minimum-distance point pair between the rotors at one outer tooth.
 struct Seal {
   Vec2 outer_point, inner_point;  ///< housing frame, mm
-  double gap_mm = 0;              ///< signed: < 0 means the rotors overlap there
+  double gap_mm = 0;              ///< signed distance of the polylines: < 0 means overlap
+  /// Minimum of the smooth local model of the gap (weighted quadratic fit along the outer
+  /// profile): the polylines' chord noise averaged out. This is the h_t of the tables.
+  double smooth_gap_mm = 0;
   std::size_t outer_segment = 0;  ///< outer polyline segment holding outer_point
   double outer_t = 0;
   std::size_t inner_segment = 0;

@@ -115,7 +115,7 @@ std::string audit_json(const Audit& a, const Pump* pump) {
                                   {"kind", f.kind},
                                   {"from_deg", f.from_deg},
                                   {"to_deg", f.to_deg},
-                                  {f.kind == "trapped" ? "volume_change_mm3" : "min_open_area_mm2", f.worst}});
+                                  {f.kind == "trapped" ? "volume_change_mm3" : "smaller_port_area_max_mm2", f.worst}});
   if (pump) {
     const PumpDesign& d = pump->design();
     auto profile = [](const Profile& p) {
@@ -159,7 +159,7 @@ std::string audit_text(const Audit& a) {
   for (const auto& f : a.faults)
     s += fmt::format("port timing: DC {} {} from {:.2f} to {:.2f} deg ({} {:.4g})\n", f.dc,
                      f.kind == "trapped" ? "trapped (no port)" : "open to both ports", f.from_deg, f.to_deg,
-                     f.kind == "trapped" ? "volume change mm3" : "min open area mm2", f.worst);
+                     f.kind == "trapped" ? "volume change mm3" : "up to mm2 open to the smaller port", f.worst);
   return s;
 }
 

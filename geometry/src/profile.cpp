@@ -42,9 +42,6 @@ std::vector<Vec2> transformed(const std::vector<Vec2>& points, const Pose& pose)
   return out;
 }
 
-namespace {
-// Locates one crossing of non-adjacent segments for the error message (only called once the
-// exact test has said the polygon is not simple, so O(n^2) is fine).
 std::string describe_crossing(const std::vector<Vec2>& pts) {
   const std::size_t n = pts.size();
   for (std::size_t i = 0; i < n; ++i)
@@ -65,7 +62,6 @@ std::string describe_crossing(const std::vector<Vec2>& pts) {
     }
   return "it touches itself";
 }
-}  // namespace
 
 std::vector<std::string> profile_problems(const Profile& profile) {
   std::vector<std::string> problems;

@@ -172,13 +172,40 @@ struct Pump::Impl {
     seal.outer_t = u;
     seal.inner_segment = hit.segment;
     seal.inner_t = hit.t;
+    seal.clearance_mm = std::min({gap, search.distance_at(best), inner_vertex_clearance(k, seal, ip, op)});
     return seal;
+  }
+
+  // The other half of the polyline-to-polyline distance: inner vertices near the seal against
+  // the outer segments near it. Where the inner profile is concave its chords bulge towards the
+  // outer tooth, so near a contact an inner vertex can cross an outer chord although every
+  // outer vertex is still clear of the inner polyline. Negative inside the outer rotor.
+  double inner_vertex_clearance(int k, const Seal& seal, const Pose& ip, const Pose& op) const {
+    constexpr long reach = 6;
+    const auto ni = static_cast<long>(inner->size()), no = static_cast<long>(outer->size());
+    double best = std::numeric_limits<double>::infinity();
+    for (long dj = -reach; dj <= reach + 1; ++dj) {
+      const long j = ((static_cast<long>(seal.inner_segment) + dj) % ni + ni) % ni;
+      const Vec2 p = op.inverse(ip.apply((*inner)[j]));  // inner vertex in the outer frame
+      double nearest = std::numeric_limits<double>::infinity(), sign = 1;
+      for (long di = -reach; di <= reach; ++di) {
+        const long i = ((static_cast<long>(seal.outer_segment) + di) % no + no) % no;
+        const Vec2 a = (*outer)[i], b = (*outer)[(i + 1) % no];
+        const Vec2 ab = b - a;
+        const double t = std::clamp(dot(p - a, ab) / norm2(ab), 0.0, 1.0);
+        const double d = norm(p - (a + t * ab));
+        if (d < nearest) nearest = d, sign = cross(ab, p - a) >= 0 ? 1.0 : -1.0;
+      }
+      best = std::min(best, sign * nearest);
+    }
+    (void)k;
+    return best;
   }
 
   double min_gap(double shaft_rad, double extra_rad) const {
     const Pose ip = inner_pose(shaft_rad, extra_rad), op = outer_pose(shaft_rad);
     double g = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < zo; ++k) g = std::min(g, seal(k, ip, op).gap_mm);
+    for (int k = 0; k < zo; ++k) g = std::min(g, seal(k, ip, op).clearance_mm);
     return g;
   }
 
@@ -362,11 +389,11 @@ Snapshot Pump::seals(double shaft_angle_deg) const {
   for (int k = 0; k < m.zo; ++k) snap.seals.push_back(m.seal(k, snap.inner_pose, snap.outer_pose));
   for (int k = 0; k < m.zo; ++k) {
     const Seal& s = snap.seals[k];
-    if (s.gap_mm <= 0)
+    if (s.clearance_mm <= 0)
       throw GeometryError(fmt::format(
           "the rotors interfere at shaft angle {:.4f} deg: outer tooth {} enters the inner rotor "
           "by {:.5f} mm at ({:.4f}, {:.4f}) mm (housing frame){}",
-          shaft_angle_deg, k, -s.gap_mm, s.outer_point.x, s.outer_point.y,
+          shaft_angle_deg, k, -s.clearance_mm, s.outer_point.x, s.outer_point.y,
           m.design.placement.contact_rotation ? "" : "; enable contact_rotation or check the clearances"));
   }
   return snap;
@@ -407,9 +434,9 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
     if (norm2(poly.front() - poly.back()) <= 1e-24) poly.pop_back();
     if (!exact::is_simple(poly))
       throw GeometryError(fmt::format(
-          "chamber {} at shaft angle {:.4f} deg is not a simple polygon: the rotors interfere "
+          "chamber {} at shaft angle {:.4f} deg is not a simple polygon ({}): the rotors interfere "
           "between their seals (check profiles, clearances and placement)",
-          k, shaft_angle_deg));
+          k, shaft_angle_deg, describe_crossing(poly)));
 
     ChamberFeatures& f = snap.chambers[k];
     f.area_mm2 = signed_area(poly);

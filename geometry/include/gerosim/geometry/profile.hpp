@@ -21,6 +21,9 @@ double perimeter(const std::vector<Vec2>& polygon);
 /// crossing point). Uses an O(n log n) sweep; exact orientation predicates.
 std::vector<std::string> profile_problems(const Profile& profile);
 
+/// Where a polygon that is not simple crosses itself, for error messages (O(n^2)).
+std::string describe_crossing(const std::vector<Vec2>& polygon);
+
 /// Removes a repeated closing point and consecutive duplicates, makes the profile CCW, then
 /// throws InputError listing profile_problems() if any remain. `what` names the role
 /// ("inner rotor") in the message.

@@ -43,6 +43,9 @@ struct Seal {
   /// Minimum of the smooth local model of the gap (weighted quadratic fit along the outer
   /// profile): the polylines' chord noise averaged out. This is the h_t of the tables.
   double smooth_gap_mm = 0;
+  /// Smallest sampled distance near the seal (<= gap_mm): what interference checks and the
+  /// contact rotation use, so that a contact never hides a small overlap beside the seal.
+  double clearance_mm = 0;
   std::size_t outer_segment = 0;  ///< outer polyline segment holding outer_point
   double outer_t = 0;
   std::size_t inner_segment = 0;

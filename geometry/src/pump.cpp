@@ -39,6 +39,7 @@ struct Pump::Impl {
   // with cumulative arc length from the window start.
   std::vector<std::size_t> window_start, window_size;
   std::vector<std::vector<double>> window_s;
+  double outer_spacing = 0;  // mean vertex spacing of the outer profile (mm)
 
   Pose inner_pose(double shaft_rad, double extra_rad) const {
     const Placement& p = design.placement;
@@ -111,24 +112,31 @@ struct Pump::Impl {
     std::size_t best = 0;
     for (std::size_t i = 0; i < n; i += stride)
       if (search.distance_at(i) < search.distance_at(best)) best = i;
-    const std::size_t lo = best >= stride ? best - stride : 0, hi = std::min(n - 1, best + stride);
-    for (std::size_t i = lo; i <= hi; ++i)
+    const std::size_t fine_lo = best >= stride ? best - stride : 0, fine_hi = std::min(n - 1, best + stride);
+    for (std::size_t i = fine_lo; i <= fine_hi; ++i)
       if (search.distance_at(i) < search.distance_at(best)) best = i;
     const auto& ws = window_s[k];
     // Smooth local model of the gap: weighted least-squares quadratic d(s) = c0 + c1 u + c2 u^2
-    // over +-4 vertex spacings with biweight weights (zero, with zero slope, at the window edge,
-    // so that vertices enter and leave the fit continuously), re-centred on its own minimum
-    // until it settles. Sampling noise of the polylines (chord sagitta, ~1e-4 mm at 0.1 mm
-    // spacing on a 6 mm arc) averages out instead of jerking the seal from vertex to vertex.
-    const double spacing = ws.back() / static_cast<double>(n - 1);
+    // (u = s - centre) over +-4 vertex spacings with biweight weights, which vanish with zero
+    // slope at the window edge so that vertices enter and leave the fit continuously. The seal
+    // is the centre at which the fitted slope c1 vanishes, found by bracketing: a root, unlike
+    // a fixed-point iteration from the discrete minimum, does not depend on which of two tied
+    // vertices the search started from. Sampling noise of the polylines (chord sagitta, ~1e-4
+    // mm at 0.1 mm spacing on a 6 mm arc) averages out instead of jerking the seal from vertex
+    // to vertex.
+    const double spacing = outer_spacing;  // one value for all teeth: alike teeth, alike seals
     const double half_width = 4 * spacing;
-    double s_star = ws[best], fitted_gap = search.distance_at(best);
-    for (int iteration = 0; iteration < 8; ++iteration) {
+    struct Fit {
+      bool ok = false;
+      double c[3] = {0, 0, 0};
+    };
+    auto fit_at = [&](double centre) {
+      Fit f;
       double m[3][3] = {}, r[3] = {};
-      const auto first = static_cast<std::size_t>(std::lower_bound(ws.begin(), ws.end(), s_star - half_width) - ws.begin());
+      const auto first = static_cast<std::size_t>(std::lower_bound(ws.begin(), ws.end(), centre - half_width) - ws.begin());
       int used = 0;
-      for (std::size_t i = first; i < n && ws[i] < s_star + half_width; ++i) {
-        const double u = ws[i] - s_star, x = u / half_width;
+      for (std::size_t i = first; i < n && ws[i] < centre + half_width; ++i) {
+        const double u = (ws[i] - centre) / spacing, x = (ws[i] - centre) / half_width;
         const double w = (1 - x * x) * (1 - x * x);
         const double basis[3] = {1, u, u * u};
         for (int p = 0; p < 3; ++p) {
@@ -137,26 +145,49 @@ struct Pump::Impl {
         }
         ++used;
       }
-      if (used < 4) break;  // at the end of the window (a corner seal): keep the vertex
-      // Solve the 3x3 normal equations by Cramer's rule (well conditioned: u scaled by spacing).
+      if (used < 4) return f;  // at the end of the window (a corner seal)
       auto det3 = [](const double a[3][3]) {
         return a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) +
                a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
       };
       const double det = det3(m);
-      if (!(std::abs(det) > 0)) break;
-      double c[3];
-      for (int col = 0; col < 3; ++col) {
+      if (!(std::abs(det) > 0)) return f;
+      for (int col = 0; col < 3; ++col) {  // Cramer's rule on the 3x3 normal equations
         double t[3][3];
         for (int p = 0; p < 3; ++p)
           for (int q = 0; q < 3; ++q) t[p][q] = q == col ? r[p] : m[p][q];
-        c[col] = det3(t) / det;
+        f.c[col] = det3(t) / det;
       }
-      if (!(c[2] > 0)) break;  // no interior minimum: keep the current point
-      const double shift = std::clamp(-c[1] / (2 * c[2]), -spacing, spacing);
-      fitted_gap = c[0] + c[1] * shift + c[2] * shift * shift;
-      s_star = std::clamp(s_star + shift, ws.front(), ws.back());
-      if (std::abs(shift) < 1e-12 * spacing) break;
+      f.ok = f.c[2] > 0;
+      return f;
+    };
+    double s_star = ws[best], fitted_gap = search.distance_at(best);
+    double lo = std::max(ws.front(), ws[best] - spacing), hi = std::min(ws.back(), ws[best] + spacing);
+    Fit f_lo = fit_at(lo), f_hi = fit_at(hi);
+    if (f_lo.ok && f_hi.ok && f_lo.c[1] < 0 && f_hi.c[1] > 0) {
+      double g_lo = f_lo.c[1], g_hi = f_hi.c[1];
+      int side = 0;
+      for (int it = 0; it < 100 && hi - lo > 1e-13 * spacing; ++it) {  // Illinois regula falsi
+        const double mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+        const Fit f = fit_at(mid);
+        if (!f.ok) break;
+        if (f.c[1] == 0) {
+          lo = hi = mid;
+          break;
+        }
+        if (f.c[1] > 0) {
+          hi = mid, g_hi = f.c[1];
+          if (side == -1) g_lo /= 2;
+          side = -1;
+        } else {
+          lo = mid, g_lo = f.c[1];
+          if (side == +1) g_hi /= 2;
+          side = +1;
+        }
+      }
+      s_star = 0.5 * (lo + hi);
+      const Fit f = fit_at(s_star);
+      if (f.ok) fitted_gap = f.c[0];
     }
     const auto [i, u] = search.locate(s_star);
     const Vec2 q_outer = search.point_at(s_star);
@@ -325,6 +356,7 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
     m.inner_normals[i] = unit(Vec2{before.y, -before.x}) + unit(Vec2{after.y, -after.x});
   }
   m.inner_index = std::make_unique<exact::ClosestPoint>(*m.inner);
+  m.outer_spacing = perimeter(*m.outer) / static_cast<double>(no);
 
   // Outer teeth: the tip of tooth k is the vertex nearest the axis within +-half a pitch of
   // its nominal direction 360 k / z_o (tooth 0 on +x).

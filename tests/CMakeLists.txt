@@ -1,0 +1,34 @@
+# Three layers under CTest: unit tests per module, data-driven cases on meshes/, end-to-end
+# tests of the real binaries. Test data are located through a configured header.
+include(GoogleTest)
+configure_file(test_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gerosim_test_paths.hpp @ONLY)
+
+function(gerosim_test name)
+  add_executable(${name} ${ARGN})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main fmt::fmt)
+  gerosim_warnings(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+gerosim_test(test_table unit/test_table.cpp)
+target_link_libraries(test_table PRIVATE gerosim::table)
+
+gerosim_test(test_geometry unit/test_geometry.cpp unit/analytic_gerotor.cpp)
+target_link_libraries(test_geometry PRIVATE gerosim::geometry gerosim::table)
+
+gerosim_test(test_cad_io unit/test_cad_io.cpp)
+target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
+
+gerosim_test(test_apps apps/test_gerosim_geom.cpp)
+target_link_libraries(test_apps PRIVATE gerosim::table nlohmann_json::nlohmann_json)
+add_dependencies(test_apps gerosim-geom)
+
+if(GEROSIM_BUILD_BENCHMARKS)
+  add_executable(bench_geometry bench/bench_geometry.cpp)
+  target_link_libraries(bench_geometry PRIVATE gerosim::geometry benchmark::benchmark)
+  target_include_directories(bench_geometry PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+  # Built in CI and run once on a small grid so that it cannot rot; never timed there.
+  add_test(NAME bench_geometry_smoke
+           COMMAND bench_geometry --benchmark_filter=BuildTable/90 --benchmark_min_time=0.01)
+endif()

@@ -1,0 +1,110 @@
+// End-to-end: the real gerosim-geom binary on the example pump and on bad input.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "gerosim/table/table.hpp"
+#include "gerosim_test_paths.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int exit_code;
+  std::string out, err;
+};
+
+RunResult run(const std::string& arguments) {
+  const fs::path dir = fs::temp_directory_path() / ("gerosim_app_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string command = fmt::format("{} {} > {}/out 2> {}/err", gerosim::test::gerosim_geom, arguments,
+                                          dir.string(), dir.string());
+  const int status = std::system(command.c_str());
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
+}
+
+const std::string g78 = std::string(gerosim::test::meshes_dir) + "/g78/g78.toml";
+fs::path out_dir() {
+  const fs::path d = fs::temp_directory_path() / ("gerosim_app_out_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(GerosimGeom, VersionAndHelp) {
+  const RunResult v = run("--version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_NE(v.out.find("gerosim-geom 0."), std::string::npos) << v.out;
+  const RunResult h = run("build --help");
+  EXPECT_EQ(h.exit_code, 0);
+  EXPECT_NE(h.out.find("--angle-steps"), std::string::npos);
+  EXPECT_EQ(run("frobnicate").exit_code, 2);
+  EXPECT_EQ(run("build").exit_code, 2);
+}
+
+TEST(GerosimGeom, BuildExportAndAuditTheExamplePump) {
+  const fs::path table = out_dir() / "g78.gtb";
+  const RunResult b = run(fmt::format("build {} -o {} --angle-steps 360", g78, table.string()));
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  EXPECT_NE(b.err.find("100%"), std::string::npos) << "progress on stderr";
+  const auto t = gerosim::table::read_table(table);
+  EXPECT_EQ(t.angle.values.size(), 360u);
+  EXPECT_EQ(t.chambers, 8);
+  const auto header = nlohmann::json::parse(t.header_json);
+  EXPECT_EQ(header.at("provenance").at("cad_files").size(), 4u);
+  EXPECT_EQ(header.at("provenance").at("cad_files")[0].at("sha256").get<std::string>().size(), 64u);
+
+  const RunResult csv = run(fmt::format("export {} --csv", table.string()));
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  EXPECT_EQ(csv.out.substr(0, csv.out.find('\n')).substr(0, 40), "angle_deg,dc,volume_mm3,dvolume_dangle_m");
+  EXPECT_EQ(std::count(csv.out.begin(), csv.out.end(), '\n'), 1 + 360 * 8);
+
+  const RunResult audit = run(fmt::format("audit {} --table {} --json", g78, table.string()));
+  ASSERT_EQ(audit.exit_code, 0) << audit.err;
+  const auto j = nlohmann::json::parse(audit.out);
+  EXPECT_NEAR(j.at("displacement_cm3_per_rev").get<double>(), 3.73, 0.01);
+  EXPECT_EQ(j.at("chambers").size(), 8u);
+  EXPECT_LT(j.at("chambers")[0].at("volume_min_mm3").get<double>(), j.at("chambers")[0].at("volume_max_mm3").get<double>());
+  EXPECT_GT(j.at("port_area_max_mm2").at("suction").get<double>(), 10.0);
+  EXPECT_GT(j.at("port_area_max_mm2").at("delivery").get<double>(), 10.0);
+  EXPECT_NEAR(j.at("gap_height_min_mm").get<double>(), 0.03, 0.002);
+  EXPECT_TRUE(j.contains("timing_faults"));
+  EXPECT_EQ(j.at("seals_at_0_deg").size(), 8u);
+}
+
+TEST(GerosimGeom, PlotWritesPicturesAndVtk) {
+  const fs::path dir = out_dir() / "plots";
+  const RunResult p = run(fmt::format("plot {} -o {} --vtk-frames 3", g78, dir.string()));
+  ASSERT_EQ(p.exit_code, 0) << p.err;
+  for (const char* f : {"features.svg", "rotors.svg", "vtk/chambers_0002.vtk", "vtk/chambers.vtk.series"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  std::ifstream svg(dir / "features.svg");
+  std::string first;
+  std::getline(svg, first);
+  EXPECT_NE(first.find("<?xml"), std::string::npos);
+}
+
+TEST(GerosimGeom, BadInputGivesAClearErrorAndExitCode) {
+  const RunResult missing = run("audit /nonexistent/case.toml");
+  EXPECT_EQ(missing.exit_code, 3);
+  EXPECT_NE(missing.err.find("/nonexistent/case.toml"), std::string::npos) << missing.err;
+  const fs::path bad_table = out_dir() / "bad.gtb";
+  std::ofstream(bad_table) << "GEROTBL\nnot really";
+  const RunResult export_bad = run(fmt::format("export {} --csv", bad_table.string()));
+  EXPECT_EQ(export_bad.exit_code, 3);
+  EXPECT_NE(export_bad.err.find("bad.gtb"), std::string::npos) << export_bad.err;
+  const RunResult steps = run(fmt::format("build {} -o {} --angle-steps 3", g78, (out_dir() / "x.gtb").string()));
+  EXPECT_EQ(steps.exit_code, 3);
+  EXPECT_FALSE(fs::exists(out_dir() / "x.gtb"));
+}

@@ -1,0 +1,51 @@
+// Geometry benchmarks (Google Benchmark; not timed in CI). The target: build for G78
+// with 1440 angle steps and all 8 chambers, exact booleans, under 3 s on 2 cores.
+//   bench_geometry --benchmark_filter=BuildTable/1440 --benchmark_repetitions=5
+#include <benchmark/benchmark.h>
+
+#include "gerosim/geometry/case_file.hpp"
+#include "gerosim/geometry/pump.hpp"
+#include "gerosim/geometry/table_build.hpp"
+#include "gerosim_test_paths.hpp"
+
+namespace {
+
+const gerosim::geometry::Pump& g78() {
+  static const gerosim::geometry::Pump pump(
+      gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml").design);
+  return pump;
+}
+
+void BuildTable(benchmark::State& state) {
+  const auto& pump = g78();
+  for (auto _ : state) {
+    auto table = gerosim::geometry::build_table(pump, {static_cast<int>(state.range(0)), 0, {}});
+    benchmark::DoNotOptimize(table.columns.data());
+  }
+  state.counters["angles_per_s"] = benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BuildTable)->Arg(90)->Arg(1440)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void SealsOnly(benchmark::State& state) {
+  const auto& pump = g78();
+  double angle = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(pump.seals(angle += 0.37));
+}
+BENCHMARK(SealsOnly)->Unit(benchmark::kMicrosecond);
+
+void EvaluateOneAngle(benchmark::State& state) {
+  const auto& pump = g78();
+  double angle = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(pump.evaluate(angle += 0.37));
+}
+BENCHMARK(EvaluateOneAngle)->Unit(benchmark::kMicrosecond);
+
+void LoadCaseFromStl(benchmark::State& state) {
+  for (auto _ : state)
+    benchmark::DoNotOptimize(gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml"));
+}
+BENCHMARK(LoadCaseFromStl)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,193 @@
+// CAD input: TXT, STL (ASCII and binary, sliced) and DXF give the same rotor; every malformed
+// input gives an error naming the file and what is wrong; case files report file:line.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "gerosim/core/error.hpp"
+#include "gerosim/geometry/cad_io.hpp"
+#include "gerosim/geometry/case_file.hpp"
+#include "gerosim/geometry/generator.hpp"
+#include "gerosim/geometry/pump.hpp"
+#include "gerosim_test_paths.hpp"
+
+namespace fs = std::filesystem;
+using namespace gerosim::geometry;
+
+namespace {
+
+fs::path scratch_dir() {
+  const fs::path dir = fs::temp_directory_path() / ("gerosim_cad_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  return dir;
+}
+
+fs::path write_text(const std::string& name, const std::string& text) {
+  const fs::path p = scratch_dir() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+template <class F>
+std::string error_of(F&& f) {
+  try {
+    f();
+  } catch (const gerosim::Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+const fs::path g78 = fs::path(gerosim::test::meshes_dir) / "g78";
+
+// Volumes of all chambers at a few angles for a pump built from the given rotor profiles.
+std::vector<double> volumes(const Profile& inner, const Profile& outer) {
+  const auto suction = read_cad_loops(g78 / "g78_suction.txt").at(0);
+  const auto delivery = read_cad_loops(g78 / "g78_delivery.txt").at(0);
+  PumpDesign d{inner, outer, suction, delivery, 7, 10.0, {}, 0.1};
+  d.placement.eccentricity_mm = 2.0;
+  const Pump pump(d);
+  std::vector<double> v;
+  for (double a : {0.0, 13.0, 31.0})
+    for (const auto& c : pump.evaluate(a).chambers) v.push_back(c.volume_mm3), v.push_back(c.port_area_mm2[0]);
+  return v;
+}
+
+}  // namespace
+
+TEST(CadIo, TxtStlAndDxfGiveTheSameFeatures) {
+  const Profile inner_txt = pick_loop(read_cad_loops(g78 / "g78_inner.txt"), LoopRole::rotor_outline, {}, "txt");
+  const Profile outer_txt = pick_loop(read_cad_loops(g78 / "g78_outer.txt"), LoopRole::rotor_working, {}, "txt");
+  const Profile inner_stl = pick_loop(read_cad_loops(g78 / "g78_inner.stl"), LoopRole::rotor_outline, {}, "stl");
+  const Profile outer_stl = pick_loop(read_cad_loops(g78 / "g78_outer.stl"), LoopRole::rotor_working, {}, "stl");
+  const Profile inner_dxf = pick_loop(read_cad_loops(g78 / "g78_inner.dxf"), LoopRole::rotor_outline, Vec2{8, 0}, "dxf");
+  const Profile outer_dxf = pick_loop(read_cad_loops(g78 / "g78_outer.dxf"), LoopRole::rotor_working, {}, "dxf");
+  // The STL bore and the outer rim were ignored: the picked loops have the TXT's point count.
+  EXPECT_EQ(inner_stl.points.size(), inner_txt.points.size());
+  EXPECT_EQ(outer_stl.points.size(), outer_txt.points.size());
+  const auto ref = volumes(inner_txt, outer_txt);
+  const auto stl = volumes(inner_stl, outer_stl);
+  const auto dxf = volumes(inner_dxf, outer_dxf);
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    EXPECT_NEAR(stl[i], ref[i], 1e-4 * std::max(1.0, ref[i])) << i;  // binary STL stores float32
+    EXPECT_NEAR(dxf[i], ref[i], 1e-7 * std::max(1.0, ref[i])) << i;
+  }
+}
+
+TEST(CadIo, AsciiAndBinaryStlSliceAlike) {
+  const auto rotors = generate_rotors({});
+  const fs::path a = scratch_dir() / "ascii.stl", b = scratch_dir() / "binary.stl";
+  write_stl(a, rotors.inner, nullptr, 10.0, true);
+  write_stl(b, rotors.inner, nullptr, 10.0, false);
+  const auto la = read_cad_loops(a), lb = read_cad_loops(b);
+  ASSERT_EQ(la.size(), 1u);
+  ASSERT_EQ(lb.size(), 1u);
+  EXPECT_NEAR(std::abs(signed_area(la[0].points)), std::abs(signed_area(rotors.inner.points)), 1e-6);
+  EXPECT_NEAR(std::abs(signed_area(lb[0].points)), std::abs(signed_area(rotors.inner.points)), 1e-3);
+}
+
+TEST(CadIo, TxtErrorsNameTheLine) {
+  const fs::path p = write_text("bad.txt", "# profile\n1 2\n3 4\n5 x\n");
+  const std::string e = error_of([&] { read_cad_loops(p); });
+  EXPECT_NE(e.find("bad.txt:4"), std::string::npos) << e;
+  EXPECT_NE(e.find("'x'"), std::string::npos) << e;
+  const fs::path one = write_text("one.txt", "1 2\n3\n");
+  EXPECT_NE(error_of([&] { read_cad_loops(one); }).find("one.txt:2"), std::string::npos);
+  const fs::path empty = write_text("empty.txt", "# nothing\n\n");
+  EXPECT_NE(error_of([&] { read_cad_loops(empty); }).find("no points"), std::string::npos);
+  EXPECT_NE(error_of([&] { read_cad_loops(scratch_dir() / "missing.txt"); }).find("not found"), std::string::npos);
+  const fs::path odd = write_text("profile.iges", "x");
+  EXPECT_NE(error_of([&] { read_cad_loops(odd); }).find("unknown CAD file type"), std::string::npos);
+}
+
+TEST(CadIo, SelfIntersectingAndDegenerateProfilesAreRefused) {
+  Profile bow_tie{{{0, 0}, {10, 10}, {10, 0}, {0, 10}}, "bow_tie.txt"};
+  const std::string e = error_of([&] { validated(bow_tie, "inner rotor"); });
+  EXPECT_NE(e.find("not simple"), std::string::npos) << e;
+  EXPECT_NE(e.find("bow_tie.txt"), std::string::npos) << e;
+  Profile two{{{0, 0}, {1, 0}}, "two.txt"};
+  EXPECT_NE(error_of([&] { validated(two, "port"); }).find("at least 3"), std::string::npos);
+  Profile flat{{{0, 0}, {1, 0}, {2, 0}}, "flat.txt"};
+  EXPECT_NE(error_of([&] { validated(flat, "port"); }).find("zero area"), std::string::npos);
+  // Clockwise input and a repeated closing point are fixed up, not refused.
+  Profile cw{{{0, 0}, {0, 1}, {1, 1}, {1, 0}, {0, 0}}, "cw.txt"};
+  const Profile fixed = validated(cw, "port");
+  EXPECT_EQ(fixed.points.size(), 4u);
+  EXPECT_GT(signed_area(fixed.points), 0);
+}
+
+TEST(CadIo, BrokenStlAndDxfAreReported) {
+  const fs::path stl = write_text("broken.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0\n");
+  EXPECT_NE(error_of([&] { read_cad_loops(stl); }).find("broken.stl:5"), std::string::npos);
+  const fs::path junk = write_text("junk.stl", "not an stl at all");
+  EXPECT_NE(error_of([&] { read_cad_loops(junk); }).find("neither ASCII STL"), std::string::npos);
+  // An open mesh (a single facet) slices to no closed loop.
+  const fs::path open = write_text("open.stl",
+                                   "solid x\nfacet normal 0 1 0\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 0 1\n"
+                                   "endloop\nendfacet\nendsolid x\n");
+  EXPECT_NE(error_of([&] { read_cad_loops(open); }).find("not closed"), std::string::npos);
+  const fs::path dxf = write_text("open.dxf", "0\nSECTION\n2\nENTITIES\n0\nLINE\n8\n0\n10\n0\n20\n0\n11\n1\n21\n0\n0\nLINE\n8\n0\n10\n1\n20\n0\n11\n1\n21\n1\n0\nENDSEC\n0\nEOF\n");
+  EXPECT_NE(error_of([&] { read_cad_loops(dxf); }).find("do not close"), std::string::npos);
+}
+
+TEST(CadIo, DxfLinesAndArcsChainIntoALoop) {
+  // A slot: two lines and two half circles, entities in scrambled order and directions.
+  const fs::path dxf = write_text("slot.dxf",
+                                  "0\nSECTION\n2\nENTITIES\n"
+                                  "0\nLINE\n8\n0\n10\n10\n20\n1\n11\n0\n21\n1\n"
+                                  "0\nARC\n8\n0\n10\n10\n20\n0\n40\n1\n50\n-90\n51\n90\n"
+                                  "0\nLINE\n8\n0\n10\n0\n20\n-1\n11\n10\n21\n-1\n"
+                                  "0\nARC\n8\n0\n10\n0\n20\n0\n40\n1\n50\n90\n51\n270\n"
+                                  "0\nENDSEC\n0\nEOF\n");
+  const auto loops = read_cad_loops(dxf, {std::nullopt, 0.01});
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_NEAR(std::abs(signed_area(loops[0].points)), 20.0 + M_PI, 1e-3);
+}
+
+TEST(CadIo, LoopPickingAmongSeveralParts) {
+  Profile a{{{0, 0}, {4, 0}, {4, 4}, {0, 4}}, "a"}, b{{{10, 0}, {14, 0}, {14, 4}, {10, 4}}, "b"};
+  const std::string e = error_of([&] { pick_loop({a, b}, LoopRole::rotor_outline, {}, "two_parts.stl"); });
+  EXPECT_NE(e.find("2 separate parts"), std::string::npos) << e;
+  EXPECT_EQ(pick_loop({a, b}, LoopRole::rotor_outline, Vec2{12, 2}, "f").source, "b");
+  EXPECT_NE(error_of([&] { pick_loop({a, b}, LoopRole::port, Vec2{50, 50}, "f"); }).find("no loop contains"),
+            std::string::npos);
+}
+
+TEST(CaseFile, ErrorsPointAtTheLine) {
+  const std::string base = "name = \"t\"\n[rotors]\ninner_teeth = 7\nwidth_mm = 10\n";
+  const fs::path typo = write_text("typo.toml", base + "widht_mm = 3\n");
+  std::string e = error_of([&] { load_case(typo); });
+  EXPECT_NE(e.find("typo.toml:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown key 'rotors.widht_mm'"), std::string::npos) << e;
+  const fs::path syntax = write_text("syntax.toml", "name = \n");
+  EXPECT_NE(error_of([&] { load_case(syntax); }).find("syntax.toml:1"), std::string::npos);
+  const fs::path range = write_text("range.toml", "[generator]\ninner_teeth = 7\neccentricity_mm = -2\n");
+  e = error_of([&] { load_case(range); });
+  EXPECT_NE(e.find("range.toml:3"), std::string::npos) << e;
+  EXPECT_NE(e.find("eccentricity_mm"), std::string::npos) << e;
+  const fs::path missing = write_text("missing.toml", base + "[rotors.inner]\nfile = \"nowhere.txt\"\n");
+  EXPECT_NE(error_of([&] { load_case(missing); }).find("nowhere.txt: file not found"), std::string::npos);
+}
+
+TEST(CaseFile, ImplausibleUnitsAreCaught) {
+  const std::string text = fmt::format(
+      "[rotors]\ninner_teeth = 7\nwidth_mm = 10\n[rotors.inner]\nfile = \"{0}/g78_inner.txt\"\nunits = \"m\"\n"
+      "[rotors.outer]\nfile = \"{0}/g78_outer.txt\"\n[ports.suction]\nfile = \"{0}/g78_suction.txt\"\n"
+      "[ports.delivery]\nfile = \"{0}/g78_delivery.txt\"\n[placement]\neccentricity_mm = 2\n",
+      g78.string());
+  const std::string e = error_of([&] { load_case(write_text("units.toml", text)); });
+  EXPECT_NE(e.find("plausible"), std::string::npos) << e;
+}
+
+TEST(CaseFile, ExampleCasesLoad) {
+  const Case c = load_case(g78 / "g78.toml");
+  EXPECT_EQ(c.design.inner_teeth, 7);
+  EXPECT_EQ(c.cad_files.size(), 4u);
+  EXPECT_EQ(c.angle_steps, 1440);
+  const Case e = load_case(g78 / "g78_centring_errors.toml");
+  EXPECT_TRUE(e.design.placement.contact_rotation);
+  EXPECT_NE(e.design.placement.outer_offset_mm.x, 0.0);
+}

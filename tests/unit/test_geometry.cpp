@@ -1,0 +1,259 @@
+// Geometry checked against independent results: the exact circular-arc gerotor (Green's theorem
+// on the exact curves), symmetry of the chambers at nominal placement, the partition of the free
+// area, continuity, contact rotation and interference.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "analytic_gerotor.hpp"
+#include "gerosim/core/error.hpp"
+#include "gerosim/geometry/audit.hpp"
+#include "gerosim/geometry/generator.hpp"
+#include "gerosim/geometry/pump.hpp"
+#include "gerosim/geometry/table_build.hpp"
+
+using namespace gerosim::geometry;
+
+namespace {
+
+GerotorParameters g78(double resolution = 0.1) {
+  GerotorParameters p;  // defaults are G78
+  p.resolution_mm = resolution;
+  return p;
+}
+
+PumpDesign design_of(const GerotorParameters& p) {
+  const GerotorProfiles rotors = generate_rotors(p);
+  GerotorParameters port_p = p;
+  port_p.resolution_mm = 2 * p.resolution_mm;
+  const PortProfiles ports = generate_ports(port_p, {});
+  PumpDesign d{rotors.inner, rotors.outer, ports.suction, ports.delivery, p.inner_teeth, p.width_mm, {}, 0.1};
+  d.placement.eccentricity_mm = p.eccentricity_mm;
+  return d;
+}
+
+// One shared table of the nominal G78 (built once: it is the expensive part).
+const gerosim::table::Table& nominal_table() {
+  static const gerosim::table::Table table = [] {
+    const Pump pump(design_of(g78()));
+    return build_table(pump, {1440, 0, {}});
+  }();
+  return table;
+}
+
+double at(const gerosim::table::Table& t, const char* column, std::size_t j, int k) {
+  return t.column(column).data[t.index(0, j % t.angle.values.size(), k)];
+}
+
+}  // namespace
+
+TEST(Generator, InnerProfileIsExactlySymmetric) {
+  const auto rotors = generate_rotors(g78());
+  const auto& pts = rotors.inner.points;
+  const std::size_t per_lobe = pts.size() / 7;
+  ASSERT_EQ(per_lobe * 7, pts.size());
+  for (std::size_t i = 0; i < per_lobe; ++i) {
+    const Vec2 turned = rotate(pts[i], 2 * M_PI / 7);
+    EXPECT_NEAR(turned.x, pts[i + per_lobe].x, 1e-12);
+    EXPECT_NEAR(turned.y, pts[i + per_lobe].y, 1e-12);
+  }
+}
+
+TEST(Generator, RejectsImpossibleParameters) {
+  GerotorParameters p = g78();
+  p.arc_centre_radius_mm = 15;  // below z_o e = 16: the locus loops
+  EXPECT_THROW(generate_rotors(p), gerosim::InputError);
+  p = g78();
+  p.root_radius_mm = 30;  // pockets no longer cut the tooth circles
+  EXPECT_THROW(generate_rotors(p), gerosim::InputError);
+  p = g78();
+  p.inner_teeth = 2;
+  EXPECT_THROW(generate_rotors(p), gerosim::InputError);
+}
+
+TEST(Analytic, ExactAreaIsConsistentAcrossChambers) {
+  // Sanity of the reference itself: DC k at theta equals DC 0 at theta + k 360 / z_i.
+  const GerotorParameters p = g78();
+  for (int k = 1; k < 8; ++k)
+    EXPECT_NEAR(gerosim::test::exact_chamber_area(p, k, 10.0),
+                gerosim::test::exact_chamber_area(p, 0, 10.0 + k * 360.0 / 7), 1e-7);
+}
+
+TEST(Geometry, ChamberVolumesMatchTheExactGerotor) {
+  const auto& t = nominal_table();
+  const GerotorParameters p = g78();
+  double worst = 0;
+  for (std::size_t j = 0; j < t.angle.values.size(); j += 37) {
+    const double exact = p.width_mm * gerosim::test::exact_chamber_area(p, 0, t.angle.values[j]);
+    worst = std::max(worst, std::abs(at(t, "volume", j, 0) - exact) / exact);
+  }
+  EXPECT_LT(worst, 2e-3) << "relative volume error vs the exact curves";
+}
+
+TEST(Geometry, DisplacementMatchesTheExactGerotorWithinPointOnePercent) {
+  const GerotorParameters p = g78();
+  // Exact swing of one chamber: the extremes lie where the chamber is centred on -x / +x; locate
+  // them by golden-section search on the exact area.
+  auto extreme = [&](double lo, double hi, bool maximum) {
+    const double g = (std::sqrt(5.0) - 1) / 2;
+    auto f = [&](double a) { return (maximum ? -1 : 1) * gerosim::test::exact_chamber_area(p, 0, a); };
+    double a = lo, b = hi;
+    for (int i = 0; i < 80; ++i) {
+      const double c = b - g * (b - a), d = a + g * (b - a);
+      (f(c) < f(d) ? b : a) = (f(c) < f(d) ? d : c);
+    }
+    return gerosim::test::exact_chamber_area(p, 0, 0.5 * (a + b));
+  };
+  const double period = 360.0 * 8 / 7;
+  const double a_max = extreme(150, 210, true), a_min = extreme(350, period + 20, false);
+  const double exact_cm3 = 7 * (a_max - a_min) * p.width_mm / 1000;
+  const Audit audit = audit_table(nominal_table());
+  EXPECT_NEAR(audit.displacement_cm3_per_rev, exact_cm3, 1e-3 * exact_cm3);
+  EXPECT_NEAR(audit.displacement_cm3_per_rev, 3.73, 0.01);  // the order of magnitude users expect
+}
+
+TEST(Geometry, ChambersAreCopiesAtNominalPlacement) {
+  const auto& t = nominal_table();
+  const std::size_t shift = t.angle.values.size() / 8;  // one outer tooth pitch = 360/z_i shaft deg
+  double worst = 0, scale = 0;
+  for (std::size_t j = 0; j < t.angle.values.size(); ++j)
+    for (int k = 1; k < 8; ++k) {
+      for (const char* c : {"volume", "area_suction", "area_delivery", "gap_height"}) {
+        const double e = std::abs(at(t, c, j, k) - at(t, c, j + k * shift, 0)) / std::max(1.0, std::abs(at(t, c, j, k)));
+        worst = std::max(worst, e);
+      }
+      scale = std::max(scale, at(t, "volume", j, k));
+    }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(scale, 100.0);
+}
+
+TEST(Geometry, ChambersPartitionTheFreeArea) {
+  const GerotorParameters p = g78();
+  const Pump pump(design_of(p));
+  const double free_area = signed_area(pump.design().outer.points) - signed_area(pump.design().inner.points);
+  for (double angle : {0.0, 3.3, 17.0, 101.7, 250.0, 400.0}) {
+    const Snapshot s = pump.evaluate(angle);
+    double sum = 0;
+    for (const auto& c : s.chambers) sum += c.area_mm2;
+    EXPECT_NEAR(sum, free_area, 1e-9 * free_area) << "at " << angle << " deg";
+  }
+}
+
+TEST(Geometry, VolumeDerivativeIsContinuousAndConsistent) {
+  const auto& t = nominal_table();
+  const double step = t.angle.period / t.angle.values.size();
+  const GerotorParameters p = g78();
+  double max_dv = 0, max_jump = 0, max_error = 0;
+  for (std::size_t j = 0; j < t.angle.values.size(); ++j) {
+    const double dv = at(t, "dvolume_dangle", j, 0);
+    max_dv = std::max(max_dv, std::abs(dv));
+    max_jump = std::max(max_jump, std::abs(at(t, "dvolume_dangle", j + 1, 0) - dv));
+    if (j % 29 == 0) {  // against a central difference of the exact area
+      const double a = t.angle.values[j], h = 0.05;
+      const double exact = p.width_mm *
+                           (gerosim::test::exact_chamber_area(p, 0, a + h) - gerosim::test::exact_chamber_area(p, 0, a - h)) /
+                           (2 * h);
+      max_error = std::max(max_error, std::abs(dv - exact));
+    }
+  }
+  EXPECT_GT(max_dv, 1.0);
+  // Smooth: neighbouring samples differ by little more than the curvature of the signal allows
+  // (a seal snapping from vertex to vertex shows up as jumps of tens of percent).
+  EXPECT_LT(max_jump, 0.01 * max_dv);
+  EXPECT_LT(max_error, 0.01 * max_dv);
+  EXPECT_LT(audit_table(t).volume_continuity_residual, 1e-4);
+}
+
+TEST(Geometry, PortAreasAreBoundedAndPortsAlternate) {
+  const auto& t = nominal_table();
+  const Audit audit = audit_table(t);
+  for (std::size_t j = 0; j < t.angle.values.size(); ++j)
+    for (int k = 0; k < 8; ++k) {
+      const double v = at(t, "volume", j, k) / 10.0;  // chamber area
+      EXPECT_LE(at(t, "area_suction", j, k), v + 1e-9);
+      EXPECT_LE(at(t, "area_delivery", j, k), v + 1e-9);
+      if (at(t, "area_suction", j, k) > 0) EXPECT_GT(at(t, "dh_suction", j, k), 0);
+    }
+  // Suction and delivery kidneys are mirror images: equal maximum areas.
+  EXPECT_NEAR(audit.port_area_max_mm2[0], audit.port_area_max_mm2[1], 1e-3 * audit.port_area_max_mm2[0]);
+  // The paper's convention: a chamber growing (dV > 0) is on suction over most of its stroke.
+  double suction_while_growing = 0, total_open = 0;
+  for (std::size_t j = 0; j < t.angle.values.size(); ++j) {
+    total_open += at(t, "area_suction", j, 0);
+    if (at(t, "dvolume_dangle", j, 0) > 0) suction_while_growing += at(t, "area_suction", j, 0);
+  }
+  EXPECT_GT(suction_while_growing / total_open, 0.95);
+}
+
+TEST(Geometry, NominalGapEqualsTipClearance) {
+  const auto& t = nominal_table();
+  const Audit audit = audit_table(t);
+  // Polylines at 0.1 mm spacing misplace the curves by their chord sagitta (< 2 um here).
+  EXPECT_NEAR(audit.gap_height_min_mm, 0.03, 0.002);
+  EXPECT_NEAR(audit.gap_height_max_mm, 0.03, 0.002);
+  for (std::size_t j = 0; j < t.angle.values.size(); j += 50) {
+    EXPECT_GT(at(t, "gap_length", j, 0), 0.05);
+    EXPECT_GT(at(t, "gap_inner_radius", j, 0), 12.0);
+    EXPECT_LT(at(t, "gap_outer_radius", j, 0), 21.0);
+  }
+}
+
+TEST(Geometry, ContactRotationClosesTheDrivingFlank) {
+  PumpDesign d = design_of(g78(0.2));
+  d.placement.contact_rotation = true;
+  d.placement.outer_offset_mm = {0.015, -0.01};
+  const Pump pump(d);
+  for (double angle : {0.0, 7.0, 20.0, 33.3, 48.0}) {
+    const Snapshot s = pump.seals(angle);
+    double tightest = 1e9, widest = 0;
+    for (const Seal& seal : s.seals) tightest = std::min(tightest, seal.clearance_mm), widest = std::max(widest, seal.gap_mm);
+    EXPECT_NEAR(tightest, d.placement.contact_gap_mm, 1e-6) << angle;
+    EXPECT_GT(s.contact_rotation_deg, 0.0) << "the drive rotor turns forward into contact";
+    EXPECT_GT(widest, 0.03) << "the other flanks open up";
+  }
+  EXPECT_NO_THROW(pump.evaluate(11.0));
+}
+
+TEST(Geometry, InterferenceIsReportedWithAngleAndDepth) {
+  PumpDesign d = design_of(g78(0.2));
+  d.placement.outer_offset_mm = {0.05, 0.0};  // more than the 0.03 mm clearance
+  const Pump pump(d);
+  bool thrown = false;
+  for (double angle = 0; angle < 60 && !thrown; angle += 5) {
+    try {
+      pump.seals(angle);
+    } catch (const gerosim::GeometryError& e) {
+      thrown = true;
+      const std::string what = e.what();
+      EXPECT_NE(what.find("interfere"), std::string::npos) << what;
+      EXPECT_NE(what.find("deg"), std::string::npos) << what;
+      EXPECT_NE(what.find("mm"), std::string::npos) << what;
+    }
+  }
+  EXPECT_TRUE(thrown);
+}
+
+TEST(Geometry, CentringErrorsMakeChambersDifferOnlyInPhaseForSymmetricRotors) {
+  PumpDesign d = design_of(g78(0.2));
+  d.placement.outer_offset_mm = {0.01, 0.005};
+  const Pump pump(d);
+  const auto t = build_table(pump, {560, 0, {}});
+  const Audit audit = audit_table(t);
+  // Rigid symmetric rotors: every chamber runs the same cycle, shifted.
+  for (const auto& c : audit.chambers) EXPECT_NEAR(c.volume_max_mm3 - c.volume_min_mm3,
+                                                   audit.chambers[0].volume_max_mm3 - audit.chambers[0].volume_min_mm3, 0.05);
+  EXPECT_LT(audit.volume_sum_variation_mm3, 1e-8);
+  // The gap is no longer uniform.
+  EXPECT_LT(audit.gap_height_min_mm, 0.025);
+  EXPECT_GT(audit.gap_height_max_mm, 0.035);
+}
+
+TEST(Geometry, ResultsDoNotDependOnThreadCount) {
+  const Pump pump(design_of(g78(0.2)));
+  const auto one = build_table(pump, {64, 1, {}});
+  const auto two = build_table(pump, {64, 2, {}});
+  for (std::size_t c = 0; c < one.columns.size(); ++c) EXPECT_EQ(one.columns[c].data, two.columns[c].data);
+}

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <optional>
 
 namespace gerosim::geometry::exact {
 
@@ -34,6 +35,32 @@ double boundary_length(const ExactPolygon& polygon) {
     length += std::sqrt(CGAL::to_double(edge->squared_length()));
   return length;
 }
+
+
+// Polar-angle range [lo, hi] (radians, hi - lo < 2 pi) that a polygon covers about the origin,
+// by unwrapping the angle along its boundary; nullopt if it winds round the origin.
+std::optional<std::pair<double, double>> angular_range(const std::vector<Vec2>& points) {
+  double angle = std::atan2(points[0].y, points[0].x), lo = angle, hi = angle;
+  for (std::size_t i = 1; i <= points.size(); ++i) {
+    const Vec2 p = points[i % points.size()];
+    double step = std::atan2(p.y, p.x) - angle;
+    step -= 2 * M_PI * std::round(step / (2 * M_PI));
+    angle += step;
+    lo = std::min(lo, angle), hi = std::max(hi, angle);
+  }
+  if (std::abs(angle - std::atan2(points[0].y, points[0].x)) > 1.0 || hi - lo >= 2 * M_PI) return std::nullopt;
+  return std::make_pair(lo, hi);
+}
+
+// True if two angular ranges cannot overlap (with a margin for the rounding of atan2). A polygon
+// that does not wind round the origin lies in the cone of its angular range, so disjoint cones
+// mean disjoint polygons: the exact boolean can be skipped.
+bool cones_disjoint(std::pair<double, double> a, std::pair<double, double> b) {
+  constexpr double margin = 1e-9;
+  const double shift = 2 * M_PI * std::round(((a.first + a.second) - (b.first + b.second)) / (4 * M_PI));
+  b.first += shift, b.second += shift;
+  return a.second + margin < b.first || b.second + margin < a.first;
+}
 }  // namespace
 
 bool is_simple(const std::vector<Vec2>& polygon) {
@@ -46,12 +73,14 @@ bool is_simple(const std::vector<Vec2>& polygon) {
 struct Clipper::Impl {
   std::vector<ExactPolygon> fixed;
   std::vector<CGAL::Bbox_2> boxes;
+  std::vector<std::optional<std::pair<double, double>>> cones;
 };
 
 Clipper::Clipper(const std::vector<std::vector<Vec2>>& fixed_polygons) : impl_(std::make_unique<Impl>()) {
   for (const auto& points : fixed_polygons) {
     impl_->fixed.push_back(to_exact(points));
     impl_->boxes.push_back(impl_->fixed.back().bbox());
+    impl_->cones.push_back(angular_range(points));
   }
 }
 Clipper::~Clipper() = default;
@@ -61,6 +90,10 @@ Overlap Clipper::intersect(std::size_t which, const std::vector<Vec2>& polygon) 
   CGAL::Bbox_2 box;
   for (Vec2 p : polygon) box += CGAL::Bbox_2(p.x, p.y, p.x, p.y);
   if (!CGAL::do_overlap(box, impl_->boxes[which])) return {};
+  if (impl_->cones[which]) {
+    const auto cone = angular_range(polygon);
+    if (cone && cones_disjoint(*cone, *impl_->cones[which])) return {};
+  }
   std::vector<ExactPolygonWithHoles> pieces;
   CGAL::intersection(to_exact(polygon), impl_->fixed[which], std::back_inserter(pieces));
   Overlap overlap;

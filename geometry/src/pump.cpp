@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <atomic>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -40,6 +42,11 @@ struct Pump::Impl {
   std::vector<std::size_t> window_start, window_size;
   std::vector<std::vector<double>> window_s;
   double outer_spacing = 0;  // mean vertex spacing of the outer profile (mm)
+  std::uint64_t id = next_id();  // identifies this pump in per-thread caches
+  static std::uint64_t next_id() {
+    static std::atomic<std::uint64_t> counter{0};
+    return ++counter;
+  }
 
   Pose inner_pose(double shaft_rad, double extra_rad) const {
     const Placement& p = design.placement;
@@ -437,7 +444,17 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
   const auto& inner = *m.inner;
   const auto& outer = *m.outer;
   const std::size_t ni = inner.size(), no = outer.size();
-  const exact::Clipper clipper({m.design.suction.points, m.design.delivery.points});
+  // The exact port polygons are built once per thread and pump, not at every angle.
+  thread_local struct {
+    std::uint64_t pump = 0;
+    std::unique_ptr<exact::Clipper> clipper;
+  } cache;
+  if (cache.pump != m.id || !cache.clipper) {
+    cache.clipper = std::make_unique<exact::Clipper>(
+        std::vector<std::vector<Vec2>>{m.design.suction.points, m.design.delivery.points});
+    cache.pump = m.id;
+  }
+  const exact::Clipper& clipper = *cache.clipper;
   const Pose& ip = snap.inner_pose;
   const Pose& op = snap.outer_pose;
   snap.chamber_polygons.resize(m.zo);

@@ -211,7 +211,8 @@ Case load_case(const fs::path& path) {
     d.inner = load_profile(rotors.sub("inner", true), LoopRole::rotor_outline, dir, c.cad_files);
     d.outer = load_profile(rotors.sub("outer", true), LoopRole::rotor_working, dir, c.cad_files);
     const Section ports = top.sub("ports", true);
-    ports.allow({"suction", "delivery"});
+    ports.allow({"suction", "delivery", "exact_booleans"});
+    d.exact_port_booleans = ports.boolean("exact_booleans", false);
     d.suction = load_profile(ports.sub("suction", true), LoopRole::port, dir, c.cad_files);
     d.delivery = load_profile(ports.sub("delivery", true), LoopRole::port, dir, c.cad_files);
     d.placement.eccentricity_mm = placement.number("eccentricity_mm", std::nullopt, 0, 1e3, true);

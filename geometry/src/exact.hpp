@@ -18,11 +18,15 @@ struct Overlap {
   double perimeter_mm = 0;
 };
 
-/// Exact boolean intersection against a fixed set of polygons (the ports). One instance per
-/// thread: CGAL's lazy exact numbers are not safe to share between threads.
+/// Intersection against a fixed set of polygons (the ports). By default every decision (which
+/// edges cross, which pieces lie inside) is taken with exact predicates and only the crossing
+/// points are constructed in floating point; any degenerate contact (a vertex on the other
+/// boundary, overlapping collinear edges) falls back to CGAL's exact-constructions (Epeck)
+/// boolean. With exact_constructions every intersection is an Epeck boolean. Both agree to
+/// round-off (tested). One instance per thread: CGAL's lazy exact numbers are not safe to share.
 class Clipper {
 public:
-  explicit Clipper(const std::vector<std::vector<Vec2>>& fixed_polygons);
+  explicit Clipper(const std::vector<std::vector<Vec2>>& fixed_polygons, bool exact_constructions = false);
   ~Clipper();
   Clipper(Clipper&&) noexcept;
   /// Intersection of `polygon` (simple, CCW) with fixed polygon `which`.

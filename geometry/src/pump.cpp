@@ -451,7 +451,8 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
   } cache;
   if (cache.pump != m.id || !cache.clipper) {
     cache.clipper = std::make_unique<exact::Clipper>(
-        std::vector<std::vector<Vec2>>{m.design.suction.points, m.design.delivery.points});
+        std::vector<std::vector<Vec2>>{m.design.suction.points, m.design.delivery.points},
+        m.design.exact_port_booleans);
     cache.pump = m.id;
   }
   const exact::Clipper& clipper = *cache.clipper;

@@ -144,7 +144,6 @@ TEST(Geometry, ChambersPartitionTheFreeArea) {
 
 TEST(Geometry, VolumeDerivativeIsContinuousAndConsistent) {
   const auto& t = nominal_table();
-  const double step = t.angle.period / t.angle.values.size();
   const GerotorParameters p = g78();
   double max_dv = 0, max_jump = 0, max_error = 0;
   for (std::size_t j = 0; j < t.angle.values.size(); ++j) {
@@ -175,7 +174,9 @@ TEST(Geometry, PortAreasAreBoundedAndPortsAlternate) {
       const double v = at(t, "volume", j, k) / 10.0;  // chamber area
       EXPECT_LE(at(t, "area_suction", j, k), v + 1e-9);
       EXPECT_LE(at(t, "area_delivery", j, k), v + 1e-9);
-      if (at(t, "area_suction", j, k) > 0) EXPECT_GT(at(t, "dh_suction", j, k), 0);
+      if (at(t, "area_suction", j, k) > 0) {
+        EXPECT_GT(at(t, "dh_suction", j, k), 0);
+      }
     }
   // Suction and delivery kidneys are mirror images: equal maximum areas.
   EXPECT_NEAR(audit.port_area_max_mm2[0], audit.port_area_max_mm2[1], 1e-3 * audit.port_area_max_mm2[0]);
@@ -256,4 +257,43 @@ TEST(Geometry, ResultsDoNotDependOnThreadCount) {
   const auto one = build_table(pump, {64, 1, {}});
   const auto two = build_table(pump, {64, 2, {}});
   for (std::size_t c = 0; c < one.columns.size(); ++c) EXPECT_EQ(one.columns[c].data, two.columns[c].data);
+}
+
+TEST(Geometry, PredicatePortOverlapsMatchExactConstructionBooleans) {
+  PumpDesign fast_design = design_of(g78(0.2));
+  PumpDesign exact_design = fast_design;
+  exact_design.exact_port_booleans = true;
+  const Pump fast(fast_design), exact(exact_design);
+  double worst = 0;
+  int open = 0;
+  for (int j = 0; j < 96; ++j) {
+    const double angle = j * fast.period_deg() / 96 + 0.123;
+    const Snapshot a = fast.evaluate(angle), b = exact.evaluate(angle);
+    for (int k = 0; k < 8; ++k)
+      for (int port = 0; port < 2; ++port) {
+        worst = std::max(worst, std::abs(a.chambers[k].port_area_mm2[port] - b.chambers[k].port_area_mm2[port]));
+        worst = std::max(worst, std::abs(a.chambers[k].port_perimeter_mm[port] - b.chambers[k].port_perimeter_mm[port]));
+        open += b.chambers[k].port_area_mm2[port] > 0;
+      }
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(open, 300);
+}
+
+TEST(Geometry, DegenerateContactFallsBackToExactBooleans) {
+  // A port whose edge runs exactly along a chamber edge: the predicate path must detect the
+  // collinear overlap and hand over to the Epeck boolean.
+  PumpDesign d = design_of(g78(0.2));
+  const Pump probe(d);
+  const Snapshot s = probe.evaluate(10.0);
+  const auto& chamber = s.chamber_polygons[1];
+  Profile port{{chamber[0], chamber[1], chamber[1] + Vec2{0, 0} + 3.0 * perp(chamber[1] - chamber[0]),
+                chamber[0] + 3.0 * perp(chamber[1] - chamber[0])},
+               "test port"};
+  if (signed_area(port.points) < 0) std::reverse(port.points.begin(), port.points.end());
+  d.suction = port;
+  PumpDesign e = d;
+  e.exact_port_booleans = true;
+  const Snapshot fast = Pump(d).evaluate(10.0), exact = Pump(e).evaluate(10.0);
+  for (int k = 0; k < 8; ++k) EXPECT_NEAR(fast.chambers[k].port_area_mm2[0], exact.chambers[k].port_area_mm2[0], 1e-12);
 }

@@ -34,6 +34,11 @@ struct PumpDesign {
   double width_mm = 0; ///< rotor width b
   Placement placement;
   double gap_length_factor = 0.1;  ///< t: l_t spans the gap where height <= h_t (1 + t)
+  /// Port overlaps: false (default) decides the topology with exact predicates, constructs the
+  /// crossing points in floating point and falls back to CGAL's exact-constructions boolean on
+  /// degenerate contact; true runs the Epeck boolean for every overlap (about 6x slower, same
+  /// results to round-off).
+  bool exact_port_booleans = false;
 };
 
 /// Minimum-distance point pair between the rotors at one outer tooth.

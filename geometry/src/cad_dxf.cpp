@@ -101,7 +101,7 @@ private:
     if (!in_polyline_) return;
     const std::size_t n = vertices_.size();
     for (std::size_t i = 0; i + 1 < n; ++i) bulged(vertices_[i].p, vertices_[i + 1].p, vertices_[i].bulge);
-    if (closed_ && n > 2) bulged(vertices_[n - 1].p, vertices_[0].p, vertices_[n - 1].bulge);
+    if (closed_ && n >= 2) bulged(vertices_[n - 1].p, vertices_[0].p, vertices_[n - 1].bulge);
     vertices_.clear();
     in_polyline_ = false;
   }

@@ -191,3 +191,49 @@ TEST(CaseFile, ExampleCasesLoad) {
   EXPECT_TRUE(e.design.placement.contact_rotation);
   EXPECT_NE(e.design.placement.outer_offset_mm.x, 0.0);
 }
+
+TEST(CadIo, RealCadExportsWithOwnOriginRotationAndTwoPartsInOneFile) {
+  // Both rotors side by side in one STL, in metres, the inner rotor's axis at (0.1, 0.05) and
+  // turned by 30 degrees; the outer rotor elsewhere in the same file.
+  const auto rotors = generate_rotors({});
+  const double turn = 30.0 * M_PI / 180;
+  Profile inner = rotors.inner, outer_rim, outer_working = rotors.outer;
+  for (Vec2& p : inner.points) p = (rotate(p, turn) + Vec2{100, 50}) * 1e-3;
+  for (Vec2& p : outer_working.points) p = (p + Vec2{-40, 0}) * 1e-3;
+  for (int i = 0; i < 400; ++i) outer_rim.points.push_back((Vec2{-40, 0} + 30.0 * Vec2{std::cos(2 * M_PI * i / 400), std::sin(2 * M_PI * i / 400)}) * 1e-3);
+  const fs::path dir = scratch_dir();
+  // Write each solid, then concatenate the ASCII STLs into one file holding both parts.
+  write_stl(dir / "a.stl", inner, nullptr, 0.01, true);
+  write_stl(dir / "b.stl", outer_rim, &outer_working, 0.01, true);
+  {
+    std::ofstream both(dir / "both.stl");
+    both << std::ifstream(dir / "a.stl").rdbuf() << std::ifstream(dir / "b.stl").rdbuf();
+  }
+  const std::string toml = fmt::format(
+      "[rotors]\ninner_teeth = 7\nwidth_mm = 10\n"
+      "[rotors.inner]\nfile = \"{0}/both.stl\"\nunits = \"m\"\naxis = [0.1, 0.05]\nrotation_deg = -30\npick_point = [0.1, 0.05]\n"
+      "[rotors.outer]\nfile = \"{0}/both.stl\"\nunits = \"m\"\naxis = [-0.04, 0.0]\npick_point = [-0.04, 0.0]\n"
+      "[ports.suction]\nfile = \"{1}/g78_suction.txt\"\n[ports.delivery]\nfile = \"{1}/g78_delivery.txt\"\n"
+      "[placement]\neccentricity_mm = 2\n",
+      dir.string(), g78.string());
+  const Case c = load_case(write_text("two_parts.toml", toml));
+  const Profile ref_inner = pick_loop(read_cad_loops(g78 / "g78_inner.txt"), LoopRole::rotor_outline, {}, "txt");
+  const Profile ref_outer = pick_loop(read_cad_loops(g78 / "g78_outer.txt"), LoopRole::rotor_working, {}, "txt");
+  const auto ref = volumes(ref_inner, ref_outer), got = volumes(c.design.inner, c.design.outer);
+  for (std::size_t i = 0; i < ref.size(); ++i) EXPECT_NEAR(got[i], ref[i], 1e-6 * std::max(1.0, ref[i])) << i;
+  // Without a pick point the two parts are ambiguous for the inner rotor.
+  std::string ambiguous = toml;
+  ambiguous.replace(ambiguous.find("pick_point = [0.1, 0.05]\n"), 25, "");
+  const std::string e = error_of([&] { load_case(write_text("ambiguous.toml", ambiguous)); });
+  EXPECT_NE(e.find("separate parts"), std::string::npos) << e;
+}
+
+TEST(CadIo, DxfLwpolylineWithBulges) {
+  // A circle of radius 5 as a closed LWPOLYLINE of two half-circle bulges (bulge 1 = 180 deg).
+  const fs::path dxf = write_text("lw.dxf",
+                                  "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\n0\n90\n2\n70\n1\n"
+                                  "10\n5\n20\n0\n42\n1\n10\n-5\n20\n0\n42\n1\n0\nENDSEC\n0\nEOF\n");
+  const auto loops = read_cad_loops(dxf, {std::nullopt, 0.005});
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_NEAR(std::abs(signed_area(loops[0].points)), M_PI * 25, 1e-3);
+}

@@ -157,9 +157,11 @@ std::string audit_text(const Audit& a) {
                      c.volume_min_mm3, c.angle_at_min_deg, c.volume_max_mm3, c.angle_at_max_deg);
   if (a.faults.empty()) s += "port timing: no DC is open to both ports or trapped\n";
   for (const auto& f : a.faults)
-    s += fmt::format("port timing: DC {} {} from {:.2f} to {:.2f} deg ({} {:.4g})\n", f.dc,
-                     f.kind == "trapped" ? "trapped (no port)" : "open to both ports", f.from_deg, f.to_deg,
-                     f.kind == "trapped" ? "volume change mm3" : "up to mm2 open to the smaller port", f.worst);
+    s += f.kind == "trapped"
+             ? fmt::format("port timing: DC {} trapped (no port) from {:.2f} to {:.2f} deg, its volume changing by {:.4g} mm3\n",
+                           f.dc, f.from_deg, f.to_deg, f.worst)
+             : fmt::format("port timing: DC {} open to both ports from {:.2f} to {:.2f} deg, the smaller side up to {:.4g} mm2\n",
+                           f.dc, f.from_deg, f.to_deg, f.worst);
   return s;
 }
 

@@ -19,6 +19,7 @@ add_subdirectory(core)
 add_subdirectory(table)
 add_subdirectory(plot)
 add_subdirectory(geometry)
+add_subdirectory(solver)
 add_subdirectory(apps)
 
 if(GEROSIM_BUILD_TESTS)

@@ -18,6 +18,7 @@ gerosim_require(nlohmann_json "nlohmann-json3-dev")
 gerosim_require(CLI11 "libcli11-dev")
 gerosim_require(tomlplusplus "libtomlplusplus-dev")
 gerosim_require(OpenSSL "libssl-dev")
+gerosim_require(SUNDIALS "libsundials-dev" 6)
 
 # dxflib ships a static library and a pkg-config file, no CMake package.
 find_library(DXFLIB_LIBRARY NAMES dxflib)

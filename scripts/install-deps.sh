@@ -3,7 +3,7 @@
 set -euo pipefail
 packages=(
   g++ cmake make git pkg-config
-  libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev
+  libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev libsundials-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libdxflib-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

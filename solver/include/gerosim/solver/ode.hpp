@@ -1,0 +1,57 @@
+#pragma once
+// An ODE system y' = f(t, y) and the one CVODE wrapper of gerosim (in the shape of Cantera's
+// CVodesIntegrator): it owns all SUNDIALS memory, applies options at initialisation, checks
+// every return code and turns failures into NumericalError naming the CVODE flag, the time and
+// the worst error components. No SUNDIALS type appears in this header.
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gerosim::solver {
+
+class OdeSystem {
+public:
+  virtual ~OdeSystem() = default;
+  virtual std::size_t size() const = 0;
+  /// ydot = f(t, y). Return 0 on success, > 0 for a recoverable problem (the integrator retries
+  /// with a smaller step), < 0 for an unrecoverable one. Must not throw.
+  virtual int rhs(double t, const double* y, double* ydot) = 0;
+  /// Describes the state for error messages (e.g. "t = ... s, shaft angle ... deg").
+  virtual std::string describe(double t, const std::vector<double>& y) const = 0;
+  /// Name of state component i, for error messages.
+  virtual std::string component_name(std::size_t i) const = 0;
+};
+
+struct IntegratorOptions {
+  double relative_tolerance = 1e-7;
+  std::vector<double> absolute_tolerance;  ///< per component; empty: 1e-3 for every component
+  double max_step = 0;                     ///< 0: no limit
+  long max_steps = 500000;                 ///< between two outputs
+};
+
+struct IntegratorStatistics {
+  long steps = 0, rhs_evaluations = 0, jacobian_evaluations = 0, linear_setups = 0, error_test_failures = 0,
+       nonlinear_failures = 0;
+};
+
+/// BDF, Newton iteration, dense direct linear solver with CVODE's difference-quotient Jacobian.
+class CvodeIntegrator {
+public:
+  CvodeIntegrator(OdeSystem& system, double t0, const std::vector<double>& y0, const IntegratorOptions& options);
+  ~CvodeIntegrator();
+  CvodeIntegrator(const CvodeIntegrator&) = delete;
+  CvodeIntegrator& operator=(const CvodeIntegrator&) = delete;
+
+  /// Integrates to t_out (CV_NORMAL) and returns the state there. Throws NumericalError.
+  const std::vector<double>& advance(double t_out);
+  /// Restarts at (t, y) with the same options (after a jump of the state).
+  void reinitialize(double t, const std::vector<double>& y);
+  double time() const;
+  IntegratorStatistics statistics() const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace gerosim::solver

@@ -1,0 +1,110 @@
+#pragma once
+// Lumped-parameter fluid model of a gerotor on a precomputed geometry table (paper section 2.2,
+// eqs. 3-5; docs/theory-solver.md). One control volume per displacement chamber plus the
+// suction and delivery port volumes; SI units inside, pressures absolute.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gerosim/solver/fluid.hpp"
+#include "gerosim/table/table.hpp"
+
+namespace gerosim::solver {
+
+/// Pump-side model parameters (what does not change between operating points).
+struct ModelParameters {
+  FluidProperties fluid;
+  /// Orifice discharge coefficient law Cd = cd_max tanh(2 lambda / lambda_crit), lambda the flow
+  /// number D_H / nu sqrt(2 |dp| / rho) (docs/theory-solver.md).
+  double cd_max = 0.7;
+  double critical_flow_number = 1000;
+  double suction_port_volume_m3 = 20e-6;   ///< used with an inlet restriction
+  double delivery_port_volume_m3 = 50e-6;  ///< the delivery volume of the orifice-load mode
+  double load_discharge_coefficient = 0.62;
+  /// Lateral (axial) gap from delivery to suction as one laminar slot (paper section 2.2).
+  double lateral_gap_height_m = 20e-6;
+  double lateral_gap_width_m = 2 * 3.141592653589793 * 0.021;
+  double lateral_gap_length_m = 3e-3;
+  bool radial_leakage = true;   ///< DC-to-DC flow through the tip gaps (eq. 5)
+  bool lateral_leakage = true;
+  void check() const;
+};
+
+/// One operating point.
+struct OperatingPoint {
+  double speed_rpm = 1000;
+  double suction_pressure_Pa = 1e5;               ///< absolute, at the suction boundary
+  std::optional<double> inlet_orifice_area_m2;    ///< none: the suction port is at the boundary pressure
+  /// Delivery: a fixed pressure, or a delivery volume discharging to the suction (tank)
+  /// pressure through a sharp orifice of this area.
+  std::optional<double> delivery_pressure_Pa;     ///< absolute
+  std::optional<double> load_orifice_area_m2;
+  void check() const;                              ///< exactly one delivery condition, positive values
+};
+
+struct SolveOptions {
+  double relative_tolerance = 1e-7;
+  double steady_tolerance = 1e-5;  ///< on cycle means of delivery flow and pressure
+  int max_cycles = 400;            ///< outer-rotor revolutions
+  int samples_per_cycle = 720;     ///< output resolution of the time series
+};
+
+/// One sample of the periodic steady state.
+struct Sample {
+  double time_s, shaft_angle_deg;
+  std::vector<double> chamber_pressure_Pa, chamber_volume_m3;
+  double suction_port_pressure_Pa, delivery_port_pressure_Pa;
+  double delivery_flow_m3_s;  ///< to the delivery boundary (or through the load orifice)
+  double suction_flow_m3_s;   ///< from the suction boundary
+};
+
+struct Result {
+  OperatingPoint point;
+  double theoretical_flow_lpm = 0, delivery_flow_lpm = 0, suction_flow_lpm = 0;
+  double lateral_leakage_lpm = 0, leakage_flow_lpm = 0;  ///< leakage: theoretical - delivery
+  double volumetric_efficiency = 0;
+  double delivery_pressure_mean_bar = 0;                  ///< gauge
+  double ripple_pp_bar = 0, flow_ripple_pp_lpm = 0;
+  double ripple_frequency_hz = 0;                         ///< strongest non-zero harmonic
+  std::vector<std::pair<double, double>> spectrum;        ///< (Hz, amplitude: bar or L/min)
+  double min_chamber_pressure_bar = 0;                    ///< gauge, over all DCs and the cycle
+  double cavitation_fraction = 0;  ///< fraction of the cycle DC 0 spends below saturation
+  double mass_balance_error = 0;   ///< (suction in - delivery out) / delivery out, cycle means
+  int cycles = 0;
+  double revolutions = 0;          ///< shaft revolutions simulated
+  double steps_per_revolution = 0, rhs_per_revolution = 0;
+  double wall_time_s = 0;
+  std::vector<Sample> last_cycle;
+};
+
+/// The solver's view of a geometry table: checked columns and periodic C1 interpolation.
+class GeometryModel {
+public:
+  explicit GeometryModel(const table::Table& table);
+  ~GeometryModel();
+  GeometryModel(GeometryModel&&) noexcept;
+  int chambers() const;
+  int inner_teeth() const;
+  double period_deg() const;
+  double width_m() const;
+  double displacement_m3_per_rev() const;  ///< sum over DCs of swing x z_i / z_o
+  struct At {
+    double volume_m3, dvolume_dangle_m3_per_rad;
+    double area_m2[2], dh_m[2];  ///< [suction, delivery]
+    double gap_height_m, gap_length_m, wall_speed_m_per_rad;  ///< mean of both walls
+  };
+  /// Features of DC k at a shaft angle (degrees, any value: periodic).
+  At at(int k, double shaft_angle_deg) const;
+
+private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// Runs one operating point to its periodic steady state. Throws InputError for impossible
+/// operating points, NumericalError (time, angle, state, CVODE flag) if integration fails.
+Result solve(const GeometryModel& geometry, const ModelParameters& model, const OperatingPoint& point,
+             const SolveOptions& options = {});
+
+}  // namespace gerosim::solver

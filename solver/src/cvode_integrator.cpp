@@ -1,0 +1,142 @@
+#include <cvode/cvode.h>
+#include <fmt/format.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "gerosim/core/error.hpp"
+#include "gerosim/solver/ode.hpp"
+
+namespace gerosim::solver {
+
+struct CvodeIntegrator::Impl {
+  OdeSystem& system;
+  SUNContext context = nullptr;
+  N_Vector y = nullptr, abstol = nullptr;
+  SUNMatrix matrix = nullptr;
+  SUNLinearSolver linear_solver = nullptr;
+  void* cvode = nullptr;
+  double t = 0;
+  std::vector<double> state;
+
+  explicit Impl(OdeSystem& s) : system(s) {}
+  ~Impl() {
+    if (cvode) CVodeFree(&cvode);
+    if (linear_solver) SUNLinSolFree(linear_solver);
+    if (matrix) SUNMatDestroy(matrix);
+    if (abstol) N_VDestroy(abstol);
+    if (y) N_VDestroy(y);
+    if (context) SUNContext_Free(&context);
+  }
+
+  // C callback: never lets an exception through.
+  static int rhs(realtype t, N_Vector y, N_Vector ydot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      return self->system.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    } catch (...) {
+      return -1;
+    }
+  }
+
+  void check(int flag, const char* call) const {
+    if (flag < 0)
+      throw NumericalError(fmt::format("CVODE {} failed with {} ({})", call, CVodeGetReturnFlagName(flag), flag));
+  }
+};
+
+CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector<double>& y0,
+                                 const IntegratorOptions& options)
+    : impl_(std::make_unique<Impl>(system)) {
+  Impl& m = *impl_;
+  const auto n = static_cast<sunindextype>(system.size());
+  if (y0.size() != system.size()) throw NumericalError("CvodeIntegrator: initial state has the wrong size");
+  if (SUNContext_Create(nullptr, &m.context) != 0) throw NumericalError("SUNContext_Create failed");
+  m.y = N_VNew_Serial(n, m.context);
+  m.abstol = N_VNew_Serial(n, m.context);
+  if (!m.y || !m.abstol) throw NumericalError("SUNDIALS could not allocate vectors");
+  std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(m.y));
+  for (sunindextype i = 0; i < n; ++i)
+    NV_Ith_S(m.abstol, i) = options.absolute_tolerance.empty() ? 1e-3 : options.absolute_tolerance.at(i);
+  m.cvode = CVodeCreate(CV_BDF, m.context);
+  if (!m.cvode) throw NumericalError("CVodeCreate failed");
+  m.check(CVodeInit(m.cvode, &Impl::rhs, t0, m.y), "CVodeInit");
+  m.check(CVodeSetUserData(m.cvode, &m), "CVodeSetUserData");
+  // CVODE's own messages would go to stderr; failures are reported through NumericalError.
+  m.check(CVodeSetErrHandlerFn(m.cvode, [](int, const char*, const char*, char*, void*) {}, nullptr),
+          "CVodeSetErrHandlerFn");
+  m.check(CVodeSVtolerances(m.cvode, options.relative_tolerance, m.abstol), "CVodeSVtolerances");
+  m.matrix = SUNDenseMatrix(n, n, m.context);
+  m.linear_solver = SUNLinSol_Dense(m.y, m.matrix, m.context);
+  if (!m.matrix || !m.linear_solver) throw NumericalError("SUNDIALS could not allocate the dense solver");
+  m.check(CVodeSetLinearSolver(m.cvode, m.linear_solver, m.matrix), "CVodeSetLinearSolver");
+  m.check(CVodeSetMaxNumSteps(m.cvode, options.max_steps), "CVodeSetMaxNumSteps");
+  if (options.max_step > 0) m.check(CVodeSetMaxStep(m.cvode, options.max_step), "CVodeSetMaxStep");
+  m.check(CVodeSetMaxErrTestFails(m.cvode, 20), "CVodeSetMaxErrTestFails");
+  m.check(CVodeSetMaxConvFails(m.cvode, 50), "CVodeSetMaxConvFails");
+  m.t = t0;
+  m.state = y0;
+}
+
+CvodeIntegrator::~CvodeIntegrator() = default;
+
+const std::vector<double>& CvodeIntegrator::advance(double t_out) {
+  Impl& m = *impl_;
+  realtype t_reached = m.t;
+  const int flag = CVode(m.cvode, t_out, m.y, &t_reached, CV_NORMAL);
+  const double* y = N_VGetArrayPointer(m.y);
+  std::copy(y, y + m.state.size(), m.state.begin());
+  m.t = t_reached;
+  if (flag < 0) {
+    // Name the components with the largest weighted local error estimates.
+    std::string worst;
+    N_Vector weights = N_VClone(m.y), errors = N_VClone(m.y);
+    if (weights && errors && CVodeGetErrWeights(m.cvode, weights) == CV_SUCCESS &&
+        CVodeGetEstLocalErrors(m.cvode, errors) == CV_SUCCESS) {
+      std::vector<std::size_t> order(m.state.size());
+      std::iota(order.begin(), order.end(), 0);
+      auto score = [&](std::size_t i) { return std::abs(NV_Ith_S(errors, i) * NV_Ith_S(weights, i)); };
+      std::sort(order.begin(), order.end(), [&](auto a, auto b) { return score(a) > score(b); });
+      for (std::size_t k = 0; k < std::min<std::size_t>(3, order.size()); ++k)
+        worst += fmt::format("{}{} (weighted error {:.3g}, value {:.6g})", k ? ", " : "",
+                             m.system.component_name(order[k]), score(order[k]), m.state[order[k]]);
+    }
+    if (weights) N_VDestroy(weights);
+    if (errors) N_VDestroy(errors);
+    throw NumericalError(fmt::format("integrator failed with CVODE flag {} ({}) at {}; worst components: {}",
+                                     CVodeGetReturnFlagName(flag), flag, m.system.describe(m.t, m.state),
+                                     worst.empty() ? "unknown" : worst));
+  }
+  return m.state;
+}
+
+void CvodeIntegrator::reinitialize(double t, const std::vector<double>& y) {
+  Impl& m = *impl_;
+  std::copy(y.begin(), y.end(), N_VGetArrayPointer(m.y));
+  m.check(CVodeReInit(m.cvode, t, m.y), "CVodeReInit");
+  m.t = t;
+  m.state = y;
+}
+
+double CvodeIntegrator::time() const { return impl_->t; }
+
+IntegratorStatistics CvodeIntegrator::statistics() const {
+  IntegratorStatistics s;
+  void* c = impl_->cvode;
+  CVodeGetNumSteps(c, &s.steps);
+  CVodeGetNumRhsEvals(c, &s.rhs_evaluations);
+  long lin_rhs = 0;
+  CVodeGetNumLinRhsEvals(c, &lin_rhs);
+  s.rhs_evaluations += lin_rhs;  // the difference-quotient Jacobian's evaluations count too
+  CVodeGetNumJacEvals(c, &s.jacobian_evaluations);
+  CVodeGetNumLinSolvSetups(c, &s.linear_setups);
+  CVodeGetNumErrTestFails(c, &s.error_test_failures);
+  CVodeGetNumNonlinSolvConvFails(c, &s.nonlinear_failures);
+  return s;
+}
+
+}  // namespace gerosim::solver

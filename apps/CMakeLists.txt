@@ -7,3 +7,8 @@ add_executable(gerosim-geom gerosim-geom/main.cpp)
 target_link_libraries(gerosim-geom PRIVATE gerosim_app_common gerosim::geometry gerosim::table fmt::fmt)
 gerosim_warnings(gerosim-geom)
 install(TARGETS gerosim-geom)
+
+add_executable(gerosim-solve gerosim-solve/main.cpp)
+target_link_libraries(gerosim-solve PRIVATE gerosim_app_common gerosim::solver gerosim::table fmt::fmt)
+gerosim_warnings(gerosim-solve)
+install(TARGETS gerosim-solve)

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
+#include "gerosim/core/toml_section.hpp"
 
 #include "gerosim/core/error.hpp"
 #include "gerosim/geometry/cad_io.hpp"
@@ -16,95 +16,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// Typed access to one TOML table with errors that point at the offending line.
-class Section {
-public:
-  Section(const toml::table& table, std::string name, const fs::path& file)
-      : table_(table), name_(std::move(name)), file_(file) {}
-
-  const toml::table& table() const { return table_; }
-
-  [[noreturn]] void fail(const toml::node* node, const std::string& what) const {
-    const auto& source = node ? node->source() : table_.source();
-    throw InputError(file_.string(), static_cast<int>(source.begin.line),
-                     static_cast<int>(source.begin.column), what);
-  }
-  std::string key(const std::string& k) const { return name_.empty() ? k : name_ + "." + k; }
-
-  /// Unknown keys are errors: a typo must not silently fall back to a default.
-  void allow(std::initializer_list<const char*> keys) const {
-    std::set<std::string> allowed(keys.begin(), keys.end());
-    for (const auto& [k, node] : table_)
-      if (!allowed.count(std::string(k.str())))
-        fail(&node, fmt::format("unknown key '{}'", key(std::string(k.str()))));
-  }
-  bool has(const char* k) const { return table_.contains(k); }
-
-  double number(const char* k, std::optional<double> fallback, double lo = -1e300, double hi = 1e300,
-                bool exclusive_lo = false) const {
-    const toml::node* node = table_.get(k);
-    if (!node) {
-      if (!fallback) fail(nullptr, fmt::format("missing required key '{}' in [{}]", k, name_));
-      return *fallback;
-    }
-    std::optional<double> v = node->value<double>();
-    if (!v) fail(node, fmt::format("'{}' must be a number", key(k)));
-    if (!std::isfinite(*v) || *v < lo || *v > hi || (exclusive_lo && *v == lo))
-      fail(node, fmt::format("'{}' = {} is out of range: expected {} {} and <= {}", key(k), *v,
-                             exclusive_lo ? ">" : ">=", lo, hi));
-    return *v;
-  }
-  int integer(const char* k, std::optional<int> fallback, int lo, int hi) const {
-    const toml::node* node = table_.get(k);
-    if (!node) {
-      if (!fallback) fail(nullptr, fmt::format("missing required key '{}' in [{}]", k, name_));
-      return *fallback;
-    }
-    std::optional<int64_t> v = node->value<int64_t>();
-    if (!v || !node->is_integer()) fail(node, fmt::format("'{}' must be an integer", key(k)));
-    if (*v < lo || *v > hi)
-      fail(node, fmt::format("'{}' = {} is out of range: expected {} to {}", key(k), *v, lo, hi));
-    return static_cast<int>(*v);
-  }
-  bool boolean(const char* k, bool fallback) const {
-    const toml::node* node = table_.get(k);
-    if (!node) return fallback;
-    if (!node->is_boolean()) fail(node, fmt::format("'{}' must be true or false", key(k)));
-    return *node->value<bool>();
-  }
-  std::string text(const char* k, std::optional<std::string> fallback) const {
-    const toml::node* node = table_.get(k);
-    if (!node) {
-      if (!fallback) fail(nullptr, fmt::format("missing required key '{}' in [{}]", k, name_));
-      return *fallback;
-    }
-    if (!node->is_string()) fail(node, fmt::format("'{}' must be a string", key(k)));
-    return *node->value<std::string>();
-  }
-  std::optional<Vec2> point(const char* k) const {
-    const toml::node* node = table_.get(k);
-    if (!node) return std::nullopt;
-    const toml::array* a = node->as_array();
-    if (!a || a->size() != 2 || !(*a)[0].value<double>() || !(*a)[1].value<double>())
-      fail(node, fmt::format("'{}' must be a pair of numbers [x, y]", key(k)));
-    return Vec2{*(*a)[0].value<double>(), *(*a)[1].value<double>()};
-  }
-  Section sub(const char* k, bool required) const {
-    const toml::node* node = table_.get(k);
-    if (!node) {
-      if (required) fail(nullptr, fmt::format("missing required table [{}]", key(k)));
-      static const toml::table empty;
-      return Section(empty, key(k), file_);
-    }
-    if (!node->is_table()) fail(node, fmt::format("'{}' must be a table", key(k)));
-    return Section(*node->as_table(), key(k), file_);
-  }
-
-private:
-  const toml::table& table_;
-  std::string name_;
-  const fs::path& file_;
-};
+std::optional<Vec2> point_of(const Section& s, const char* key) {
+  if (auto p = s.pair(key)) return Vec2{p->x, p->y};
+  return std::nullopt;
+}
 
 double unit_scale(const Section& s) {
   const std::string units = s.text("units", "mm");
@@ -120,14 +35,14 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
   s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z"});
   const fs::path file = case_dir / s.text("file", std::nullopt);
   const double scale = unit_scale(s);
-  const Vec2 axis = s.point("axis").value_or(Vec2{});
+  const Vec2 axis = point_of(s, "axis").value_or(Vec2{});
   const double rotation = s.number("rotation_deg", 0.0, -360, 360);
   CadReadOptions options;
   if (s.has("slice_z")) options.slice_z = s.number("slice_z", std::nullopt);
   options.arc_resolution = 0.02 / scale;
   files.push_back(file);
   const std::vector<Profile> loops = read_cad_loops(file, options);
-  Profile profile = pick_loop(loops, role, s.point("pick_point"), file.string());
+  Profile profile = pick_loop(loops, role, point_of(s, "pick_point"), file.string());
   const Pose to_frame{{0, 0}, rotation * 3.14159265358979323846 / 180};
   for (Vec2& p : profile.points) p = to_frame.apply((p - axis) * scale);
   double extent = 0;
@@ -150,14 +65,7 @@ std::string to_json(const toml::table& table) {
 }  // namespace
 
 Case load_case(const fs::path& path) {
-  toml::table root;
-  try {
-    root = toml::parse_file(path.string());
-  } catch (const toml::parse_error& e) {
-    if (!fs::exists(path)) throw InputError(fmt::format("{}: case file not found", path.string()));
-    throw InputError(path.string(), static_cast<int>(e.source().begin.line),
-                     static_cast<int>(e.source().begin.column), std::string(e.description()));
-  }
+  const toml::table root = parse_toml_file(path);
   Case c;
   c.path = path;
   c.case_json = to_json(root);
@@ -219,8 +127,8 @@ Case load_case(const fs::path& path) {
   }
   if (placement.has("eccentricity_mm"))
     d.placement.eccentricity_mm = placement.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
-  d.placement.inner_offset_mm = placement.point("inner_offset_mm").value_or(Vec2{});
-  d.placement.outer_offset_mm = placement.point("outer_offset_mm").value_or(Vec2{});
+  d.placement.inner_offset_mm = point_of(placement, "inner_offset_mm").value_or(Vec2{});
+  d.placement.outer_offset_mm = point_of(placement, "outer_offset_mm").value_or(Vec2{});
   d.placement.relative_rotation_deg = placement.number("relative_rotation_deg", 0.0, -360, 360);
   d.placement.contact_rotation = placement.boolean("contact_rotation", false);
   d.placement.contact_gap_mm = placement.number("contact_gap_mm", 1e-4, 0, 1, true);

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/parallel.hpp"
 #include "gerosim/core/sha256.hpp"
 #include "gerosim/core/version.hpp"
 
@@ -19,42 +20,6 @@ namespace gerosim::geometry {
 namespace {
 using nlohmann::json;
 
-// Runs body(i) for i in [0, count) on `threads` workers; the calling thread reports progress.
-// The first exception thrown by any worker stops the others and is rethrown here.
-void parallel_for(int count, int threads, const std::function<void(int)>& body,
-                  const std::function<void(int, int)>& progress) {
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, std::max(count, 1));
-  std::atomic<int> next{0}, done{0};
-  std::atomic<bool> failed{false};
-  std::exception_ptr error;
-  std::mutex error_mutex;
-  const bool reported_all = false;
-  // The calling thread works too and, between its items, reports progress.
-  auto worker = [&](bool reporter) {
-    int reported = -1;
-    for (int i; !failed && (i = next++) < count;) {
-      try {
-        body(i);
-      } catch (...) {
-        std::lock_guard lock(error_mutex);
-        if (!error) error = std::current_exception();
-        failed = true;
-      }
-      const int now = ++done;
-      if (reporter && progress && now * 100 / count != reported) {
-        reported = now * 100 / count;
-        progress(std::min(now, count), count);
-      }
-    }
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker, false);
-  worker(true);
-  for (auto& t : pool) t.join();
-  if (error) std::rethrow_exception(error);
-  if (progress && reported_all == false) progress(count, count);
-}
 }  // namespace
 
 table::Table build_table(const Pump& pump, const BuildOptions& options) {

@@ -1,0 +1,161 @@
+// gerosim-solve: the lumped-parameter fluid model on a geometry table. Commands and exit codes:
+// docs/cli-gerosim-solve.md, docs/exit-codes.md. Never links CGAL: tables are all it reads.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <mutex>
+
+#include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/error.hpp"
+#include "gerosim/core/parallel.hpp"
+#include "gerosim/solver/pump_model.hpp"
+#include "gerosim/solver/report.hpp"
+#include "gerosim/solver/solver_case.hpp"
+#include "gerosim/table/table.hpp"
+#include "run_app.hpp"
+
+namespace gerosim::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace gerosim::solver;
+
+// Options shared by run and sweep: the table, the operating file, the output folder.
+struct Common {
+  std::string table, case_file, output;
+  int threads = 0;
+  void declare(CLI::App* c) {
+    c->add_option("table", table, "geometry table (gerosim-geom build); optional if the operating file names one");
+    c->add_option("-c,--case", case_file, "operating file (TOML): fluid, boundaries, leakage, solver, sweep")->required();
+    c->add_option("-o,--output", output, "folder for CSV, JSON and SVG outputs");
+  }
+  SolverCase load() const {
+    SolverCase c = load_solver_case(case_file);
+    if (!table.empty()) c.table = table;
+    if (!c.table) throw InputError(fmt::format("{}: no table given: name one on the command line or as 'table = ...'", case_file));
+    return c;
+  }
+};
+
+void apply_delivery(OperatingPoint& p, std::optional<double> pressure_bar, std::optional<double> orifice_mm2) {
+  if (pressure_bar && orifice_mm2) throw InputError("give --delivery-pressure-bar or --load-orifice-mm2, not both");
+  if (pressure_bar) p.delivery_pressure_Pa = (1 + *pressure_bar) * 1e5, p.load_orifice_area_m2.reset();
+  if (orifice_mm2) p.load_orifice_area_m2 = *orifice_mm2 * 1e-6, p.delivery_pressure_Pa.reset();
+}
+
+class Run : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("run", "one operating point to its periodic steady state");
+    common_.declare(c);
+    c->add_option("--speed-rpm", speed_rpm_, "shaft speed (overrides the file)");
+    c->add_option("--delivery-pressure-bar", pressure_bar_, "fixed delivery pressure, gauge");
+    c->add_option("--load-orifice-mm2", orifice_mm2_, "delivery volume discharging through this sharp orifice");
+    c->add_flag("--json", json_, "print the summary as JSON on stdout");
+    return c;
+  }
+  void execute() override {
+    SolverCase c = common_.load();
+    if (speed_rpm_) c.point.speed_rpm = *speed_rpm_;
+    apply_delivery(c.point, pressure_bar_, orifice_mm2_);
+    const GeometryModel geometry(table::read_table(*c.table));
+    const Result r = solve(geometry, c.model, c.point, c.options);
+    if (json_) {
+      std::cout << result_json(r, geometry) << '\n';
+    } else {
+      std::cout << fmt::format(
+          "{:.0f} rpm, delivery {:.3f} bar: flow {:.4f} L/min of {:.4f} theoretical (volumetric efficiency {:.4f}), "
+          "ripple {:.4f} bar / {:.4f} L/min peak-to-peak at {:.2f} Hz, min chamber pressure {:.3f} bar; "
+          "{} outer-rotor revolutions to steady state, {:.0f} steps and {:.0f} RHS per shaft revolution, {:.3f} s\n",
+          r.point.speed_rpm, r.delivery_pressure_mean_bar, r.delivery_flow_lpm, r.theoretical_flow_lpm,
+          r.volumetric_efficiency, r.ripple_pp_bar, r.flow_ripple_pp_lpm, r.ripple_frequency_hz, r.min_chamber_pressure_bar,
+          r.cycles, r.steps_per_revolution, r.rhs_per_revolution, r.wall_time_s);
+    }
+    if (!common_.output.empty()) {
+      const fs::path out = common_.output;
+      write_file_atomically(out / "summary.json", result_json(r, geometry) + "\n");
+      write_time_series_csv(out / "time_series.csv", r);
+      write_result_plots(out, r, c.model.fluid);
+      std::cerr << fmt::format("wrote summary.json, time_series.csv, ripple.svg and pv_loop.svg to {}\n", common_.output);
+    }
+  }
+
+private:
+  Common common_;
+  std::optional<double> speed_rpm_, pressure_bar_, orifice_mm2_;
+  bool json_ = false;
+};
+
+class SweepCommand : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("sweep", "speeds x loads in parallel: steady-state pressure-flow curves");
+    common_.declare(c);
+    c->add_option("--speeds-rpm", speeds_, "speeds (overrides the file's [sweep])")->delimiter(',');
+    c->add_option("--delivery-pressures-bar", pressures_, "fixed delivery pressures, gauge")->delimiter(',');
+    c->add_option("--load-orifices-mm2", orifices_, "load orifice areas")->delimiter(',');
+    c->add_option("-j,--threads", common_.threads, "worker threads (0: all cores)");
+    c->add_flag("--json", json_, "print all summaries as a JSON array on stdout");
+    return c;
+  }
+  void execute() override {
+    SolverCase c = common_.load();
+    Sweep s = c.sweep;
+    if (!speeds_.empty()) s.speeds_rpm = speeds_;
+    if (!pressures_.empty()) s.delivery_pressures_bar = pressures_, s.load_orifices_mm2.clear();
+    if (!orifices_.empty()) s.load_orifices_mm2 = orifices_, s.delivery_pressures_bar.clear();
+    if (s.speeds_rpm.empty()) throw InputError("sweep: no speeds: give --speeds-rpm or [sweep] speeds_rpm");
+    if (s.delivery_pressures_bar.empty() == s.load_orifices_mm2.empty())
+      throw InputError("sweep: give delivery pressures or load orifice areas (exactly one of them)");
+    std::vector<OperatingPoint> points;
+    for (double speed : s.speeds_rpm) {
+      for (double p : s.delivery_pressures_bar) {
+        OperatingPoint op = c.point;
+        op.speed_rpm = speed;
+        apply_delivery(op, p, std::nullopt);
+        points.push_back(op);
+      }
+      for (double a : s.load_orifices_mm2) {
+        OperatingPoint op = c.point;
+        op.speed_rpm = speed;
+        apply_delivery(op, std::nullopt, a);
+        points.push_back(op);
+      }
+    }
+    for (const auto& p : points) p.check();
+    const GeometryModel geometry(table::read_table(*c.table));
+    std::vector<Result> results(points.size());
+    parallel_for(static_cast<int>(points.size()), common_.threads,
+                 [&](int i) { results[i] = solve(geometry, c.model, points[i], c.options); },
+                 [](int done, int total) { print_progress("sweep", done, total); });
+    if (json_) {
+      std::cout << "[";
+      for (std::size_t i = 0; i < results.size(); ++i) std::cout << (i ? ",\n" : "\n") << result_json(results[i], geometry);
+      std::cout << "\n]\n";
+    }
+    for (const Result& r : results)
+      std::cerr << fmt::format("{:6.0f} rpm {:8.3f} bar  {:8.4f} L/min  eta_v {:.4f}  ripple {:.4f} bar  {:.2f} rev\n",
+                               r.point.speed_rpm, r.delivery_pressure_mean_bar, r.delivery_flow_lpm,
+                               r.volumetric_efficiency, r.ripple_pp_bar, r.revolutions);
+    if (!common_.output.empty()) {
+      write_sweep_outputs(common_.output, results, geometry);
+      std::cerr << fmt::format("wrote sweep.csv, sweep.json and pq_curves.svg to {}\n", common_.output);
+    }
+  }
+
+private:
+  Common common_;
+  std::vector<double> speeds_, pressures_, orifices_;
+  bool json_ = false;
+};
+
+}  // namespace
+}  // namespace gerosim::apps
+
+int main(int argc, char** argv) {
+  using namespace gerosim::apps;
+  std::vector<std::unique_ptr<Command>> commands;
+  commands.push_back(std::make_unique<Run>());
+  commands.push_back(std::make_unique<SweepCommand>());
+  return run_app(argc, argv, "gerosim-solve", "Gerotor fluid model on a precomputed geometry table", commands);
+}

@@ -1,0 +1,142 @@
+#pragma once
+// Typed access to one TOML table (toml++) with errors that point at file:line:column, and
+// unknown keys refused, shared by every gerosim input file reader.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <initializer_list>
+#include <optional>
+#include <set>
+#include <string>
+#include <toml++/toml.h>
+#include <utility>
+
+#include "gerosim/core/error.hpp"
+
+namespace gerosim {
+
+namespace fs = std::filesystem;
+
+/// A point in a plane read from a TOML pair [x, y].
+struct TomlPair {
+  double x = 0, y = 0;
+};
+
+// Typed access to one TOML table with errors that point at the offending line.
+class Section {
+public:
+  Section(const toml::table& table, std::string name, const fs::path& file)
+      : table_(table), name_(std::move(name)), file_(file) {}
+
+  const toml::table& table() const { return table_; }
+
+  [[noreturn]] void fail(const toml::node* node, const std::string& what) const {
+    const auto& source = node ? node->source() : table_.source();
+    throw InputError(file_.string(), static_cast<int>(source.begin.line),
+                     static_cast<int>(source.begin.column), what);
+  }
+  std::string key(const std::string& k) const { return name_.empty() ? k : name_ + "." + k; }
+
+  /// Unknown keys are errors: a typo must not silently fall back to a default.
+  void allow(std::initializer_list<const char*> keys) const {
+    std::set<std::string> allowed(keys.begin(), keys.end());
+    for (const auto& [k, node] : table_)
+      if (!allowed.count(std::string(k.str())))
+        fail(&node, fmt::format("unknown key '{}'", key(std::string(k.str()))));
+  }
+  bool has(const char* k) const { return table_.contains(k); }
+
+  double number(const char* k, std::optional<double> fallback, double lo = -1e300, double hi = 1e300,
+                bool exclusive_lo = false) const {
+    const toml::node* node = table_.get(k);
+    if (!node) {
+      if (!fallback) fail(nullptr, fmt::format("missing required key '{}' in [{}]", k, name_));
+      return *fallback;
+    }
+    std::optional<double> v = node->value<double>();
+    if (!v) fail(node, fmt::format("'{}' must be a number", key(k)));
+    if (!std::isfinite(*v) || *v < lo || *v > hi || (exclusive_lo && *v == lo))
+      fail(node, fmt::format("'{}' = {} is out of range: expected {} {} and <= {}", key(k), *v,
+                             exclusive_lo ? ">" : ">=", lo, hi));
+    return *v;
+  }
+  int integer(const char* k, std::optional<int> fallback, int lo, int hi) const {
+    const toml::node* node = table_.get(k);
+    if (!node) {
+      if (!fallback) fail(nullptr, fmt::format("missing required key '{}' in [{}]", k, name_));
+      return *fallback;
+    }
+    std::optional<int64_t> v = node->value<int64_t>();
+    if (!v || !node->is_integer()) fail(node, fmt::format("'{}' must be an integer", key(k)));
+    if (*v < lo || *v > hi)
+      fail(node, fmt::format("'{}' = {} is out of range: expected {} to {}", key(k), *v, lo, hi));
+    return static_cast<int>(*v);
+  }
+  bool boolean(const char* k, bool fallback) const {
+    const toml::node* node = table_.get(k);
+    if (!node) return fallback;
+    if (!node->is_boolean()) fail(node, fmt::format("'{}' must be true or false", key(k)));
+    return *node->value<bool>();
+  }
+  std::string text(const char* k, std::optional<std::string> fallback) const {
+    const toml::node* node = table_.get(k);
+    if (!node) {
+      if (!fallback) fail(nullptr, fmt::format("missing required key '{}' in [{}]", k, name_));
+      return *fallback;
+    }
+    if (!node->is_string()) fail(node, fmt::format("'{}' must be a string", key(k)));
+    return *node->value<std::string>();
+  }
+  std::optional<TomlPair> pair(const char* k) const {
+    const toml::node* node = table_.get(k);
+    if (!node) return std::nullopt;
+    const toml::array* a = node->as_array();
+    if (!a || a->size() != 2 || !(*a)[0].value<double>() || !(*a)[1].value<double>())
+      fail(node, fmt::format("'{}' must be a pair of numbers [x, y]", key(k)));
+    return TomlPair{*(*a)[0].value<double>(), *(*a)[1].value<double>()};
+  }
+  Section sub(const char* k, bool required) const {
+    const toml::node* node = table_.get(k);
+    if (!node) {
+      if (required) fail(nullptr, fmt::format("missing required table [{}]", key(k)));
+      static const toml::table empty;
+      return Section(empty, key(k), file_);
+    }
+    if (!node->is_table()) fail(node, fmt::format("'{}' must be a table", key(k)));
+    return Section(*node->as_table(), key(k), file_);
+  }
+
+  /// An array of numbers, each checked against [lo, hi].
+  std::optional<std::vector<double>> numbers(const char* k, double lo, double hi) const {
+    const toml::node* node = table_.get(k);
+    if (!node) return std::nullopt;
+    const toml::array* a = node->as_array();
+    if (!a || a->empty()) fail(node, fmt::format("'{}' must be a non-empty array of numbers", key(k)));
+    std::vector<double> out;
+    for (const auto& item : *a) {
+      const auto v = item.value<double>();
+      if (!v || !std::isfinite(*v) || *v < lo || *v > hi)
+        fail(&item, fmt::format("'{}' holds a value that is not a number in [{}, {}]", key(k), lo, hi));
+      out.push_back(*v);
+    }
+    return out;
+  }
+private:
+  const toml::table& table_;
+  std::string name_;
+  const fs::path& file_;
+};
+
+/// Parses a TOML file; syntax errors become InputError at file:line:column.
+inline toml::table parse_toml_file(const fs::path& path) {
+  try {
+    return toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    if (!fs::exists(path)) throw InputError(fmt::format("{}: file not found", path.string()));
+    throw InputError(path.string(), static_cast<int>(e.source().begin.line), static_cast<int>(e.source().begin.column),
+                     std::string(e.description()));
+  }
+}
+
+}  // namespace gerosim

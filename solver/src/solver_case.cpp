@@ -1,0 +1,103 @@
+#include "gerosim/solver/solver_case.hpp"
+
+#include "gerosim/core/toml_section.hpp"
+
+namespace gerosim::solver {
+
+SolverCase load_solver_case(const std::filesystem::path& path) {
+  const toml::table root = parse_toml_file(path);
+  SolverCase c;
+  c.path = path;
+  const Section top(root, "", path);
+  top.allow({"name", "description", "table", "fluid", "suction", "delivery", "operating", "leakage", "orifices",
+             "solver", "sweep"});
+  c.name = top.text("name", path.stem().string());
+  if (top.has("table")) c.table = path.parent_path() / top.text("table", std::nullopt);
+
+  const Section fluid = top.sub("fluid", true);
+  fluid.allow({"preset", "temperature_C", "density_kg_m3", "viscosity_Pa_s", "bulk_modulus_GPa", "air_fraction",
+               "polytropic_exponent", "saturation_pressure_bar_abs", "cavitation_bulk_modulus_bar"});
+  FluidProperties& f = c.model.fluid;
+  if (fluid.has("preset")) {
+    const std::string preset = fluid.text("preset", std::nullopt);
+    int grade = 0;
+    if (std::sscanf(preset.c_str(), "ISO VG %d", &grade) != 1)
+      fluid.fail(fluid.table().get("preset"), fmt::format("preset '{}' is not known: expected \"ISO VG 32\", \"ISO VG 46\" or \"ISO VG 68\"", preset));
+    try {
+      f = iso_vg_oil(grade, fluid.number("temperature_C", 40.0, -20, 150));
+    } catch (const InputError& e) {
+      fluid.fail(fluid.table().get("preset"), e.what());
+    }
+  } else {
+    f.density_kg_m3 = fluid.number("density_kg_m3", std::nullopt, 100, 3000);
+    f.viscosity_Pa_s = fluid.number("viscosity_Pa_s", std::nullopt, 0, 100, true);
+    f.bulk_modulus_Pa = fluid.number("bulk_modulus_GPa", std::nullopt, 0.001, 100) * 1e9;
+    f.temperature_C = fluid.number("temperature_C", 40.0, -50, 300);
+  }
+  f.air_fraction = fluid.number("air_fraction", f.air_fraction, 0, 0.49);
+  f.polytropic_exponent = fluid.number("polytropic_exponent", f.polytropic_exponent, 1, 1.4);
+  f.saturation_pressure_Pa = fluid.number("saturation_pressure_bar_abs", f.saturation_pressure_Pa / 1e5, 0, 0.99, true) * 1e5;
+  f.cavitation_bulk_modulus_Pa = fluid.number("cavitation_bulk_modulus_bar", f.cavitation_bulk_modulus_Pa / 1e5, 0, 1e3, true) * 1e5;
+  f.cavitation_width_Pa = std::min(f.cavitation_width_Pa, 0.5 * f.saturation_pressure_Pa);
+
+  const Section suction = top.sub("suction", false);
+  suction.allow({"pressure_bar", "pressure_bar_abs", "inlet_orifice_mm2", "port_volume_cm3"});
+  if (suction.has("pressure_bar") && suction.has("pressure_bar_abs"))
+    suction.fail(suction.table().get("pressure_bar_abs"), "give pressure_bar (gauge) or pressure_bar_abs, not both");
+  c.point.suction_pressure_Pa = suction.has("pressure_bar_abs") ? suction.number("pressure_bar_abs", std::nullopt, 0, 1e3, true) * 1e5
+                                                                : (1 + suction.number("pressure_bar", 0.0, -0.99, 1e3)) * 1e5;
+  if (suction.has("inlet_orifice_mm2")) c.point.inlet_orifice_area_m2 = suction.number("inlet_orifice_mm2", std::nullopt, 0, 1e6, true) * 1e-6;
+  c.model.suction_port_volume_m3 = suction.number("port_volume_cm3", 20.0, 0, 1e6, true) * 1e-6;
+
+  const Section delivery = top.sub("delivery", false);
+  delivery.allow({"pressure_bar", "load_orifice_mm2", "volume_cm3", "load_cd"});
+  if (delivery.has("pressure_bar") && delivery.has("load_orifice_mm2"))
+    delivery.fail(delivery.table().get("load_orifice_mm2"), "give pressure_bar or load_orifice_mm2, not both");
+  if (delivery.has("load_orifice_mm2"))
+    c.point.load_orifice_area_m2 = delivery.number("load_orifice_mm2", std::nullopt, 0, 1e6, true) * 1e-6;
+  else
+    c.point.delivery_pressure_Pa = (1 + delivery.number("pressure_bar", 10.0, -0.99, 1e4)) * 1e5;
+  c.model.delivery_port_volume_m3 = delivery.number("volume_cm3", 50.0, 0, 1e6, true) * 1e-6;
+  c.model.load_discharge_coefficient = delivery.number("load_cd", 0.62, 0, 1, true);
+
+  const Section operating = top.sub("operating", false);
+  operating.allow({"speed_rpm"});
+  c.point.speed_rpm = operating.number("speed_rpm", 1000.0, 0, 30000, true);
+
+  const Section leakage = top.sub("leakage", false);
+  leakage.allow({"radial", "lateral", "lateral_gap_height_um", "lateral_gap_width_mm", "lateral_gap_length_mm"});
+  c.model.radial_leakage = leakage.boolean("radial", true);
+  c.model.lateral_leakage = leakage.boolean("lateral", true);
+  c.model.lateral_gap_height_m = leakage.number("lateral_gap_height_um", 20.0, 0, 1e4) * 1e-6;
+  c.model.lateral_gap_width_m = leakage.number("lateral_gap_width_mm", 2 * 3.141592653589793 * 21, 0, 1e5) * 1e-3;
+  c.model.lateral_gap_length_m = leakage.number("lateral_gap_length_mm", 3.0, 0, 1e4, true) * 1e-3;
+
+  const Section orifices = top.sub("orifices", false);
+  orifices.allow({"cd_max", "critical_flow_number"});
+  c.model.cd_max = orifices.number("cd_max", 0.7, 0, 1, true);
+  c.model.critical_flow_number = orifices.number("critical_flow_number", 1000.0, 0, 1e6, true);
+
+  const Section solver = top.sub("solver", false);
+  solver.allow({"relative_tolerance", "steady_tolerance", "max_cycles", "samples_per_cycle"});
+  c.options.relative_tolerance = solver.number("relative_tolerance", 1e-7, 1e-12, 1e-2);
+  c.options.steady_tolerance = solver.number("steady_tolerance", 1e-5, 1e-10, 1e-1);
+  c.options.max_cycles = solver.integer("max_cycles", 400, 2, 100000);
+  c.options.samples_per_cycle = solver.integer("samples_per_cycle", 720, 32, 100000);
+
+  const Section sweep = top.sub("sweep", false);
+  sweep.allow({"speeds_rpm", "delivery_pressures_bar", "load_orifices_mm2"});
+  c.sweep.speeds_rpm = sweep.numbers("speeds_rpm", 1e-3, 30000).value_or(std::vector<double>{});
+  c.sweep.delivery_pressures_bar = sweep.numbers("delivery_pressures_bar", -0.99, 1e4).value_or(std::vector<double>{});
+  c.sweep.load_orifices_mm2 = sweep.numbers("load_orifices_mm2", 1e-9, 1e6).value_or(std::vector<double>{});
+  if (!c.sweep.delivery_pressures_bar.empty() && !c.sweep.load_orifices_mm2.empty())
+    sweep.fail(sweep.table().get("load_orifices_mm2"), "give delivery_pressures_bar or load_orifices_mm2, not both");
+  try {
+    c.model.check();
+    c.point.check();
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", path.string(), e.what()));
+  }
+  return c;
+}
+
+}  // namespace gerosim::solver

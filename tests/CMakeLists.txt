@@ -20,14 +20,25 @@ target_link_libraries(test_geometry PRIVATE gerosim::geometry gerosim::table)
 gerosim_test(test_cad_io unit/test_cad_io.cpp)
 target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 
+gerosim_test(test_solver unit/test_solver.cpp)
+target_link_libraries(test_solver PRIVATE gerosim::solver gerosim::geometry nlohmann_json::nlohmann_json)
+
 gerosim_test(test_apps apps/test_gerosim_geom.cpp)
 target_link_libraries(test_apps PRIVATE gerosim::table nlohmann_json::nlohmann_json)
 add_dependencies(test_apps gerosim-geom)
+
+gerosim_test(test_apps_solve apps/test_gerosim_solve.cpp)
+target_link_libraries(test_apps_solve PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_apps_solve gerosim-geom gerosim-solve)
 
 if(GEROSIM_BUILD_BENCHMARKS)
   add_executable(bench_geometry bench/bench_geometry.cpp)
   target_link_libraries(bench_geometry PRIVATE gerosim::geometry benchmark::benchmark)
   target_include_directories(bench_geometry PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+  add_executable(bench_solver bench/bench_solver.cpp)
+  target_link_libraries(bench_solver PRIVATE gerosim::solver gerosim::geometry benchmark::benchmark)
+  target_include_directories(bench_solver PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME bench_solver_smoke COMMAND bench_solver --benchmark_filter=OnePoint --benchmark_min_time=0.01)
   # Built in CI and run once on a small grid so that it cannot rot; never timed there.
   add_test(NAME bench_geometry_smoke
            COMMAND bench_geometry --benchmark_filter=BuildTable/90 --benchmark_min_time=0.01)

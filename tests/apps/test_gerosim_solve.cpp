@@ -1,0 +1,98 @@
+// End-to-end: gerosim-geom builds a table, gerosim-solve runs and sweeps it; bad input fails
+// with a message and exit code 3.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "gerosim_test_paths.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int exit_code;
+  std::string out, err;
+};
+
+RunResult run(const char* binary, const std::string& arguments) {
+  const fs::path dir = fs::temp_directory_path() / ("gerosim_solve_app_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string command = fmt::format("{} {} > {}/out 2> {}/err", binary, arguments, dir.string(), dir.string());
+  const int status = std::system(command.c_str());
+  auto slurp = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
+}
+
+const std::string operating = std::string(gerosim::test::meshes_dir) + "/g78/g78_operating.toml";
+
+// A G78 table at 360 angle steps, built once per test process.
+const fs::path& table() {
+  static const fs::path path = [] {
+    const fs::path p = fs::temp_directory_path() / ("gerosim_solve_g78_" + std::to_string(::getpid()) + ".gtb");
+    const auto r = run(gerosim::test::gerosim_geom,
+                       fmt::format("build {}/g78/g78.toml -o {} --angle-steps 360 --quiet", gerosim::test::meshes_dir, p.string()));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return p;
+  }();
+  return path;
+}
+
+}  // namespace
+
+TEST(GerosimSolve, RunPrintsTheSummaryKeysAndWritesPlots) {
+  const fs::path out = fs::temp_directory_path() / ("gerosim_solve_out_" + std::to_string(::getpid()));
+  const auto r = run(gerosim::test::gerosim_solve,
+                     fmt::format("run {} -c {} --speed-rpm 1200 --load-orifice-mm2 2.0 --json -o {}", table().string(),
+                                 operating, out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"delivery_flow_lpm", "theoretical_flow_lpm", "volumetric_efficiency", "ripple_pp_bar",
+                          "ripple_frequency_hz", "min_chamber_pressure_bar", "revolutions"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_NEAR(j.at("ripple_frequency_hz").get<double>(), 7 * 1200.0 / 60, 1e-6);
+  EXPECT_LT(j.at("volumetric_efficiency").get<double>(), 1.0);
+  EXPECT_GT(j.at("volumetric_efficiency").get<double>(), 0.5);
+  for (const char* f : {"summary.json", "time_series.csv", "ripple.svg", "pv_loop.svg"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
+TEST(GerosimSolve, SweepGivesPressureFlowCurves) {
+  const fs::path out = fs::temp_directory_path() / ("gerosim_sweep_out_" + std::to_string(::getpid()));
+  const auto r = run(gerosim::test::gerosim_solve,
+                     fmt::format("sweep {} -c {} --speeds-rpm 800,1600 --delivery-pressures-bar 1,8 -o {} --json",
+                                 table().string(), operating, out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 4u);
+  EXPECT_GT(j[0].at("delivery_flow_lpm").get<double>(), j[1].at("delivery_flow_lpm").get<double>());  // falls with pressure
+  EXPECT_GT(j[2].at("delivery_flow_lpm").get<double>(), j[0].at("delivery_flow_lpm").get<double>());  // rises with speed
+  EXPECT_NE(r.err.find("100%"), std::string::npos) << "progress on stderr";
+  for (const char* f : {"sweep.csv", "sweep.json", "pq_curves.svg"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
+TEST(GerosimSolve, BadInputIsReported) {
+  auto r = run(gerosim::test::gerosim_solve, fmt::format("run {} -c {} --speed-rpm -5", table().string(), operating));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("speed"), std::string::npos) << r.err;
+  r = run(gerosim::test::gerosim_solve, fmt::format("run {} -c {} --load-orifice-mm2 0", table().string(), operating));
+  EXPECT_EQ(r.exit_code, 3);
+  const fs::path truncated = fs::temp_directory_path() / ("gerosim_truncated_" + std::to_string(::getpid()) + ".gtb");
+  {
+    std::ifstream in(table(), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(truncated, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  }
+  r = run(gerosim::test::gerosim_solve, fmt::format("run {} -c {}", truncated.string(), operating));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
+  r = run(gerosim::test::gerosim_solve, fmt::format("run {} -c /nonexistent.toml", table().string()));
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_NE(r.err.find("/nonexistent.toml"), std::string::npos) << r.err;
+}

@@ -1,0 +1,64 @@
+// Solver benchmarks (Google Benchmark; not timed in CI). The targets on 2 cores: one
+// G78 operating point (1000 rpm, 10 bar fixed delivery) from start to periodic steady state
+// under 0.3 s, a 4 speeds x 6 loads sweep under 5 s.
+//   bench_solver --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include "gerosim/core/parallel.hpp"
+#include "gerosim/geometry/case_file.hpp"
+#include "gerosim/geometry/pump.hpp"
+#include "gerosim/geometry/table_build.hpp"
+#include "gerosim/solver/pump_model.hpp"
+#include "gerosim/solver/solver_case.hpp"
+#include "gerosim_test_paths.hpp"
+
+namespace {
+
+using namespace gerosim::solver;
+
+// The G78 example table (1440 steps, from the STL case) and operating data, built once.
+const GeometryModel& g78() {
+  static const GeometryModel model = [] {
+    const auto c = gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml");
+    return GeometryModel(gerosim::geometry::build_table(gerosim::geometry::Pump(c.design), {c.angle_steps, 0, {}}));
+  }();
+  return model;
+}
+const SolverCase& operating() {
+  static const SolverCase c = load_solver_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_operating.toml");
+  return c;
+}
+
+void OnePoint(benchmark::State& state) {
+  OperatingPoint p = operating().point;
+  p.speed_rpm = 1000;
+  p.delivery_pressure_Pa = 11e5;
+  Result r;
+  for (auto _ : state) r = solve(g78(), operating().model, p, operating().options);
+  state.counters["revolutions"] = r.revolutions;
+  state.counters["steps_per_rev"] = r.steps_per_revolution;
+  state.counters["rhs_per_rev"] = r.rhs_per_revolution;
+}
+BENCHMARK(OnePoint)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void Sweep4x6(benchmark::State& state) {
+  std::vector<OperatingPoint> points;
+  for (double rpm : {500.0, 1000.0, 1500.0, 2000.0})
+    for (double bar : {0.5, 2.0, 4.0, 6.0, 8.0, 10.0}) {
+      OperatingPoint p = operating().point;
+      p.speed_rpm = rpm;
+      p.delivery_pressure_Pa = (1 + bar) * 1e5;
+      points.push_back(p);
+    }
+  for (auto _ : state) {
+    std::vector<Result> results(points.size());
+    gerosim::parallel_for(static_cast<int>(points.size()), 0,
+                          [&](int i) { results[i] = solve(g78(), operating().model, points[i], operating().options); });
+    benchmark::DoNotOptimize(results.data());
+  }
+}
+BENCHMARK(Sweep4x6)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -505,6 +505,8 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
     const Vec2 along = unit(rotate(outer[(b.outer_segment + 1) % no] - outer[b.outer_segment], op.angle_rad));
     f.gap_inner_wall_speed_mm_per_rad = dot(perp(b.inner_point - ip.origin), along);
     f.gap_outer_wall_speed_mm_per_rad = dot(perp(b.outer_point - op.origin), along) * m.zi / m.zo;
+    f.gap_direction = along;
+    f.gap_midpoint = 0.5 * (b.inner_point + b.outer_point);
   }
   return snap;
 }

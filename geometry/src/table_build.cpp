@@ -89,6 +89,17 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
       t.columns.push_back(std::move(dv));
     }
   }
+  // Speed of the seal itself along the gap (per unit shaft speed): the chambers' volumes move
+  // their boundary with the seal, so the flow between chambers is the flow relative to it.
+  {
+    table::Column& seal = t.add_column("gap_seal_speed", "mm_per_rad");
+    const double step_rad = step_deg * 3.14159265358979323846 / 180;
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < zo; ++k) {
+        const Vec2 ahead = snaps[j + halo + 1].chambers[k].gap_midpoint, behind = snaps[j + halo - 1].chambers[k].gap_midpoint;
+        seal.data[t.index(0, j, k)] = dot(ahead - behind, snaps[j + halo].chambers[k].gap_direction) / (2 * step_rad);
+      }
+  }
   table::Column& contact = t.add_column("contact_rotation", "deg");
   for (int j = 0; j < n; ++j)
     for (int k = 0; k < zo; ++k) contact.data[t.index(0, j, k)] = snaps[j + halo].contact_rotation_deg;

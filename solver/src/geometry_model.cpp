@@ -85,6 +85,7 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   const auto& dv = t.column("dvolume_dangle").data;
   const auto& u_inner = t.column("gap_inner_wall_speed").data;
   const auto& u_outer = t.column("gap_outer_wall_speed").data;
+  const auto& u_seal = t.column("gap_seal_speed").data;
   m.curves.resize(m.zo);
   double swing = 0;
   for (int k = 0; k < m.zo; ++k) {
@@ -99,7 +100,11 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
       }
     }
     Curve& w = m.curves[k][Impl::wall];
-    for (std::size_t j = 0; j < n; ++j) w.value.push_back(0.5e-3 * (u_inner[t.index(0, j, k)] + u_outer[t.index(0, j, k)]));
+    // Couette: mean of the two walls' speeds, relative to the moving seal (docs/theory-solver.md).
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t i = t.index(0, j, k);
+      w.value.push_back(1e-3 * (0.5 * (u_inner[i] + u_outer[i]) - u_seal[i]));
+    }
     w.slope = monotone_slopes(w.value, m.step);
     const auto [lo, hi] = std::minmax_element(m.curves[k][Impl::volume].value.begin(), m.curves[k][Impl::volume].value.end());
     swing += *hi - *lo;

@@ -102,7 +102,7 @@ TEST(Solver, ClosedChamberCompressionFollowsThePressureBuildUpLaw) {
   for (int j = 0; j < n; ++j) t.angle.values.push_back(period * j / n);
   t.header_json = R"({"pump":{"inner_teeth":3,"width_mm":10.0}})";
   for (const char* c : {"volume", "dvolume_dangle", "area_suction", "area_delivery", "dh_suction", "dh_delivery",
-                        "gap_height", "gap_length", "gap_inner_wall_speed", "gap_outer_wall_speed"})
+                        "gap_height", "gap_length", "gap_inner_wall_speed", "gap_outer_wall_speed", "gap_seal_speed"})
     t.add_column(c, "-");
   auto volume = [&](int k, double a) { return 200.0 * (1 + 0.005 * std::sin(2 * M_PI * a / period + k)); };
   for (int j = 0; j < n; ++j)

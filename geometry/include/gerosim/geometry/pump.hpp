@@ -69,6 +69,8 @@ struct ChamberFeatures {
   /// Wall speeds at the gap per unit shaft angular speed, projected on the direction from DC k
   /// to DC k+1 (mm/rad): the Couette term uses them.
   double gap_inner_wall_speed_mm_per_rad = 0, gap_outer_wall_speed_mm_per_rad = 0;
+  Vec2 gap_direction;  ///< unit vector along the gap from DC k towards DC k+1 (housing frame)
+  Vec2 gap_midpoint;   ///< middle of the seal chord (housing frame, mm)
 };
 
 /// Everything at one shaft angle.

@@ -92,7 +92,10 @@ public:
   struct At {
     double volume_m3, dvolume_dangle_m3_per_rad;
     double area_m2[2], dh_m[2];  ///< [suction, delivery]
-    double gap_height_m, gap_length_m, wall_speed_m_per_rad;  ///< mean of both walls
+    double gap_height_m, gap_length_m;
+    /// Mean speed of the two walls at the gap minus the speed of the seal itself along the gap
+    /// (m per rad of shaft angle): the Couette velocity relative to the chamber boundary.
+    double wall_speed_m_per_rad;
   };
   /// Features of DC k at a shaft angle (degrees, any value: periodic).
   At at(int k, double shaft_angle_deg) const;

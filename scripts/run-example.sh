@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # The main job on the bundled G78 pump: installs dependencies, builds, computes the geometry
-# table, audits it and writes tables, CSV, JSON and plots to out/g78/ (and the centring-error
-# variant to out/g78-centring-errors/).
+# table, audits it, then solves the fluid model on it (one operating point and the
+# pressure-flow sweep), leaving tables, CSV, JSON and plots in out/g78/ (and the geometry of
+# the centring-error variant in out/g78-centring-errors/).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh" -DGEROSIM_BUILD_TESTS=OFF -DGEROSIM_BUILD_BENCHMARKS=OFF
 geom="$root/build/apps/gerosim-geom"
+solve="$root/build/apps/gerosim-solve"
 
 run_case() {
   local case_file="$1" out="$2"
@@ -20,4 +22,12 @@ run_case() {
 }
 run_case "$root/meshes/g78/g78.toml" "$root/out/g78"
 run_case "$root/meshes/g78/g78_centring_errors.toml" "$root/out/g78-centring-errors"
-echo "results in $root/out/g78 and $root/out/g78-centring-errors: table.gtb, table.csv, audit.json, audit.txt, features.svg, rotors.svg, vtk/ (open vtk/chambers.vtk.series in ParaView)"
+
+# Fluid model on the G78 table: 1000 rpm against 10 bar, the orifice-load ripple, the P-Q sweep.
+operating="$root/meshes/g78/g78_operating.toml"
+"$solve" run "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/solve-1000rpm-10bar"
+"$solve" run "$root/out/g78/table.gtb" -c "$operating" --speed-rpm 1000 --load-orifice-mm2 1.8 \
+  -o "$root/out/g78/solve-1000rpm-orifice"
+"$solve" sweep "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/sweep"
+echo "geometry: $root/out/g78 and $root/out/g78-centring-errors (table.gtb, table.csv, audit.json, audit.txt, features.svg, rotors.svg, vtk/)"
+echo "solver:   $root/out/g78/solve-*/ (summary.json, time_series.csv, ripple.svg, pv_loop.svg) and $root/out/g78/sweep/ (sweep.csv, sweep.json, pq_curves.svg)"

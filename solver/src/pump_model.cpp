@@ -336,6 +336,11 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     r.spectrum.emplace_back(hz, amplitude);
     if (amplitude > best) best = amplitude, r.ripple_frequency_hz = hz;
   }
+  for (double v : {r.delivery_flow_lpm, r.suction_flow_lpm, r.lateral_leakage_lpm, r.delivery_pressure_mean_bar,
+                   r.ripple_pp_bar, r.flow_ripple_pp_lpm, r.min_chamber_pressure_bar, r.mass_balance_error})
+    if (!std::isfinite(v))
+      throw NumericalError(fmt::format("non-finite result at {} rpm after {} cycles: refusing to report it",
+                                       point.speed_rpm, r.cycles));
   r.last_cycle = std::move(samples);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;

@@ -1,7 +1,12 @@
 #!/usr/bin/env bash
-# Configures and builds gerosim (Release) in build/. Usage: scripts/build.sh [extra cmake args]
+# Configures (Release) and builds gerosim in build/. Usage: scripts/build.sh [target ...]
+# (no target: everything, including tests and benchmarks). Both Quick-start commands configure
+# the same way, so switching between them never flips options or leaves stale test binaries.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-jobs="$(nproc)"
-cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-cmake --build "$root/build" --parallel "$jobs"
+cmake -S "$root" -B "$root/build" -DCMAKE_BUILD_TYPE=Release -DGEROSIM_BUILD_TESTS=ON -DGEROSIM_BUILD_BENCHMARKS=ON >/dev/null
+if (($#)); then
+  cmake --build "$root/build" --parallel "$(nproc)" --target "$@"
+else
+  cmake --build "$root/build" --parallel "$(nproc)"
+fi

@@ -6,7 +6,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install-deps.sh"
-"$root/scripts/build.sh" -DGEROSIM_BUILD_TESTS=OFF -DGEROSIM_BUILD_BENCHMARKS=OFF
+"$root/scripts/build.sh" gerosim-geom gerosim-solve
 geom="$root/build/apps/gerosim-geom"
 solve="$root/build/apps/gerosim-solve"
 

@@ -74,11 +74,15 @@ double Fluid::specific_volume(double p, double& dv_dp) const {
     v += gas;
     dv_dp += -gas / (p_.polytropic_exponent * std::max(p, 1.0));
   }
-  const double w = p_.cavitation_width_Pa;
-  const double x = (p_.saturation_pressure_Pa - p) / w;
+  // Vapour: appears below p_sat and, like a gas, grows without bound as p -> 0, so that a
+  // chamber cut off from suction can expand indefinitely at a positive pressure.
+  const double w = p_.cavitation_width_Pa, psat = p_.saturation_pressure_Pa;
+  const double x = (psat - p) / w;
   const double scale = v_ref_ * w / p_.cavitation_bulk_modulus_Pa;
-  v += scale * softplus(x);
-  dv_dp += -scale * logistic(x) / w;
+  const double q = std::max(p, 1e-3);
+  const double amount = scale * softplus(x);
+  v += amount * psat / q;
+  dv_dp += -scale * logistic(x) / w * psat / q - amount * psat / (q * q);
   return v;
 }
 

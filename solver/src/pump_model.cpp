@@ -306,7 +306,8 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   r.leakage_flow_lpm = r.theoretical_flow_lpm - r.delivery_flow_lpm;
   r.volumetric_efficiency = r.delivery_flow_lpm / r.theoretical_flow_lpm;
   r.delivery_pressure_mean_bar = (mean_pd - 1e5) / 1e5;
-  r.mass_balance_error = (mean_mass_in - mean_mass_out) / mean_mass_out;
+  // Relative to the theoretical mass flow, which is never zero (a closed pump delivers nothing).
+  r.mass_balance_error = (mean_mass_in - mean_mass_out) / (q_theoretical * rho_s);
 
   double pmin = std::numeric_limits<double>::infinity(), pd_lo = pmin, pd_hi = -pmin, q_lo = pmin, q_hi = -pmin;
   int below = 0;

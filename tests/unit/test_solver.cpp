@@ -233,3 +233,30 @@ TEST(SolverCase, ErrorsNameTheLine) {
   EXPECT_NEAR(ok.model.fluid.density_kg_m3, 860, 1e-9);
   EXPECT_EQ(ok.sweep.speeds_rpm.size(), 4u);
 }
+
+TEST(Solver, OrificeLoadSettlesWhereTheOrificePassesTheDeliveredFlow) {
+  // The delivery volume discharging through a sharp orifice: at steady state the mean pressure
+  // is the one at which the orifice passes the delivered flow, Q = Cd A sqrt(2 dp / rho)
+  // (turbulent: the flow number is far above lambda_crit here).
+  OperatingPoint p;
+  p.speed_rpm = 1000;
+  p.load_orifice_area_m2 = 1.8e-6;
+  const ModelParameters m = g78_model();
+  const Result r = solve(g78(), m, p, {});
+  const double rho = Fluid(m.fluid).density(1e5 + 0.5 * r.delivery_pressure_mean_bar * 1e5);
+  const double q = r.delivery_flow_lpm / 60000;
+  const double dp = 0.5 * rho * std::pow(q / (m.load_discharge_coefficient * 1.8e-6), 2);
+  // The ripple makes the mean of sqrt(dp) differ from sqrt of the mean dp by O((ripple/dp)^2).
+  EXPECT_NEAR(r.delivery_pressure_mean_bar, dp / 1e5, 0.01 * dp / 1e5);
+}
+
+TEST(Solver, InletRestrictionLowersTheSuctionPortPressure) {
+  OperatingPoint free = fixed(1500, 5), restricted = free;
+  restricted.inlet_orifice_area_m2 = 3e-6;
+  const Result a = solve(g78(), g78_model(), free, {}), b = solve(g78(), g78_model(), restricted, {});
+  double suction_port_mean = 0;
+  for (const Sample& s : b.last_cycle) suction_port_mean += s.suction_port_pressure_Pa / static_cast<double>(b.last_cycle.size());
+  EXPECT_LT(suction_port_mean, 0.97e5) << "the inlet orifice needs a pressure drop to pass the flow";
+  EXPECT_LT(b.min_chamber_pressure_bar, a.min_chamber_pressure_bar + 1e-9);
+  EXPECT_LT(std::abs(b.mass_balance_error), 1e-3);
+}

@@ -8,11 +8,12 @@
 //   v(p) = (1 - chi) / rho_l(p) + chi / rho_g(p) + v_cav(p)
 //   rho_l(p) = rho_ref exp((p - p_ref) / K_l)        liquid with constant bulk modulus K_l
 //   rho_g(p) = rho_g,ref (p / p_ref)^(1/n)            entrained (undissolved) air, polytropic n
-//   v_cav(p) = v_ref (dp_cav / K_cav) softplus((p_sat - p) / dp_cav)
+//   v_cav(p) = v_ref (dp_cav / K_cav) softplus((p_sat - p) / dp_cav) p_sat / p
 // chi is the air mass fraction that gives the air volume fraction at p_ref. Below the saturation
 // pressure p_sat the vapour term makes the mixture soft (bulk modulus about K_cav), so a chamber
 // cut off from suction expands at almost constant pressure just below p_sat instead of driving
-// the pressure negative.
+// the pressure negative; the factor p_sat / p makes the vapour volume grow without bound as
+// p -> 0 (like a gas), so the pressure stays positive however far such a chamber expands.
 #include <string>
 
 namespace gerosim::solver {

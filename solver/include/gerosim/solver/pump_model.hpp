@@ -70,7 +70,7 @@ struct Result {
   std::vector<std::pair<double, double>> spectrum;        ///< (Hz, amplitude: bar or L/min)
   double min_chamber_pressure_bar = 0;                    ///< gauge, over all DCs and the cycle
   double cavitation_fraction = 0;  ///< fraction of the cycle DC 0 spends below saturation
-  double mass_balance_error = 0;   ///< (suction in - delivery out) / delivery out, cycle means
+  double mass_balance_error = 0;   ///< (suction in - delivery out) / theoretical, cycle-mean mass flows
   int cycles = 0;
   double revolutions = 0;          ///< shaft revolutions simulated
   double steps_per_revolution = 0, rhs_per_revolution = 0;

@@ -9,27 +9,15 @@
 #include <nlohmann/json.hpp>
 
 #include "gerosim_test_paths.hpp"
+#include "run_binary.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int exit_code;
-  std::string out, err;
-};
+using gerosim::test::RunResult;
+RunResult run(const char* binary, const std::string& arguments) { return gerosim::test::run_binary(binary, arguments); }
 
-RunResult run(const char* binary, const std::string& arguments) {
-  const fs::path dir = fs::temp_directory_path() / ("gerosim_solve_app_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const std::string command = fmt::format("{} {} > {}/out 2> {}/err", binary, arguments, dir.string(), dir.string());
-  const int status = std::system(command.c_str());
-  auto slurp = [](const fs::path& p) {
-    std::ifstream in(p);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  };
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(dir / "out"), slurp(dir / "err")};
-}
 
 const std::string operating = std::string(gerosim::test::meshes_dir) + "/g78/g78_operating.toml";
 

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include "exact.hpp"
 #include "gerosim/core/error.hpp"
@@ -23,6 +24,15 @@ Vec2 unit(Vec2 v) {
   const double n = norm(v);
   return n > 0 ? v * (1.0 / n) : Vec2{};
 }
+// Circle through three points (centre, radius); nullopt when they are (nearly) collinear.
+std::optional<std::pair<Vec2, double>> circle_through(Vec2 a, Vec2 b, Vec2 c) {
+  const Vec2 ab = b - a, ac = c - a;
+  const double d = 2 * cross(ab, ac);
+  if (!(std::abs(d) > 1e-12 * norm(ab) * norm(ac))) return std::nullopt;
+  const Vec2 centre = a + Vec2{(ac.y * norm2(ab) - ab.y * norm2(ac)) / d, (ab.x * norm2(ac) - ac.x * norm2(ab)) / d};
+  return std::make_pair(centre, norm(a - centre));
+}
+
 double wrap_angle(double a) {  // to [-pi, pi)
   return a - 2 * pi * std::floor((a + pi) / (2 * pi));
 }
@@ -168,7 +178,7 @@ struct Pump::Impl {
       f.ok = f.c[2] > 0;
       return f;
     };
-    double s_star = ws[best], fitted_gap = search.distance_at(best);
+    double s_star = ws[best];
     double lo = std::max(ws.front(), ws[best] - spacing), hi = std::min(ws.back(), ws[best] + spacing);
     Fit f_lo = fit_at(lo), f_hi = fit_at(hi);
     if (f_lo.ok && f_hi.ok && f_lo.c[1] < 0 && f_hi.c[1] > 0) {
@@ -193,8 +203,6 @@ struct Pump::Impl {
         }
       }
       s_star = 0.5 * (lo + hi);
-      const Fit f = fit_at(s_star);
-      if (f.ok) fitted_gap = f.c[0];
     }
     const auto [i, u] = search.locate(s_star);
     const Vec2 q_outer = search.point_at(s_star);
@@ -205,11 +213,11 @@ struct Pump::Impl {
     seal.outer_point = q_house;
     seal.inner_point = ip.apply(hit.point);
     seal.gap_mm = gap;
-    seal.smooth_gap_mm = fitted_gap;
     seal.outer_segment = (window_start[k] + i) % outer->size();
     seal.outer_t = u;
     seal.inner_segment = hit.segment;
     seal.inner_t = hit.t;
+    seal.smooth_gap_mm = smooth_gap(seal, ip, op);
     seal.clearance_mm = std::min({gap, search.distance_at(best), inner_vertex_clearance(k, seal, ip, op)});
     return seal;
   }
@@ -238,6 +246,41 @@ struct Pump::Impl {
     }
     (void)k;
     return best;
+  }
+
+  // Gap at a seal between smooth local reconstructions of the two profiles rather than between
+  // their chords: each profile is replaced near the seal by the circles through three
+  // neighbouring vertices, blended along the segment so that the result stays continuous as the
+  // seal passes a vertex. The chords' sagitta (spacing^2 / 8 rho: 0.8 um at 0.1 mm spacing on the
+  // 1.5 mm radius of the inner lobe tips, against a 30 um clearance) drops to third order.
+  double smooth_gap(const Seal& seal, const Pose& ip, const Pose& op) const {
+    const std::size_t ni = inner->size(), no = outer->size();
+    auto v = [&](const std::vector<Vec2>& pts, std::size_t n, std::size_t i, long d) {
+      return pts[(i + n + static_cast<std::size_t>(d + static_cast<long>(n))) % n];
+    };
+    // The outer point moved from the chord onto the blended local circles (outer frame).
+    const std::size_t i = seal.outer_segment;
+    const Vec2 q = op.inverse(seal.outer_point);
+    auto onto = [&](long first) {
+      const auto c = circle_through(v(*outer, no, i, first), v(*outer, no, i, first + 1), v(*outer, no, i, first + 2));
+      if (!c) return q;
+      const Vec2 r = q - c->first;
+      return c->first + r * (c->second / norm(r));
+    };
+    const Vec2 x = ip.inverse(op.apply((1 - seal.outer_t) * onto(-1) + seal.outer_t * onto(0)));
+    // Signed distance from it to the blended local circles of the inner profile (inner frame).
+    const std::size_t j = seal.inner_segment;
+    auto distance = [&](long first) {
+      const Vec2 a = v(*inner, ni, j, first), b = v(*inner, ni, j, first + 1), c = v(*inner, ni, j, first + 2);
+      const auto circle = circle_through(a, b, c);
+      if (!circle) {  // straight: distance to the chord line, positive outside (right of it)
+        const Vec2 d = c - a;
+        return -cross(d, x - a) / norm(d);
+      }
+      const double from_centre = norm(x - circle->first);
+      return cross(b - a, c - b) > 0 ? from_centre - circle->second : circle->second - from_centre;
+    };
+    return (1 - seal.inner_t) * distance(-1) + seal.inner_t * distance(0);
   }
 
   double min_gap(double shaft_rad, double extra_rad) const {
@@ -307,8 +350,24 @@ struct Pump::Impl {
         if ((si - s0) * static_cast<double>(dir) <= 0) continue;  // the vertex at the seal itself
         const double di = search.distance_at(static_cast<std::size_t>(i));
         if (di >= target) {
-          const double u = (target - d_prev) / (di - d_prev);
-          return search.point_at(s_prev + u * (si - s_prev));
+          // Locate the crossing on the polylines themselves (Illinois regula falsi on the exact
+          // distance at interpolated points), not by interpolating between vertex samples.
+          double a = s_prev, fa = d_prev - target, b = si, fb = di - target;
+          int side = 0;
+          for (int it = 0; it < 40 && std::abs(b - a) > 1e-9 * outer_spacing; ++it) {
+            const double c = (a * fb - b * fa) / (fb - fa);
+            const double fc = search.distance_at_s(c) - target;
+            if ((fc >= 0) == (fb >= 0)) {
+              b = c, fb = fc;
+              if (side == -1) fa /= 2;
+              side = -1;
+            } else {
+              a = c, fa = fc;
+              if (side == +1) fb /= 2;
+              side = +1;
+            }
+          }
+          return search.point_at((a * fb - b * fa) / (fb - fa));
         }
         s_prev = si, d_prev = di;
       }
@@ -498,7 +557,7 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
       f.port_dh_mm[port] = o.perimeter_mm > 0 ? 4 * o.area_mm2 / o.perimeter_mm : 0.0;
     }
     const int lead = (k + 1) % m.zo;
-    f.gap_height_mm = b.gap_mm;
+    f.gap_height_mm = b.smooth_gap_mm;
     f.gap_length_mm = m.gap_length(lead, b, ip, op);
     f.gap_inner_radius_mm = norm(b.inner_point - ip.origin);
     f.gap_outer_radius_mm = norm(b.outer_point - op.origin);

@@ -192,9 +192,10 @@ TEST(Geometry, PortAreasAreBoundedAndPortsAlternate) {
 TEST(Geometry, NominalGapEqualsTipClearance) {
   const auto& t = nominal_table();
   const Audit audit = audit_table(t);
-  // Polylines at 0.1 mm spacing misplace the curves by their chord sagitta (< 2 um here).
-  EXPECT_NEAR(audit.gap_height_min_mm, 0.03, 0.002);
-  EXPECT_NEAR(audit.gap_height_max_mm, 0.03, 0.002);
+  // Measured between local circles through the vertices, not the chords: within 1 um of the
+  // exact 30 um at 0.1 mm spacing (between the chords it would be 1.6 um off).
+  EXPECT_NEAR(audit.gap_height_min_mm, 0.03, 1e-4);
+  EXPECT_NEAR(audit.gap_height_max_mm, 0.03, 1e-3);
   for (std::size_t j = 0; j < t.angle.values.size(); j += 50) {
     EXPECT_GT(at(t, "gap_length", j, 0), 0.05);
     EXPECT_GT(at(t, "gap_inner_radius", j, 0), 12.0);

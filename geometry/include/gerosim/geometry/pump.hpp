@@ -45,8 +45,8 @@ struct PumpDesign {
 struct Seal {
   Vec2 outer_point, inner_point;  ///< housing frame, mm
   double gap_mm = 0;              ///< signed distance of the polylines: < 0 means overlap
-  /// Minimum of the smooth local model of the gap (weighted quadratic fit along the outer
-  /// profile): the polylines' chord noise averaged out. This is the h_t of the tables.
+  /// Gap between local circles through neighbouring vertices of each profile (not between the
+  /// chords): free of the chords' sagitta to third order. This is the h_t of the tables.
   double smooth_gap_mm = 0;
   /// Smallest sampled distance near the seal (<= gap_mm): what interference checks and the
   /// contact rotation use, so that a contact never hides a small overlap beside the seal.

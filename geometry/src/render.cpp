@@ -30,19 +30,19 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
   using plot::LineChart, plot::Series;
   std::vector<LineChart> charts;
   const std::string tag = fmt::format("DC {}", dc);
-  charts.push_back({tag + ": volume (eq. 1 x width)", "shaft angle [deg]", "volume [mm3]",
+  charts.push_back({fmt::format("{}: volume (eq. 1 x width)", tag), "shaft angle [deg]", "volume [mm3]",
                     {{"volume", x, column_of(t, "volume", dc)}}});
-  charts.push_back({tag + ": dV/d(angle)", "shaft angle [deg]", "dV/dangle [mm3/deg]",
+  charts.push_back({fmt::format("{}: dV/d(angle)", tag), "shaft angle [deg]", "dV/dangle [mm3/deg]",
                     {{"dV/dangle", x, column_of(t, "dvolume_dangle", dc)}}});
-  charts.push_back({tag + ": port connection area", "shaft angle [deg]", "area [mm2]",
+  charts.push_back({fmt::format("{}: port connection area", tag), "shaft angle [deg]", "area [mm2]",
                     {{"suction", x, column_of(t, "area_suction", dc)},
                      {"delivery", x, column_of(t, "area_delivery", dc)}}});
-  charts.push_back({tag + ": hydraulic diameter (eq. 2)", "shaft angle [deg]", "D_H [mm]",
+  charts.push_back({fmt::format("{}: hydraulic diameter (eq. 2)", tag), "shaft angle [deg]", "D_H [mm]",
                     {{"suction", x, column_of(t, "dh_suction", dc)},
                      {"delivery", x, column_of(t, "dh_delivery", dc)}}});
-  charts.push_back({tag + ": radial gap height h_t to DC " + std::to_string((dc + 1) % t.chambers),
+  charts.push_back({fmt::format("{}: radial gap height h_t to DC {}", tag, (dc + 1) % t.chambers),
                     "shaft angle [deg]", "h_t [mm]", {{"h_t", x, column_of(t, "gap_height", dc)}}});
-  charts.push_back({tag + ": equivalent gap length l_t", "shaft angle [deg]", "l_t [mm]",
+  charts.push_back({fmt::format("{}: equivalent gap length l_t", tag), "shaft angle [deg]", "l_t [mm]",
                     {{"l_t", x, column_of(t, "gap_length", dc)}}});
   LineChart all{"volume of every DC", "shaft angle [deg]", "volume [mm3]", {}};
   for (int k = 0; k < t.chambers; ++k) all.series.push_back({fmt::format("DC {}", k), x, column_of(t, "volume", k)});
@@ -94,11 +94,11 @@ void write_vtk_series(const std::filesystem::path& folder, const Pump& pump, int
       polygons += std::to_string(poly.size());
       for (Vec2 p : poly) {
         points += fmt::format("{:.6f} {:.6f} 0\n", p.x, p.y);
-        polygons += " " + std::to_string(n_points++);
+        polygons += fmt::format(" {}", n_points++);
       }
       polygons += "\n";
       n_entries += poly.size() + 1;
-      dc_ids += std::to_string(k) + "\n";
+      dc_ids += fmt::format("{}\n", k);
       volumes += fmt::format("{:.6f}\n", s.chambers[k].volume_mm3);
     }
     const std::string name = fmt::format("chambers_{:04d}.vtk", f);

@@ -497,6 +497,62 @@ Snapshot Pump::seals(double shaft_angle_deg) const {
   return snap;
 }
 
+std::vector<Interference> Pump::scan_interference(int steps) const {
+  const Impl& m = *impl_;
+  std::vector<Interference> found;
+  bool open = false;
+  for (int j = 0; j < steps; ++j) {
+    const double angle = period_deg() * j / steps;
+    Interference here;
+    bool bad = false;
+    try {
+      const double shaft = angle * deg;
+      const double extra = m.design.placement.contact_rotation ? m.contact_rotation(shaft) : 0.0;
+      const Pose ip = m.inner_pose(shaft, extra), op = m.outer_pose(shaft);
+      for (int k = 0; k < m.zo; ++k) {
+        const Seal s = m.seal(k, ip, op);
+        if (s.clearance_mm <= 0 && -s.clearance_mm > here.depth_mm)
+          bad = true, here.depth_mm = -s.clearance_mm, here.tooth = k, here.location_mm = s.outer_point;
+      }
+    } catch (const GeometryError& e) {  // e.g. no contact rotation closes the clearance
+      bad = true;
+      here.reason = e.what();
+    }
+    if (!bad) {
+      open = false;
+      continue;
+    }
+    if (!open) {
+      here.from_deg = here.to_deg = here.worst_at_deg = angle;
+      found.push_back(here);
+      open = true;
+      continue;
+    }
+    Interference& range = found.back();
+    range.to_deg = angle;
+    if (here.depth_mm > range.depth_mm)
+      range.depth_mm = here.depth_mm, range.tooth = here.tooth, range.location_mm = here.location_mm, range.worst_at_deg = angle;
+  }
+  return found;
+}
+
+void Pump::check_no_interference(int steps) const {
+  const auto ranges = scan_interference(steps);
+  if (ranges.empty()) return;
+  std::string list;
+  for (const auto& r : ranges)
+    list += r.reason.empty()
+                ? fmt::format("\n  - {:.3f} .. {:.3f} deg: outer tooth {} enters the inner rotor by up to {:.5f} mm "
+                              "(at {:.3f} deg, near ({:.4f}, {:.4f}) mm in the housing frame)",
+                              r.from_deg, r.to_deg, r.tooth, r.depth_mm, r.worst_at_deg, r.location_mm.x, r.location_mm.y)
+                : fmt::format("\n  - {:.3f} .. {:.3f} deg: {}", r.from_deg, r.to_deg, r.reason);
+  throw GeometryError(fmt::format("the rotors interfere in {} angle range{} over one outer-rotor revolution:{}{}",
+                                  ranges.size(), ranges.size() > 1 ? "s" : "", list,
+                                  impl_->design.placement.contact_rotation
+                                      ? ""
+                                      : "\n  (enable contact_rotation, or check clearances, centring errors and placement)"));
+}
+
 Snapshot Pump::evaluate(double shaft_angle_deg) const {
   const Impl& m = *impl_;
   Snapshot snap = seals(shaft_angle_deg);

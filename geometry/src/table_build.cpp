@@ -31,9 +31,16 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
   // neighbours rather than wrapped ones (a CAD inner rotor need not be exactly periodic).
   constexpr int halo = 2;
   std::vector<Snapshot> snaps(n + 2 * halo);
-  parallel_for(
-      n + 2 * halo, options.threads,
-      [&](int i) { snaps[i] = pump.evaluate((i - halo) * step_deg); }, options.progress);
+  try {
+    parallel_for(
+        n + 2 * halo, options.threads,
+        [&](int i) { snaps[i] = pump.evaluate((i - halo) * step_deg); }, options.progress);
+  } catch (const GeometryError&) {
+    // Report every interfering angle range at once, not just the first bad angle a worker hit
+    // (the scan is only paid for when something is wrong).
+    pump.check_no_interference(n);
+    throw;
+  }
 
   table::Table t;
   t.chambers = zo;

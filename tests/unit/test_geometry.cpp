@@ -1,6 +1,7 @@
 // Geometry checked against independent results: the exact circular-arc gerotor (Green's theorem
 // on the exact curves), symmetry of the chambers at nominal placement, the partition of the free
 // area, continuity, contact rotation and interference.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -236,6 +237,20 @@ TEST(Geometry, InterferenceIsReportedWithAngleAndDepth) {
     }
   }
   EXPECT_TRUE(thrown);
+  // The scan lists every range; the table build reports all of them at once.
+  const auto ranges = pump.scan_interference(720);
+  ASSERT_FALSE(ranges.empty());
+  for (const auto& r : ranges) {
+    EXPECT_GT(r.depth_mm, 0.0);
+    EXPECT_LE(r.from_deg, r.worst_at_deg);
+    EXPECT_LE(r.worst_at_deg, r.to_deg);
+  }
+  try {
+    build_table(pump, {720, 0, {}});
+    ADD_FAILURE() << "build_table accepted interfering rotors";
+  } catch (const gerosim::GeometryError& e) {
+    EXPECT_NE(std::string(e.what()).find(fmt::format("interfere in {} angle range", ranges.size())), std::string::npos) << e.what();
+  }
 }
 
 TEST(Geometry, CentringErrorsMakeChambersDifferOnlyInPhaseForSymmetricRotors) {

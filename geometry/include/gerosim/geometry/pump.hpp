@@ -83,6 +83,16 @@ struct Snapshot {
   std::vector<ChamberFeatures> chambers;          ///< z_o
 };
 
+/// An angle range over which the rotors overlap.
+struct Interference {
+  double from_deg = 0, to_deg = 0;  ///< shaft angles (grid points) of the range
+  double worst_at_deg = 0;          ///< where the overlap is deepest
+  double depth_mm = 0;              ///< deepest penetration of an outer tooth into the inner rotor
+  int tooth = 0;                    ///< that outer tooth
+  Vec2 location_mm;                 ///< where, housing frame
+  std::string reason;               ///< set instead when no placement was possible (contact)
+};
+
 class Pump {
 public:
   /// Validates the design (profiles, teeth count, star-shaped outlines) and indexes it.
@@ -102,6 +112,12 @@ public:
   Snapshot evaluate(double shaft_angle_deg) const;
   /// Like evaluate() but only placement and seals (cheap; no booleans).
   Snapshot seals(double shaft_angle_deg) const;
+
+  /// Every angle range, on a grid of `steps` over one outer-rotor revolution, in which the rotors
+  /// overlap (or no contact rotation is possible); empty when they never do.
+  std::vector<Interference> scan_interference(int steps) const;
+  /// Throws GeometryError listing every such range (angles, tooth, depth, location).
+  void check_no_interference(int steps) const;
 
 private:
   struct Impl;

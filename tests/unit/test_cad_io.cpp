@@ -237,3 +237,25 @@ TEST(CadIo, DxfLwpolylineWithBulges) {
   ASSERT_EQ(loops.size(), 1u);
   EXPECT_NEAR(std::abs(signed_area(loops[0].points)), M_PI * 25, 1e-3);
 }
+
+TEST(CadIo, GarbageFilesGiveErrorsNotCrashes) {
+  std::uint64_t state = 987654321;
+  auto next = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return state;
+  };
+  for (const char* ext : {".txt", ".stl", ".dxf"}) {
+    for (int trial = 0; trial < 40; ++trial) {
+      std::string bytes(next() % 400, '\0');
+      for (char& c : bytes) c = static_cast<char>(next() % 2 ? " 0123456789.-e\nvertexfacet"[next() % 26] : next() % 256);
+      const fs::path p = scratch_dir() / (std::string("garbage") + ext);
+      std::ofstream(p, std::ios::binary) << bytes;
+      try {
+        const auto loops = read_cad_loops(p);
+        for (const auto& loop : loops) (void)validated(loop, "rotor");  // accepted only if valid
+      } catch (const gerosim::Error&) {
+        // expected: a clear error
+      }
+    }
+  }
+}

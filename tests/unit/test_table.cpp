@@ -151,3 +151,31 @@ TEST(Table, CsvHasOneRowPerPositionAngleAndChamberWithUnits) {
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, 3 * 4 * 3);
 }
+
+TEST(Table, RandomDamageIsAlwaysReportedNeverACrash) {
+  const fs::path p = temp_path("fuzz.gtb");
+  gerosim::table::write_table(p, sample_table());
+  const std::string good = read_bytes(p);
+  std::uint64_t state = 12345;  // xorshift: reproducible
+  auto next = [&] {
+    state ^= state << 13, state ^= state >> 7, state ^= state << 17;
+    return state;
+  };
+  int reported = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::string bytes = good;
+    const int kind = trial % 3;
+    if (kind == 0) bytes[next() % bytes.size()] ^= static_cast<char>(1 + next() % 255);    // flip a byte
+    if (kind == 1) bytes.resize(next() % bytes.size());                                    // truncate
+    if (kind == 2) bytes.insert(next() % bytes.size(), std::string(1 + next() % 9, 'x'));  // insert junk
+    write_bytes(p, bytes);
+    try {
+      gerosim::table::read_table(p);
+    } catch (const gerosim::Error& e) {
+      ++reported;
+      EXPECT_NE(std::string(e.what()).find(p.string()), std::string::npos);
+    }
+  }
+  EXPECT_EQ(reported, 300) << "every damaged file must be refused (the CRC covers every byte)";
+  fs::remove(p);
+}

@@ -125,22 +125,42 @@ public:
     for (const auto& p : points) p.check();
     const GeometryModel geometry(table::read_table(*c.table));
     std::vector<Result> results(points.size());
-    parallel_for(static_cast<int>(points.size()), common_.threads,
-                 [&](int i) { results[i] = solve(geometry, c.model, points[i], c.options); },
-                 [](int done, int total) { print_progress("sweep", done, total); });
+    // A point that cannot be solved is recorded with its error; the others still run.
+    parallel_for(
+        static_cast<int>(points.size()), common_.threads,
+        [&](int i) {
+          try {
+            results[i] = solve(geometry, c.model, points[i], c.options);
+          } catch (const NumericalError& e) {
+            results[i].point = points[i];
+            results[i].failure = e.what();
+          }
+        },
+        [](int done, int total) { print_progress("sweep", done, total); });
     if (json_) {
       std::cout << "[";
       for (std::size_t i = 0; i < results.size(); ++i) std::cout << (i ? ",\n" : "\n") << result_json(results[i], geometry);
       std::cout << "\n]\n";
     }
-    for (const Result& r : results)
+    int failed = 0;
+    for (const Result& r : results) {
+      if (!r.failure.empty()) {
+        ++failed;
+        std::cerr << fmt::format("{:6.0f} rpm  FAILED: {}\n", r.point.speed_rpm, r.failure);
+        continue;
+      }
       std::cerr << fmt::format("{:6.0f} rpm {:8.3f} bar  {:8.4f} L/min  eta_v {:.4f}  ripple {:.4f} bar  {:.2f} rev\n",
                                r.point.speed_rpm, r.delivery_pressure_mean_bar, r.delivery_flow_lpm,
                                r.volumetric_efficiency, r.ripple_pp_bar, r.revolutions);
+    }
     if (!common_.output.empty()) {
       write_sweep_outputs(common_.output, results, geometry);
       std::cerr << fmt::format("wrote sweep.csv, sweep.json and pq_curves.svg to {}\n", common_.output);
     }
+    if (failed)
+      throw NumericalError(fmt::format("{} of {} operating points could not be solved (see above; the others are in "
+                                       "the outputs with status ok)",
+                                       failed, results.size()));
   }
 
 private:

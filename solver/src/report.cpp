@@ -17,10 +17,18 @@ constexpr double to_lpm = 60000.0;
 double gauge_bar(double pa) { return (pa - 1e5) / 1e5; }
 
 json summary(const Result& r, const GeometryModel& g) {
+  if (!r.failure.empty())
+    return {{"speed_rpm", r.point.speed_rpm},
+            {"delivery_condition", r.point.load_orifice_area_m2 ? "load_orifice" : "fixed_pressure"},
+            {"load_orifice_mm2", r.point.load_orifice_area_m2 ? json(*r.point.load_orifice_area_m2 * 1e6) : json(nullptr)},
+            {"delivery_pressure_bar", r.point.delivery_pressure_Pa ? json(gauge_bar(*r.point.delivery_pressure_Pa)) : json(nullptr)},
+            {"status", "failed"},
+            {"error", r.failure}};
   json spectrum = json::array();
   for (std::size_t i = 0; i < std::min<std::size_t>(r.spectrum.size(), 3 * g.chambers()); ++i)
     spectrum.push_back({{"frequency_hz", r.spectrum[i].first}, {"amplitude", r.spectrum[i].second}});
   return {{"speed_rpm", r.point.speed_rpm},
+          {"status", "ok"},
           {"shaft_frequency_hz", r.point.speed_rpm / 60},
           {"delivery_condition", r.point.load_orifice_area_m2 ? "load_orifice" : "fixed_pressure"},
           {"load_orifice_mm2", r.point.load_orifice_area_m2 ? json(*r.point.load_orifice_area_m2 * 1e6) : json(nullptr)},
@@ -116,17 +124,23 @@ void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<
   for (const Result& r : results) all.push_back(summary(r, g));
   write_file_atomically(folder / "sweep.json", all.dump(2));
   write_file_atomically(folder / "sweep.csv", [&](std::ostream& out) {
-    out << "speed_rpm,load_orifice_mm2,delivery_pressure_bar,delivery_flow_lpm,theoretical_flow_lpm,leakage_flow_lpm,"
+    out << "status,speed_rpm,load_orifice_mm2,delivery_pressure_bar,delivery_flow_lpm,theoretical_flow_lpm,leakage_flow_lpm,"
            "volumetric_efficiency,ripple_pp_bar,flow_ripple_pp_lpm,ripple_frequency_hz,min_chamber_pressure_bar,revolutions\n";
     for (const Result& r : results)
-      out << fmt::format("{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g}\n", r.point.speed_rpm,
+      if (!r.failure.empty())
+        out << fmt::format("failed,{},{},{},,,,,,,,,\n", r.point.speed_rpm,
+                           r.point.load_orifice_area_m2 ? fmt::format("{:.6g}", *r.point.load_orifice_area_m2 * 1e6) : "",
+                           r.point.delivery_pressure_Pa ? fmt::format("{:.6g}", gauge_bar(*r.point.delivery_pressure_Pa)) : "");
+      else
+      out << fmt::format("ok,{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g}\n", r.point.speed_rpm,
                          r.point.load_orifice_area_m2 ? fmt::format("{:.6g}", *r.point.load_orifice_area_m2 * 1e6) : "",
                          r.delivery_pressure_mean_bar, r.delivery_flow_lpm, r.theoretical_flow_lpm, r.leakage_flow_lpm,
                          r.volumetric_efficiency, r.ripple_pp_bar, r.flow_ripple_pp_lpm, r.ripple_frequency_hz,
                          r.min_chamber_pressure_bar, r.revolutions);
   });
   std::map<double, std::vector<const Result*>> by_speed;
-  for (const Result& r : results) by_speed[r.point.speed_rpm].push_back(&r);
+  for (const Result& r : results)
+    if (r.failure.empty()) by_speed[r.point.speed_rpm].push_back(&r);
   plot::LineChart pq{"steady-state pressure-flow curves (paper figure 9)", "delivery pressure [bar gauge]", "delivery flow [L/min]", {}};
   plot::LineChart eta{"volumetric efficiency", "delivery pressure [bar gauge]", "volumetric efficiency [-]", {}};
   for (auto& [speed, points] : by_speed) {

@@ -84,3 +84,22 @@ TEST(GerosimSolve, BadInputIsReported) {
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("/nonexistent.toml"), std::string::npos) << r.err;
 }
+
+TEST(GerosimSolve, SweepRecordsFailedPointsAndStillWritesTheRest) {
+  // max_cycles = 2 is too few for a steady state at any point: every point fails, is recorded
+  // with its error, the outputs are still written, and the exit code says so.
+  const fs::path dir = fs::temp_directory_path() / ("gerosim_sweep_fail_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ifstream in(operating);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find("[sweep]"), 7, "[solver]\nmax_cycles = 2\n\n[sweep]");
+  std::ofstream(dir / "op.toml") << text;
+  const auto r = run(gerosim::test::gerosim_solve, fmt::format("sweep {} -c {} --speeds-rpm 700 --delivery-pressures-bar 2 -o {} --json",
+                                                               table().string(), (dir / "op.toml").string(), dir.string()));
+  EXPECT_EQ(r.exit_code, 6) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j.size(), 1u);
+  EXPECT_EQ(j[0].at("status"), "failed");
+  EXPECT_NE(j[0].at("error").get<std::string>().find("steady state"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "sweep.csv"));
+}

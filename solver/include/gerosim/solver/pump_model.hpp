@@ -61,6 +61,9 @@ struct Sample {
 
 struct Result {
   OperatingPoint point;
+  /// Empty for a solved point; in a sweep, the error of a point that could not be solved (the
+  /// other points still are).
+  std::string failure;
   double theoretical_flow_lpm = 0, delivery_flow_lpm = 0, suction_flow_lpm = 0;
   double lateral_leakage_lpm = 0, leakage_flow_lpm = 0;  ///< leakage: theoretical - delivery
   double volumetric_efficiency = 0;

@@ -298,6 +298,8 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   r.revolutions = r.cycles * geometry.period_deg() / 360.0;
   r.steps_per_revolution = stats.steps / r.revolutions;
   r.rhs_per_revolution = stats.rhs_evaluations / r.revolutions;
+  r.error_test_failures_per_revolution = stats.error_test_failures / r.revolutions;
+  r.jacobians_per_revolution = stats.jacobian_evaluations / r.revolutions;
 
   const double rho_d = fluid.density(mean_pd), rho_s = fluid.density(point.suction_pressure_Pa);
   r.delivery_flow_lpm = mean_mass_out / rho_d * to_lpm;

@@ -52,6 +52,8 @@ json summary(const Result& r, const GeometryModel& g) {
           {"cycles", r.cycles},
           {"steps_per_revolution", r.steps_per_revolution},
           {"rhs_per_revolution", r.rhs_per_revolution},
+          {"error_test_failures_per_revolution", r.error_test_failures_per_revolution},
+          {"jacobians_per_revolution", r.jacobians_per_revolution},
           {"wall_time_s", r.wall_time_s},
           {"hydraulic_torque_Nm", nullptr},
           {"hydraulic_torque_note", "needs per-chamber torque columns in the table (not built yet)"}};

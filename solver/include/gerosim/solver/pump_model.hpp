@@ -77,6 +77,7 @@ struct Result {
   int cycles = 0;
   double revolutions = 0;          ///< shaft revolutions simulated
   double steps_per_revolution = 0, rhs_per_revolution = 0;
+  double error_test_failures_per_revolution = 0, jacobians_per_revolution = 0;
   double wall_time_s = 0;
   std::vector<Sample> last_cycle;
 };

@@ -23,6 +23,9 @@ target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 gerosim_test(test_solver unit/test_solver.cpp)
 target_link_libraries(test_solver PRIVATE gerosim::solver gerosim::geometry nlohmann_json::nlohmann_json)
 
+gerosim_test(test_cases cases/test_cases.cpp)
+target_link_libraries(test_cases PRIVATE gerosim::geometry gerosim::solver nlohmann_json::nlohmann_json)
+
 gerosim_test(test_apps apps/test_gerosim_geom.cpp)
 target_link_libraries(test_apps PRIVATE gerosim::table nlohmann_json::nlohmann_json)
 add_dependencies(test_apps gerosim-geom)

@@ -613,7 +613,9 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
       f.port_dh_mm[port] = o.perimeter_mm > 0 ? 4 * o.area_mm2 / o.perimeter_mm : 0.0;
     }
     const int lead = (k + 1) % m.zo;
-    f.gap_height_mm = b.smooth_gap_mm;
+    // At a contact the smooth reconstruction can dip below zero by the profiles' resolution
+    // (the contact is solved on the polylines, which must stay clear): a closed seal, h_t = 0.
+    f.gap_height_mm = std::max(b.smooth_gap_mm, 0.0);
     f.gap_length_mm = m.gap_length(lead, b, ip, op);
     f.gap_inner_radius_mm = norm(b.inner_point - ip.origin);
     f.gap_outer_radius_mm = norm(b.outer_point - op.origin);

@@ -104,11 +104,24 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
     }
     svg += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>)" "\n", path,
                        colour, s.dashed ? R"( stroke-dasharray="5,3")" : "");
-    if (!s.label.empty() && chart.series.size() > 1) {
-      const double ly = top + 14 + 15 * static_cast<double>(i);
-      svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="2"/>)"
+  }
+  // Legend on a translucent white box, so that it stays readable over the curves.
+  std::size_t labelled = 0;
+  for (const Series& s : chart.series) labelled += !s.label.empty();
+  if (labelled > 1) {
+    const double width = 160, height = 15.0 * static_cast<double>(labelled) + 8;
+    svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" fill-opacity="0.85" stroke="#ccc"/>)" "\n",
+                       right - width - 6, top + 4, width, height);
+    std::size_t row = 0;
+    for (std::size_t i = 0; i < chart.series.size(); ++i) {
+      const Series& s = chart.series[i];
+      if (s.label.empty()) continue;
+      const std::string colour = s.colour.empty() ? colours[i % std::size(colours)] : s.colour;
+      const double ly = top + 18 + 15 * static_cast<double>(row++);
+      svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="2"{}/>)"
                          R"(<text x="{:.1f}" y="{:.1f}">{}</text>)" "\n",
-                         right - 150, ly - 4, right - 130, ly - 4, colour, right - 125, ly, escape(s.label));
+                         right - width, ly - 4, right - width + 20, ly - 4, colour,
+                         s.dashed ? R"( stroke-dasharray="5,3")" : "", right - width + 25, ly, escape(s.label));
     }
   }
 }

@@ -1,5 +1,5 @@
 # gerosim::geometry: profiles, CAD input, placement, displacement chambers and their features,
-# the table build. CGAL is confined to exact.cpp and stl_slice.cpp (its headers compile slowly).
+# the table build. CGAL is confined to exact.cpp and cad_stl.cpp (its headers compile slowly).
 add_library(gerosim_geometry
   src/profile.cpp
   src/generator.cpp

@@ -218,7 +218,7 @@ struct Pump::Impl {
     seal.inner_segment = hit.segment;
     seal.inner_t = hit.t;
     seal.smooth_gap_mm = smooth_gap(seal, ip, op);
-    seal.clearance_mm = std::min({gap, search.distance_at(best), inner_vertex_clearance(k, seal, ip, op)});
+    seal.clearance_mm = std::min({gap, search.distance_at(best), inner_vertex_clearance(seal, ip, op)});
     return seal;
   }
 
@@ -226,7 +226,7 @@ struct Pump::Impl {
   // the outer segments near it. Where the inner profile is concave its chords bulge towards the
   // outer tooth, so near a contact an inner vertex can cross an outer chord although every
   // outer vertex is still clear of the inner polyline. Negative inside the outer rotor.
-  double inner_vertex_clearance(int k, const Seal& seal, const Pose& ip, const Pose& op) const {
+  double inner_vertex_clearance(const Seal& seal, const Pose& ip, const Pose& op) const {
     constexpr long reach = 6;
     const auto ni = static_cast<long>(inner->size()), no = static_cast<long>(outer->size());
     double best = std::numeric_limits<double>::infinity();
@@ -244,7 +244,6 @@ struct Pump::Impl {
       }
       best = std::min(best, sign * nearest);
     }
-    (void)k;
     return best;
   }
 

@@ -33,6 +33,30 @@ std::optional<std::pair<Vec2, double>> circle_through(Vec2 a, Vec2 b, Vec2 c) {
   return std::make_pair(centre, norm(a - centre));
 }
 
+// Illinois regula falsi on a bracket [a, b] whose ends have values of opposite signs:
+// superlinear, and it never leaves the bracket. Stops when |f| <= f_tolerance or the bracket is
+// narrower than x_tolerance, and returns the last secant point.
+template <class F>
+double illinois_root(F&& f, double a, double fa, double b, double fb, double x_tolerance, double f_tolerance,
+                     int max_iterations) {
+  int side = 0;
+  for (int it = 0; it < max_iterations && std::abs(b - a) > x_tolerance; ++it) {
+    const double c = (a * fb - b * fa) / (fb - fa);
+    const double fc = f(c);
+    if (std::abs(fc) <= f_tolerance) return c;
+    if ((fc > 0) == (fb > 0)) {
+      b = c, fb = fc;
+      if (side == -1) fa /= 2;
+      side = -1;
+    } else {
+      a = c, fa = fc;
+      if (side == +1) fb /= 2;
+      side = +1;
+    }
+  }
+  return (a * fb - b * fa) / (fb - fa);
+}
+
 double wrap_angle(double a) {  // to [-pi, pi)
   return a - 2 * pi * std::floor((a + pi) / (2 * pi));
 }
@@ -312,23 +336,7 @@ struct Pump::Impl {
                                       "closes the clearance at shaft angle {:.4f} deg (min gap "
                                       "{:.5f} mm); the rotors interfere on both flanks or never meet",
                                       shaft_rad / deg, fa + target));
-    // Illinois regula falsi: superlinear and never leaves the bracket.
-    int side = 0;
-    for (int it = 0; it < 100; ++it) {
-      const double c = (a * fb - b * fa) / (fb - fa);
-      const double fc = f(c);
-      if (std::abs(fc) < 1e-10 || std::abs(b - a) < 1e-13) return c;
-      if ((fc > 0) == (fb > 0)) {
-        b = c, fb = fc;
-        if (side == -1) fa /= 2;
-        side = -1;
-      } else {
-        a = c, fa = fc;
-        if (side == +1) fb /= 2;
-        side = +1;
-      }
-    }
-    return 0.5 * (a + b);
+    return illinois_root(f, a, fa, b, fb, 1e-13, 1e-10, 100);
   }
 
   // Gap length l_t at seal k: distance between the points either side of the seal where the gap
@@ -351,22 +359,9 @@ struct Pump::Impl {
         if (di >= target) {
           // Locate the crossing on the polylines themselves (Illinois regula falsi on the exact
           // distance at interpolated points), not by interpolating between vertex samples.
-          double a = s_prev, fa = d_prev - target, b = si, fb = di - target;
-          int side = 0;
-          for (int it = 0; it < 40 && std::abs(b - a) > 1e-9 * outer_spacing; ++it) {
-            const double c = (a * fb - b * fa) / (fb - fa);
-            const double fc = search.distance_at_s(c) - target;
-            if ((fc >= 0) == (fb >= 0)) {
-              b = c, fb = fc;
-              if (side == -1) fa /= 2;
-              side = -1;
-            } else {
-              a = c, fa = fc;
-              if (side == +1) fb /= 2;
-              side = +1;
-            }
-          }
-          return search.point_at((a * fb - b * fa) / (fb - fa));
+          const double at = illinois_root([&](double x) { return search.distance_at_s(x) - target; }, s_prev,
+                                          d_prev - target, si, di - target, 1e-9 * outer_spacing, 0.0, 40);
+          return search.point_at(at);
         }
         s_prev = si, d_prev = di;
       }

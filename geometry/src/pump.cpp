@@ -306,17 +306,31 @@ struct Pump::Impl {
     return (1 - seal.inner_t) * distance(-1) + seal.inner_t * distance(0);
   }
 
-  double min_gap(double shaft_rad, double extra_rad) const {
+  // Tightest seal at a drive-rotor rotation: on the smooth reconstruction of the profiles
+  // (smooth in the rotation, so the contact rotation and with it the volumes are smooth in angle),
+  // or on the polylines themselves.
+  double min_gap(double shaft_rad, double extra_rad, bool smooth) const {
     const Pose ip = inner_pose(shaft_rad, extra_rad), op = outer_pose(shaft_rad);
     double g = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < zo; ++k) g = std::min(g, seal(k, ip, op).clearance_mm);
+    for (int k = 0; k < zo; ++k) {
+      const Seal s = seal(k, ip, op);
+      g = std::min(g, smooth ? s.smooth_gap_mm : s.clearance_mm);
+    }
     return g;
   }
 
-  // Drive-rotor rotation that leaves exactly contact_gap at the tightest seal (paper fig. 5).
+  // Contact on the smooth profiles where the polylines then stay clear (the chambers must remain
+  // simple polygons), else on the polylines.
   double contact_rotation(double shaft_rad) const {
+    const double smooth = contact_rotation(shaft_rad, true);
+    if (min_gap(shaft_rad, smooth, false) > 0) return smooth;
+    return contact_rotation(shaft_rad, false);
+  }
+
+  // Drive-rotor rotation that leaves exactly contact_gap at the tightest seal (paper fig. 5).
+  double contact_rotation(double shaft_rad, bool smooth) const {
     const double target = design.placement.contact_gap_mm;
-    auto f = [&](double x) { return min_gap(shaft_rad, x) - target; };
+    auto f = [&](double x) { return min_gap(shaft_rad, x, smooth) - target; };
     double a = 0, fa = f(0);
     if (std::abs(fa) < 1e-9) return 0;
     // Expand a bracket: forward (closing the driving flank) if there is play, backward if the

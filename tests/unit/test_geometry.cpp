@@ -211,9 +211,14 @@ TEST(Geometry, ContactRotationClosesTheDrivingFlank) {
   const Pump pump(d);
   for (double angle : {0.0, 7.0, 20.0, 33.3, 48.0}) {
     const Snapshot s = pump.seals(angle);
-    double tightest = 1e9, widest = 0;
-    for (const Seal& seal : s.seals) tightest = std::min(tightest, seal.clearance_mm), widest = std::max(widest, seal.gap_mm);
+    double tightest = 1e9, widest = 0, polyline = 1e9;
+    for (const Seal& seal : s.seals) {
+      tightest = std::min(tightest, seal.smooth_gap_mm), widest = std::max(widest, seal.gap_mm);
+      polyline = std::min(polyline, seal.clearance_mm);
+    }
+    // Contact is made on the smooth profiles; the polylines stay clear (chambers remain polygons).
     EXPECT_NEAR(tightest, d.placement.contact_gap_mm, 1e-6) << angle;
+    EXPECT_GT(polyline, 0.0) << angle;
     EXPECT_GT(s.contact_rotation_deg, 0.0) << "the drive rotor turns forward into contact";
     EXPECT_GT(widest, 0.03) << "the other flanks open up";
   }

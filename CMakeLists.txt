@@ -20,6 +20,7 @@ add_subdirectory(table)
 add_subdirectory(plot)
 add_subdirectory(geometry)
 add_subdirectory(solver)
+add_subdirectory(stackup)
 add_subdirectory(apps)
 
 if(GEROSIM_BUILD_TESTS)

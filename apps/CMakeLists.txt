@@ -12,3 +12,13 @@ add_executable(gerosim-solve gerosim-solve/main.cpp)
 target_link_libraries(gerosim-solve PRIVATE gerosim_app_common gerosim::solver gerosim::table fmt::fmt)
 gerosim_warnings(gerosim-solve)
 install(TARGETS gerosim-solve)
+
+add_executable(gerosim-stackup gerosim-stackup/main.cpp gerosim-stackup/cluster.cpp)
+target_link_libraries(gerosim-stackup PRIVATE gerosim_app_common gerosim::stackup gerosim::table fmt::fmt
+  nlohmann_json::nlohmann_json)
+if(MPI_CXX_FOUND)
+  target_link_libraries(gerosim-stackup PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(gerosim-stackup PRIVATE GEROSIM_WITH_MPI)
+endif()
+gerosim_warnings(gerosim-stackup)
+install(TARGETS gerosim-stackup)

@@ -19,6 +19,18 @@ gerosim_require(CLI11 "libcli11-dev")
 gerosim_require(tomlplusplus "libtomlplusplus-dev")
 gerosim_require(OpenSSL "libssl-dev")
 gerosim_require(SUNDIALS "libsundials-dev" 6)
+gerosim_require(SQLite3 "libsqlite3-dev")
+
+# MPI is optional: gerosim-stackup then shares a study's samples between the ranks of mpirun.
+option(GEROSIM_WITH_MPI "Build MPI support into gerosim-stackup if MPI is found" ON)
+if(GEROSIM_WITH_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(MPI_CXX_FOUND)
+    message(STATUS "gerosim-stackup: MPI support on (${MPI_CXX_LIBRARY_VERSION_STRING})")
+  else()
+    message(STATUS "gerosim-stackup: MPI not found (Debian: libopenmpi-dev openmpi-bin): threads only")
+  endif()
+endif()
 
 # dxflib ships a static library and a pkg-config file, no CMake package.
 find_library(DXFLIB_LIBRARY NAMES dxflib)

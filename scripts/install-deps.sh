@@ -5,6 +5,7 @@ packages=(
   g++ cmake make git pkg-config
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev libsundials-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libdxflib-dev libssl-dev
+  libsqlite3-dev libopenmpi-dev openmpi-bin
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 missing=()

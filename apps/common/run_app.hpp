@@ -59,6 +59,6 @@ inline int run_app(int argc, char** argv, const std::string& name, const std::st
 }
 
 /// Progress line on stderr, rewritten in place when stderr is a terminal.
-void print_progress(const char* what, int done, int total);
+void print_progress(const char* what, int done, int total, const std::string& detail = {});
 
 }  // namespace gerosim::apps

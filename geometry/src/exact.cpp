@@ -255,9 +255,13 @@ ClosestPoint::ClosestPoint(const std::vector<Vec2>& closed) : impl_(std::make_un
 ClosestPoint::~ClosestPoint() = default;
 ClosestPoint::ClosestPoint(ClosestPoint&&) noexcept = default;
 
-ClosestPoint::Hit ClosestPoint::closest(Vec2 query) const {
+ClosestPoint::Hit ClosestPoint::closest(Vec2 query, const Hit* hint) const {
   const Epick::Point_3 q(query.x, query.y, 0);
-  const auto [point, primitive] = impl_->tree.closest_point_and_primitive(q);
+  const auto [point, primitive] =
+      hint ? impl_->tree.closest_point_and_primitive(
+                 q, {Epick::Point_3(hint->point.x, hint->point.y, 0),
+                     impl_->segments.cbegin() + static_cast<std::ptrdiff_t>(hint->segment)})
+           : impl_->tree.closest_point_and_primitive(q);
   const std::size_t segment = static_cast<std::size_t>(primitive - impl_->segments.cbegin());
   const auto& s = impl_->segments[segment];
   const Vec2 a{s.source().x(), s.source().y()}, b{s.target().x(), s.target().y()};

@@ -50,7 +50,9 @@ public:
     double t;              ///< position along that segment, [0, 1]
     double distance;       ///< >= 0
   };
-  Hit closest(Vec2 query) const;
+  /// `hint`, a hit of a nearby earlier query, spares the search for a starting point (the
+  /// result is the same: the hint only bounds the first traversal).
+  Hit closest(Vec2 query, const Hit* hint = nullptr) const;
 
 private:
   struct Impl;

@@ -76,6 +76,7 @@ struct Pump::Impl {
   std::vector<std::size_t> window_start, window_size;
   std::vector<std::vector<double>> window_s;
   double outer_spacing = 0;  // mean vertex spacing of the outer profile (mm)
+  double inner_radius_max = 0;  // largest distance of an inner vertex from its axis (mm)
   std::uint64_t id = next_id();  // identifies this pump in per-thread caches
   static std::uint64_t next_id() {
     static std::atomic<std::uint64_t> counter{0};
@@ -92,8 +93,9 @@ struct Pump::Impl {
   }
 
   // Distance from a point (inner-rotor frame) to the inner outline, negative inside the rotor.
-  double signed_distance(Vec2 q, exact::ClosestPoint::Hit* out = nullptr) const {
-    const auto hit = inner_index->closest(q);
+  double signed_distance(Vec2 q, exact::ClosestPoint::Hit* out = nullptr,
+                         const exact::ClosestPoint::Hit* hint = nullptr) const {
+    const auto hit = inner_index->closest(q, hint);
     if (out) *out = hit;
     const std::size_t n = inner->size();
     Vec2 normal;
@@ -117,10 +119,16 @@ struct Pump::Impl {
     int tooth;
     Pose inner_pose, outer_pose;
     std::vector<double> d;  // cached signed distance per window offset (NaN = not yet)
+    // The last query's hit: queries of one tooth are close together, so it is a good hint.
+    exact::ClosestPoint::Hit last{};
+    bool has_last = false;
 
     double distance_at(std::size_t i) {
-      if (std::isnan(d[i]))
-        d[i] = pump.signed_distance(inner_pose.inverse(outer_pose.apply(pump.outer_vertex(tooth, i))));
+      if (std::isnan(d[i])) {
+        d[i] = pump.signed_distance(inner_pose.inverse(outer_pose.apply(pump.outer_vertex(tooth, i))), &last,
+                                    has_last ? &last : nullptr);
+        has_last = true;
+      }
       return d[i];
     }
     // Outer-frame point at window arc length s.
@@ -146,16 +154,28 @@ struct Pump::Impl {
   // as the rotors turn; a parabola through the three samples around it, blended with the one
   // around the runner-up neighbour so that the estimate is continuous when the two swap, gives a
   // seal position that moves continuously (the paper's warning about volume discontinuities).
-  Seal seal(int k, const Pose& ip, const Pose& op) const {
+  //
+  // `near`, the seal of the same tooth at a slightly different pose (the contact-rotation
+  // search), replaces the coarse scan of the window by a descent from its vertex.
+  Seal seal(int k, const Pose& ip, const Pose& op, const Seal* near = nullptr) const {
     const std::size_t n = window_size[k];
     ToothSearch search{*this, k, ip, op, std::vector<double>(n, nan)};
     const std::size_t stride = std::max<std::size_t>(1, n / 24);
     std::size_t best = 0;
-    for (std::size_t i = 0; i < n; i += stride)
-      if (search.distance_at(i) < search.distance_at(best)) best = i;
-    const std::size_t fine_lo = best >= stride ? best - stride : 0, fine_hi = std::min(n - 1, best + stride);
-    for (std::size_t i = fine_lo; i <= fine_hi; ++i)
-      if (search.distance_at(i) < search.distance_at(best)) best = i;
+    if (near) {
+      best = std::min(n - 1, (near->outer_segment + outer->size() - window_start[k]) % outer->size());
+      for (bool moved = true; moved;) {
+        moved = false;
+        for (std::size_t i : {best - 1, best + 1})
+          if (i < n && search.distance_at(i) < search.distance_at(best)) best = i, moved = true;
+      }
+    } else {
+      for (std::size_t i = 0; i < n; i += stride)
+        if (search.distance_at(i) < search.distance_at(best)) best = i;
+      const std::size_t fine_lo = best >= stride ? best - stride : 0, fine_hi = std::min(n - 1, best + stride);
+      for (std::size_t i = fine_lo; i <= fine_hi; ++i)
+        if (search.distance_at(i) < search.distance_at(best)) best = i;
+    }
     const auto& ws = window_s[k];
     // Smooth local model of the gap: weighted least-squares quadratic d(s) = c0 + c1 u + c2 u^2
     // (u = s - centre) over +-4 vertex spacings with biweight weights, which vanish with zero
@@ -309,11 +329,18 @@ struct Pump::Impl {
   // Tightest seal at a drive-rotor rotation: on the smooth reconstruction of the profiles
   // (smooth in the rotation, so the contact rotation and with it the volumes are smooth in angle),
   // or on the polylines themselves.
-  double min_gap(double shaft_rad, double extra_rad, bool smooth) const {
+  // Only the teeth in `teeth` (all if empty). `seals` (z_o entries) holds each tooth's seal
+  // at a nearby pose to start from, if not empty, and receives the new ones.
+  double min_gap(double shaft_rad, double extra_rad, bool smooth, std::vector<Seal>& seals,
+                 const std::vector<int>& teeth = {}) const {
     const Pose ip = inner_pose(shaft_rad, extra_rad), op = outer_pose(shaft_rad);
     double g = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < zo; ++k) {
-      const Seal s = seal(k, ip, op);
+    const bool warm = !seals.empty();
+    seals.resize(static_cast<std::size_t>(zo));
+    for (int i = 0; i < (teeth.empty() ? zo : static_cast<int>(teeth.size())); ++i) {
+      const int k = teeth.empty() ? i : teeth[static_cast<std::size_t>(i)];
+      Seal& s = seals[static_cast<std::size_t>(k)];
+      s = seal(k, ip, op, warm ? &s : nullptr);
       g = std::min(g, smooth ? s.smooth_gap_mm : s.clearance_mm);
     }
     return g;
@@ -322,15 +349,19 @@ struct Pump::Impl {
   // Contact on the smooth profiles where the polylines then stay clear (the chambers must remain
   // simple polygons), else on the polylines.
   double contact_rotation(double shaft_rad) const {
-    const double smooth = contact_rotation(shaft_rad, true);
-    if (min_gap(shaft_rad, smooth, false) > 0) return smooth;
-    return contact_rotation(shaft_rad, false);
+    std::vector<Seal> seals;
+    const double smooth = contact_rotation(shaft_rad, true, seals);
+    if (min_gap(shaft_rad, smooth, false, seals) > 0) return smooth;
+    seals.clear();
+    return contact_rotation(shaft_rad, false, seals);
   }
 
   // Drive-rotor rotation that leaves exactly contact_gap at the tightest seal (paper fig. 5).
-  double contact_rotation(double shaft_rad, bool smooth) const {
+  // Every evaluation starts from the seals of the previous one (`seals`): the rotation changes
+  // little between them, so each seal is found by a short descent instead of a scan.
+  double contact_rotation(double shaft_rad, bool smooth, std::vector<Seal>& seals) const {
     const double target = design.placement.contact_gap_mm;
-    auto f = [&](double x) { return min_gap(shaft_rad, x, smooth) - target; };
+    auto f = [&](double x) { return min_gap(shaft_rad, x, smooth, seals) - target; };
     double a = 0, fa = f(0);
     if (std::abs(fa) < 1e-9) return 0;
     // Expand a bracket: forward (closing the driving flank) if there is play, backward if the
@@ -338,8 +369,9 @@ struct Pump::Impl {
     const double direction = fa > 0 ? 1 : -1;
     double step = std::max(std::abs(fa), 1e-5) / 20.0;  // rad, gap over a ~20 mm lever
     double b = a, fb = fa;
+    std::vector<Seal> seals_at_a = seals;
     for (int i = 0; i < 40 && (fb > 0) == (fa > 0); ++i) {
-      a = b, fa = fb;
+      a = b, fa = fb, seals_at_a = seals;
       b = a + direction * step;
       fb = f(b);
       step *= 2;
@@ -350,7 +382,19 @@ struct Pump::Impl {
                                       "closes the clearance at shaft angle {:.4f} deg (min gap "
                                       "{:.5f} mm); the rotors interfere on both flanks or never meet",
                                       shaft_rad / deg, fa + target));
-    return illinois_root(f, a, fa, b, fb, 1e-13, 1e-10, 100);
+    // Within the bracket a rotation moves every inner-rotor point by at most r_max |b - a|, so
+    // a seal's gap changes at most by that much: teeth whose gap at one end exceeds the
+    // tightest one there by more than twice that can never be the tightest inside the bracket,
+    // and the root search looks at the few others only (the gap is not exactly a distance
+    // function: a safety factor of 2 on the bound).
+    const double reach = 2 * 2 * inner_radius_max * std::abs(b - a);
+    std::vector<int> candidates;
+    for (int k = 0; k < zo; ++k) {
+      const Seal& s = seals_at_a[static_cast<std::size_t>(k)];
+      if ((smooth ? s.smooth_gap_mm : s.clearance_mm) <= fa + target + reach) candidates.push_back(k);
+    }
+    auto g = [&](double x) { return min_gap(shaft_rad, x, smooth, seals, candidates) - target; };
+    return illinois_root(g, a, fa, b, fb, 1e-13, 1e-10, 100);
   }
 
   // Gap length l_t at seal k: distance between the points either side of the seal where the gap
@@ -431,6 +475,7 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
   }
   m.inner_index = std::make_unique<exact::ClosestPoint>(*m.inner);
   m.outer_spacing = perimeter(*m.outer) / static_cast<double>(no);
+  for (const Vec2& p : *m.inner) m.inner_radius_max = std::max(m.inner_radius_max, norm(p));
 
   // Outer teeth: the tip of tooth k is the vertex nearest the axis within +-half a pitch of
   // its nominal direction 360 k / z_o (tooth 0 on +x).

@@ -102,6 +102,17 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
       path += fmt::format("{}{:.2f},{:.2f} ", pen_down ? 'L' : 'M', px(s.x[j]), py(s.y[j]));
       pen_down = true;
     }
+    if (s.markers) {
+      for (std::size_t j = 0; j < std::min(s.x.size(), s.y.size()); ++j)
+        if (std::isfinite(s.x[j]) && std::isfinite(s.y[j]))
+          svg += fmt::format(R"(<circle cx="{:.2f}" cy="{:.2f}" r="2.5" fill="{}" fill-opacity="0.7"/>)" "\n", px(s.x[j]), py(s.y[j]), colour);
+      continue;
+    }
+    if (s.filled && !path.empty()) {  // the outline's first point follows the baseline's
+      const double base = py(std::clamp(0.0, yr.lo, yr.hi));
+      svg += fmt::format(R"(<path d="M{:.2f},{:.2f} L{}L{:.2f},{:.2f} Z" fill="{}" fill-opacity="0.35" stroke="none"/>)" "\n",
+                         px(s.x.front()), base, path.substr(1), px(s.x.back()), base, colour);
+    }
     svg += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>)" "\n", path,
                        colour, s.dashed ? R"( stroke-dasharray="5,3")" : "");
   }
@@ -144,6 +155,51 @@ std::string render_svg(const std::vector<LineChart>& charts, int columns, int ce
   for (std::size_t i = 0; i < charts.size(); ++i)
     render_chart(svg, charts[i], (static_cast<int>(i) % columns) * cell_width,
                  (static_cast<int>(i) / columns) * cell_height, cell_width, cell_height);
+  return svg + "</svg>\n";
+}
+
+std::string render_svg(const std::vector<BarChart>& charts, int columns, int cell_width, int cell_height) {
+  columns = std::max(1, columns);
+  const int rows = (static_cast<int>(charts.size()) + columns - 1) / columns;
+  std::string svg = open_svg(columns * cell_width, std::max(rows, 1) * cell_height);
+  for (std::size_t i = 0; i < charts.size(); ++i) {
+    const BarChart& chart = charts[i];
+    const double ox = (static_cast<int>(i) % columns) * cell_width, oy = (static_cast<int>(i) / columns) * cell_height;
+    const double left = ox + 170, right = ox + cell_width - 30, top = oy + 30, bottom = oy + cell_height - 45;
+    double extent = 0;
+    for (double v : chart.values)
+      if (std::isfinite(v)) extent = std::max(extent, std::abs(v));
+    if (extent == 0) extent = 1;
+    const double step = nice_step(2 * extent, 6);
+    extent = std::ceil(extent / step) * step;
+    auto px = [&](double x) { return left + (x + extent) / (2 * extent) * (right - left); };
+    svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" stroke="#999"/>)" "\n",
+                       left, top, right - left, bottom - top);
+    for (double t = -extent; t <= extent + 1e-9 * step; t += step)
+      svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#e5e5e5"/>)"
+                         R"(<text x="{0:.1f}" y="{3:.1f}" text-anchor="middle">{4}</text>)" "\n",
+                         px(t), top, bottom, bottom + 16, tick_label(t, step));
+    svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#333"/>)" "\n", px(0), top, bottom);
+    const double n = static_cast<double>(std::max<std::size_t>(1, chart.labels.size()));
+    const double pitch = (bottom - top) / n;
+    for (std::size_t k = 0; k < chart.labels.size(); ++k) {
+      const double y = top + pitch * static_cast<double>(k);
+      const double v = k < chart.values.size() ? chart.values[k] : std::nan("");
+      svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="end">{}</text>)" "\n", left - 6, y + pitch / 2 + 4,
+                         escape(chart.labels[k]));
+      if (!std::isfinite(v)) {
+        svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" fill="#999">n/a</text>)" "\n", px(0) + 4, y + pitch / 2 + 4);
+        continue;
+      }
+      const double x0 = std::min(px(0), px(v)), x1 = std::max(px(0), px(v));
+      svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"/>)" "\n", x0,
+                         y + 0.15 * pitch, std::max(x1 - x0, 0.5), 0.7 * pitch, v >= 0 ? colours[0] : colours[1]);
+    }
+    svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold">{}</text>)" "\n",
+                       (left + right) / 2, oy + 18, escape(chart.title));
+    svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{}</text>)" "\n", (left + right) / 2,
+                       bottom + 34, escape(chart.x_label));
+  }
   return svg + "</svg>\n";
 }
 

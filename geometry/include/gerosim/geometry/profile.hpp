@@ -32,6 +32,12 @@ Profile validated(Profile profile, const std::string& what);
 /// True if p is strictly inside the polygon (even-odd rule).
 bool contains(const std::vector<Vec2>& polygon, Vec2 p);
 
+/// The profile offset by `distance_mm` along its outward normal (a CCW polygon grows for
+/// distance > 0): each vertex moves along the bisector of its edge normals by distance / cos of
+/// half the turn, so every edge moves parallel to itself by exactly `distance`. Meant for offsets
+/// small against the edge length and the radius of curvature (manufacturing tolerances); the
+/// caller validates the result (a large inward offset of a concave corner can self-intersect).
+Profile offset(const Profile& profile, double distance_mm);
 /// Profile moved by a rigid motion.
 std::vector<Vec2> transformed(const std::vector<Vec2>& points, const Pose& pose);
 

@@ -12,6 +12,8 @@ struct Series {
   std::vector<double> x, y;  ///< same length; non-finite points break the line
   std::string colour;        ///< CSS colour; empty picks from the palette
   bool dashed = false;
+  bool filled = false;        ///< fill down to y = 0 (histograms as step outlines)
+  bool markers = false;       ///< dots at the points instead of a line (scatter plots)
 };
 
 struct LineChart {
@@ -32,12 +34,20 @@ struct Drawing {
   std::vector<Shape> shapes;
 };
 
+/// Horizontal bars from zero, one per label, top to bottom (tornado charts of sensitivities).
+struct BarChart {
+  std::string title, x_label;
+  std::vector<std::string> labels;
+  std::vector<double> values;  ///< signed; non-finite values are drawn as "n/a"
+};
+
 /// Charts laid out in a grid of `columns`, each cell cell_width x cell_height pixels.
 std::string render_svg(const std::vector<LineChart>& charts, int columns = 1,
                        int cell_width = 720, int cell_height = 420);
 /// Equal-aspect drawings laid out in a grid of `columns`, each cell cell_size pixels square.
 std::string render_svg(const std::vector<Drawing>& drawings, int columns, int cell_size = 420);
 
+std::string render_svg(const std::vector<BarChart>& charts, int columns, int cell_width = 560, int cell_height = 320);
 /// Palette colour i (cycled).
 const char* palette(std::size_t i);
 

@@ -1,0 +1,192 @@
+// gerosim-stackup: tolerance stack-up studies of gerotor pumps. Commands and exit codes:
+// docs/cli-gerosim-stackup.md, docs/exit-codes.md. Each sample's geometry is built and solved
+// in-process; results go to an SQLite database as they finish, so a killed study resumes.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "cluster.hpp"
+#include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/error.hpp"
+#include "gerosim/stackup/report.hpp"
+#include "gerosim/stackup/run.hpp"
+#include "gerosim/stackup/store.hpp"
+#include "gerosim/table/table.hpp"
+#include "run_app.hpp"
+
+namespace gerosim::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace gerosim::stackup;
+using json = nlohmann::json;
+
+fs::path output_folder(const std::string& option, const fs::path& study) {
+  return option.empty() ? fs::path("out") / study.stem() : fs::path(option);
+}
+
+std::string duration(double seconds) {
+  if (!std::isfinite(seconds)) return "?";
+  const int s = static_cast<int>(std::lround(seconds));
+  return s >= 60 ? fmt::format("{} min {:02d} s", s / 60, s % 60) : fmt::format("{} s", s);
+}
+
+void print_summary(const Study& study, const std::vector<SampleOutcome>& outcomes) {
+  const StudySummary summary = summarise(study, outcomes);
+  std::cout << fmt::format("{}: {} samples: {} ok, {} invalid geometry, {} failed\n", study.name, summary.samples,
+                           summary.ok, summary.invalid_geometry, summary.failed);
+  for (const OutputStatistics& s : summary.outputs)
+    std::cout << fmt::format("  {:<44} mean {:<12.6g} sd {:<12.4g} p05 {:<12.6g} p95 {:<12.6g}{}\n", s.name, s.mean, s.sd,
+                             s.p05, s.p95,
+                             s.lower || s.upper ? fmt::format(" out of spec {:.1f}%  Cpk {}", 100 * s.out_of_spec_fraction,
+                                                              s.cpk ? fmt::format("{:.2f}", *s.cpk) : "n/a")
+                                                : "");
+}
+
+class Run : public Command {
+public:
+  explicit Run(const Cluster& cluster) : cluster_(cluster) {}
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("run", "run a study (all cores; under mpirun, all ranks share the samples)");
+    c->add_option("study", study_, "study file (TOML, docs/study-file.md)")->required();
+    c->add_option("-j,--threads", threads_, "worker threads per process (0: all cores)")->check(CLI::NonNegativeNumber);
+    c->add_option("-o,--output", output_, "folder for the database, CSV, JSON and SVG (default out/<study name>)");
+    c->add_flag("--resume", resume_, "finish a study that was interrupted (the study files must be unchanged)");
+    c->add_flag("--fresh", fresh_, "discard an earlier run's results and start over");
+    return c;
+  }
+  void validate() override {
+    if (resume_ && fresh_) throw InputError("give --resume or --fresh, not both");
+  }
+  void execute() override {
+    const Study study = load_study(study_);
+    const fs::path folder = output_folder(output_, study_);
+    std::unique_ptr<ResultStore> store;
+    std::vector<int> todo;
+    std::size_t done_before = 0;
+    if (cluster_.rank() == 0) {
+      const fs::path db = folder / "results.sqlite";
+      if (fresh_)
+        for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
+      store = std::make_unique<ResultStore>(db, study, resume_ ? ResultStore::Mode::resume : ResultStore::Mode::create);
+      const std::set<int> done = store->finished();
+      done_before = done.size();
+      for (int i = 0; i < study.samples; ++i)
+        if (!done.count(i)) todo.push_back(i);
+      std::cerr << fmt::format("{}: {} samples, {} done, {} to run on {} rank(s) x {} thread(s); results in {}\n", study.name,
+                               study.samples, done_before, todo.size(), cluster_.size(),
+                               threads_ > 0 ? std::to_string(threads_) : "all", folder.string());
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const int total = static_cast<int>(todo.size());
+    int finished = 0;
+    double geometry_s = 0, solve_s = 0;
+    RunOptions options{threads_, folder / "tables"};
+    cluster_.run(study, todo, options, store.get(), [&](const SampleOutcome& o) {
+      ++finished;
+      geometry_s += o.geometry_s, solve_s += o.solve_s;
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      const double rate = finished / std::max(elapsed, 1e-9);
+      print_progress("samples", finished, total,
+                     fmt::format(", {:.2f} samples/s, {} left", rate, duration((total - finished) / rate)));
+    });
+    if (cluster_.rank() != 0) return;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::vector<SampleOutcome> outcomes = store->outcomes();
+    write_study_outputs(folder, study, outcomes);
+    // Timings live apart from the results: a resumed or parallel run has other timings but
+    // the same results.
+    const json run = {{"samples_run", finished},
+                      {"samples_before", done_before},
+                      {"wall_time_s", wall},
+                      {"samples_per_s", finished / std::max(wall, 1e-9)},
+                      {"geometry_s_per_sample", finished ? geometry_s / finished : 0.0},
+                      {"solve_s_per_sample", finished ? solve_s / finished : 0.0},
+                      {"ranks", cluster_.size()},
+                      {"threads_per_rank", threads_}};
+    write_file_atomically(folder / "run.json", run.dump(2) + "\n");
+    print_summary(study, outcomes);
+    std::cerr << fmt::format("ran {} samples in {} ({:.2f} samples/s; per sample: geometry {:.2f} s, solve {:.2f} s of one thread); wrote {}\n",
+                             finished, duration(wall), finished / std::max(wall, 1e-9),
+                             finished ? geometry_s / finished : 0.0, finished ? solve_s / finished : 0.0, folder.string());
+  }
+
+private:
+  const Cluster& cluster_;
+  std::string study_, output_;
+  int threads_ = 0;
+  bool resume_ = false, fresh_ = false;
+};
+
+class Export : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("export", "rewrite CSV, JSON and plots from the database (also while a run goes on)");
+    c->add_option("study", study_, "study file")->required();
+    c->add_option("-o,--output", output_, "the run's output folder (default out/<study name>)");
+    return c;
+  }
+  void execute() override {
+    const Study study = load_study(study_);
+    const fs::path folder = output_folder(output_, study_);
+    const ResultStore store(folder / "results.sqlite", study, ResultStore::Mode::resume);
+    const std::vector<SampleOutcome> outcomes = store.outcomes();
+    write_study_outputs(folder, study, outcomes);
+    print_summary(study, outcomes);
+  }
+
+private:
+  std::string study_, output_;
+};
+
+class SampleCommand : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("sample", "rebuild and solve one sample alone (from the study seed and its index)");
+    c->add_option("study", study_, "study file")->required();
+    c->add_option("index", index_, "sample index (0-based)")->required()->check(CLI::NonNegativeNumber);
+    c->add_option("--table", table_, "also write the sample's geometry table here");
+    return c;
+  }
+  void execute() override {
+    const Study study = load_study(study_);
+    if (index_ >= study.samples)
+      throw InputError(fmt::format("sample {} does not exist: the study has {} (0 to {})", index_, study.samples, study.samples - 1));
+    const SampleOutcome o = evaluate_sample(study, index_, Sampler(study).values(index_), table_);
+    json inputs = json::object(), outputs = json::object();
+    for (std::size_t j = 0; j < study.parameters.size(); ++j) inputs[study.parameters[j].name] = o.inputs[j];
+    const std::vector<std::string> columns = study.output_columns();
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      outputs[columns[c]] = std::isfinite(o.outputs[c]) ? json(o.outputs[c]) : json(nullptr);
+    std::cout << json({{"sample", index_}, {"status", to_string(o.status)}, {"reason", o.reason}, {"inputs", inputs},
+                       {"outputs", outputs}, {"geometry_s", o.geometry_s}, {"solve_s", o.solve_s}})
+                     .dump(2)
+              << "\n";
+  }
+
+private:
+  std::string study_, table_;
+  int index_ = 0;
+};
+
+}  // namespace
+}  // namespace gerosim::apps
+
+int main(int argc, char** argv) {
+  using namespace gerosim::apps;
+  try {
+    const Cluster cluster(argc, argv);
+    std::vector<std::unique_ptr<Command>> commands;
+    commands.push_back(std::make_unique<Run>(cluster));
+    commands.push_back(std::make_unique<Export>());
+    commands.push_back(std::make_unique<SampleCommand>());
+    const int rc = run_app(argc, argv, "gerosim-stackup", "Tolerance stack-up studies of gerotor pumps", commands);
+    if (rc != 0) cluster.abort(rc);  // an error on one rank must not leave the others waiting
+    return rc;
+  } catch (const gerosim::Error& e) {
+    std::cerr << "gerosim-stackup: error: " << e.what() << "\n";
+    return static_cast<int>(e.code());
+  }
+}

@@ -1,0 +1,39 @@
+#pragma once
+// One sample of a study, built and solved in-process: the perturbed design and model, the
+// geometry table (in memory), every operating point, the outputs of interest.
+#include <string>
+#include <vector>
+
+#include "gerosim/geometry/pump.hpp"
+#include "gerosim/solver/pump_model.hpp"
+#include "gerosim/stackup/study.hpp"
+
+namespace gerosim::stackup {
+
+enum class SampleStatus { ok, invalid_geometry, failed };
+const char* to_string(SampleStatus status);
+SampleStatus sample_status_from_string(const std::string& text);  ///< throws InputError
+
+struct SampleOutcome {
+  int index = 0;
+  std::vector<double> inputs;   ///< parameter values (absolute)
+  SampleStatus status = SampleStatus::ok;
+  std::string reason;           ///< why the geometry is invalid or the solve failed
+  std::vector<double> outputs;  ///< Study::output_columns() order; NaN where not computed
+  double geometry_s = 0, solve_s = 0;  ///< wall time per stage
+};
+
+/// The base design with the geometric parameters of `values` applied (Sampler::values order).
+/// Throws InputError/GeometryError when the perturbed profiles are unusable.
+geometry::PumpDesign perturbed_design(const Study& study, const std::vector<double>& values);
+/// The base model with the fluid and leakage parameters of `values` applied.
+solver::ModelParameters perturbed_model(const Study& study, const std::vector<double>& values);
+
+/// Builds and solves one sample. Never throws for a bad sample: an invalid geometry (profile
+/// problems, interference) or a failed solve is recorded in the outcome with its reason. Runs
+/// on the calling thread only, so that samples can run side by side. `table_path`, if not
+/// empty, receives the sample's geometry table.
+SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<double>& values,
+                              const std::string& table_path = {});
+
+}  // namespace gerosim::stackup

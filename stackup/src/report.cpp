@@ -1,0 +1,220 @@
+#include "gerosim/stackup/report.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "gerosim/core/atomic_file.hpp"
+#include "gerosim/plot/svg.hpp"
+
+namespace gerosim::stackup {
+
+namespace {
+
+using json = nlohmann::json;
+
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json number(std::optional<double> v) { return v ? number(*v) : json(nullptr); }
+
+std::string csv_number(double v) { return std::isfinite(v) ? fmt::format("{:.17g}", v) : ""; }
+
+std::string csv_text(const std::string& text) {
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c == '\n' ? ' ' : c);
+  return out + "\"";
+}
+
+const char* method_name(SamplingMethod m) {
+  switch (m) {
+    case SamplingMethod::monte_carlo: return "monte_carlo";
+    case SamplingMethod::latin_hypercube: return "latin_hypercube";
+    case SamplingMethod::one_at_a_time: return "one_at_a_time";
+  }
+  return "?";
+}
+
+std::vector<double> output_values(const std::vector<SampleOutcome>& outcomes, std::size_t column) {
+  std::vector<double> v;
+  for (const SampleOutcome& o : outcomes) v.push_back(o.status == SampleStatus::ok ? o.outputs.at(column) : std::nan(""));
+  return v;
+}
+
+std::vector<double> input_values(const std::vector<SampleOutcome>& outcomes, std::size_t parameter) {
+  std::vector<double> v;
+  for (const SampleOutcome& o : outcomes) v.push_back(o.status == SampleStatus::ok ? o.inputs.at(parameter) : std::nan(""));
+  return v;
+}
+
+plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& values) {
+  plot::LineChart chart{s.name, s.name, "samples", {}};
+  std::vector<double> v;
+  for (double x : values)
+    if (std::isfinite(x)) v.push_back(x);
+  if (v.empty()) return chart;
+  const int bins = std::clamp(static_cast<int>(std::ceil(std::sqrt(static_cast<double>(v.size())))), 5, 40);
+  double lo = s.min, hi = s.max;
+  if (hi - lo <= 1e-12 * std::max(1.0, std::abs(hi))) lo -= 0.5 * std::max(1e-9, std::abs(lo) * 1e-3), hi = 2 * s.max - lo;
+  std::vector<int> counts(static_cast<std::size_t>(bins), 0);
+  for (double x : v) ++counts[static_cast<std::size_t>(std::clamp(static_cast<int>((x - lo) / (hi - lo) * bins), 0, bins - 1))];
+  plot::Series bars{"samples", {}, {}, plot::palette(0), false, true};
+  for (int b = 0; b < bins; ++b) {
+    const double x0 = lo + (hi - lo) * b / bins, x1 = lo + (hi - lo) * (b + 1) / bins;
+    bars.x.insert(bars.x.end(), {x0, x0, x1, x1});
+    bars.y.insert(bars.y.end(), {0.0, double(counts[static_cast<std::size_t>(b)]), double(counts[static_cast<std::size_t>(b)]), 0.0});
+  }
+  chart.series.push_back(bars);
+  const double top = *std::max_element(counts.begin(), counts.end());
+  auto vertical = [&](const char* label, double x, const char* colour) {
+    chart.series.push_back({fmt::format("{} {:.4g}", label, x), {x, x}, {0, top}, colour, true});
+  };
+  vertical("mean", s.mean, "#333");
+  if (s.lower) vertical("lower spec", *s.lower, plot::palette(1));
+  if (s.upper) vertical("upper spec", *s.upper, plot::palette(1));
+  return chart;
+}
+
+}  // namespace
+
+StudySummary summarise(const Study& study, const std::vector<SampleOutcome>& outcomes) {
+  StudySummary summary;
+  summary.samples = static_cast<int>(outcomes.size());
+  for (const SampleOutcome& o : outcomes) {
+    summary.ok += o.status == SampleStatus::ok;
+    summary.invalid_geometry += o.status == SampleStatus::invalid_geometry;
+    summary.failed += o.status == SampleStatus::failed;
+  }
+  const std::vector<std::string> columns = study.output_columns();
+  const std::vector<const OutputSpec*> specs = study.output_column_specs();
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    summary.outputs.push_back(describe(columns[c], output_values(outcomes, c), specs[c]->lower, specs[c]->upper));
+
+  std::vector<std::vector<double>> x;
+  for (std::size_t j = 0; j < study.parameters.size(); ++j) x.push_back(input_values(outcomes, j));
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::vector<double> y = output_values(outcomes, c);
+    if (study.method == SamplingMethod::one_at_a_time) {
+      for (std::size_t j = 0; j < study.parameters.size(); ++j) {
+        Sensitivity s{study.parameters[j].name, columns[c]};
+        auto at = [&](int index) {
+          for (const SampleOutcome& o : outcomes)
+            if (o.index == index && o.status == SampleStatus::ok) return o.outputs[c];
+          return std::nan("");
+        };
+        s.low = at(1 + 2 * static_cast<int>(j)), s.high = at(2 + 2 * static_cast<int>(j));
+        s.swing = s.high - s.low;
+        s.rank_correlation = s.src = std::nan("");
+        summary.sensitivities.push_back(s);
+      }
+    } else {
+      const std::vector<double> src = standardised_regression(x, y);
+      for (std::size_t j = 0; j < study.parameters.size(); ++j) {
+        Sensitivity s{study.parameters[j].name, columns[c]};
+        s.rank_correlation = rank_correlation(x[j], y);
+        s.src = src[j];
+        s.low = s.high = s.swing = std::nan("");
+        summary.sensitivities.push_back(s);
+      }
+    }
+  }
+  return summary;
+}
+
+void write_study_outputs(const std::filesystem::path& folder, const Study& study, const std::vector<SampleOutcome>& outcomes) {
+  const std::vector<std::string> columns = study.output_columns();
+  const StudySummary summary = summarise(study, outcomes);
+
+  // results.csv: parameter and output names carry their units.
+  std::ostringstream csv;
+  csv << "sample,status";
+  for (const Parameter& p : study.parameters) csv << "," << p.name;
+  for (const std::string& c : columns) csv << "," << c;
+  csv << ",reason\n";
+  json rows = json::array();
+  for (const SampleOutcome& o : outcomes) {
+    csv << o.index << "," << to_string(o.status);
+    json inputs = json::object(), outputs = json::object();
+    for (std::size_t j = 0; j < study.parameters.size(); ++j) {
+      csv << "," << csv_number(o.inputs.at(j));
+      inputs[study.parameters[j].name] = number(o.inputs[j]);
+    }
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      csv << "," << csv_number(o.outputs.at(c));
+      outputs[columns[c]] = number(o.outputs[c]);
+    }
+    csv << "," << (o.reason.empty() ? "" : csv_text(o.reason)) << "\n";
+    rows.push_back({{"sample", o.index}, {"status", to_string(o.status)}, {"inputs", inputs}, {"outputs", outputs},
+                    {"reason", o.reason}});
+  }
+  write_file_atomically(folder / "results.csv", csv.str());
+  const json study_json = {{"name", study.name},
+                           {"study_sha256", study.sha256},
+                           {"method", method_name(study.method)},
+                           {"seed", study.seed},
+                           {"samples", study.samples},
+                           {"angle_steps", study.angle_steps}};
+  write_file_atomically(folder / "results.json", json({{"study", study_json}, {"samples", rows}}).dump(1) + "\n");
+
+  json stats = json::array(), sens = json::array();
+  for (const OutputStatistics& s : summary.outputs)
+    stats.push_back({{"output", s.name}, {"count", s.count}, {"mean", number(s.mean)}, {"sd", number(s.sd)},
+                     {"min", number(s.min)}, {"max", number(s.max)}, {"p01", number(s.p01)}, {"p05", number(s.p05)},
+                     {"p50", number(s.p50)}, {"p95", number(s.p95)}, {"p99", number(s.p99)},
+                     {"lower_spec", number(s.lower)}, {"upper_spec", number(s.upper)},
+                     {"out_of_spec_fraction", number(s.out_of_spec_fraction)}, {"cpk", number(s.cpk)}});
+  for (const Sensitivity& s : summary.sensitivities) {
+    json j = {{"parameter", s.parameter}, {"output", s.output}};
+    if (study.method == SamplingMethod::one_at_a_time)
+      j["output_at_low"] = number(s.low), j["output_at_high"] = number(s.high), j["swing"] = number(s.swing);
+    else
+      j["rank_correlation"] = number(s.rank_correlation), j["src"] = number(s.src);
+    sens.push_back(j);
+  }
+  const json summary_json = {{"study", study_json},
+                             {"counts", {{"samples", summary.samples}, {"ok", summary.ok},
+                                         {"invalid_geometry", summary.invalid_geometry}, {"failed", summary.failed}}},
+                             {"outputs", stats},
+                             {"sensitivities", sens}};
+  write_file_atomically(folder / "summary.json", summary_json.dump(2) + "\n");
+
+  // Plots: a histogram per output, a tornado chart per output, and each output against the
+  // parameter it is most sensitive to.
+  std::vector<plot::LineChart> histograms, scatters;
+  std::vector<plot::BarChart> tornados;
+  const std::size_t p = study.parameters.size();
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    const std::vector<double> y = output_values(outcomes, c);
+    histograms.push_back(histogram(summary.outputs[c], y));
+    plot::BarChart tornado{columns[c], study.method == SamplingMethod::one_at_a_time
+                                           ? "output at high minus output at low limit"
+                                           : "standardised regression coefficient [-]", {}, {}};
+    std::vector<std::pair<double, std::size_t>> order;
+    for (std::size_t j = 0; j < p; ++j) {
+      const Sensitivity& s = summary.sensitivities[c * p + j];
+      const double v = study.method == SamplingMethod::one_at_a_time ? s.swing : s.src;
+      order.push_back({std::isfinite(v) ? std::abs(v) : -1.0, j});
+    }
+    std::stable_sort(order.begin(), order.end(), [](auto a, auto b) { return a.first > b.first; });
+    for (auto [magnitude, j] : order) {
+      const Sensitivity& s = summary.sensitivities[c * p + j];
+      tornado.labels.push_back(s.parameter);
+      tornado.values.push_back(study.method == SamplingMethod::one_at_a_time ? s.swing : s.src);
+    }
+    tornados.push_back(tornado);
+    if (!order.empty()) {
+      const std::size_t j = order.front().second;
+      plot::Series dots{"", input_values(outcomes, j), y, plot::palette(0)};
+      dots.markers = true;
+      scatters.push_back({fmt::format("{} against {}", columns[c], study.parameters[j].name), study.parameters[j].name,
+                          columns[c], {dots}});
+    }
+  }
+  const int grid = columns.size() > 1 ? 2 : 1;
+  write_file_atomically(folder / "histograms.svg", plot::render_svg(histograms, grid, 560, 340));
+  write_file_atomically(folder / "tornado.svg", plot::render_svg(tornados, grid));
+  write_file_atomically(folder / "scatter.svg", plot::render_svg(scatters, grid, 560, 340));
+}
+
+}  // namespace gerosim::stackup

@@ -1,0 +1,182 @@
+#include "gerosim/stackup/sample.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "gerosim/core/error.hpp"
+#include "gerosim/geometry/table_build.hpp"
+#include "gerosim/table/table.hpp"
+
+namespace gerosim::stackup {
+
+namespace {
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+void set_generator_value(geometry::GerotorParameters& g, const std::string& field, double value) {
+  if (field == "eccentricity_mm") g.eccentricity_mm = value;
+  else if (field == "arc_radius_mm") g.arc_radius_mm = value;
+  else if (field == "arc_centre_radius_mm") g.arc_centre_radius_mm = value;
+  else if (field == "root_radius_mm") g.root_radius_mm = value;
+  else if (field == "width_mm") g.width_mm = value;
+  else g.tip_clearance_mm = value;
+}
+
+}  // namespace
+
+const char* to_string(SampleStatus status) {
+  switch (status) {
+    case SampleStatus::ok: return "ok";
+    case SampleStatus::invalid_geometry: return "invalid_geometry";
+    case SampleStatus::failed: return "failed";
+  }
+  return "?";
+}
+
+SampleStatus sample_status_from_string(const std::string& text) {
+  for (SampleStatus s : {SampleStatus::ok, SampleStatus::invalid_geometry, SampleStatus::failed})
+    if (text == to_string(s)) return s;
+  throw InputError(fmt::format("sample status '{}' is not known: expected ok, invalid_geometry or failed", text));
+}
+
+geometry::PumpDesign perturbed_design(const Study& study, const std::vector<double>& values) {
+  geometry::PumpDesign design = study.base_case.design;
+  geometry::Placement& placement = design.placement;
+  std::optional<geometry::GerotorParameters> generator = study.base_case.generator;
+  bool regenerate = false;
+  double inner_offset = 0, outer_offset = 0;
+  for (std::size_t j = 0; j < study.parameters.size(); ++j) {
+    const Parameter& p = study.parameters[j];
+    const double v = values.at(j);
+    switch (p.kind) {
+      case ParameterKind::inner_profile_offset_mm: inner_offset = v; break;
+      case ParameterKind::outer_profile_offset_mm: outer_offset = v; break;
+      case ParameterKind::eccentricity_mm: placement.eccentricity_mm = v; break;
+      case ParameterKind::outer_dx_mm: placement.outer_offset_mm.x = v; break;
+      case ParameterKind::outer_dy_mm: placement.outer_offset_mm.y = v; break;
+      case ParameterKind::inner_dx_mm: placement.inner_offset_mm.x = v; break;
+      case ParameterKind::inner_dy_mm: placement.inner_offset_mm.y = v; break;
+      case ParameterKind::relative_rotation_deg: placement.relative_rotation_deg = v; break;
+      case ParameterKind::generator:
+        set_generator_value(*generator, p.generator_field, v);
+        regenerate = true;
+        break;
+      case ParameterKind::lateral_gap_um:
+      case ParameterKind::temperature_C: break;  // the model's, not the design's
+    }
+  }
+  if (regenerate) {
+    generator->check();
+    const geometry::GerotorProfiles rotors = geometry::generate_rotors(*generator);
+    design.inner = rotors.inner, design.outer = rotors.outer;
+    design.width_mm = generator->width_mm;
+  }
+  // More material on either rotor closes the clearance: the inner outline grows outward, the
+  // outer rotor's working outline (the pocket boundary) moves inward.
+  if (inner_offset != 0) design.inner = geometry::validated(geometry::offset(design.inner, inner_offset), "inner rotor (offset)");
+  if (outer_offset != 0) design.outer = geometry::validated(geometry::offset(design.outer, -outer_offset), "outer rotor (offset)");
+  return design;
+}
+
+solver::ModelParameters perturbed_model(const Study& study, const std::vector<double>& values) {
+  solver::ModelParameters model = study.base_operating.model;
+  for (std::size_t j = 0; j < study.parameters.size(); ++j) {
+    const Parameter& p = study.parameters[j];
+    if (p.kind == ParameterKind::lateral_gap_um) {
+      if (values.at(j) < 0) throw InputError(fmt::format("lateral_gap_um = {} is negative", values[j]));
+      model.lateral_gap_height_m = values[j] * 1e-6;
+    } else if (p.kind == ParameterKind::temperature_C) {
+      const solver::FluidProperties base = model.fluid;
+      model.fluid = solver::iso_vg_oil(*study.iso_vg_grade, values.at(j));
+      // The temperature sets viscosity and density; the rest stays as the operating file says.
+      model.fluid.bulk_modulus_Pa = base.bulk_modulus_Pa;
+      model.fluid.air_fraction = base.air_fraction;
+      model.fluid.polytropic_exponent = base.polytropic_exponent;
+      model.fluid.saturation_pressure_Pa = base.saturation_pressure_Pa;
+      model.fluid.cavitation_bulk_modulus_Pa = base.cavitation_bulk_modulus_Pa;
+      model.fluid.cavitation_width_Pa = base.cavitation_width_Pa;
+    }
+  }
+  model.check();
+  return model;
+}
+
+SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<double>& values,
+                              const std::string& table_path) {
+  SampleOutcome outcome;
+  outcome.index = index;
+  outcome.inputs = values;
+  const std::vector<std::string> columns = study.output_columns();
+  outcome.outputs.assign(columns.size(), std::numeric_limits<double>::quiet_NaN());
+  auto column = [&](const std::string& name) -> double& {
+    for (std::size_t i = 0; i < columns.size(); ++i)
+      if (columns[i] == name) return outcome.outputs[i];
+    throw std::logic_error("no output column " + name);
+  };
+  auto wants = [&](const std::string& name) {
+    for (const std::string& c : columns)
+      if (c == name) return true;
+    return false;
+  };
+
+  const auto geometry_start = std::chrono::steady_clock::now();
+  std::optional<solver::GeometryModel> geometry;
+  try {
+    const geometry::Pump pump(perturbed_design(study, values));
+    table::Table table = geometry::build_table(pump, {study.angle_steps, 1, {}});
+    if (!table_path.empty()) table::write_table(table_path, table);
+    geometry.emplace(table);
+    if (wants("displacement_cm3")) column("displacement_cm3") = geometry->displacement_m3_per_rev() * 1e6;
+    if (wants("min_tip_gap_um")) {
+      double smallest = std::numeric_limits<double>::infinity();
+      for (double h : table.column("gap_height").data) smallest = std::min(smallest, h);
+      column("min_tip_gap_um") = smallest * 1e3;
+    }
+  } catch (const InputError& e) {
+    outcome.status = SampleStatus::invalid_geometry, outcome.reason = e.what();
+  } catch (const GeometryError& e) {
+    outcome.status = SampleStatus::invalid_geometry, outcome.reason = e.what();
+  } catch (const NumericalError& e) {
+    outcome.status = SampleStatus::invalid_geometry, outcome.reason = e.what();
+  }
+  outcome.geometry_s = seconds_since(geometry_start);
+  if (outcome.status != SampleStatus::ok) return outcome;
+
+  const auto solve_start = std::chrono::steady_clock::now();
+  for (const LabelledPoint& lp : study.points) {
+    try {
+      const solver::Result r = solver::solve(*geometry, perturbed_model(study, values), lp.point, study.base_operating.options);
+      const std::pair<const char*, double> results[] = {
+          {"delivery_flow_lpm", r.delivery_flow_lpm},
+          {"theoretical_flow_lpm", r.theoretical_flow_lpm},
+          {"leakage_flow_lpm", r.leakage_flow_lpm},
+          {"lateral_leakage_lpm", r.lateral_leakage_lpm},
+          {"volumetric_efficiency", r.volumetric_efficiency},
+          {"ripple_pp_bar", r.ripple_pp_bar},
+          {"flow_ripple_pp_lpm", r.flow_ripple_pp_lpm},
+          {"min_chamber_pressure_bar", r.min_chamber_pressure_bar},
+          {"cavitation_fraction", r.cavitation_fraction},
+          {"delivery_pressure_mean_bar", r.delivery_pressure_mean_bar},
+      };
+      for (const auto& [name, value] : results) {
+        const std::string key = std::string(name) + "@" + lp.label;
+        if (!wants(key)) continue;
+        if (!std::isfinite(value)) throw NumericalError(fmt::format("{} is not finite", key));
+        column(key) = value;
+      }
+    } catch (const Error& e) {
+      outcome.status = SampleStatus::failed;
+      outcome.reason = fmt::format("point {}: {}", lp.label, e.what());
+      break;
+    }
+  }
+  outcome.solve_s = seconds_since(solve_start);
+  return outcome;
+}
+
+}  // namespace gerosim::stackup

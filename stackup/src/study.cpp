@@ -1,0 +1,345 @@
+#include "gerosim/stackup/study.hpp"
+
+#include <boost/math/distributions/normal.hpp>
+#include <boost/random/mersenne_twister.hpp>
+#include <boost/random/seed_seq.hpp>
+#include <boost/random/uniform_01.hpp>
+#include <boost/random/uniform_int_distribution.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "gerosim/core/sha256.hpp"
+#include "gerosim/core/toml_section.hpp"
+
+namespace gerosim::stackup {
+
+namespace {
+
+const std::map<std::string, ParameterKind>& parameter_kinds() {
+  static const std::map<std::string, ParameterKind> kinds = {
+      {"inner_profile_offset_mm", ParameterKind::inner_profile_offset_mm},
+      {"outer_profile_offset_mm", ParameterKind::outer_profile_offset_mm},
+      {"eccentricity_mm", ParameterKind::eccentricity_mm},
+      {"outer_dx_mm", ParameterKind::outer_dx_mm},
+      {"outer_dy_mm", ParameterKind::outer_dy_mm},
+      {"inner_dx_mm", ParameterKind::inner_dx_mm},
+      {"inner_dy_mm", ParameterKind::inner_dy_mm},
+      {"relative_rotation_deg", ParameterKind::relative_rotation_deg},
+      {"lateral_gap_um", ParameterKind::lateral_gap_um},
+      {"temperature_C", ParameterKind::temperature_C},
+  };
+  return kinds;
+}
+
+const std::vector<std::string> generator_fields = {"eccentricity_mm", "arc_radius_mm", "arc_centre_radius_mm",
+                                                   "root_radius_mm", "width_mm", "tip_clearance_mm"};
+
+// Outputs that describe the geometry alone (one value per sample, not per operating point).
+const std::vector<std::string> geometric_outputs = {"displacement_cm3", "min_tip_gap_um"};
+const std::vector<std::string> point_outputs = {
+    "delivery_flow_lpm",  "theoretical_flow_lpm", "leakage_flow_lpm",        "lateral_leakage_lpm",
+    "volumetric_efficiency", "ripple_pp_bar",     "flow_ripple_pp_lpm",       "min_chamber_pressure_bar",
+    "cavitation_fraction", "delivery_pressure_mean_bar"};
+
+double generator_value(const geometry::GerotorParameters& g, const std::string& field) {
+  if (field == "eccentricity_mm") return g.eccentricity_mm;
+  if (field == "arc_radius_mm") return g.arc_radius_mm;
+  if (field == "arc_centre_radius_mm") return g.arc_centre_radius_mm;
+  if (field == "root_radius_mm") return g.root_radius_mm;
+  if (field == "width_mm") return g.width_mm;
+  return g.tip_clearance_mm;
+}
+
+double nominal_value(const Parameter& p, const Study& s) {
+  const geometry::Placement& placement = s.base_case.design.placement;
+  switch (p.kind) {
+    case ParameterKind::inner_profile_offset_mm:
+    case ParameterKind::outer_profile_offset_mm: return 0;
+    case ParameterKind::eccentricity_mm: return placement.eccentricity_mm;
+    case ParameterKind::outer_dx_mm: return placement.outer_offset_mm.x;
+    case ParameterKind::outer_dy_mm: return placement.outer_offset_mm.y;
+    case ParameterKind::inner_dx_mm: return placement.inner_offset_mm.x;
+    case ParameterKind::inner_dy_mm: return placement.inner_offset_mm.y;
+    case ParameterKind::relative_rotation_deg: return placement.relative_rotation_deg;
+    case ParameterKind::lateral_gap_um: return s.base_operating.model.lateral_gap_height_m * 1e6;
+    case ParameterKind::temperature_C: return s.base_operating.model.fluid.temperature_C;
+    case ParameterKind::generator: return generator_value(*s.base_case.generator, p.generator_field);
+  }
+  return 0;
+}
+
+Distribution read_distribution(const Section& section) {
+  Distribution d;
+  const std::string kind = section.text("distribution", "normal");
+  d.mean_shift = section.number("mean_shift", 0.0);
+  const double k_sigma = section.number("k_sigma", 3.0, 0, 10, true);
+  auto sigma = [&]() {
+    if (section.has("sigma") && section.has("tolerance"))
+      section.fail(section.table().get("tolerance"), "give sigma or tolerance (at k_sigma), not both");
+    if (section.has("sigma")) return section.number("sigma", std::nullopt, 0, 1e6, true);
+    return section.number("tolerance", std::nullopt, 0, 1e6, true) / k_sigma;
+  };
+  if (kind == "normal") {
+    d.kind = DistributionKind::normal;
+    d.sigma = sigma();
+    d.low = -k_sigma * d.sigma, d.high = k_sigma * d.sigma;
+  } else if (kind == "uniform") {
+    d.kind = DistributionKind::uniform;
+    d.half_width = section.number("tolerance", std::nullopt, 0, 1e6, true);
+    d.low = -d.half_width, d.high = d.half_width;
+  } else if (kind == "truncated_normal") {
+    d.kind = DistributionKind::truncated_normal;
+    d.sigma = section.number("sigma", std::nullopt, 0, 1e6, true);
+    d.half_width = section.number("tolerance", std::nullopt, 0, 1e6, true);
+    d.low = -d.half_width, d.high = d.half_width;
+  } else {
+    section.fail(section.table().get("distribution"),
+                 fmt::format("distribution '{}' is not known: expected \"normal\", \"uniform\" or \"truncated_normal\"", kind));
+  }
+  d.low += d.mean_shift, d.high += d.mean_shift;
+  return d;
+}
+
+std::string join(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+// The tables of an array of tables [[key]], each as a Section named key[i].
+template <class Body>
+void for_each_table(const Section& top, const fs::path& file, const char* key, bool required, Body body) {
+  const toml::node* node = top.table().get(key);
+  if (!node) {
+    if (required) top.fail(nullptr, fmt::format("missing [[{}]]: the study needs at least one", key));
+    return;
+  }
+  const toml::array* array = node->as_array();
+  if (!array || array->empty()) top.fail(node, fmt::format("'{}' must be a non-empty array of tables [[{}]]", key, key));
+  int i = 0;
+  for (const toml::node& item : *array) {
+    if (!item.is_table()) top.fail(&item, fmt::format("'{}' must hold tables [[{}]]", key, key));
+    body(Section(*item.as_table(), fmt::format("{}[{}]", key, i++), file), &item);
+  }
+}
+
+}  // namespace
+
+double Distribution::quantile(double u) const {
+  static const boost::math::normal standard;
+  switch (kind) {
+    case DistributionKind::normal: return mean_shift + sigma * boost::math::quantile(standard, u);
+    case DistributionKind::uniform: return mean_shift + (2 * u - 1) * half_width;
+    case DistributionKind::truncated_normal: {
+      const double lo = boost::math::cdf(standard, -half_width / sigma), hi = boost::math::cdf(standard, half_width / sigma);
+      return mean_shift + sigma * boost::math::quantile(standard, lo + u * (hi - lo));
+    }
+  }
+  return 0;
+}
+
+const std::vector<std::string>& known_parameter_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& [name, kind] : parameter_kinds()) out.push_back(name);
+    for (const auto& field : generator_fields) out.push_back("generator." + field);
+    return out;
+  }();
+  return names;
+}
+
+const std::vector<std::string>& known_output_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out = geometric_outputs;
+    out.insert(out.end(), point_outputs.begin(), point_outputs.end());
+    return out;
+  }();
+  return names;
+}
+
+std::vector<std::string> Study::output_columns() const {
+  std::vector<std::string> columns;
+  for (const OutputSpec& o : outputs)
+    if (!o.per_point) columns.push_back(o.name);
+  for (const LabelledPoint& p : points)
+    for (const OutputSpec& o : outputs)
+      if (o.per_point) columns.push_back(o.name + "@" + p.label);
+  return columns;
+}
+
+std::vector<const OutputSpec*> Study::output_column_specs() const {
+  std::vector<const OutputSpec*> specs;
+  for (const OutputSpec& o : outputs)
+    if (!o.per_point) specs.push_back(&o);
+  for (std::size_t i = 0; i < points.size(); ++i)
+    for (const OutputSpec& o : outputs)
+      if (o.per_point) specs.push_back(&o);
+  return specs;
+}
+
+Study load_study(const fs::path& path) {
+  const toml::table root = parse_toml_file(path);
+  Study s;
+  s.path = path;
+  const Section top(root, "", path);
+  top.allow({"name", "description", "case", "operating", "fluid", "sampling", "points", "parameters", "outputs"});
+  s.name = top.text("name", path.stem().string());
+  const fs::path dir = path.parent_path();
+  const fs::path case_path = dir / top.text("case", std::nullopt);
+  const fs::path operating_path = dir / top.text("operating", std::nullopt);
+  s.base_case = geometry::load_case(case_path);
+  s.base_operating = solver::load_solver_case(operating_path);
+
+  const Section fluid = top.sub("fluid", false);
+  fluid.allow({"iso_vg"});
+  if (fluid.has("iso_vg")) s.iso_vg_grade = fluid.integer("iso_vg", std::nullopt, 32, 68);
+
+  const Section sampling = top.sub("sampling", true);
+  sampling.allow({"method", "samples", "seed", "angle_steps", "write_tables"});
+  const std::string method = sampling.text("method", std::nullopt);
+  if (method == "monte_carlo") s.method = SamplingMethod::monte_carlo;
+  else if (method == "latin_hypercube") s.method = SamplingMethod::latin_hypercube;
+  else if (method == "one_at_a_time") s.method = SamplingMethod::one_at_a_time;
+  else sampling.fail(sampling.table().get("method"),
+                     fmt::format("method '{}' is not known: expected \"monte_carlo\", \"latin_hypercube\" or \"one_at_a_time\"", method));
+  if (s.method != SamplingMethod::one_at_a_time) s.samples = sampling.integer("samples", std::nullopt, 1, 10'000'000);
+  else if (sampling.has("samples")) sampling.fail(sampling.table().get("samples"), "one_at_a_time takes no 'samples': it runs 1 + 2 x parameters");
+  const toml::node* seed = sampling.table().get("seed");
+  if (seed && (!seed->is_integer() || *seed->value<int64_t>() < 0)) sampling.fail(seed, "'sampling.seed' must be a non-negative integer");
+  s.seed = seed ? static_cast<std::uint64_t>(*seed->value<int64_t>()) : 1;
+  s.angle_steps = sampling.integer("angle_steps", s.base_case.angle_steps, 16, 100000);
+  s.write_tables = sampling.boolean("write_tables", false);
+
+  for_each_table(top, path, "points", false, [&](const Section& p, const toml::node*) {
+    p.allow({"label", "speed_rpm", "delivery_pressure_bar", "load_orifice_mm2"});
+    LabelledPoint lp{"", s.base_operating.point};
+    lp.point.speed_rpm = p.number("speed_rpm", lp.point.speed_rpm, 0, 30000, true);
+    if (p.has("delivery_pressure_bar") && p.has("load_orifice_mm2"))
+      p.fail(p.table().get("load_orifice_mm2"), "give delivery_pressure_bar or load_orifice_mm2, not both");
+    if (p.has("delivery_pressure_bar")) {
+      lp.point.delivery_pressure_Pa = (1 + p.number("delivery_pressure_bar", std::nullopt, -0.99, 1e4)) * 1e5;
+      lp.point.load_orifice_area_m2.reset();
+    }
+    if (p.has("load_orifice_mm2")) {
+      lp.point.load_orifice_area_m2 = p.number("load_orifice_mm2", std::nullopt, 0, 1e6, true) * 1e-6;
+      lp.point.delivery_pressure_Pa.reset();
+    }
+    const std::string delivery = lp.point.delivery_pressure_Pa
+                                     ? fmt::format("{:g}bar", *lp.point.delivery_pressure_Pa / 1e5 - 1)
+                                     : fmt::format("{:g}mm2", *lp.point.load_orifice_area_m2 * 1e6);
+    lp.label = p.text("label", fmt::format("{:g}rpm_{}", lp.point.speed_rpm, delivery));
+    if (lp.label.empty() || lp.label.find_first_of(",@\" \n") != std::string::npos)
+      p.fail(p.table().get("label"), fmt::format("label '{}' must be non-empty without commas, quotes, '@' or spaces", lp.label));
+    for (const LabelledPoint& other : s.points)
+      if (other.label == lp.label) p.fail(p.table().get("label"), fmt::format("two points are labelled '{}'", lp.label));
+    s.points.push_back(lp);
+  });
+  if (s.points.empty()) {
+    const solver::OperatingPoint& b = s.base_operating.point;
+    s.points.push_back({b.delivery_pressure_Pa ? fmt::format("{:g}rpm_{:g}bar", b.speed_rpm, *b.delivery_pressure_Pa / 1e5 - 1)
+                                               : fmt::format("{:g}rpm_{:g}mm2", b.speed_rpm, *b.load_orifice_area_m2 * 1e6),
+                        b});
+  }
+
+  for_each_table(top, path, "parameters", true, [&](const Section& p, const toml::node* node) {
+    p.allow({"name", "distribution", "sigma", "tolerance", "k_sigma", "mean_shift"});
+    Parameter parameter;
+    parameter.name = p.text("name", std::nullopt);
+    const auto found = parameter_kinds().find(parameter.name);
+    if (found != parameter_kinds().end()) {
+      parameter.kind = found->second;
+    } else if (parameter.name.rfind("generator.", 0) == 0 &&
+               std::count(generator_fields.begin(), generator_fields.end(), parameter.name.substr(10))) {
+      if (!s.base_case.generator)
+        p.fail(p.table().get("name"), fmt::format("'{}' needs a parametric base case ([generator] in {})", parameter.name, case_path.string()));
+      parameter.kind = ParameterKind::generator;
+      parameter.generator_field = parameter.name.substr(10);
+    } else {
+      p.fail(p.table().get("name"), fmt::format("parameter '{}' is not known: expected one of {}", parameter.name, join(known_parameter_names())));
+    }
+    if (parameter.kind == ParameterKind::temperature_C && !s.iso_vg_grade)
+      p.fail(p.table().get("name"), "temperature_C needs the oil grade: add [fluid] iso_vg = 32, 46 or 68 to the study");
+    for (const Parameter& other : s.parameters)
+      if (other.name == parameter.name) p.fail(node, fmt::format("parameter '{}' is given twice", parameter.name));
+    parameter.distribution = read_distribution(p);
+    parameter.nominal = nominal_value(parameter, s);
+    s.parameters.push_back(parameter);
+  });
+  if (s.method == SamplingMethod::one_at_a_time) s.samples = 1 + 2 * static_cast<int>(s.parameters.size());
+
+  for_each_table(top, path, "outputs", true, [&](const Section& o, const toml::node* node) {
+    o.allow({"name", "lower", "upper"});
+    OutputSpec spec;
+    spec.name = o.text("name", std::nullopt);
+    if (std::count(geometric_outputs.begin(), geometric_outputs.end(), spec.name)) spec.per_point = false;
+    else if (!std::count(point_outputs.begin(), point_outputs.end(), spec.name))
+      o.fail(o.table().get("name"), fmt::format("output '{}' is not known: expected one of {}", spec.name, join(known_output_names())));
+    if (o.has("lower")) spec.lower = o.number("lower", std::nullopt);
+    if (o.has("upper")) spec.upper = o.number("upper", std::nullopt);
+    if (spec.lower && spec.upper && *spec.lower >= *spec.upper)
+      o.fail(o.table().get("upper"), fmt::format("upper = {} must be above lower = {}", *spec.upper, *spec.lower));
+    for (const OutputSpec& other : s.outputs)
+      if (other.name == spec.name) o.fail(node, fmt::format("output '{}' is given twice", spec.name));
+    s.outputs.push_back(spec);
+  });
+
+  // The hash that a resumed run must match: the study and everything it reads.
+  std::string digests = sha256_file(path) + sha256_file(case_path) + sha256_file(operating_path);
+  for (const fs::path& cad : s.base_case.cad_files) digests += sha256_file(cad);
+  s.sha256 = sha256_text(digests);
+  return s;
+}
+
+namespace {
+
+// Engine for one (study seed, stream, index) triple: Boost's seed_seq is the standard's
+// algorithm, so the numbers are the same on every platform and compiler.
+boost::random::mt19937_64 engine(std::uint64_t seed, std::uint32_t stream, std::uint64_t index) {
+  boost::random::seed_seq sequence{static_cast<std::uint32_t>(seed), static_cast<std::uint32_t>(seed >> 32), stream,
+                                   static_cast<std::uint32_t>(index), static_cast<std::uint32_t>(index >> 32)};
+  return boost::random::mt19937_64(sequence);
+}
+
+// Uniform in the open interval (0, 1) with 53 random bits: quantiles stay finite.
+double open_uniform(boost::random::mt19937_64& e) { return ((e() >> 11) + 0.5) * 0x1.0p-53; }
+
+}  // namespace
+
+Sampler::Sampler(const Study& study) : study_(study) {
+  if (study.method != SamplingMethod::latin_hypercube) return;
+  for (std::size_t j = 0; j < study.parameters.size(); ++j) {
+    std::vector<int> strata(static_cast<std::size_t>(study.samples));
+    for (int i = 0; i < study.samples; ++i) strata[static_cast<std::size_t>(i)] = i;
+    auto e = engine(study.seed, 1, j);
+    for (int i = study.samples - 1; i > 0; --i)  // Fisher-Yates with Boost's portable integers
+      std::swap(strata[static_cast<std::size_t>(i)],
+                strata[static_cast<std::size_t>(boost::random::uniform_int_distribution<int>(0, i)(e))]);
+    strata_.push_back(std::move(strata));
+  }
+}
+
+std::vector<double> Sampler::values(int index) const {
+  const std::size_t count = study_.parameters.size();
+  std::vector<double> values(count);
+  for (std::size_t j = 0; j < count; ++j) values[j] = study_.parameters[j].nominal;
+  if (study_.method == SamplingMethod::one_at_a_time) {
+    if (index > 0) {
+      const std::size_t j = static_cast<std::size_t>(index - 1) / 2;
+      const Distribution& d = study_.parameters[j].distribution;
+      values[j] += (index % 2 == 1) ? d.low : d.high;
+    }
+    return values;
+  }
+  auto e = engine(study_.seed, 0, static_cast<std::uint64_t>(index));
+  for (std::size_t j = 0; j < count; ++j) {
+    double u = open_uniform(e);
+    if (study_.method == SamplingMethod::latin_hypercube)
+      u = (strata_[j][static_cast<std::size_t>(index)] + u) / study_.samples;
+    values[j] += study_.parameters[j].distribution.quantile(u);
+  }
+  return values;
+}
+
+}  // namespace gerosim::stackup

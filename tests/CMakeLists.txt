@@ -1,6 +1,9 @@
 # Three layers under CTest: unit tests per module, data-driven cases on meshes/, end-to-end
 # tests of the real binaries. Test data are located through a configured header.
 include(GoogleTest)
+if(MPI_CXX_FOUND)
+  set(GEROSIM_TEST_MPIEXEC ${MPIEXEC_EXECUTABLE})
+endif()
 configure_file(test_paths.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gerosim_test_paths.hpp @ONLY)
 
 function(gerosim_test name)
@@ -23,6 +26,9 @@ target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 gerosim_test(test_solver unit/test_solver.cpp)
 target_link_libraries(test_solver PRIVATE gerosim::solver gerosim::geometry nlohmann_json::nlohmann_json)
 
+gerosim_test(test_stackup unit/test_stackup.cpp)
+target_link_libraries(test_stackup PRIVATE gerosim::stackup Boost::boost)
+
 gerosim_test(test_cases cases/test_cases.cpp)
 target_link_libraries(test_cases PRIVATE gerosim::geometry gerosim::solver nlohmann_json::nlohmann_json)
 
@@ -34,6 +40,10 @@ gerosim_test(test_apps_solve apps/test_gerosim_solve.cpp)
 target_link_libraries(test_apps_solve PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_apps_solve gerosim-geom gerosim-solve)
 
+gerosim_test(test_apps_stackup apps/test_gerosim_stackup.cpp)
+target_link_libraries(test_apps_stackup PRIVATE nlohmann_json::nlohmann_json)
+add_dependencies(test_apps_stackup gerosim-stackup)
+
 if(GEROSIM_BUILD_BENCHMARKS)
   add_executable(bench_geometry bench/bench_geometry.cpp)
   target_link_libraries(bench_geometry PRIVATE gerosim::geometry benchmark::benchmark)
@@ -41,6 +51,10 @@ if(GEROSIM_BUILD_BENCHMARKS)
   add_executable(bench_solver bench/bench_solver.cpp)
   target_link_libraries(bench_solver PRIVATE gerosim::solver gerosim::geometry benchmark::benchmark)
   target_include_directories(bench_solver PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+  add_executable(bench_stackup bench/bench_stackup.cpp)
+  target_link_libraries(bench_stackup PRIVATE gerosim::stackup benchmark::benchmark)
+  target_include_directories(bench_stackup PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME bench_stackup_smoke COMMAND bench_stackup --benchmark_filter=MonteCarlo/samples:4/)
   add_test(NAME bench_solver_smoke COMMAND bench_solver --benchmark_filter=OnePoint --benchmark_min_time=0.01)
   # Built in CI and run once on a small grid so that it cannot rot; never timed there.
   add_test(NAME bench_geometry_smoke

@@ -363,6 +363,7 @@ struct Pump::Impl {
     const double target = design.placement.contact_gap_mm;
     auto f = [&](double x) { return min_gap(shaft_rad, x, smooth, seals) - target; };
     double a = 0, fa = f(0);
+    const double gap_at_nominal_phase = fa + target;
     if (std::abs(fa) < 1e-9) return 0;
     // Expand a bracket: forward (closing the driving flank) if there is play, backward if the
     // rotors overlap at the nominal phase.
@@ -380,8 +381,8 @@ struct Pump::Impl {
     if ((fb > 0) == (fa > 0))
       throw GeometryError(fmt::format("contact rotation: no drive-rotor rotation within +-10 deg "
                                       "closes the clearance at shaft angle {:.4f} deg (min gap "
-                                      "{:.5f} mm); the rotors interfere on both flanks or never meet",
-                                      shaft_rad / deg, fa + target));
+                                      "{:.5f} mm at the nominal phase); the rotors interfere on both flanks or never meet",
+                                      shaft_rad / deg, gap_at_nominal_phase));
     // Within the bracket a rotation moves every inner-rotor point by at most r_max |b - a|, so
     // a seal's gap changes at most by that much: teeth whose gap at one end exceeds the
     // tightest one there by more than twice that can never be the tightest inside the bracket,

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -132,11 +133,11 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
     if (!table_path.empty()) table::write_table(table_path, table);
     geometry.emplace(table);
     if (wants("displacement_cm3")) column("displacement_cm3") = geometry->displacement_m3_per_rev() * 1e6;
-    if (wants("min_tip_gap_um")) {
-      double smallest = std::numeric_limits<double>::infinity();
-      for (double h : table.column("gap_height").data) smallest = std::min(smallest, h);
-      column("min_tip_gap_um") = smallest * 1e3;
-    }
+    // Tip gaps h_t over the revolution: the smallest is the contact (or the closest approach
+    // without contact rotation), the largest the play that the leakage goes through.
+    const std::vector<double>& h = table.column("gap_height").data;
+    if (wants("min_tip_gap_um")) column("min_tip_gap_um") = *std::min_element(h.begin(), h.end()) * 1e3;
+    if (wants("max_tip_gap_um")) column("max_tip_gap_um") = *std::max_element(h.begin(), h.end()) * 1e3;
   } catch (const InputError& e) {
     outcome.status = SampleStatus::invalid_geometry, outcome.reason = e.what();
   } catch (const GeometryError& e) {

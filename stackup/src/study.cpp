@@ -37,7 +37,7 @@ const std::vector<std::string> generator_fields = {"eccentricity_mm", "arc_radiu
                                                    "root_radius_mm", "width_mm", "tip_clearance_mm"};
 
 // Outputs that describe the geometry alone (one value per sample, not per operating point).
-const std::vector<std::string> geometric_outputs = {"displacement_cm3", "min_tip_gap_um"};
+const std::vector<std::string> geometric_outputs = {"displacement_cm3", "min_tip_gap_um", "max_tip_gap_um"};
 const std::vector<std::string> point_outputs = {
     "delivery_flow_lpm",  "theoretical_flow_lpm", "leakage_flow_lpm",        "lateral_leakage_lpm",
     "volumetric_efficiency", "ripple_pp_bar",     "flow_ripple_pp_lpm",       "min_chamber_pressure_bar",

@@ -2,13 +2,15 @@
 # The main job on the bundled G78 pump: installs dependencies, builds, computes the geometry
 # table, audits it, then solves the fluid model on it (one operating point and the
 # pressure-flow sweep), leaving tables, CSV, JSON and plots in out/g78/ (and the geometry of
-# the centring-error variant in out/g78-centring-errors/).
+# the centring-error variant in out/g78-centring-errors/), then runs the tolerance stack-up study
+# meshes/g78/g78_stackup.toml (200 samples, about 2 minutes on 2 cores) into out/g78/stackup/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install-deps.sh"
-"$root/scripts/build.sh" gerosim-geom gerosim-solve
+"$root/scripts/build.sh" gerosim-geom gerosim-solve gerosim-stackup
 geom="$root/build/apps/gerosim-geom"
 solve="$root/build/apps/gerosim-solve"
+stackup="$root/build/apps/gerosim-stackup"
 
 run_case() {
   local case_file="$1" out="$2"
@@ -29,5 +31,9 @@ operating="$root/meshes/g78/g78_operating.toml"
 "$solve" run "$root/out/g78/table.gtb" -c "$operating" --speed-rpm 1000 --load-orifice-mm2 1.8 \
   -o "$root/out/g78/solve-1000rpm-orifice"
 "$solve" sweep "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/sweep"
+# Tolerance stack-up: 200 Latin-hypercube samples of rotor sizes, centre distance, centring,
+# lateral clearance and oil temperature, each built and solved in-process.
+"$stackup" run "$root/meshes/g78/g78_stackup.toml" -o "$root/out/g78/stackup" --fresh
 echo "geometry: $root/out/g78 and $root/out/g78-centring-errors (table.gtb, table.csv, audit.json, audit.txt, features.svg, rotors.svg, vtk/)"
 echo "solver:   $root/out/g78/solve-*/ (summary.json, time_series.csv, ripple.svg, pv_loop.svg) and $root/out/g78/sweep/ (sweep.csv, sweep.json, pq_curves.svg)"
+echo "stack-up: $root/out/g78/stackup/ (results.sqlite, results.csv, summary.json, histograms.svg, tornado.svg, scatter.svg)"

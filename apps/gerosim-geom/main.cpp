@@ -108,12 +108,13 @@ public:
     BuildOptions options;
     options.angle_steps = steps_.value_or(c.angle_steps);
     options.threads = threads_;
+    options.outer_dx_mm = c.outer_dx_mm, options.outer_dy_mm = c.outer_dy_mm;
     if (!quiet_) options.progress = [](int done, int total) { print_progress("build", done, total); };
     table::Table table = build_table(pump, options);
     add_provenance(table, c, "gerosim-geom build");
     table::write_table(output_, table);
-    if (!quiet_) std::cerr << fmt::format("wrote {} ({} angles x {} chambers, {} columns)\n", output_,
-                                          table.angle.values.size(), table.chambers, table.columns.size());
+    if (!quiet_) std::cerr << fmt::format("wrote {} ({} angles x {} chambers x {} positions, {} columns)\n", output_,
+                                          table.angle.values.size(), table.chambers, table.position_count(), table.columns.size());
   }
 
 private:
@@ -146,7 +147,7 @@ public:
       options.progress = [](int done, int total) { print_progress("audit", done, total); };
       table = build_table(pump, options);
     } else {
-      table = table::read_table(table_);
+      table = table::nominal_position(table::read_table(table_));
     }
     const Audit audit = audit_table(table);
     if (json_) std::cout << audit_json(audit, &pump) << '\n';
@@ -204,7 +205,7 @@ public:
     const Pump pump(c.design);
     if (dc_ < 0 || dc_ >= pump.chambers())
       throw InputError(fmt::format("--dc {} must be between 0 and {}", dc_, pump.chambers() - 1));
-    const table::Table table = table_.empty() ? build_table(pump, {c.angle_steps, 0, {}}) : table::read_table(table_);
+    const table::Table table = table_.empty() ? build_table(pump, {c.angle_steps, 0, {}}) : table::nominal_position(table::read_table(table_));
     const fs::path f = folder_;
     write_feature_plots(f / "features.svg", table, dc_);
     write_rotor_pictures(f / "rotors.svg", pump);

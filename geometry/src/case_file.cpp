@@ -71,7 +71,7 @@ Case load_case(const fs::path& path) {
   c.case_json = to_json(root);
   const fs::path dir = path.parent_path();
   const Section top(root, "", path);
-  top.allow({"name", "description", "rotors", "ports", "generator", "placement", "grid", "gaps"});
+  top.allow({"name", "description", "rotors", "ports", "generator", "placement", "grid", "gaps", "positions"});
   c.name = top.text("name", path.stem().string());
   c.description = top.text("description", "");
   PumpDesign& d = c.design;
@@ -82,6 +82,19 @@ Case load_case(const fs::path& path) {
   const Section grid = top.sub("grid", false);
   grid.allow({"angle_steps"});
   c.angle_steps = grid.integer("angle_steps", 1440, 16, 1000000);
+  const Section positions = top.sub("positions", false);
+  positions.allow({"outer_dx_mm", "outer_dy_mm"});
+  if (top.has("positions")) {
+    for (const char* key : {"outer_dx_mm", "outer_dy_mm"}) {
+      std::vector<double> values = positions.numbers(key, -10, 10).value_or(std::vector<double>{});
+      if (values.size() < 2)
+        positions.fail(positions.table().get(key), fmt::format("'{}' needs at least two strictly increasing displacements (mm)", positions.key(key)));
+      for (std::size_t i = 1; i < values.size(); ++i)
+        if (!(values[i] > values[i - 1]))
+          positions.fail(positions.table().get(key), fmt::format("'{}' must be strictly increasing: {} follows {}", positions.key(key), values[i], values[i - 1]));
+      (std::string(key) == "outer_dx_mm" ? c.outer_dx_mm : c.outer_dy_mm) = values;
+    }
+  }
   const Section gaps = top.sub("gaps", false);
   gaps.allow({"length_factor"});
   d.gap_length_factor = gaps.number("length_factor", 0.1, 0.0, 10.0, true);

@@ -644,7 +644,9 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
       if (i == b.outer_segment) break;
     }
     push(b.outer_point);
+    const std::size_t outer_wall_end = poly.size();  // poly[0, outer_wall_end): the outer wall
     push(b.inner_point);
+    const std::size_t inner_wall_begin = poly.size() - 1;
     for (std::size_t i = b.inner_segment;; i = (i + ni - 1) % ni) {
       if (i == a.inner_segment) break;
       push(ip.apply(inner[i]));
@@ -658,6 +660,21 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
           k, shaft_angle_deg, describe_crossing(poly)));
 
     ChamberFeatures& f = snap.chambers[k];
+    // Pressure on each wall: the outward normal of the CCW chamber times ds is (dy, -dx) per
+    // edge; its moment about the rotor axis is exact at the edge midpoint (linear in position).
+    auto wall_torque = [&](std::size_t from, std::size_t to, Vec2 axis) {
+      double torque = 0;
+      for (std::size_t i = from; i + 1 < to; ++i) {
+        const Vec2 d = poly[i + 1] - poly[i];
+        torque += cross(0.5 * (poly[i] + poly[i + 1]) - axis, Vec2{d.y, -d.x});
+      }
+      return torque * m.design.width_mm;
+    };
+    const Vec2 outer_chord = b.outer_point - a.outer_point, inner_chord = a.inner_point - b.inner_point;
+    f.force_outer_mm2 = m.design.width_mm * Vec2{outer_chord.y, -outer_chord.x};
+    f.force_inner_mm2 = m.design.width_mm * Vec2{inner_chord.y, -inner_chord.x};
+    f.torque_outer_mm3 = wall_torque(0, outer_wall_end, op.origin);
+    f.torque_inner_mm3 = wall_torque(inner_wall_begin, poly.size(), ip.origin);
     f.area_mm2 = signed_area(poly);
     f.volume_mm3 = f.area_mm2 * m.design.width_mm;
     for (std::size_t port = 0; port < 2; ++port) {

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <exception>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -25,27 +26,69 @@ using nlohmann::json;
 table::Table build_table(const Pump& pump, const BuildOptions& options) {
   if (options.angle_steps < 16)
     throw InputError(fmt::format("angle_steps = {} is too few: use at least 16", options.angle_steps));
+  if (options.outer_dx_mm.empty() != options.outer_dy_mm.empty())
+    throw InputError("a position grid needs both outer_dx_mm and outer_dy_mm values");
+  for (const auto* axis : {&options.outer_dx_mm, &options.outer_dy_mm})
+    for (std::size_t i = 1; i < axis->size(); ++i)
+      if (!((*axis)[i] > (*axis)[i - 1])) throw InputError("position grid values must be strictly increasing");
   const int n = options.angle_steps, zo = pump.chambers();
   const double step_deg = pump.period_deg() / n;
   // Two extra angles at each end feed the central differences of dV/dangle with true
   // neighbours rather than wrapped ones (a CAD inner rotor need not be exactly periodic).
   constexpr int halo = 2;
-  std::vector<Snapshot> snaps(n + 2 * halo);
+  const int per_position = n + 2 * halo;
+
+  // One pump per grid point: the outer rotor displaced from the design's placement.
+  const bool grid = !options.outer_dx_mm.empty();
+  std::vector<Vec2> displacements = {Vec2{}};
+  if (grid) {
+    displacements.clear();
+    for (double dx : options.outer_dx_mm)
+      for (double dy : options.outer_dy_mm) displacements.push_back({dx, dy});
+  }
+  const int positions = static_cast<int>(displacements.size());
+  std::vector<std::unique_ptr<Pump>> displaced;
+  if (grid)
+    for (const Vec2& d : displacements) {
+      PumpDesign design = pump.design();
+      design.placement.outer_offset_mm = design.placement.outer_offset_mm + d;
+      displaced.push_back(std::make_unique<Pump>(std::move(design)));
+    }
+  auto pump_at = [&](int position) -> const Pump& { return grid ? *displaced[static_cast<std::size_t>(position)] : pump; };
+
+  std::vector<Snapshot> snaps(static_cast<std::size_t>(positions * per_position));
   try {
     parallel_for(
-        n + 2 * halo, options.threads,
-        [&](int i) { snaps[i] = pump.evaluate((i - halo) * step_deg); }, options.progress);
-  } catch (const GeometryError&) {
+        positions * per_position, options.threads,
+        [&](int i) { snaps[static_cast<std::size_t>(i)] = pump_at(i / per_position).evaluate((i % per_position - halo) * step_deg); },
+        options.progress);
+  } catch (const GeometryError& e) {
     // Report every interfering angle range at once, not just the first bad angle a worker hit
-    // (the scan is only paid for when something is wrong).
-    pump.check_no_interference(n);
+    // (the scan is only paid for when something is wrong), and at which grid point.
+    for (int p = 0; p < positions; ++p) {
+      try {
+        pump_at(p).check_no_interference(n);
+      } catch (const GeometryError& at) {
+        if (!grid) throw;
+        throw GeometryError(fmt::format("at outer-rotor displacement ({}, {}) mm of the position grid: {}",
+                                        displacements[static_cast<std::size_t>(p)].x,
+                                        displacements[static_cast<std::size_t>(p)].y, at.what()));
+      }
+    }
     throw;
   }
+  auto snap = [&](int position, int j) -> const Snapshot& {
+    return snaps[static_cast<std::size_t>(position * per_position + j + halo)];
+  };
 
   table::Table t;
   t.chambers = zo;
   t.angle = {"shaft_angle", "deg", {}, pump.period_deg()};
   for (int j = 0; j < n; ++j) t.angle.values.push_back(j * step_deg);
+  if (grid) {
+    t.position_axes.push_back({"outer_dx", "mm", options.outer_dx_mm, 0.0});
+    t.position_axes.push_back({"outer_dy", "mm", options.outer_dy_mm, 0.0});
+  }
   const auto& d = pump.design();
   json pump_info = {{"inner_teeth", d.inner_teeth},
                     {"outer_teeth", zo},
@@ -60,6 +103,7 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
                     {"relative_rotation_deg", d.placement.relative_rotation_deg},
                     {"ports", {"suction", "delivery"}},
                     {"outer_tooth_angles_deg", pump.outer_tooth_angles_deg()}};
+  if (grid) pump_info["position_axes_origin"] = "outer_dx and outer_dy displace the outer rotor from outer_offset_mm";
   t.header_json = json{{"pump", pump_info}}.dump();
 
   struct Spec {
@@ -81,18 +125,26 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
       {"gap_outer_radius", "mm", [](auto& f) { return f.gap_outer_radius_mm; }},
       {"gap_inner_wall_speed", "mm_per_rad", [](auto& f) { return f.gap_inner_wall_speed_mm_per_rad; }},
       {"gap_outer_wall_speed", "mm_per_rad", [](auto& f) { return f.gap_outer_wall_speed_mm_per_rad; }},
+      {"force_inner_x", "mm2", [](auto& f) { return f.force_inner_mm2.x; }},
+      {"force_inner_y", "mm2", [](auto& f) { return f.force_inner_mm2.y; }},
+      {"force_outer_x", "mm2", [](auto& f) { return f.force_outer_mm2.x; }},
+      {"force_outer_y", "mm2", [](auto& f) { return f.force_outer_mm2.y; }},
+      {"torque_inner", "mm3", [](auto& f) { return f.torque_inner_mm3; }},
+      {"torque_outer", "mm3", [](auto& f) { return f.torque_outer_mm3; }},
   };
   for (const Spec& spec : specs) {
     table::Column& column = t.add_column(spec.name, spec.unit);
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < zo; ++k) column.data[t.index(0, j, k)] = spec.get(snaps[j + halo].chambers[k]);
+    for (int p = 0; p < positions; ++p)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < zo; ++k) column.data[t.index(p, j, k)] = spec.get(snap(p, j).chambers[k]);
     if (std::string(spec.name) == "volume") {
       table::Column dv{"dvolume_dangle", "mm3_per_deg", std::vector<double>(t.values_per_column())};
-      for (int j = 0; j < n; ++j)
-        for (int k = 0; k < zo; ++k) {
-          auto v = [&](int dj) { return snaps[j + halo + dj].chambers[k].volume_mm3; };
-          dv.data[t.index(0, j, k)] = (-v(2) + 8 * v(1) - 8 * v(-1) + v(-2)) / (12 * step_deg);
-        }
+      for (int p = 0; p < positions; ++p)
+        for (int j = 0; j < n; ++j)
+          for (int k = 0; k < zo; ++k) {
+            auto v = [&](int dj) { return snap(p, j + dj).chambers[k].volume_mm3; };
+            dv.data[t.index(p, j, k)] = (-v(2) + 8 * v(1) - 8 * v(-1) + v(-2)) / (12 * step_deg);
+          }
       t.columns.push_back(std::move(dv));
     }
   }
@@ -101,15 +153,17 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
   {
     table::Column& seal = t.add_column("gap_seal_speed", "mm_per_rad");
     const double step_rad = step_deg * 3.14159265358979323846 / 180;
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < zo; ++k) {
-        const Vec2 ahead = snaps[j + halo + 1].chambers[k].gap_midpoint, behind = snaps[j + halo - 1].chambers[k].gap_midpoint;
-        seal.data[t.index(0, j, k)] = dot(ahead - behind, snaps[j + halo].chambers[k].gap_direction) / (2 * step_rad);
-      }
+    for (int p = 0; p < positions; ++p)
+      for (int j = 0; j < n; ++j)
+        for (int k = 0; k < zo; ++k) {
+          const Vec2 ahead = snap(p, j + 1).chambers[k].gap_midpoint, behind = snap(p, j - 1).chambers[k].gap_midpoint;
+          seal.data[t.index(p, j, k)] = dot(ahead - behind, snap(p, j).chambers[k].gap_direction) / (2 * step_rad);
+        }
   }
   table::Column& contact = t.add_column("contact_rotation", "deg");
-  for (int j = 0; j < n; ++j)
-    for (int k = 0; k < zo; ++k) contact.data[t.index(0, j, k)] = snaps[j + halo].contact_rotation_deg;
+  for (int p = 0; p < positions; ++p)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < zo; ++k) contact.data[t.index(p, j, k)] = snap(p, j).contact_rotation_deg;
   return t;
 }
 

@@ -251,4 +251,24 @@ Table read_table(const std::filesystem::path& path) {
   return table;
 }
 
+Table nominal_position(const Table& table) {
+  if (table.position_axes.empty()) return table;
+  std::size_t position = 0;
+  for (const Axis& axis : table.position_axes) {  // the last axis runs fastest
+    std::size_t nearest = 0;
+    for (std::size_t i = 0; i < axis.values.size(); ++i)
+      if (std::abs(axis.values[i]) < std::abs(axis.values[nearest])) nearest = i;
+    position = position * axis.values.size() + nearest;
+  }
+  Table out;
+  out.header_json = table.header_json;
+  out.angle = table.angle;
+  out.chambers = table.chambers;
+  const std::size_t size = table.angle.values.size() * static_cast<std::size_t>(table.chambers);
+  for (const Column& c : table.columns)
+    out.columns.push_back({c.name, c.unit, std::vector<double>(c.data.begin() + static_cast<std::ptrdiff_t>(position * size),
+                                                               c.data.begin() + static_cast<std::ptrdiff_t>((position + 1) * size))});
+  return out;
+}
+
 }  // namespace gerosim::table

@@ -318,3 +318,96 @@ TEST(Geometry, DegenerateContactFallsBackToExactBooleans) {
   const Snapshot fast = Pump(d).evaluate(10.0), exact = Pump(e).evaluate(10.0);
   for (int k = 0; k < 8; ++k) EXPECT_NEAR(fast.chambers[k].port_area_mm2[0], exact.chambers[k].port_area_mm2[0], 1e-12);
 }
+
+// Forces module: uniform pressure in every DC pushes on closed rotor outlines, so the net
+// force on each rotor vanishes to round-off; one DC's force is p times its projected area
+// (the chord between the seal points, times b); and virtual work ties the torque coefficients
+// to the volume change: dV/dangle = T_inner + T_outer z_i / z_o per radian.
+TEST(Forces, UniformPressureGivesNoNetForceAndOneChamberItsProjectedArea) {
+  const Pump pump(design_of(g78()));
+  for (double angle : {0.0, 17.3, 101.0, 250.5}) {
+    const Snapshot s = pump.evaluate(angle);
+    Vec2 inner{}, outer{};
+    double scale = 0;
+    for (const ChamberFeatures& f : s.chambers) {
+      inner = inner + f.force_inner_mm2, outer = outer + f.force_outer_mm2;
+      scale = std::max(scale, norm(f.force_inner_mm2));
+    }
+    // The seal gaps (30 um of 8 chords) are the only parts of the outlines no DC covers.
+    EXPECT_LT(norm(inner), 1e-9 * scale) << angle;
+    EXPECT_LT(norm(outer), 1e-9 * scale) << angle;
+    for (int k = 0; k < 8; ++k) {
+      const Vec2 chord = s.seals[k].inner_point - s.seals[(k + 1) % 8].inner_point;
+      const Vec2 expected = 10.0 * Vec2{chord.y, -chord.x};  // b = 10 mm
+      EXPECT_NEAR(s.chambers[k].force_inner_mm2.x, expected.x, 1e-9);
+      EXPECT_NEAR(s.chambers[k].force_inner_mm2.y, expected.y, 1e-9);
+      // Pressure pushes the rotors apart: on the inner rotor towards its axis side of the DC.
+      const Vec2 centroid = s.chamber_polygons[k][s.chamber_polygons[k].size() / 2];
+      EXPECT_LT(dot(s.chambers[k].force_inner_mm2, centroid - s.inner_pose.origin), 0.0);
+    }
+  }
+}
+
+TEST(Forces, TorqueCoefficientsDoTheVirtualWorkOfTheVolumeChange) {
+  const auto& t = nominal_table();
+  const double deg = 3.14159265358979323846 / 180;
+  double worst = 0, swing = 0;
+  for (std::size_t j = 0; j < t.angle.values.size(); j += 7)
+    for (int k = 0; k < 8; ++k) {
+      const double work = at(t, "torque_inner", j, k) + at(t, "torque_outer", j, k) * 7.0 / 8.0;  // mm3 per rad
+      // The chamber's two gap segments (h_t across, b deep) move with their seals: the volume
+      // they sweep is the part of dV/dangle that no rotor wall does.
+      const int behind = (k + 7) % 8;
+      const double seals = 10.0 * (at(t, "gap_height", j, k) * at(t, "gap_seal_speed", j, k) -
+                                   at(t, "gap_height", j, behind) * at(t, "gap_seal_speed", j, behind));
+      const double dv = at(t, "dvolume_dangle", j, k) / deg - seals;
+      worst = std::max(worst, std::abs(work - dv));
+      swing = std::max(swing, std::abs(dv));
+    }
+  EXPECT_LT(worst, 2e-3 * swing);  // 3 mm3/rad (1.3 %) without the seal term, 0.3 with it
+}
+
+// A micro-motion table: every grid point is the outer rotor displaced; an off-grid position
+// computed directly matches the cubic interpolation of the grid (what the solver does).
+TEST(Positions, GridPointsAreDisplacedPumpsAndInterpolateToAnOffGridPump) {
+  PumpDesign design = design_of(g78(0.2));
+  const Pump pump(design);
+  BuildOptions options{96, 0, {-0.02, -0.01, 0.0, 0.01, 0.02}, {-0.02, -0.01, 0.0, 0.01, 0.02}, {}};
+  const gerosim::table::Table t = build_table(pump, options);
+  ASSERT_EQ(t.position_count(), 25u);
+  ASSERT_EQ(t.position_axes[0].name, "outer_dx");
+  EXPECT_EQ(gerosim::table::nominal_position(t).column("volume").data,
+            std::vector<double>(t.column("volume").data.begin() + 12 * 96 * 8, t.column("volume").data.begin() + 13 * 96 * 8));
+  // Position (0.01, -0.02) is grid point 3 * 5 + 0.
+  PumpDesign moved = design;
+  moved.placement.outer_offset_mm = {0.01, -0.02};
+  const Snapshot direct = Pump(moved).evaluate(t.angle.values[10]);
+  EXPECT_NEAR(t.column("gap_height").data[t.index(15, 10, 3)], direct.chambers[3].gap_height_mm, 1e-12);
+  // Off the grid: Catmull-Rom in dx at dy = 0 between -0.01 and 0 (weights at s = 0.35).
+  moved.placement.outer_offset_mm = {-0.0065, 0.0};
+  const Snapshot off = Pump(moved).evaluate(t.angle.values[10]);
+  const double s = 0.35, h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s, h01 = 1 - h00,
+               h11 = s * s * s - s * s;
+  for (const char* column : {"volume", "gap_height", "area_delivery", "force_outer_x", "torque_inner"}) {
+    auto v = [&](int ix) { return t.column(column).data[t.index(ix * 5 + 2, 10, 3)]; };
+    const double interpolated = h00 * v(1) + h10 * 0.5 * (v(2) - v(0)) + h01 * v(2) + h11 * 0.5 * (v(3) - v(1));
+    double direct_value = 0;
+    const ChamberFeatures& f = off.chambers[3];
+    if (std::string(column) == "volume") direct_value = f.volume_mm3;
+    if (std::string(column) == "gap_height") direct_value = f.gap_height_mm;
+    if (std::string(column) == "area_delivery") direct_value = f.port_area_mm2[1];
+    if (std::string(column) == "force_outer_x") direct_value = f.force_outer_mm2.x;
+    if (std::string(column) == "torque_inner") direct_value = f.torque_inner_mm3;
+    EXPECT_NEAR(interpolated, direct_value, 2e-3 * std::max(1.0, std::abs(direct_value))) << column;
+  }
+}
+
+TEST(Positions, AnInterferingGridPointIsNamed) {
+  const Pump pump(design_of(g78(0.2)));
+  try {
+    build_table(pump, {32, 0, {0.0, 0.05}, {0.0, 0.01}, {}});
+    ADD_FAILURE() << "a 50 um displacement against a 30 um clearance was accepted";
+  } catch (const gerosim::GeometryError& e) {
+    EXPECT_NE(std::string(e.what()).find("displacement (0.05, 0)"), std::string::npos) << e.what();
+  }
+}

@@ -10,6 +10,7 @@
 
 #include "gerosim/core/error.hpp"
 #include "gerosim/table/table.hpp"
+#include "gerosim_test_paths.hpp"
 
 namespace fs = std::filesystem;
 using gerosim::table::Table;
@@ -178,4 +179,15 @@ TEST(Table, RandomDamageIsAlwaysReportedNeverACrash) {
   }
   EXPECT_EQ(reported, 300) << "every damaged file must be refused (the CRC covers every byte)";
   fs::remove(p);
+}
+
+// Tables written by format 1.0 (session 1, before the force columns and position axes of 1.1)
+// still read: a 16-step G78 table kept as a fixture.
+TEST(Table, ReadsFormatOnePointZeroFiles) {
+  const auto t = gerosim::table::read_table(std::string(gerosim::test::source_dir) + "/tests/data/g78_format_1.0.gtb");
+  EXPECT_EQ(t.angle.values.size(), 16u);
+  EXPECT_EQ(t.chambers, 8);
+  EXPECT_TRUE(t.position_axes.empty());
+  EXPECT_EQ(t.find_column("force_inner_x"), nullptr);
+  EXPECT_NE(t.find_column("volume"), nullptr);
 }

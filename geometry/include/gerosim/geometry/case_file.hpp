@@ -16,6 +16,9 @@ struct Case {
   std::string name, description;
   PumpDesign design;
   int angle_steps = 1440;                     ///< over one outer-rotor revolution
+  /// [positions]: grid of outer-rotor centre displacements for micro-motion tables (mm; empty:
+  /// a fixed-position table).
+  std::vector<double> outer_dx_mm, outer_dy_mm;
   std::vector<std::filesystem::path> cad_files;  ///< sources, for provenance hashes
   std::optional<GerotorParameters> generator;  ///< set when the rotors come from parameters
   std::string case_json;                       ///< the case as read, JSON text, for provenance

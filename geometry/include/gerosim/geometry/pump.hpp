@@ -69,6 +69,17 @@ struct ChamberFeatures {
   /// Wall speeds at the gap per unit shaft angular speed, projected on the direction from DC k
   /// to DC k+1 (mm/rad): the Couette term uses them.
   double gap_inner_wall_speed_mm_per_rad = 0, gap_outer_wall_speed_mm_per_rad = 0;
+  /// Pressure-force coefficients (paper figure 1, forces module): b times the integral of the
+  /// normal pointing from the DC into the rotor over the part of each rotor's outline that
+  /// bounds the DC, so that the force of DC pressure p on that rotor is p times it (mm2, housing
+  /// frame). Over a polyline wall the integral telescopes to the chord between its ends turned
+  /// by -90 degrees: the "projected area".
+  Vec2 force_inner_mm2, force_outer_mm2;
+  /// Torque coefficients about each rotor's own axis (counter-clockwise positive, mm3): the
+  /// torque of DC pressure p on that rotor is p times it. Virtual work ties them to the volume:
+  /// dV/dangle = torque_inner + torque_outer z_i / z_o (per radian of shaft angle), up to the
+  /// flux through the seal gaps.
+  double torque_inner_mm3 = 0, torque_outer_mm3 = 0;
   Vec2 gap_direction;  ///< unit vector along the gap from DC k towards DC k+1 (housing frame)
   Vec2 gap_midpoint;   ///< middle of the seal chord (housing frame, mm)
 };

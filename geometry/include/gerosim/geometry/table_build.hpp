@@ -2,6 +2,7 @@
 // Builds the geometry table (gerosim::table) of a pump over one outer-rotor revolution.
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "gerosim/geometry/case_file.hpp"
 #include "gerosim/geometry/pump.hpp"
@@ -12,14 +13,21 @@ namespace gerosim::geometry {
 struct BuildOptions {
   int angle_steps = 1440;  ///< grid points over 360 z_o / z_i shaft degrees (end excluded)
   int threads = 0;         ///< 0: all hardware threads
-  /// Called from the calling thread about every 1% with (angles done, total).
+  /// Micro-motion tables: a grid of outer-rotor centre displacements from the design's placement
+  /// (mm, strictly increasing; both empty for a fixed-position table, else both non-empty).
+  /// The table then has position axes "outer_dx" and "outer_dy" (mm, dy fastest).
+  std::vector<double> outer_dx_mm, outer_dy_mm;
+  /// Called from the calling thread about every 1% with (snapshots done, total).
   std::function<void(int, int)> progress;
 };
 
 /// Table columns (name, unit) in the order written; docs/table-format.md explains each.
 /// Per (angle, DC): volume mm3, dvolume_dangle mm3/deg (4th-order central differences on the
 /// volume itself, so that its integral matches the volume change), port areas, perimeters and
-/// hydraulic diameters, gap height/length, seal radii, wall speeds, contact rotation.
+/// hydraulic diameters, gap height/length, seal radii, wall speeds, contact rotation, pressure
+/// force and torque coefficients on both rotors. With a position grid, every grid point is a
+/// pump of its own (the outer rotor displaced), all built in one parallel pass; a grid point at
+/// which the rotors interfere is an error naming it.
 table::Table build_table(const Pump& pump, const BuildOptions& options);
 
 /// Adds provenance (tool version, git commit, UTC date, SHA-256 of the CAD files, the case) to

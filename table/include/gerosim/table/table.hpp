@@ -13,7 +13,7 @@ namespace gerosim::table {
 /// Format version written by this library. A reader refuses another major version and reads
 /// any minor version of its own major (unknown columns and header keys are kept or ignored).
 inline constexpr std::uint16_t format_major = 1;
-inline constexpr std::uint16_t format_minor = 0;
+inline constexpr std::uint16_t format_minor = 1;  ///< 1.1: force/torque columns, position axes
 
 /// One grid axis: the shaft angle, or a rotor-position axis for micro-motion tables.
 struct Axis {
@@ -53,6 +53,10 @@ struct Table {
   /// Every inconsistency (sizes, ordering, NaN/inf values), one message each; empty if valid.
   std::vector<std::string> validate() const;
 };
+
+/// The fixed-position table at the grid point nearest to zero displacement on every position
+/// axis (the table itself if it has no position axes): what audits and plots look at.
+Table nominal_position(const Table& table);
 
 /// Writes the table atomically. Throws IoError, or InputError if validate() finds problems.
 void write_table(const std::filesystem::path& path, const Table& table);

@@ -1,11 +1,12 @@
 # gerosim::solver: the lumped-parameter fluid model on geometry tables, integrated with
 # SUNDIALS CVODE. Links the table library only: never geometry or CGAL.
 add_library(gerosim_solver src/fluid.cpp src/cvode_integrator.cpp src/geometry_model.cpp src/pump_model.cpp
-  src/solver_case.cpp src/report.cpp)
+  src/solver_case.cpp src/report.cpp src/journal_bearing.cpp src/delivery_line.cpp)
 add_library(gerosim::solver ALIAS gerosim_solver)
 target_include_directories(gerosim_solver PUBLIC include)
 target_link_libraries(gerosim_solver
   PUBLIC gerosim::core gerosim::table
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-          SUNDIALS::sunlinsoldense_shared gerosim::plot fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
+          SUNDIALS::sunlinsoldense_shared
+          SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared gerosim::plot fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 gerosim_warnings(gerosim_solver)

@@ -1,7 +1,9 @@
 #include <cvode/cvode.h>
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_band.h>
 #include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <algorithm>
@@ -70,9 +72,15 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector
   m.check(CVodeSetErrHandlerFn(m.cvode, [](int, const char*, const char*, char*, void*) {}, nullptr),
           "CVodeSetErrHandlerFn");
   m.check(CVodeSVtolerances(m.cvode, options.relative_tolerance, m.abstol), "CVodeSVtolerances");
-  m.matrix = SUNDenseMatrix(n, n, m.context);
-  m.linear_solver = SUNLinSol_Dense(m.y, m.matrix, m.context);
-  if (!m.matrix || !m.linear_solver) throw NumericalError("SUNDIALS could not allocate the dense solver");
+  const sunindextype band = std::min<sunindextype>(options.band_half_width, n - 1);
+  if (band > 0) {
+    m.matrix = SUNBandMatrix(n, band, band, m.context);
+    m.linear_solver = SUNLinSol_Band(m.y, m.matrix, m.context);
+  } else {
+    m.matrix = SUNDenseMatrix(n, n, m.context);
+    m.linear_solver = SUNLinSol_Dense(m.y, m.matrix, m.context);
+  }
+  if (!m.matrix || !m.linear_solver) throw NumericalError("SUNDIALS could not allocate the linear solver");
   m.check(CVodeSetLinearSolver(m.cvode, m.linear_solver, m.matrix), "CVodeSetLinearSolver");
   m.check(CVodeSetMaxNumSteps(m.cvode, options.max_steps), "CVodeSetMaxNumSteps");
   if (options.max_step > 0) m.check(CVodeSetMaxStep(m.cvode, options.max_step), "CVodeSetMaxStep");

@@ -1,4 +1,5 @@
-// The solver's view of a geometry table: checked columns, periodic C1 interpolation in angle.
+// The solver's view of a geometry table: checked columns, periodic C1 interpolation in angle,
+// C1 cubic interpolation over the outer-rotor position grid of micro-motion tables.
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -14,26 +15,6 @@ namespace gerosim::solver {
 namespace {
 constexpr double deg = 3.14159265358979323846 / 180;
 
-// Periodic cubic Hermite data for one DC and one feature: values and slopes per grid step.
-struct Curve {
-  std::vector<double> value, slope;  // slope in units per degree
-  double eval(double u, double step, double* derivative = nullptr) const {
-    const std::size_t n = value.size();
-    double x = u / step;
-    auto j = static_cast<std::size_t>(std::floor(x));
-    const double s = x - static_cast<double>(j);
-    j %= n;
-    const std::size_t k = (j + 1) % n;
-    const double s2 = s * s, s3 = s2 * s;
-    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s, h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-    if (derivative)
-      *derivative = ((6 * s2 - 6 * s) * value[j] + (3 * s2 - 4 * s + 1) * step * slope[j] + (-6 * s2 + 6 * s) * value[k] +
-                     (3 * s2 - 2 * s) * step * slope[k]) /
-                    step;
-    return h00 * value[j] + h10 * step * slope[j] + h01 * value[k] + h11 * step * slope[k];
-  }
-};
-
 // Fritsch-Carlson slopes: C1, and no overshoot, so areas and gaps never dip below zero.
 std::vector<double> monotone_slopes(const std::vector<double>& f, double step) {
   const std::size_t n = f.size();
@@ -44,14 +25,47 @@ std::vector<double> monotone_slopes(const std::vector<double>& f, double step) {
   }
   return d;
 }
+
+// Catmull-Rom weights on a non-uniform axis (one-sided slopes at its ends), for the cell
+// holding x (clamped to the axis): weights of value and derivative on nodes first .. first+3.
+struct AxisWeights {
+  int first = 0;
+  double w[4] = {0, 0, 0, 0}, dw[4] = {0, 0, 0, 0};
+};
+AxisWeights axis_weights(const std::vector<double>& axis, double x) {
+  AxisWeights a;
+  const int n = static_cast<int>(axis.size());
+  int i = static_cast<int>(std::upper_bound(axis.begin(), axis.end(), x) - axis.begin()) - 1;
+  i = std::clamp(i, 0, n - 2);
+  const double h = axis[i + 1] - axis[i], s = std::clamp((x - axis[i]) / h, 0.0, 1.0);
+  const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s, h01 = 1 - h00, h11 = s * s * s - s * s;
+  const double d00 = (6 * s * s - 6 * s) / h, d10 = (3 * s * s - 4 * s + 1) / h, d01 = -d00, d11 = (3 * s * s - 2 * s) / h;
+  a.first = i - 1;
+  auto add = [&](int node, double value, double derivative) { a.w[node - a.first] += value, a.dw[node - a.first] += derivative; };
+  add(i, h00, d00), add(i + 1, h01, d01);
+  auto slope = [&](int node, double value, double derivative) {
+    const int lo = std::max(node - 1, 0), hi = std::min(node + 1, n - 1);
+    const double span = axis[hi] - axis[lo];
+    add(hi, value / span, derivative / span), add(lo, -value / span, -derivative / span);
+  };
+  slope(i, h * h10, h * d10), slope(i + 1, h * h11, h * d11);
+  return a;
+}
 }  // namespace
 
 struct GeometryModel::Impl {
   int zo = 0, zi = 0;
+  std::size_t angles = 0;
   double period = 0, step = 0, width_m = 0, displacement = 0;
-  // Per DC: volume (with the table's dV/dangle as slopes), then the other features.
-  enum Feature { volume, area_s, area_d, dh_s, dh_d, gap_h, gap_l, wall, count };
-  std::vector<std::array<Curve, count>> curves;
+  bool forces = false;
+  std::vector<double> dx, dy;  // position axes (m); empty: one position
+  enum Feature { volume, area_s, area_d, dh_s, dh_d, gap_h, gap_l, wall, fix, fiy, fox, foy, ti, to, count };
+  // value and slope (per degree) for [position][chamber][feature][angle]
+  std::vector<double> value, slope;
+  std::size_t offset(std::size_t position, int k, int f) const {
+    return ((position * static_cast<std::size_t>(zo) + static_cast<std::size_t>(k)) * count + static_cast<std::size_t>(f)) * angles;
+  }
+  std::size_t positions() const { return dx.empty() ? 1 : dx.size() * dy.size(); }
 };
 
 GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Impl>()) {
@@ -59,14 +73,21 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   const auto& angles = t.angle.values;
   const std::size_t n = angles.size();
   if (n < 16) throw InputError(fmt::format("table has {} angles; the solver needs at least 16", n));
+  m.angles = n;
   m.period = t.angle.period;
   m.step = m.period / static_cast<double>(n);
   for (std::size_t j = 0; j < n; ++j)
     if (std::abs(angles[j] - angles[0] - j * m.step) > 1e-9 * m.period)
       throw InputError("table angle axis is not uniform over its period: the solver needs a uniform grid");
   if (std::abs(angles[0]) > 1e-12) throw InputError("table angle axis must start at 0 deg");
-  if (!t.position_axes.empty())
-    throw InputError("table has rotor-position axes; this solver reads fixed-position tables only");
+  if (!t.position_axes.empty()) {
+    if (t.position_axes.size() != 2 || t.position_axes[0].name != "outer_dx" || t.position_axes[1].name != "outer_dy" ||
+        t.position_axes[0].unit != "mm" || t.position_axes[1].unit != "mm")
+      throw InputError("table position axes must be outer_dx and outer_dy in mm (gerosim-geom build with [positions])");
+    for (double v : t.position_axes[0].values) m.dx.push_back(v * 1e-3);
+    for (double v : t.position_axes[1].values) m.dy.push_back(v * 1e-3);
+    if (m.dx.size() < 2 || m.dy.size() < 2) throw InputError("table position axes need at least two values each");
+  }
   const auto info = nlohmann::json::parse(t.header_json);
   try {
     m.zi = info.at("pump").at("inner_teeth").get<int>();
@@ -76,39 +97,56 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   }
   m.zo = t.chambers;
   if (m.zo != m.zi + 1) throw InputError(fmt::format("table has {} chambers for {} inner teeth", m.zo, m.zi));
+  m.forces = t.find_column("force_inner_x") != nullptr;
   struct Source {
     const char* column;
     double scale;  // to SI
   };
-  const Source sources[] = {{"volume", 1e-9},    {"area_suction", 1e-6}, {"area_delivery", 1e-6}, {"dh_suction", 1e-3},
-                            {"dh_delivery", 1e-3}, {"gap_height", 1e-3},  {"gap_length", 1e-3}};
+  const Source sources[] = {{"volume", 1e-9},      {"area_suction", 1e-6},  {"area_delivery", 1e-6}, {"dh_suction", 1e-3},
+                            {"dh_delivery", 1e-3}, {"gap_height", 1e-3},    {"gap_length", 1e-3},    {"", 0},
+                            {"force_inner_x", 1e-6}, {"force_inner_y", 1e-6}, {"force_outer_x", 1e-6}, {"force_outer_y", 1e-6},
+                            {"torque_inner", 1e-9},  {"torque_outer", 1e-9}};
   const auto& dv = t.column("dvolume_dangle").data;
   const auto& u_inner = t.column("gap_inner_wall_speed").data;
   const auto& u_outer = t.column("gap_outer_wall_speed").data;
   const auto& u_seal = t.column("gap_seal_speed").data;
-  m.curves.resize(m.zo);
+  const std::size_t positions = m.positions();
+  m.value.assign(positions * m.zo * Impl::count * n, 0.0);
+  m.slope.assign(m.value.size(), 0.0);
+  std::vector<double> curve(n);
+  for (std::size_t p = 0; p < positions; ++p)
+    for (int k = 0; k < m.zo; ++k)
+      for (int f = 0; f < Impl::count; ++f) {
+        if (f >= Impl::fix && !m.forces) continue;
+        for (std::size_t j = 0; j < n; ++j) {
+          const std::size_t i = t.index(p, j, k);
+          // Couette: mean of the two walls' speeds, relative to the moving seal (docs/theory-solver.md).
+          curve[j] = f == Impl::wall ? 1e-3 * (0.5 * (u_inner[i] + u_outer[i]) - u_seal[i])
+                                     : t.column(sources[f].column).data[i] * sources[f].scale;
+        }
+        const std::size_t o = m.offset(p, k, f);
+        std::copy(curve.begin(), curve.end(), m.value.begin() + static_cast<std::ptrdiff_t>(o));
+        if (f == Impl::volume) {
+          for (std::size_t j = 0; j < n; ++j) m.slope[o + j] = dv[t.index(p, j, k)] * 1e-9;
+        } else if (f >= Impl::fix) {  // signed and smooth: plain central differences
+          for (std::size_t j = 0; j < n; ++j) m.slope[o + j] = (curve[(j + 1) % n] - curve[(j + n - 1) % n]) / (2 * m.step);
+        } else {
+          const std::vector<double> d = monotone_slopes(curve, m.step);
+          std::copy(d.begin(), d.end(), m.slope.begin() + static_cast<std::ptrdiff_t>(o));
+        }
+        if (f == Impl::volume && !(*std::min_element(curve.begin(), curve.end()) > 0))
+          throw InputError(fmt::format("table: chamber {} has a non-positive volume", k));
+      }
+  // Displacement at the grid point nearest the nominal position (the table's own for a fixed one).
+  const table::Table nominal = table::nominal_position(t);
   double swing = 0;
   for (int k = 0; k < m.zo; ++k) {
-    for (int f = 0; f < Impl::wall; ++f) {
-      const auto& data = t.column(sources[f].column).data;
-      Curve& c = m.curves[k][f];
-      for (std::size_t j = 0; j < n; ++j) c.value.push_back(data[t.index(0, j, k)] * sources[f].scale);
-      if (f == Impl::volume) {
-        for (std::size_t j = 0; j < n; ++j) c.slope.push_back(dv[t.index(0, j, k)] * 1e-9);
-      } else {
-        c.slope = monotone_slopes(c.value, m.step);
-      }
-    }
-    Curve& w = m.curves[k][Impl::wall];
-    // Couette: mean of the two walls' speeds, relative to the moving seal (docs/theory-solver.md).
+    double lo = 1e300, hi = -1e300;
     for (std::size_t j = 0; j < n; ++j) {
-      const std::size_t i = t.index(0, j, k);
-      w.value.push_back(1e-3 * (0.5 * (u_inner[i] + u_outer[i]) - u_seal[i]));
+      const double v = nominal.column("volume").data[nominal.index(0, j, k)];
+      lo = std::min(lo, v), hi = std::max(hi, v);
     }
-    w.slope = monotone_slopes(w.value, m.step);
-    const auto [lo, hi] = std::minmax_element(m.curves[k][Impl::volume].value.begin(), m.curves[k][Impl::volume].value.end());
-    swing += *hi - *lo;
-    if (!(*lo > 0)) throw InputError(fmt::format("table: chamber {} has a non-positive volume", k));
+    swing += (hi - lo) * 1e-9;
   }
   m.displacement = swing * m.zi / m.zo;
 }
@@ -120,23 +158,68 @@ int GeometryModel::inner_teeth() const { return impl_->zi; }
 double GeometryModel::period_deg() const { return impl_->period; }
 double GeometryModel::width_m() const { return impl_->width_m; }
 double GeometryModel::displacement_m3_per_rev() const { return impl_->displacement; }
+bool GeometryModel::has_forces() const { return impl_->forces; }
+bool GeometryModel::has_positions() const { return !impl_->dx.empty(); }
+std::array<double, 4> GeometryModel::position_range_m() const {
+  const Impl& m = *impl_;
+  if (m.dx.empty()) return {0, 0, 0, 0};
+  return {m.dx.front(), m.dx.back(), m.dy.front(), m.dy.back()};
+}
 
-GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg) const {
+GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, bool with_forces) const {
   const Impl& m = *impl_;
   double u = std::fmod(shaft_angle_deg, m.period);
   if (u < 0) u += m.period;
-  const auto& c = m.curves[k];
-  At a;
-  double dv_ddeg = 0;
-  a.volume_m3 = c[Impl::volume].eval(u, m.step, &dv_ddeg);
-  a.dvolume_dangle_m3_per_rad = dv_ddeg / deg;
-  a.area_m2[0] = std::max(0.0, c[Impl::area_s].eval(u, m.step));
-  a.area_m2[1] = std::max(0.0, c[Impl::area_d].eval(u, m.step));
-  a.dh_m[0] = std::max(0.0, c[Impl::dh_s].eval(u, m.step));
-  a.dh_m[1] = std::max(0.0, c[Impl::dh_d].eval(u, m.step));
-  a.gap_height_m = std::max(0.0, c[Impl::gap_h].eval(u, m.step));
-  a.gap_length_m = std::max(1e-6, c[Impl::gap_l].eval(u, m.step));
-  a.wall_speed_m_per_rad = c[Impl::wall].eval(u, m.step);
+  // Cubic Hermite basis in angle, shared by every feature and grid point.
+  const double x = u / m.step;
+  std::size_t j = static_cast<std::size_t>(std::floor(x));
+  const double s = x - static_cast<double>(j);
+  j %= m.angles;
+  const std::size_t jn = (j + 1) % m.angles;
+  const double s2 = s * s, s3 = s2 * s, h = m.step;
+  const double b[4] = {2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * h, -2 * s3 + 3 * s2, (s3 - s2) * h};
+  const double db[4] = {(6 * s2 - 6 * s) / h, 3 * s2 - 4 * s + 1, (-6 * s2 + 6 * s) / h, 3 * s2 - 2 * s};
+  double value[Impl::count] = {}, dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
+  const int features = m.forces && with_forces ? Impl::count : Impl::fix;
+  auto accumulate = [&](std::size_t position, double weight, double weight_dx, double weight_dy) {
+    for (int f = 0; f < features; ++f) {
+      const std::size_t o = m.offset(position, k, f);
+      const double v = b[0] * m.value[o + j] + b[1] * m.slope[o + j] + b[2] * m.value[o + jn] + b[3] * m.slope[o + jn];
+      value[f] += weight * v;
+      if (f == Impl::volume) {
+        dvalue_dangle += weight * (db[0] * m.value[o + j] + db[1] * m.slope[o + j] + db[2] * m.value[o + jn] + db[3] * m.slope[o + jn]);
+        dvolume_dpos[0] += weight_dx * v, dvolume_dpos[1] += weight_dy * v;
+      }
+    }
+  };
+  if (m.dx.empty()) {
+    accumulate(0, 1.0, 0.0, 0.0);
+  } else {
+    const AxisWeights wx = axis_weights(m.dx, dx_m), wy = axis_weights(m.dy, dy_m);
+    const int nx = static_cast<int>(m.dx.size()), ny = static_cast<int>(m.dy.size());
+    for (int a = 0; a < 4; ++a)
+      for (int c = 0; c < 4; ++c) {
+        const int ix = wx.first + a, iy = wy.first + c;
+        if (ix < 0 || ix >= nx || iy < 0 || iy >= ny) continue;
+        const double w = wx.w[a] * wy.w[c];
+        if (w == 0 && wx.dw[a] * wy.w[c] == 0 && wx.w[a] * wy.dw[c] == 0) continue;
+        accumulate(static_cast<std::size_t>(ix * ny + iy), w, wx.dw[a] * wy.w[c], wx.w[a] * wy.dw[c]);
+      }
+  }
+  At a{};
+  a.volume_m3 = value[Impl::volume];
+  a.dvolume_dangle_m3_per_rad = dvalue_dangle / deg;
+  a.area_m2[0] = std::max(0.0, value[Impl::area_s]);
+  a.area_m2[1] = std::max(0.0, value[Impl::area_d]);
+  a.dh_m[0] = std::max(0.0, value[Impl::dh_s]);
+  a.dh_m[1] = std::max(0.0, value[Impl::dh_d]);
+  a.gap_height_m = std::max(0.0, value[Impl::gap_h]);
+  a.gap_length_m = std::max(1e-6, value[Impl::gap_l]);
+  a.wall_speed_m_per_rad = value[Impl::wall];
+  a.force_inner_m2[0] = value[Impl::fix], a.force_inner_m2[1] = value[Impl::fiy];
+  a.force_outer_m2[0] = value[Impl::fox], a.force_outer_m2[1] = value[Impl::foy];
+  a.torque_inner_m3 = value[Impl::ti], a.torque_outer_m3 = value[Impl::to];
+  a.dvolume_dposition_m2[0] = dvolume_dpos[0], a.dvolume_dposition_m2[1] = dvolume_dpos[1];
   return a;
 }
 

@@ -27,6 +27,10 @@ struct IntegratorOptions {
   std::vector<double> absolute_tolerance;  ///< per component; empty: 1e-3 for every component
   double max_step = 0;                     ///< 0: no limit
   long max_steps = 500000;                 ///< between two outputs
+  /// > 0: banded Newton matrix with this upper and lower half-bandwidth (CVODE's banded
+  /// difference quotients cost 2 w + 1 right-hand sides per Jacobian instead of one per state).
+  /// Couplings outside the band are left out of the Newton matrix only, never of the model.
+  long band_half_width = 0;
 };
 
 struct IntegratorStatistics {
@@ -34,7 +38,8 @@ struct IntegratorStatistics {
        nonlinear_failures = 0;
 };
 
-/// BDF, Newton iteration, dense direct linear solver with CVODE's difference-quotient Jacobian.
+/// BDF, Newton iteration, dense (or banded) direct linear solver with CVODE's difference-quotient
+/// Jacobian.
 class CvodeIntegrator {
 public:
   CvodeIntegrator(OdeSystem& system, double t0, const std::vector<double>& y0, const IntegratorOptions& options);

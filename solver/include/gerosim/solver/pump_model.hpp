@@ -2,6 +2,7 @@
 // Lumped-parameter fluid model of a gerotor on a precomputed geometry table (paper section 2.2,
 // eqs. 3-5; docs/theory-solver.md). One control volume per displacement chamber plus the
 // suction and delivery port volumes; SI units inside, pressures absolute.
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -82,7 +83,9 @@ struct Result {
   std::vector<Sample> last_cycle;
 };
 
-/// The solver's view of a geometry table: checked columns and periodic C1 interpolation.
+/// The solver's view of a geometry table: checked columns and periodic C1 interpolation in
+/// angle; over the outer-rotor position axes of a micro-motion table, C1 (Catmull-Rom) cubic
+/// interpolation in each direction.
 class GeometryModel {
 public:
   explicit GeometryModel(const table::Table& table);
@@ -92,7 +95,11 @@ public:
   int inner_teeth() const;
   double period_deg() const;
   double width_m() const;
-  double displacement_m3_per_rev() const;  ///< sum over DCs of swing x z_i / z_o
+  double displacement_m3_per_rev() const;  ///< sum over DCs of swing x z_i / z_o (at the nominal position)
+  bool has_forces() const;     ///< the table has force and torque coefficients (format 1.1)
+  bool has_positions() const;  ///< the table has outer_dx / outer_dy axes
+  /// Range of the position grid (m): {dx_min, dx_max, dy_min, dy_max}; zeros without positions.
+  std::array<double, 4> position_range_m() const;
   struct At {
     double volume_m3, dvolume_dangle_m3_per_rad;
     double area_m2[2], dh_m[2];  ///< [suction, delivery]
@@ -100,9 +107,16 @@ public:
     /// Mean speed of the two walls at the gap minus the speed of the seal itself along the gap
     /// (m per rad of shaft angle): the Couette velocity relative to the chamber boundary.
     double wall_speed_m_per_rad;
+    /// Force of 1 Pa in this DC on each rotor (m2, housing frame) and torque about each
+    /// rotor's axis (m3 = N m per Pa); zero when the table has none.
+    double force_inner_m2[2], force_outer_m2[2], torque_inner_m3, torque_outer_m3;
+    /// dV / d(outer-rotor displacement) (m3 per m), zero without position axes.
+    double dvolume_dposition_m2[2];
   };
-  /// Features of DC k at a shaft angle (degrees, any value: periodic).
-  At at(int k, double shaft_angle_deg) const;
+  /// Features of DC k at a shaft angle (degrees, any value: periodic) and, for a micro-motion
+  /// table, an outer-rotor displacement (m; clamped to the grid). Force and torque
+  /// coefficients only `with_forces` (they cost as much again as the fluid features).
+  At at(int k, double shaft_angle_deg, double dx_m = 0, double dy_m = 0, bool with_forces = false) const;
 
 private:
   struct Impl;

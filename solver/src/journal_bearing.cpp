@@ -1,0 +1,285 @@
+#include "gerosim/solver/journal_bearing.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <vector>
+
+#include "gerosim/core/error.hpp"
+
+namespace gerosim::solver {
+
+namespace {
+
+constexpr double pi = 3.14159265358979323846;
+
+Vec rotate(const Vec& v, double a) { return {std::cos(a) * v[0] - std::sin(a) * v[1], std::sin(a) * v[0] + std::cos(a) * v[1]}; }
+double norm(const Vec& v) { return std::hypot(v[0], v[1]); }
+double wrap(double a) { return a - 2 * pi * std::floor((a + pi) / (2 * pi)); }  // to [-pi, pi)
+
+// Grid of the dimensionless film: theta (periodic, from the line of centres) x zeta in [0, 1]
+// (the half film; zeta = 0 is the mid-plane, zeta = 1 the edge at ambient pressure).
+constexpr int theta_nodes = 96, zeta_nodes = 9;
+
+// Dimensionless squeeze film: d/dtheta(H^3 dP/dtheta) + (D/L)^2 d/dzeta(H^3 dP/dzeta) = -cos(theta - beta),
+// H = 1 - eps cos(theta), P >= 0, solved by projected SOR. Returns the force integral
+// f = int int P n dtheta dzeta over the whole film (zeta in [-1, 1]), n = (cos theta, sin theta).
+// `p` warm-starts the iteration and receives the solution.
+Vec squeeze_integral(double length_over_diameter, double eps, double beta, std::vector<double>& p) {
+  const int m = theta_nodes, n = zeta_nodes;
+  const double dt = 2 * pi / m, dz = 1.0 / (n - 1);
+  const double lambda = 1.0 / (length_over_diameter * length_over_diameter);
+  p.resize(static_cast<std::size_t>(m * n), 0.0);
+  std::vector<double> a_east(m), a_west(m), a_axial(m), rhs(m);
+  for (int i = 0; i < m; ++i) {
+    const double t = i * dt;
+    auto h3 = [&](double x) { return std::pow(1 - eps * std::cos(x), 3); };
+    a_east[i] = h3(t + 0.5 * dt) / (dt * dt);
+    a_west[i] = h3(t - 0.5 * dt) / (dt * dt);
+    a_axial[i] = lambda * h3(t) / (dz * dz);
+    rhs[i] = -std::cos(t - beta);
+  }
+  const double omega = 1.85;
+  double scale = 1e-30;
+  for (int sweep = 0; sweep < 20000; ++sweep) {
+    double change = 0;
+    for (int j = 0; j < n - 1; ++j) {  // the edge row j = n - 1 stays at zero pressure
+      for (int i = 0; i < m; ++i) {
+        const int east = (i + 1) % m, west = (i + m - 1) % m;
+        double& here = p[static_cast<std::size_t>(j * m + i)];
+        const double up = p[static_cast<std::size_t>((j + 1) * m + i)];
+        const double down = j == 0 ? up : p[static_cast<std::size_t>((j - 1) * m + i)];  // symmetric mid-plane
+        const double diagonal = a_east[i] + a_west[i] + 2 * a_axial[i];
+        const double gauss_seidel = (a_east[i] * p[static_cast<std::size_t>(j * m + east)] +
+                                     a_west[i] * p[static_cast<std::size_t>(j * m + west)] + a_axial[i] * (up + down) +
+                                     rhs[i]) / diagonal;
+        const double updated = std::max(0.0, here + omega * (gauss_seidel - here));  // cavitation: P >= 0
+        change = std::max(change, std::abs(updated - here));
+        here = updated;
+        scale = std::max(scale, here);
+      }
+    }
+    if (change < 1e-9 * scale && sweep > 10) break;
+  }
+  Vec f{0, 0};
+  for (int j = 0; j < n; ++j) {
+    const double weight = (j == 0 || j == n - 1 ? 0.5 : 1.0) * dz * 2;  // trapezoid, both halves
+    for (int i = 0; i < m; ++i) {
+      const double value = p[static_cast<std::size_t>(j * m + i)] * weight * dt;
+      f[0] += value * std::cos(i * dt), f[1] += value * std::sin(i * dt);
+    }
+  }
+  return f;
+}
+
+// Catmull-Rom weights on a non-uniform axis (one-sided slopes at the ends): value weights w
+// and derivative weights dw for nodes first .. first + 3 (clamped).
+void cubic_weights(const std::vector<double>& axis, double x, int& first, double w[4], double dw[4]) {
+  const int n = static_cast<int>(axis.size());
+  int i = static_cast<int>(std::upper_bound(axis.begin(), axis.end(), x) - axis.begin()) - 1;
+  i = std::clamp(i, 0, n - 2);
+  const double h = axis[i + 1] - axis[i], s = std::clamp((x - axis[i]) / h, 0.0, 1.0);
+  const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s, h01 = 1 - h00, h11 = s * s * s - s * s;
+  const double d00 = (6 * s * s - 6 * s) / h, d10 = (3 * s * s - 4 * s + 1) / h, d01 = -d00, d11 = (3 * s * s - 2 * s) / h;
+  first = i - 1;
+  for (int k = 0; k < 4; ++k) w[k] = dw[k] = 0;
+  auto add = [&](int node, double value_weight, double derivative_weight) {
+    w[node - first] += value_weight, dw[node - first] += derivative_weight;
+  };
+  add(i, h00, d00), add(i + 1, h01, d01);
+  // slope at node i: (f[i+1] - f[i-1]) / (x[i+1] - x[i-1]), or one-sided at the start
+  auto slope = [&](int node, double a, double b) {
+    const int lo = std::max(node - 1, 0), hi = std::min(node + 1, n - 1);
+    const double span = axis[hi] - axis[lo];
+    add(hi, a / span, b / span), add(lo, -a / span, -b / span);
+  };
+  slope(i, h * h10, h * d10);
+  slope(i + 1, h * h11, h * d11);
+}
+
+}  // namespace
+
+struct JournalBearing::Table {
+  double length_over_diameter = 0;
+  std::vector<double> eps;     // rows
+  int betas = 72;              // columns, uniform over [0, 2 pi)
+  std::vector<Vec> f;          // [row * betas + column]
+
+  // f at (eps, beta): Catmull-Rom in eps, periodic Catmull-Rom in beta.
+  Vec at(double e, double beta) const {
+    int first;
+    double w[4], dw[4];
+    cubic_weights(eps, e, first, w, dw);
+    const double x = wrap(beta) < 0 ? wrap(beta) + 2 * pi : wrap(beta);
+    const double step = 2 * pi / betas, u = x / step;
+    const int j = static_cast<int>(std::floor(u)) % betas;
+    const double s = u - std::floor(u);
+    const double wb[4] = {(-s + 2 * s * s - s * s * s) / 2, (2 - 5 * s * s + 3 * s * s * s) / 2,
+                          (s + 4 * s * s - 3 * s * s * s) / 2, (-s * s + s * s * s) / 2};
+    Vec out{0, 0};
+    for (int a = 0; a < 4; ++a) {
+      const int row = std::clamp(first + a, 0, static_cast<int>(eps.size()) - 1);
+      if (w[a] == 0) continue;
+      for (int b = 0; b < 4; ++b) {
+        const Vec& v = f[static_cast<std::size_t>(row * betas + (j - 1 + b + betas) % betas)];
+        out[0] += w[a] * wb[b] * v[0], out[1] += w[a] * wb[b] * v[1];
+      }
+    }
+    return out;
+  }
+};
+
+namespace {
+
+std::shared_ptr<const JournalBearing::Table> table_for(double length_over_diameter) {
+  static std::mutex mutex;
+  static std::map<double, std::shared_ptr<const JournalBearing::Table>> cache;
+  std::lock_guard lock(mutex);
+  auto& slot = cache[length_over_diameter];
+  if (slot) return slot;
+  auto t = std::make_shared<JournalBearing::Table>();
+  t->length_over_diameter = length_over_diameter;
+  for (int i = 0; i <= 16; ++i) t->eps.push_back(0.05 * i);
+  for (double e : {0.84, 0.87, 0.9, 0.92, 0.94, 0.95}) t->eps.push_back(e);
+  t->f.resize(t->eps.size() * static_cast<std::size_t>(t->betas));
+  std::vector<double> p;
+  for (std::size_t r = 0; r < t->eps.size(); ++r) {
+    p.clear();  // each row warm-starts along beta
+    for (int c = 0; c < t->betas; ++c)
+      t->f[r * static_cast<std::size_t>(t->betas) + static_cast<std::size_t>(c)] =
+          squeeze_integral(length_over_diameter, t->eps[r], 2 * pi * c / t->betas, p);
+  }
+  slot = t;
+  return slot;
+}
+
+}  // namespace
+
+void BearingParameters::check() const {
+  if (!(radius_m > 0) || !(width_m > 0) || !(clearance_m > 0))
+    throw InputError(fmt::format("journal bearing: radius {} m, width {} m and clearance {} m must all be > 0", radius_m,
+                                 width_m, clearance_m));
+  if (clearance_m > 0.05 * radius_m)
+    throw InputError(fmt::format("journal bearing: clearance {} um is not small against the radius {} mm (film theory needs c << R)",
+                                 clearance_m * 1e6, radius_m * 1e3));
+  const double ld = width_m / (2 * radius_m);
+  if (ld < 0.05 || ld > 2)
+    throw InputError(fmt::format("journal bearing: length / diameter = {:.3g} is outside 0.05 .. 2", ld));
+}
+
+JournalBearing::JournalBearing(const BearingParameters& parameters) : p_(parameters) {
+  p_.check();
+  // Rounded so that bearings of nearly the same shape share one table.
+  const double ld = std::round(p_.width_m / (2 * p_.radius_m) * 1e6) / 1e6;
+  table_ = table_for(ld);
+}
+JournalBearing::~JournalBearing() = default;
+JournalBearing::JournalBearing(JournalBearing&&) noexcept = default;
+
+double JournalBearing::max_eccentricity_ratio() const { return table_->eps.back(); }
+
+Vec JournalBearing::squeeze_force(const Vec& e, const Vec& v_squeeze, double mu) const {
+  const double eps = norm(e) / p_.clearance_m, theta_e = norm(e) > 0 ? std::atan2(e[1], e[0]) : 0.0;
+  const Vec local = rotate(v_squeeze, -theta_e);
+  const double speed = norm(local);
+  if (speed == 0) return {0, 0};
+  const Vec f = table_->at(std::min(eps, max_eccentricity_ratio()), std::atan2(local[1], local[0]));
+  const double k = 6 * mu * std::pow(p_.radius_m, 3) * p_.width_m / std::pow(p_.clearance_m, 3);
+  return rotate({-k * speed * f[0], -k * speed * f[1]}, theta_e);
+}
+
+Vec JournalBearing::force(const Vec& e, const Vec& v, double omega, double mu) const {
+  // Booker: spinning at omega is squeezing at -(omega / 2) z x e.
+  return squeeze_force(e, {v[0] + 0.5 * omega * e[1], v[1] - 0.5 * omega * e[0]}, mu);
+}
+
+Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, double mu) const {
+  const double eps = norm(e) / p_.clearance_m, theta_e = norm(e) > 0 ? std::atan2(e[1], e[0]) : 0.0;
+  if (eps > max_eccentricity_ratio())
+    throw NumericalError(fmt::format("journal bearing: eccentricity ratio {:.3f} beyond {:.2f} (minimum film {:.2f} um): "
+                                     "the film cannot carry the load at this clearance, width and viscosity",
+                                     eps, max_eccentricity_ratio(), p_.clearance_m * (1 - eps) * 1e6));
+  const Vec whirl{-0.5 * omega * e[1], 0.5 * omega * e[0]};  // (omega / 2) z x e
+  const double load = norm(film_force);
+  if (load == 0) return whirl;
+  const Vec local = rotate(film_force, -theta_e);
+  const double target = std::atan2(local[1], local[0]);
+  // The squeeze force opposes the squeeze velocity up to a rotation: find the direction beta
+  // whose force -f(eps, beta) points along the load, first on the table's columns, then by
+  // bisection on the smooth interpolant.
+  auto mismatch = [&](double beta) {
+    const Vec f = table_->at(eps, beta);
+    return wrap(std::atan2(-f[1], -f[0]) - target);
+  };
+  const int columns = table_->betas;
+  const double step = 2 * pi / columns;
+  double lo = 0, hi = 0, g_lo = 0;
+  bool found = false;
+  double previous = mismatch(0);
+  for (int c = 1; c <= columns && !found; ++c) {
+    const double g = mismatch(c * step);
+    if (previous <= 0 && g > 0 && g - previous < pi) lo = (c - 1) * step, hi = c * step, g_lo = previous, found = true;
+    previous = g;
+  }
+  if (!found) throw NumericalError(fmt::format("journal bearing: no squeeze direction carries a load at eps = {:.3f}", eps));
+  for (int it = 0; it < 60 && hi - lo > 1e-13; ++it) {
+    const double mid = 0.5 * (lo + hi), g = mismatch(mid);
+    if ((g > 0) == (g_lo > 0)) lo = mid, g_lo = g;
+    else hi = mid;
+  }
+  const double beta = 0.5 * (lo + hi);
+  const Vec f = table_->at(eps, beta);
+  const double k = 6 * mu * std::pow(p_.radius_m, 3) * p_.width_m / std::pow(p_.clearance_m, 3);
+  const double speed = load / (k * norm(f));
+  const Vec squeeze = rotate({speed * std::cos(beta), speed * std::sin(beta)}, theta_e);
+  return {squeeze[0] + whirl[0], squeeze[1] + whirl[1]};
+}
+
+BearingState JournalBearing::state(const Vec& e, const Vec& v, double omega, double mu) const {
+  BearingState s;
+  const Vec f = force(e, v, omega, mu);
+  s.eccentricity_ratio = norm(e) / p_.clearance_m;
+  s.min_film_m = p_.clearance_m * (1 - s.eccentricity_ratio);
+  s.load_N = norm(f);
+  // The load on the journal is -f; its angle to the line of centres.
+  const double phi = norm(e) > 0 && s.load_N > 0 ? wrap(std::atan2(e[1], e[0]) - std::atan2(-f[1], -f[0])) : 0.0;
+  s.attitude_deg = phi * 180 / pi;
+  const double eps = std::min(s.eccentricity_ratio, 0.999);
+  // Hamrock, Fundamentals of Fluid Film Lubrication (2004), ch. 10: Couette drag of the full
+  // film plus the moment of the pressure resultant.
+  s.friction_torque_Nm = 2 * pi * mu * std::abs(omega) * std::pow(p_.radius_m, 3) * p_.width_m /
+                             (p_.clearance_m * std::sqrt(1 - eps * eps)) +
+                         0.5 * norm(e) * s.load_N * std::abs(std::sin(phi));
+  return s;
+}
+
+Vec JournalBearing::steady_position(const Vec& film_force, double omega, double mu) const {
+  const double load = norm(film_force);
+  if (load == 0) return {0, 0};
+  auto steady = [&](double eps) { return force({eps * p_.clearance_m, 0}, {0, 0}, omega, mu); };
+  double lo = 0, hi = max_eccentricity_ratio();
+  if (norm(steady(hi)) < load)
+    throw NumericalError(fmt::format("journal bearing: a steady film carries at most {:.1f} N at eps = {:.2f}, the load is {:.1f} N",
+                                     norm(steady(hi)), hi, load));
+  for (int it = 0; it < 80 && hi - lo > 1e-12; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (norm(steady(mid)) < load ? lo : hi) = mid;
+  }
+  const double eps = 0.5 * (lo + hi);
+  const Vec f = steady(eps);  // at theta_e = 0; rotate so that it points along the wanted force
+  const double turn = std::atan2(film_force[1], film_force[0]) - std::atan2(f[1], f[0]);
+  return rotate({eps * p_.clearance_m, 0}, turn);
+}
+
+std::pair<double, double> ocvirk_short_bearing(const BearingParameters& p, double eps, double omega, double mu) {
+  const double load = mu * omega * p.radius_m * std::pow(p.width_m, 3) * eps *
+                      std::sqrt(16 * eps * eps + pi * pi * (1 - eps * eps)) /
+                      (4 * p.clearance_m * p.clearance_m * std::pow(1 - eps * eps, 2));
+  const double attitude = std::atan(pi * std::sqrt(1 - eps * eps) / (4 * eps)) * 180 / pi;
+  return {load, attitude};
+}
+
+}  // namespace gerosim::solver

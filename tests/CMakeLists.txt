@@ -26,6 +26,9 @@ target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 gerosim_test(test_solver unit/test_solver.cpp)
 target_link_libraries(test_solver PRIVATE gerosim::solver gerosim::geometry nlohmann_json::nlohmann_json)
 
+gerosim_test(test_mechanics unit/test_mechanics.cpp)
+target_link_libraries(test_mechanics PRIVATE gerosim::solver gerosim::geometry Eigen3::Eigen)
+
 gerosim_test(test_stackup unit/test_stackup.cpp)
 target_link_libraries(test_stackup PRIVATE gerosim::stackup Boost::boost)
 

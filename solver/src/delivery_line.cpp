@@ -62,9 +62,11 @@ double DeliveryLine::rhs(double inlet_pressure, double outlet_flow, const double
     const double dvdt = d[0] / area_;
     for (int j = 0; j < 3; ++j)
       d[1 + j] = p_.frequency_dependent_friction ? trikha_m[j] * dvdt - trikha_n[j] * rate * s[1 + j] : 0.0;
-    // Continuity at the segment's downstream node.
+    // Continuity at the segment's downstream node, whose volume reaches half-way to the next
+    // node: only half a cell at the closed far end (second-order accurate standing waves; a
+    // whole cell there would make the line act 1/(2N) longer).
     const double leaving = i == n - 1 ? outlet_flow : y[states_per_segment * (i + 1)];
-    d[4] = (q - leaving) / compliance_per_node_;
+    d[4] = (q - leaving) / (i == n - 1 ? 0.5 * compliance_per_node_ : compliance_per_node_);
   }
   return y[0];
 }

@@ -21,10 +21,13 @@ void require(bool ok, const std::string& what) {
   if (!ok) throw InputError(what);
 }
 
-// The pump as an ODE system. State: chamber pressures, suction and delivery port pressures
-// (Pa, absolute), then four running integrals for the cycle means: mass from the suction
-// boundary, mass to the delivery boundary, mass through the lateral gap (kg), and the time
-// integral of the delivery port pressure (Pa s).
+// The pump as an ODE system. State: chamber pressures, the suction port pressure, with
+// micro-motion the outer-rotor centre (m, from the bore centre), the delivery port pressure
+// (Pa, absolute), with a delivery line its states (DeliveryLine), then four running integrals
+// for the cycle means: mass from the suction boundary, mass to the delivery boundary, mass
+// through the lateral gap (kg), and the time integral of the delivery port pressure (Pa s).
+// The ports, the rotor centre and the line's first states sit next to the chambers so that the
+// Newton matrix of a long line can be banded (the integrals feed nothing back).
 class PumpOde : public OdeSystem {
 public:
   PumpOde(const GeometryModel& g, const ModelParameters& m, const OperatingPoint& op)
@@ -36,14 +39,30 @@ public:
                                : 0.0;
     if (op.load_orifice_area_m2) load_dh_ = std::sqrt(4 * *op.load_orifice_area_m2 / pi);
     if (op.inlet_orifice_area_m2) inlet_dh_ = std::sqrt(4 * *op.inlet_orifice_area_m2 / pi);
+    if (m.bearing) bearing_.emplace(*m.bearing);
+    if (m.line) line_.emplace(*m.line, m.fluid);
+    motion_ = m.micro_motion;
+    x_index_ = zo_ + 1;
+    delivery_index_ = x_index_ + (motion_ ? 2 : 0);
+    line_index_ = delivery_index_ + 1;
+    integral_index_ = line_index_ + (line_ ? line_->size() : 0);
+    range_ = g.position_range_m();
   }
 
-  std::size_t size() const override { return zo_ + 2 + 4; }
+  std::size_t size() const override { return integral_index_ + 4; }
   std::size_t suction_index() const { return zo_; }
-  std::size_t delivery_index() const { return zo_ + 1; }
-  std::size_t integral_index(int i) const { return zo_ + 2 + i; }
+  std::size_t delivery_index() const { return delivery_index_; }
+  std::size_t position_index() const { return x_index_; }
+  std::size_t line_index() const { return line_index_; }
+  std::size_t integral_index(int i) const { return integral_index_ + i; }
+  bool moving() const { return motion_; }
+  const DeliveryLine* line() const { return line_ ? &*line_ : nullptr; }
+  const JournalBearing* bearing() const { return bearing_ ? &*bearing_ : nullptr; }
   double angle_at(double t) const { return degrees_per_s_ * t; }
+  double outer_speed() const { return omega_ * geometry_.inner_teeth() / zo_; }
   const Fluid& fluid() const { return fluid_; }
+  /// Half-bandwidth of the coupled states (the delivery port sees chamber 0), 0 for dense.
+  long band() const { return line_ ? static_cast<long>(delivery_index_) : 0; }
 
   // Orifice, paper eq. (4), with Cd = cd_max tanh(2 lambda / lambda_crit): the flow number
   // lambda = D_H / nu sqrt(2 |dp| / rho) makes the flow laminar (linear in dp) near dp = 0, so
@@ -59,15 +78,22 @@ public:
 
   struct Flows {
     double from_suction_boundary, to_delivery_boundary, lateral;
+    Vec inner_force{0, 0}, outer_force{0, 0};
+    double inner_torque = 0, outer_torque = 0;
+    Vec centre{0, 0}, centre_velocity{0, 0};
   };
 
-  // Computes ydot; returns the boundary flows for the outputs.
-  Flows evaluate(double t, const double* y, double* ydot) const {
+  // Computes ydot (if given); returns the boundary flows and the loads for the outputs.
+  Flows evaluate(double t, const double* y, double* ydot, bool loads = false) const {
     const double angle = angle_at(t);
     const double ps = y[suction_index()], pd = y[delivery_index()];
+    Flows flows{};
+    if (motion_) flows.centre = {y[x_index_], y[x_index_ + 1]};
     double into_suction_port = 0, into_delivery_port = 0;
-    std::vector<GeometryModel::At> at(zo_);
-    for (int k = 0; k < zo_; ++k) at[k] = geometry_.at(k, angle);
+    const bool with_forces = (motion_ || loads) && geometry_.has_forces();
+    std::vector<GeometryModel::At>& at = scratch_;
+    at.resize(static_cast<std::size_t>(zo_));
+    for (int k = 0; k < zo_; ++k) at[k] = geometry_.at(k, angle, flows.centre[0], flows.centre[1], with_forces);
     std::vector<double> net(zo_, 0.0);
     for (int k = 0; k < zo_; ++k) {
       const double pk = y[k];
@@ -88,11 +114,18 @@ public:
         net[k] -= rho * q;
         net[next] += rho * q;
       }
+      if (with_forces) {
+        for (int c = 0; c < 2; ++c) {
+          flows.inner_force[c] += pk * at[k].force_inner_m2[c];
+          flows.outer_force[c] += pk * at[k].force_outer_m2[c];
+        }
+        flows.inner_torque += pk * at[k].torque_inner_m3;
+        flows.outer_torque += pk * at[k].torque_outer_m3;
+      }
     }
     const double lateral = lateral_conductance_ * fluid_.density(0.5 * (ps + pd)) / fluid_.viscosity() * (pd - ps);
     into_delivery_port -= lateral;
     into_suction_port += lateral;
-    Flows flows{};
     flows.lateral = lateral;
     // Boundaries.
     if (point_.inlet_orifice_area_m2) {
@@ -103,7 +136,16 @@ public:
       flows.from_suction_boundary = -into_suction_port;  // the boundary supplies what the port gives
       into_suction_port = 0;
     }
-    if (point_.load_orifice_area_m2) {
+    double line_outflow = 0;
+    if (line_) {
+      // The line carries the port's outflow to the load orifice at its far end.
+      const double p_end = line_->outlet_pressure(y + line_index_);
+      const double out = orifice(p_end, point_.suction_pressure_Pa, *point_.load_orifice_area_m2, load_dh_,
+                                 model_.load_discharge_coefficient);
+      flows.to_delivery_boundary = out;
+      line_outflow = out / fluid_.density(p_end);
+      into_delivery_port -= fluid_.density(pd) * line_->inlet_flow(y + line_index_);
+    } else if (point_.load_orifice_area_m2) {
       const double out = orifice(pd, point_.suction_pressure_Pa, *point_.load_orifice_area_m2, load_dh_,
                                  model_.load_discharge_coefficient);
       flows.to_delivery_boundary = out;
@@ -112,12 +154,18 @@ public:
       flows.to_delivery_boundary = into_delivery_port;
       into_delivery_port = 0;
     }
+    // Rotor radial movement: the film must balance the pressure force on the outer rotor; the
+    // mobility method gives the centre velocity at which it does.
+    if (motion_) flows.centre_velocity = bearing_->velocity(flows.centre, {-flows.outer_force[0], -flows.outer_force[1]}, outer_speed(), fluid_.viscosity());
     if (ydot) {
       for (int k = 0; k < zo_; ++k) {
         double rho, drho;
         fluid_.density_and_derivative(y[k], rho, drho);
+        double dv_dt = at[k].dvolume_dangle_m3_per_rad * omega_;
+        if (motion_)
+          dv_dt += at[k].dvolume_dposition_m2[0] * flows.centre_velocity[0] + at[k].dvolume_dposition_m2[1] * flows.centre_velocity[1];
         // Paper eq. (3): dp/dt = (sum of mass flows in - rho dV/dt) / (V drho/dp).
-        ydot[k] = (net[k] - rho * at[k].dvolume_dangle_m3_per_rad * omega_) / (at[k].volume_m3 * drho);
+        ydot[k] = (net[k] - rho * dv_dt) / (at[k].volume_m3 * drho);
       }
       auto port_rate = [&](double p, double volume, double inflow) {
         double rho, drho;
@@ -126,6 +174,8 @@ public:
       };
       ydot[suction_index()] = point_.inlet_orifice_area_m2 ? port_rate(ps, model_.suction_port_volume_m3, into_suction_port) : 0;
       ydot[delivery_index()] = point_.load_orifice_area_m2 ? port_rate(pd, model_.delivery_port_volume_m3, into_delivery_port) : 0;
+      if (motion_) ydot[x_index_] = flows.centre_velocity[0], ydot[x_index_ + 1] = flows.centre_velocity[1];
+      if (line_) line_->rhs(pd, line_outflow, y + line_index_, ydot + line_index_);
       ydot[integral_index(0)] = flows.from_suction_boundary;
       ydot[integral_index(1)] = flows.to_delivery_boundary;
       ydot[integral_index(2)] = flows.lateral;
@@ -135,26 +185,50 @@ public:
   }
 
   int rhs(double t, const double* y, double* ydot) override {
-    for (std::size_t i = 0; i < zo_ + 2u; ++i)
+    for (std::size_t i = 0; i < zo_ + 1u; ++i)
       if (!(y[i] > 0) || !std::isfinite(y[i])) return 1;  // recoverable: CVODE retries smaller
-    evaluate(t, y, ydot);
+    if (!(y[delivery_index_] > 0)) return 1;
+    if (motion_ && !inside_grid(y[x_index_], y[x_index_ + 1])) {
+      problem_ = fmt::format("the outer-rotor centre reached ({:.2f}, {:.2f}) um, outside the table's position grid "
+                             "[{:.1f}, {:.1f}] x [{:.1f}, {:.1f}] um: widen [positions] in the case",
+                             y[x_index_] * 1e6, y[x_index_ + 1] * 1e6, range_[0] * 1e6, range_[1] * 1e6, range_[2] * 1e6,
+                             range_[3] * 1e6);
+      return 1;
+    }
+    try {
+      evaluate(t, y, ydot);
+    } catch (const NumericalError& e) {  // e.g. the bearing film cannot carry the load
+      problem_ = e.what();
+      return 1;
+    }
     for (std::size_t i = 0; i < size(); ++i)
       if (!std::isfinite(ydot[i])) return 1;
     return 0;
   }
 
+  bool inside_grid(double x, double y) const {
+    const double slack = 1e-3 * (range_[1] - range_[0]);
+    return x >= range_[0] - slack && x <= range_[1] + slack && y >= range_[2] - slack && y <= range_[3] + slack;
+  }
+
   std::string describe(double t, const std::vector<double>& y) const override {
     std::string pressures;
     for (int k = 0; k < zo_; ++k) pressures += fmt::format("{}{:.4g}", k ? ", " : "", y[k] / 1e5);
-    return fmt::format("t = {:.6g} s (shaft angle {:.3f} deg, {:.0f} rpm), chamber pressures [{}] bar abs, "
-                       "suction port {:.4g}, delivery port {:.4g} bar abs",
-                       t, angle_at(t), point_.speed_rpm, pressures, y[suction_index()] / 1e5, y[delivery_index()] / 1e5);
+    std::string text = fmt::format("t = {:.6g} s (shaft angle {:.3f} deg, {:.0f} rpm), chamber pressures [{}] bar abs, "
+                                   "suction port {:.4g}, delivery port {:.4g} bar abs",
+                                   t, angle_at(t), point_.speed_rpm, pressures, y[suction_index()] / 1e5, y[delivery_index()] / 1e5);
+    if (motion_) text += fmt::format(", outer-rotor centre ({:.3f}, {:.3f}) um", y[x_index_] * 1e6, y[x_index_ + 1] * 1e6);
+    if (!problem_.empty()) text += "; last problem: " + problem_;
+    return text;
   }
   std::string component_name(std::size_t i) const override {
     if (i < static_cast<std::size_t>(zo_)) return fmt::format("p_DC{}", i);
     if (i == suction_index()) return "p_suction_port";
     if (i == delivery_index()) return "p_delivery_port";
-    return fmt::format("integral{}", i - zo_ - 2);
+    if (motion_ && i == x_index_) return "outer_centre_x";
+    if (motion_ && i == x_index_ + 1) return "outer_centre_y";
+    if (line_ && i >= line_index_ && i < integral_index_) return line_->component_name(i - line_index_);
+    return fmt::format("integral{}", i - integral_index_);
   }
 
 private:
@@ -164,6 +238,13 @@ private:
   Fluid fluid_;
   int zo_;
   double omega_ = 0, degrees_per_s_ = 0, lateral_conductance_ = 0, load_dh_ = 0, inlet_dh_ = 0;
+  std::optional<JournalBearing> bearing_;
+  std::optional<DeliveryLine> line_;
+  bool motion_ = false;
+  std::size_t x_index_ = 0, delivery_index_ = 0, line_index_ = 0, integral_index_ = 0;
+  std::array<double, 4> range_{};
+  mutable std::vector<GeometryModel::At> scratch_;
+  mutable std::string problem_;
 };
 }  // namespace
 
@@ -176,6 +257,9 @@ void ModelParameters::check() const {
   require(load_discharge_coefficient > 0 && load_discharge_coefficient <= 1, "load discharge coefficient must be in (0, 1]");
   require(lateral_gap_height_m >= 0 && lateral_gap_width_m >= 0 && lateral_gap_length_m > 0,
           "lateral gap: height and width must be >= 0, length > 0");
+  if (bearing) bearing->check();
+  if (line) line->check();
+  require(!micro_motion || bearing.has_value(), "micro-motion needs the outer rotor's journal bearing ([bearing])");
 }
 
 void OperatingPoint::check() const {
@@ -196,6 +280,11 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   const auto started = std::chrono::steady_clock::now();
   model.check();
   point.check();
+  if (model.micro_motion && !(geometry.has_positions() && geometry.has_forces()))
+    throw InputError("micro-motion needs a table over outer-rotor positions with force coefficients: "
+                     "add [positions] to the case and rebuild it with gerosim-geom build");
+  if (model.line && !point.load_orifice_area_m2)
+    throw InputError("the delivery line ends at the load orifice: give the operating point a load orifice, not a fixed delivery pressure");
   PumpOde ode(geometry, model, point);
   const int zo = geometry.chambers();
   const double cycle_s = geometry.period_deg() / (6 * point.speed_rpm);
@@ -212,9 +301,23 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     const double v = q_theoretical / (model.load_discharge_coefficient * *point.load_orifice_area_m2);
     y[ode.delivery_index()] = point.suction_pressure_Pa + 0.5 * rho * v * v;
   }
+  if (const DeliveryLine* line = ode.line()) {  // start at the steady flow of the theoretical delivery
+    const double p_end = y[ode.delivery_index()];
+    line->steady_state(q_theoretical, p_end, y.data() + ode.line_index());
+    y[ode.delivery_index()] = p_end + line->poiseuille_drop_Pa(q_theoretical);
+  }
   IntegratorOptions io;
   io.relative_tolerance = options.relative_tolerance;
   io.absolute_tolerance.assign(ode.size(), 1.0);  // 1 Pa on pressures
+  io.band_half_width = ode.band();
+  if (ode.moving()) io.absolute_tolerance[ode.position_index()] = io.absolute_tolerance[ode.position_index() + 1] = 1e-10;
+  if (const DeliveryLine* line = ode.line())
+    for (std::size_t i = 0; i < line->size(); ++i) {
+      const std::size_t part = i % DeliveryLine::states_per_segment;
+      io.absolute_tolerance[ode.line_index() + i] = part == 0 ? 1e-4 * std::max(q_theoretical, 1e-9)  // flows
+                                                    : part == 4 ? 1.0                                   // pressures
+                                                                : 1e-6;                                 // friction states (m/s)
+    }
   const double mass_per_cycle = std::max(q_theoretical * cycle_s * fluid.density(1e5), 1e-12);
   for (int i = 0; i < 3; ++i) io.absolute_tolerance[ode.integral_index(i)] = 1e-8 * mass_per_cycle;
   io.absolute_tolerance[ode.integral_index(3)] = 1e-6 * cycle_s * 1e5;
@@ -237,9 +340,25 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     }
     s.suction_port_pressure_Pa = state[ode.suction_index()];
     s.delivery_port_pressure_Pa = state[ode.delivery_index()];
-    const auto flows = ode.evaluate(time, state.data(), nullptr);
+    const auto flows = ode.evaluate(time, state.data(), nullptr, true);
     s.delivery_flow_m3_s = flows.to_delivery_boundary / fluid.density(s.delivery_port_pressure_Pa);
     s.suction_flow_m3_s = flows.from_suction_boundary / fluid.density(s.suction_port_pressure_Pa);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    if (geometry.has_forces()) {
+      s.inner_force_N = flows.inner_force, s.outer_force_N = flows.outer_force;
+      s.inner_torque_Nm = flows.inner_torque, s.outer_torque_Nm = flows.outer_torque;
+      // Power balance of rigid rotors: omega_i T_shaft + omega_i T_inner + omega_o T_outer = 0.
+      s.shaft_torque_Nm = -(flows.inner_torque + flows.outer_torque * geometry.inner_teeth() / zo);
+    } else {
+      s.inner_force_N = s.outer_force_N = {nan, nan};
+      s.inner_torque_Nm = s.outer_torque_Nm = s.shaft_torque_Nm = nan;
+    }
+    if (const JournalBearing* bearing = ode.bearing(); bearing && geometry.has_forces()) {
+      const Vec film{-flows.outer_force[0], -flows.outer_force[1]};
+      s.outer_centre_m = ode.moving() ? flows.centre : bearing->steady_position(film, ode.outer_speed(), fluid.viscosity());
+      s.bearing = bearing->state(s.outer_centre_m, flows.centre_velocity, ode.outer_speed(), fluid.viscosity());
+    }
+    s.sensor_pressure_Pa = ode.line() ? ode.line()->sensor_pressure(s.delivery_port_pressure_Pa, state.data() + ode.line_index()) : nan;
     return s;
   };
   bool converged = false;
@@ -282,7 +401,11 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
         const double ratio = d1 != 0 ? d2 / d1 : 0;
         if (ratio > 0.05 && ratio < 0.98) {
           std::vector<double> jumped = end;
-          jumped[ode.delivery_index()] += d2 * ratio / (1 - ratio);
+          const double jump = d2 * ratio / (1 - ratio);
+          jumped[ode.delivery_index()] += jump;
+          if (const DeliveryLine* line = ode.line())  // the line's pressures follow the port's
+            for (std::size_t i = DeliveryLine::states_per_segment - 1; i < line->size(); i += DeliveryLine::states_per_segment)
+              jumped[ode.line_index() + i] += jump;
           integrator.reinitialize(t, jumped);
           end = jumped;
         }
@@ -320,6 +443,39 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     q_lo = std::min(q_lo, s.delivery_flow_m3_s), q_hi = std::max(q_hi, s.delivery_flow_m3_s);
   }
   r.min_chamber_pressure_bar = (pmin - 1e5) / 1e5;
+  if (geometry.has_forces()) {
+    r.forces = true;
+    double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
+    for (const Sample& s : samples) {
+      const double shaft = std::hypot(s.inner_force_N[0], s.inner_force_N[1]), outer = std::hypot(s.outer_force_N[0], s.outer_force_N[1]);
+      r.hydraulic_torque_mean_Nm += s.shaft_torque_Nm / samples.size();
+      r.shaft_bearing_load_mean_N += shaft / samples.size();
+      r.outer_rotor_load_mean_N += outer / samples.size();
+      r.shaft_bearing_load_max_N = std::max(r.shaft_bearing_load_max_N, shaft);
+      r.outer_rotor_load_max_N = std::max(r.outer_rotor_load_max_N, outer);
+      t_lo = std::min(t_lo, s.shaft_torque_Nm), t_hi = std::max(t_hi, s.shaft_torque_Nm);
+    }
+    r.hydraulic_torque_pp_Nm = t_hi - t_lo;
+  }
+  if (ode.bearing() && geometry.has_forces()) {
+    r.bearing = true;
+    r.min_film_thickness_um = std::numeric_limits<double>::infinity();
+    for (const Sample& s : samples) {
+      r.min_film_thickness_um = std::min(r.min_film_thickness_um, s.bearing.min_film_m * 1e6);
+      r.max_eccentricity_ratio = std::max(r.max_eccentricity_ratio, s.bearing.eccentricity_ratio);
+      r.bearing_friction_torque_mean_Nm += s.bearing.friction_torque_Nm / samples.size();
+      r.orbit_max_displacement_um = std::max(r.orbit_max_displacement_um, std::hypot(s.outer_centre_m[0], s.outer_centre_m[1]) * 1e6);
+    }
+  }
+  if (ode.line()) {
+    r.line = true;
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (const Sample& s : samples) {
+      r.sensor_pressure_mean_bar += (s.sensor_pressure_Pa - 1e5) / 1e5 / samples.size();
+      lo = std::min(lo, s.sensor_pressure_Pa), hi = std::max(hi, s.sensor_pressure_Pa);
+    }
+    r.sensor_ripple_pp_bar = (hi - lo) / 1e5;
+  }
   r.cavitation_fraction = static_cast<double>(below) / static_cast<double>(samples.size());
   r.ripple_pp_bar = (pd_hi - pd_lo) / 1e5;
   r.flow_ripple_pp_lpm = (q_hi - q_lo) * to_lpm;
@@ -331,7 +487,9 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   for (std::size_t m = 1; m <= std::min<std::size_t>(n / 2, 128); ++m) {
     std::complex<double> sum = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const double v = pressure_signal ? samples[i].delivery_port_pressure_Pa / 1e5 : samples[i].delivery_flow_m3_s * to_lpm;
+      const double v = !pressure_signal ? samples[i].delivery_flow_m3_s * to_lpm
+                       : ode.line()     ? samples[i].sensor_pressure_Pa / 1e5
+                                        : samples[i].delivery_port_pressure_Pa / 1e5;
       sum += v * std::polar(1.0, -2 * pi * static_cast<double>(m * i) / static_cast<double>(n));
     }
     const double amplitude = 2 * std::abs(sum) / static_cast<double>(n);
@@ -340,7 +498,8 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     if (amplitude > best) best = amplitude, r.ripple_frequency_hz = hz;
   }
   for (double v : {r.delivery_flow_lpm, r.suction_flow_lpm, r.lateral_leakage_lpm, r.delivery_pressure_mean_bar,
-                   r.ripple_pp_bar, r.flow_ripple_pp_lpm, r.min_chamber_pressure_bar, r.mass_balance_error})
+                   r.ripple_pp_bar, r.flow_ripple_pp_lpm, r.min_chamber_pressure_bar, r.mass_balance_error,
+                   r.hydraulic_torque_mean_Nm, r.shaft_bearing_load_max_N, r.min_film_thickness_um, r.sensor_ripple_pp_bar})
     if (!std::isfinite(v))
       throw NumericalError(fmt::format("non-finite result at {} rpm after {} cycles: refusing to report it",
                                        point.speed_rpm, r.cycles));

@@ -10,7 +10,7 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   c.path = path;
   const Section top(root, "", path);
   top.allow({"name", "description", "table", "fluid", "suction", "delivery", "operating", "leakage", "orifices",
-             "solver", "sweep"});
+             "solver", "sweep", "bearing", "line"});
   c.name = top.text("name", path.stem().string());
   if (top.has("table")) c.table = path.parent_path() / top.text("table", std::nullopt);
 
@@ -91,6 +91,41 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   c.sweep.load_orifices_mm2 = sweep.numbers("load_orifices_mm2", 1e-9, 1e6).value_or(std::vector<double>{});
   if (!c.sweep.delivery_pressures_bar.empty() && !c.sweep.load_orifices_mm2.empty())
     sweep.fail(sweep.table().get("load_orifices_mm2"), "give delivery_pressures_bar or load_orifices_mm2, not both");
+  if (top.has("bearing")) {
+    const Section bearing = top.sub("bearing", true);
+    bearing.allow({"diameter_mm", "width_mm", "radial_clearance_um", "micro_motion"});
+    BearingParameters b;
+    b.radius_m = 0.5e-3 * bearing.number("diameter_mm", std::nullopt, 0, 1e4, true);
+    b.width_m = 1e-3 * bearing.number("width_mm", std::nullopt, 0, 1e4, true);
+    b.clearance_m = 1e-6 * bearing.number("radial_clearance_um", std::nullopt, 0, 1e5, true);
+    try {
+      b.check();
+    } catch (const InputError& e) {
+      bearing.fail(nullptr, e.what());
+    }
+    c.model.bearing = b;
+    c.model.micro_motion = bearing.boolean("micro_motion", false);
+  }
+  if (top.has("line")) {
+    const Section line = top.sub("line", true);
+    line.allow({"enabled", "length_m", "diameter_mm", "wall_thickness_mm", "wall_modulus_GPa", "sensor_position_m",
+                "segments", "frequency_dependent_friction"});
+    LineParameters l;
+    l.length_m = line.number("length_m", std::nullopt, 0, 1e4, true);
+    l.diameter_m = 1e-3 * line.number("diameter_mm", std::nullopt, 0, 1e4, true);
+    l.wall_thickness_m = 1e-3 * line.number("wall_thickness_mm", 1.5, 0, 1e3);
+    l.wall_modulus_Pa = 1e9 * line.number("wall_modulus_GPa", 210.0, 0, 1e4);
+    l.sensor_position_m = line.number("sensor_position_m", 0.5 * l.length_m, 0, l.length_m);
+    l.segments = line.integer("segments", 40, 20, 2000);
+    l.frequency_dependent_friction = line.boolean("frequency_dependent_friction", true);
+    try {
+      l.check();
+    } catch (const InputError& e) {
+      line.fail(nullptr, e.what());
+    }
+    if (line.boolean("enabled", true)) c.model.line = l;
+    c.line = l;
+  }
   try {
     c.model.check();
     c.point.check();

@@ -8,7 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "gerosim/solver/delivery_line.hpp"
 #include "gerosim/solver/fluid.hpp"
+#include "gerosim/solver/journal_bearing.hpp"
 #include "gerosim/table/table.hpp"
 
 namespace gerosim::solver {
@@ -29,6 +31,16 @@ struct ModelParameters {
   double lateral_gap_length_m = 3e-3;
   bool radial_leakage = true;   ///< DC-to-DC flow through the tip gaps (eq. 5)
   bool lateral_leakage = true;
+  /// The outer rotor's journal bearing in the housing bore: film figures for every run (at the
+  /// quasi-static equilibrium position when the rotor does not move), and the film force of
+  /// the micro-motion model.
+  std::optional<BearingParameters> bearing;
+  /// Rotor radial movement: the outer-rotor centre becomes a state, moved by the balance of
+  /// pressure and film forces (mobility method), with the geometry interpolated from the
+  /// position axes of the table. Needs `bearing` and a micro-motion table.
+  bool micro_motion = false;
+  /// A 1-D delivery line from the delivery port to the load orifice (pressure at its sensor).
+  std::optional<LineParameters> line;
   void check() const;
 };
 
@@ -58,6 +70,16 @@ struct Sample {
   double suction_port_pressure_Pa, delivery_port_pressure_Pa;
   double delivery_flow_m3_s;  ///< to the delivery boundary (or through the load orifice)
   double suction_flow_m3_s;   ///< from the suction boundary
+  /// Pressure forces on the rotors (N, housing frame) and torques about their axes (N m,
+  /// counter-clockwise positive); the hydraulic torque the shaft must supply,
+  /// -(T_inner + T_outer z_i / z_o). NaN when the table has no force coefficients.
+  std::array<double, 2> inner_force_N{}, outer_force_N{};
+  double inner_torque_Nm = 0, outer_torque_Nm = 0, shaft_torque_Nm = 0;
+  /// Outer-rotor centre from the bore centre (m): the state with micro-motion, the
+  /// quasi-static equilibrium of a fixed rotor otherwise (zero without a bearing).
+  std::array<double, 2> outer_centre_m{};
+  BearingState bearing;          ///< zeros without a bearing
+  double sensor_pressure_Pa = 0;  ///< on the delivery line (NaN without one)
 };
 
 struct Result {
@@ -74,6 +96,15 @@ struct Result {
   std::vector<std::pair<double, double>> spectrum;        ///< (Hz, amplitude: bar or L/min)
   double min_chamber_pressure_bar = 0;                    ///< gauge, over all DCs and the cycle
   double cavitation_fraction = 0;  ///< fraction of the cycle DC 0 spends below saturation
+  bool forces = false;                 ///< force outputs below are set (the table has coefficients)
+  double hydraulic_torque_mean_Nm = 0, hydraulic_torque_pp_Nm = 0;
+  double shaft_bearing_load_mean_N = 0, shaft_bearing_load_max_N = 0;  ///< reaction to the inner-rotor force
+  double outer_rotor_load_mean_N = 0, outer_rotor_load_max_N = 0;      ///< pressure force on the outer rotor
+  bool bearing = false;                ///< journal-bearing outputs below are set
+  double min_film_thickness_um = 0, max_eccentricity_ratio = 0, bearing_friction_torque_mean_Nm = 0;
+  double orbit_max_displacement_um = 0;  ///< largest outer-rotor centre displacement over the cycle
+  bool line = false;                   ///< delivery-line outputs below are set
+  double sensor_pressure_mean_bar = 0, sensor_ripple_pp_bar = 0;  ///< gauge
   double mass_balance_error = 0;   ///< (suction in - delivery out) / theoretical, cycle-mean mass flows
   int cycles = 0;
   double revolutions = 0;          ///< shaft revolutions simulated

@@ -25,6 +25,8 @@ struct SolverCase {
   OperatingPoint point;  ///< the default operating point
   SolveOptions options;
   Sweep sweep;
+  /// The [line] as given, also when `enabled = false` (command-line flags can switch it on).
+  std::optional<LineParameters> line;
 };
 
 SolverCase load_solver_case(const std::filesystem::path& path);

@@ -1,0 +1,210 @@
+// Mechanics: the finite-length journal bearing against the short-bearing (Ocvirk) closed form
+// and its own inverse (mobility), the delivery line against Hagen-Poiseuille and the
+// quarter-wave resonances of a pipe, and the pressure torque of the pump against the ideal
+// torque dp x displacement / 2 pi.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <complex>
+
+#include "gerosim/core/error.hpp"
+#include "gerosim/geometry/case_file.hpp"
+#include "gerosim/geometry/pump.hpp"
+#include "gerosim/geometry/table_build.hpp"
+#include "gerosim/solver/delivery_line.hpp"
+#include "gerosim/solver/journal_bearing.hpp"
+#include "gerosim/solver/ode.hpp"
+#include "gerosim/solver/pump_model.hpp"
+#include "gerosim/solver/solver_case.hpp"
+#include "gerosim_test_paths.hpp"
+
+using namespace gerosim::solver;
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+double angle_of(const Vec& v) { return std::atan2(v[1], v[0]); }
+}  // namespace
+
+TEST(JournalBearing, ShortBearingLimitMatchesOcvirk) {
+  // L / D = 1/8: the short-bearing theory's range. Reynolds' cavitation condition (ours) and
+  // the half-Sommerfeld film (Ocvirk's) differ little there.
+  const BearingParameters p{0.03, 0.0075, 30e-6};
+  const JournalBearing bearing(p);
+  const double mu = 0.02, omega = 100;
+  for (double eps : {0.3, 0.6, 0.8}) {
+    const Vec e{eps * p.clearance_m, 0};
+    const Vec f = bearing.force(e, {0, 0}, omega, mu);
+    const auto [load, attitude] = ocvirk_short_bearing(p, eps, omega, mu);
+    EXPECT_NEAR(std::hypot(f[0], f[1]) / load, 1.0, 0.06) << "eps " << eps;
+    // The journal sits at the attitude angle from the load (-f), ahead in the sense of rotation.
+    const double phi = std::remainder(angle_of(e) - angle_of({-f[0], -f[1]}), 2 * pi) * 180 / pi;
+    EXPECT_NEAR(std::abs(phi), attitude, 4.0) << "eps " << eps;
+  }
+  const BearingState at_rest = bearing.state({0, 0}, {0, 0}, omega, mu);
+  EXPECT_NEAR(at_rest.friction_torque_Nm, 2 * pi * mu * omega * std::pow(0.03, 3) * 0.0075 / 30e-6, 1e-12);  // Petroff
+}
+
+TEST(JournalBearing, MobilityIsTheInverseOfTheFilmForce) {
+  const JournalBearing bearing({0.03, 0.01, 20e-6});
+  const double mu = 0.025, omega = 90;
+  for (const auto& [e, v] : std::vector<std::pair<Vec, Vec>>{
+           {{5e-6, 3e-6}, {1e-4, -2e-4}}, {{-12e-6, 4e-6}, {0, 3e-4}}, {{1e-7, 0}, {-2e-5, 1e-5}}, {{0, -17e-6}, {4e-5, 0}}}) {
+    const Vec f = bearing.force(e, v, omega, mu);
+    const Vec back = bearing.velocity(e, f, omega, mu);
+    EXPECT_NEAR(back[0], v[0], 1e-6 * std::hypot(v[0], v[1]) + 1e-12);
+    EXPECT_NEAR(back[1], v[1], 1e-6 * std::hypot(v[0], v[1]) + 1e-12);
+  }
+  // A steady journal carries its load where the mobility gives zero velocity.
+  const Vec load{300, -150};
+  const Vec e = bearing.steady_position(load, omega, mu);
+  const Vec v = bearing.velocity(e, load, omega, mu);
+  EXPECT_LT(std::hypot(v[0], v[1]), 1e-9);
+  EXPECT_THROW(bearing.velocity({19.5e-6, 0}, load, omega, mu), gerosim::NumericalError);  // eps 0.975
+}
+
+namespace {
+// The line alone between a fixed inlet pressure and a prescribed outlet flow.
+class LineOde : public OdeSystem {
+public:
+  LineOde(const DeliveryLine& line, double p_in, double q_out) : line_(line), p_in_(p_in), q_out_(q_out) {}
+  std::size_t size() const override { return line_.size(); }
+  int rhs(double, const double* y, double* ydot) override {
+    line_.rhs(p_in_, q_out_, y, ydot);
+    return 0;
+  }
+  std::string describe(double t, const std::vector<double>&) const override { return fmt::format("t = {}", t); }
+  std::string component_name(std::size_t i) const override { return line_.component_name(i); }
+
+private:
+  const DeliveryLine& line_;
+  double p_in_, q_out_;
+};
+
+FluidProperties oil(double viscosity) {
+  FluidProperties f;
+  f.viscosity_Pa_s = viscosity;
+  return f;
+}
+}  // namespace
+
+TEST(DeliveryLine, SteadyPressureDropIsHagenPoiseuille) {
+  const LineParameters p{2.0, 0.008, 0.001, 210e9, 1.0, 40, true};
+  const DeliveryLine line(p, oil(2.0));  // very viscous: settles in a fraction of a second
+  const double q = 5e-5, p_in = 20e5;
+  LineOde ode(line, p_in, q);
+  std::vector<double> y(line.size(), 0.0);
+  line.steady_state(0.0, p_in, y.data());  // at rest, all at the inlet pressure
+  IntegratorOptions io;
+  io.band_half_width = 5;
+  io.absolute_tolerance.assign(line.size(), 1e-9);
+  CvodeIntegrator integrator(ode, 0, y, io);
+  const auto& end = integrator.advance(1.0);
+  const double drop = p_in - line.outlet_pressure(end.data());
+  EXPECT_NEAR(drop / line.poiseuille_drop_Pa(q), 1.0, 1e-5);
+  EXPECT_NEAR(line.inlet_flow(end.data()) / q, 1.0, 1e-6);
+  EXPECT_NEAR(line.poiseuille_drop_Pa(q), 128 * 2.0 * 2.0 * q / (pi * std::pow(0.008, 4)), 1e-6);
+}
+
+namespace {
+// Peaks of the end pressure's response to the inlet pressure of a line open at the inlet
+// (fixed pressure) and closed at its end (no outflow), and its gain half-way between modes.
+struct Response {
+  std::vector<double> peak_hz, peak_gain;
+  double between_gain = 0;
+};
+Response resonances(const DeliveryLine& line, int modes, double f1_hz) {
+  // Linearise about rest by central differences (the line is linear in its states).
+  const std::size_t n = line.size();
+  std::vector<double> y0(n, 0.0), f0(n), f1(n);
+  line.steady_state(0, 10e5, y0.data());
+  Eigen::MatrixXd jacobian(n, n);
+  Eigen::VectorXd input(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<double> a = y0, b = y0;
+    const double h = i % 5 == 4 ? 1.0 : 1e-6;
+    a[i] += h, b[i] -= h;
+    line.rhs(10e5, 0, a.data(), f1.data());
+    line.rhs(10e5, 0, b.data(), f0.data());
+    for (std::size_t r = 0; r < n; ++r) jacobian(r, i) = (f1[r] - f0[r]) / (2 * h);
+  }
+  line.rhs(10e5 + 1, 0, y0.data(), f1.data());
+  line.rhs(10e5 - 1, 0, y0.data(), f0.data());
+  for (std::size_t r = 0; r < n; ++r) input[r] = (f1[r] - f0[r]) / 2;
+  auto gain = [&](double hz) {
+    const Eigen::MatrixXcd a =
+        std::complex<double>(0, 2 * pi * hz) * Eigen::MatrixXcd::Identity(n, n) - jacobian.cast<std::complex<double>>();
+    const Eigen::VectorXcd x = a.partialPivLu().solve(input.cast<std::complex<double>>());
+    return std::abs(x[n - 1]);
+  };
+  Response r;
+  for (int mode = 1; mode <= modes; ++mode) {
+    const double expected = (2 * mode - 1) * f1_hz;
+    double best = 0, best_hz = 0;
+    for (double step : {0.01, 0.0005}) {  // coarse over +-15 %, then fine around the best
+      const double centre = best_hz > 0 ? best_hz : expected, span = best_hz > 0 ? 0.012 * expected : 0.15 * expected;
+      for (double hz = centre - span; hz <= centre + span; hz += step * expected) {
+        const double g = gain(hz);
+        if (g > best) best = g, best_hz = hz;
+      }
+    }
+    r.peak_hz.push_back(best_hz), r.peak_gain.push_back(best);
+  }
+  r.between_gain = gain(2 * f1_hz);
+  return r;
+}
+}  // namespace
+
+TEST(DeliveryLine, ResonancesAreTheQuarterWaveModesOfAPipeOpenAtTheInletAndClosedAtTheEnd) {
+  // f_n = (2n - 1) c / 4L, c from the liquid and the wall (Korteweg).
+  LineParameters p{3.0, 0.01, 0.002, 210e9, 3.0, 40, false};
+  const DeliveryLine steady_friction(p, oil(0.005));
+  const double c = steady_friction.wave_speed_m_s();
+  const double k_eff = 1 / (1 / 1.5e9 + 0.01 / (210e9 * 0.002));
+  EXPECT_NEAR(c, std::sqrt(k_eff / 860), 1e-9 * c);
+  const double f1 = c / (4 * p.length_m);
+  const Response plain = resonances(steady_friction, 3, f1);
+  for (int mode = 1; mode <= 3; ++mode) {
+    EXPECT_NEAR(plain.peak_hz[mode - 1] / ((2 * mode - 1) * f1), 1.0, 0.003) << "mode " << mode;
+    EXPECT_GT(plain.peak_gain[mode - 1], 10.0) << "mode " << mode;  // a resonance, not a ripple
+  }
+  EXPECT_LT(plain.between_gain, 1.0);  // half-way: the closed end sees less than the inlet
+  // Frequency-dependent friction (the oscillating boundary layer, here at a Womersley number
+  // of about 50) damps the modes more and slows the waves by a few per cent.
+  p.frequency_dependent_friction = true;
+  const Response unsteady = resonances(DeliveryLine(p, oil(0.005)), 3, f1);
+  for (int mode = 1; mode <= 3; ++mode) {
+    EXPECT_LT(unsteady.peak_gain[mode - 1], plain.peak_gain[mode - 1]) << "mode " << mode;
+    EXPECT_LT(unsteady.peak_hz[mode - 1], plain.peak_hz[mode - 1]) << "mode " << mode;
+    EXPECT_GT(unsteady.peak_hz[mode - 1], 0.96 * plain.peak_hz[mode - 1]) << "mode " << mode;
+  }
+}
+
+namespace {
+const GeometryModel& g78_table() {
+  static const GeometryModel model = [] {
+    const auto c = gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml");
+    return GeometryModel(gerosim::geometry::build_table(gerosim::geometry::Pump(c.design), {720, 0, {}}));
+  }();
+  return model;
+}
+const SolverCase& operating() {
+  static const SolverCase c = load_solver_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_operating.toml");
+  return c;
+}
+}  // namespace
+
+TEST(PumpLoads, MeanShaftTorqueIsPressureRiseTimesDisplacementOverTwoPiWithoutLeakage) {
+  ModelParameters m = operating().model;
+  m.radial_leakage = m.lateral_leakage = false;
+  OperatingPoint point = operating().point;
+  point.delivery_pressure_Pa = 11e5;
+  const Result r = solve(g78_table(), m, point, operating().options);
+  ASSERT_TRUE(r.forces);
+  const double ideal = 10e5 * g78_table().displacement_m3_per_rev() / (2 * pi);
+  // The trapped chamber's compression and expansion add a little work on top.
+  EXPECT_NEAR(r.hydraulic_torque_mean_Nm / ideal, 1.0, 0.03) << r.hydraulic_torque_mean_Nm << " vs " << ideal;
+  EXPECT_GT(r.shaft_bearing_load_mean_N, 0.5 * 10e5 * 0.01 * 0.02);  // about dp x b x half a diameter
+  EXPECT_GT(r.outer_rotor_load_mean_N, 0.0);
+}

@@ -29,10 +29,26 @@ struct Common {
     c->add_option("-c,--case", case_file, "operating file (TOML): fluid, boundaries, leakage, solver, sweep")->required();
     c->add_option("-o,--output", output, "folder for CSV, JSON and SVG outputs");
   }
+  bool micro_motion = false, line = false, no_line = false;
+  void declare_mechanics(CLI::App* c) {
+    c->add_flag("--micro-motion", micro_motion, "move the outer rotor in its journal bearing (needs [bearing] and a table over positions)");
+    c->add_flag("--line", line, "model the delivery line of the file's [line] (also when it says enabled = false)");
+    c->add_flag("--no-line", no_line, "leave out the delivery line of the file");
+  }
   SolverCase load() const {
     SolverCase c = load_solver_case(case_file);
     if (!table.empty()) c.table = table;
     if (!c.table) throw InputError(fmt::format("{}: no table given: name one on the command line or as 'table = ...'", case_file));
+    if (line && no_line) throw InputError("give --line or --no-line, not both");
+    if (line) {
+      if (!c.line) throw InputError(fmt::format("{}: --line needs a [line] table in the operating file", case_file));
+      c.model.line = c.line;
+    }
+    if (no_line) c.model.line.reset();
+    if (micro_motion) {
+      if (!c.model.bearing) throw InputError(fmt::format("{}: --micro-motion needs a [bearing] table in the operating file", case_file));
+      c.model.micro_motion = true;
+    }
     return c;
   }
 };
@@ -48,6 +64,7 @@ public:
   CLI::App* declare(CLI::App& app) override {
     auto* c = app.add_subcommand("run", "one operating point to its periodic steady state");
     common_.declare(c);
+    common_.declare_mechanics(c);
     c->add_option("--speed-rpm", speed_rpm_, "shaft speed (overrides the file)");
     c->add_option("--delivery-pressure-bar", pressure_bar_, "fixed delivery pressure, gauge");
     c->add_option("--load-orifice-mm2", orifice_mm2_, "delivery volume discharging through this sharp orifice");
@@ -60,8 +77,16 @@ public:
     apply_delivery(c.point, pressure_bar_, orifice_mm2_);
     const GeometryModel geometry(table::read_table(*c.table));
     const Result r = solve(geometry, c.model, c.point, c.options);
+    // Micro-motion: the same point with the rotor held at its nominal position, for comparison.
+    std::optional<Result> fixed;
+    if (c.model.micro_motion) {
+      ModelParameters held = c.model;
+      held.micro_motion = false;
+      fixed = solve(geometry, held, c.point, c.options);
+    }
+    const Result* compare = fixed ? &*fixed : nullptr;
     if (json_) {
-      std::cout << result_json(r, geometry) << '\n';
+      std::cout << result_json(r, geometry, 2, compare) << '\n';
     } else {
       std::cout << fmt::format(
           "{:.0f} rpm, delivery {:.3f} bar: flow {:.4f} L/min of {:.4f} theoretical (volumetric efficiency {:.4f}), "
@@ -70,13 +95,29 @@ public:
           r.point.speed_rpm, r.delivery_pressure_mean_bar, r.delivery_flow_lpm, r.theoretical_flow_lpm,
           r.volumetric_efficiency, r.ripple_pp_bar, r.flow_ripple_pp_lpm, r.ripple_frequency_hz, r.min_chamber_pressure_bar,
           r.cycles, r.steps_per_revolution, r.rhs_per_revolution, r.wall_time_s);
+      if (r.forces)
+        std::cout << fmt::format("loads: hydraulic torque {:.4f} N m (mean), shaft bearings {:.1f} N (max), outer rotor {:.1f} N (max)\n",
+                                 r.hydraulic_torque_mean_Nm, r.shaft_bearing_load_max_N, r.outer_rotor_load_max_N);
+      if (r.bearing)
+        std::cout << fmt::format("journal bearing{}: min film {:.2f} um, eccentricity ratio up to {:.3f}, friction torque {:.4f} N m\n",
+                                 fixed ? " (micro-motion)" : " (quasi-static)", r.min_film_thickness_um, r.max_eccentricity_ratio,
+                                 r.bearing_friction_torque_mean_Nm);
+      if (fixed)
+        std::cout << fmt::format("fixed nominal position: flow {:.4f} L/min (volumetric efficiency {:.4f}), mean tip gap {:.2f} um; "
+                                 "with micro-motion {:.2f} um: efficiency changes by {:+.4f}\n",
+                                 fixed->delivery_flow_lpm, fixed->volumetric_efficiency, fixed->mean_tip_gap_um, r.mean_tip_gap_um,
+                                 r.volumetric_efficiency - fixed->volumetric_efficiency);
+      if (r.line)
+        std::cout << fmt::format("delivery line: sensor pressure {:.3f} bar mean, {:.4f} bar peak-to-peak\n", r.sensor_pressure_mean_bar,
+                                 r.sensor_ripple_pp_bar);
     }
     if (!common_.output.empty()) {
       const fs::path out = common_.output;
-      write_file_atomically(out / "summary.json", result_json(r, geometry) + "\n");
+      write_file_atomically(out / "summary.json", result_json(r, geometry, 2, compare) + "\n");
       write_time_series_csv(out / "time_series.csv", r);
       write_result_plots(out, r, c.model.fluid);
-      std::cerr << fmt::format("wrote summary.json, time_series.csv, ripple.svg and pv_loop.svg to {}\n", common_.output);
+      std::cerr << fmt::format("wrote summary.json, time_series.csv, ripple.svg, pv_loop.svg{}{}{} to {}\n", r.forces ? ", loads.svg" : "",
+                               r.bearing ? ", orbit.svg" : "", r.line ? ", ripple_sensor.svg" : "", common_.output);
     }
   }
 
@@ -91,6 +132,7 @@ public:
   CLI::App* declare(CLI::App& app) override {
     auto* c = app.add_subcommand("sweep", "speeds x loads in parallel: steady-state pressure-flow curves");
     common_.declare(c);
+    common_.declare_mechanics(c);
     c->add_option("--speeds-rpm", speeds_, "speeds (overrides the file's [sweep])")->delimiter(',');
     c->add_option("--delivery-pressures-bar", pressures_, "fixed delivery pressures, gauge")->delimiter(',');
     c->add_option("--load-orifices-mm2", orifices_, "load orifice areas")->delimiter(',');
@@ -169,6 +211,64 @@ private:
   bool json_ = false;
 };
 
+// The paper's ripple validation (section 3, figure 10): the pump with its delivery line and one
+// fixed sharp orifice at several speeds, the pressure at the line's sensor.
+class RippleCommand : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("ripple", "delivery-line pressure ripple at the sensor for several speeds (paper figure 10)");
+    common_.declare(c);
+    c->add_option("--speeds-rpm", speeds_, "speeds (default: the file's [sweep] speeds_rpm)")->delimiter(',');
+    c->add_option("-j,--threads", common_.threads, "worker threads (0: all cores)");
+    return c;
+  }
+  void execute() override {
+    Common with_line = common_;
+    SolverCase c = with_line.load();
+    if (!c.line) throw InputError(fmt::format("{}: the ripple command needs a [line] table", common_.case_file));
+    c.model.line = c.line;
+    if (!c.point.load_orifice_area_m2)
+      throw InputError(fmt::format("{}: the ripple command needs [delivery] load_orifice_mm2 (the line ends at a sharp orifice)", common_.case_file));
+    const std::vector<double> speeds = speeds_.empty() ? c.sweep.speeds_rpm : speeds_;
+    if (speeds.empty()) throw InputError("ripple: no speeds: give --speeds-rpm or [sweep] speeds_rpm");
+    const GeometryModel geometry(table::read_table(*c.table));
+    std::vector<Result> results(speeds.size());
+    parallel_for(
+        static_cast<int>(speeds.size()), common_.threads,
+        [&](int i) {
+          OperatingPoint op = c.point;
+          op.speed_rpm = speeds[i];
+          try {
+            results[i] = solve(geometry, c.model, op, c.options);
+          } catch (const NumericalError& e) {
+            results[i].point = op;
+            results[i].failure = e.what();
+          }
+        },
+        [](int done, int total) { print_progress("ripple", done, total); });
+    int failed = 0;
+    for (const Result& r : results) {
+      if (!r.failure.empty()) {
+        ++failed;
+        std::cerr << fmt::format("{:6.0f} rpm  FAILED: {}\n", r.point.speed_rpm, r.failure);
+        continue;
+      }
+      std::cout << fmt::format("{:6.0f} rpm: sensor {:.3f} bar mean, ripple {:.4f} bar peak-to-peak at {:.2f} Hz, flow {:.4f} L/min\n",
+                               r.point.speed_rpm, r.sensor_pressure_mean_bar, r.sensor_ripple_pp_bar, r.ripple_frequency_hz,
+                               r.delivery_flow_lpm);
+    }
+    if (!common_.output.empty()) {
+      write_sensor_ripple(common_.output, results);
+      std::cerr << fmt::format("wrote ripple_sensor.svg, ripple_sensor.csv and ripple_sensor.json to {}\n", common_.output);
+    }
+    if (failed) throw NumericalError(fmt::format("{} of {} speeds could not be solved", failed, results.size()));
+  }
+
+private:
+  Common common_;
+  std::vector<double> speeds_;
+};
+
 }  // namespace
 }  // namespace gerosim::apps
 
@@ -177,5 +277,6 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<Command>> commands;
   commands.push_back(std::make_unique<Run>());
   commands.push_back(std::make_unique<SweepCommand>());
+  commands.push_back(std::make_unique<RippleCommand>());
   return run_app(argc, argv, "gerosim-solve", "Gerotor fluid model on a precomputed geometry table", commands);
 }

@@ -54,7 +54,7 @@ Vec squeeze_integral(double length_over_diameter, double eps, double beta, std::
         const double down = j == 0 ? up : p[static_cast<std::size_t>((j - 1) * m + i)];  // symmetric mid-plane
         const double diagonal = a_east[i] + a_west[i] + 2 * a_axial[i];
         const double gauss_seidel = (a_east[i] * p[static_cast<std::size_t>(j * m + east)] +
-                                     a_west[i] * p[static_cast<std::size_t>(j * m + west)] + a_axial[i] * (up + down) +
+                                     a_west[i] * p[static_cast<std::size_t>(j * m + west)] + a_axial[i] * (up + down) -
                                      rhs[i]) / diagonal;
         const double updated = std::max(0.0, here + omega * (gauss_seidel - here));  // cavitation: P >= 0
         change = std::max(change, std::abs(updated - here));
@@ -62,7 +62,7 @@ Vec squeeze_integral(double length_over_diameter, double eps, double beta, std::
         scale = std::max(scale, here);
       }
     }
-    if (change < 1e-9 * scale && sweep > 10) break;
+    if (change < 1e-8 * scale && sweep > 10) break;
   }
   Vec f{0, 0};
   for (int j = 0; j < n; ++j) {
@@ -146,11 +146,17 @@ std::shared_ptr<const JournalBearing::Table> table_for(double length_over_diamet
   for (double e : {0.84, 0.87, 0.9, 0.92, 0.94, 0.95}) t->eps.push_back(e);
   t->f.resize(t->eps.size() * static_cast<std::size_t>(t->betas));
   std::vector<double> p;
+  const std::size_t columns = static_cast<std::size_t>(t->betas);
   for (std::size_t r = 0; r < t->eps.size(); ++r) {
     p.clear();  // each row warm-starts along beta
-    for (int c = 0; c < t->betas; ++c)
-      t->f[r * static_cast<std::size_t>(t->betas) + static_cast<std::size_t>(c)] =
-          squeeze_integral(length_over_diameter, t->eps[r], 2 * pi * c / t->betas, p);
+    // The film is symmetric about the line of centres: the squeeze at -beta mirrors the one at
+    // beta, f(-beta) = (f_x, -f_y)(beta). Half the columns are solved, half mirrored.
+    for (std::size_t c = 0; c <= columns / 2; ++c)
+      t->f[r * columns + c] = squeeze_integral(length_over_diameter, t->eps[r], 2 * pi * static_cast<double>(c) / t->betas, p);
+    for (std::size_t c = columns / 2 + 1; c < columns; ++c) {
+      const Vec& mirror = t->f[r * columns + (columns - c)];
+      t->f[r * columns + c] = {mirror[0], -mirror[1]};
+    }
   }
   slot = t;
   return slot;

@@ -39,7 +39,7 @@ public:
                                : 0.0;
     if (op.load_orifice_area_m2) load_dh_ = std::sqrt(4 * *op.load_orifice_area_m2 / pi);
     if (op.inlet_orifice_area_m2) inlet_dh_ = std::sqrt(4 * *op.inlet_orifice_area_m2 / pi);
-    if (m.bearing) bearing_.emplace(*m.bearing);
+    if (m.bearing && g.has_forces()) bearing_.emplace(*m.bearing);  // film figures need the rotor loads
     if (m.line) line_.emplace(*m.line, m.fluid);
     motion_ = m.micro_motion;
     x_index_ = zo_ + 1;
@@ -358,6 +358,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       s.outer_centre_m = ode.moving() ? flows.centre : bearing->steady_position(film, ode.outer_speed(), fluid.viscosity());
       s.bearing = bearing->state(s.outer_centre_m, flows.centre_velocity, ode.outer_speed(), fluid.viscosity());
     }
+    for (int k = 0; k < zo; ++k) s.mean_gap_height_m += geometry.at(k, s.shaft_angle_deg, flows.centre[0], flows.centre[1]).gap_height_m / zo;
     s.sensor_pressure_Pa = ode.line() ? ode.line()->sensor_pressure(s.delivery_port_pressure_Pa, state.data() + ode.line_index()) : nan;
     return s;
   };
@@ -443,6 +444,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     q_lo = std::min(q_lo, s.delivery_flow_m3_s), q_hi = std::max(q_hi, s.delivery_flow_m3_s);
   }
   r.min_chamber_pressure_bar = (pmin - 1e5) / 1e5;
+  for (const Sample& s : samples) r.mean_tip_gap_um += s.mean_gap_height_m * 1e6 / samples.size();
   if (geometry.has_forces()) {
     r.forces = true;
     double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;

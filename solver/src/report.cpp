@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -16,7 +17,9 @@ using nlohmann::json;
 constexpr double to_lpm = 60000.0;
 double gauge_bar(double pa) { return (pa - 1e5) / 1e5; }
 
-json summary(const Result& r, const GeometryModel& g) {
+json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+json summary(const Result& r, const GeometryModel& g, const Result* fixed = nullptr) {
   if (!r.failure.empty())
     return {{"speed_rpm", r.point.speed_rpm},
             {"delivery_condition", r.point.load_orifice_area_m2 ? "load_orifice" : "fixed_pressure"},
@@ -55,12 +58,37 @@ json summary(const Result& r, const GeometryModel& g) {
           {"error_test_failures_per_revolution", r.error_test_failures_per_revolution},
           {"jacobians_per_revolution", r.jacobians_per_revolution},
           {"wall_time_s", r.wall_time_s},
-          {"hydraulic_torque_Nm", nullptr},
-          {"hydraulic_torque_note", "needs per-chamber torque columns in the table (not built yet)"}};
+          {"mean_tip_gap_um", r.mean_tip_gap_um},
+          {"hydraulic_torque_Nm", r.forces ? number(r.hydraulic_torque_mean_Nm) : json(nullptr)},
+          {"hydraulic_torque_pp_Nm", r.forces ? number(r.hydraulic_torque_pp_Nm) : json(nullptr)},
+          {"shaft_bearing_load_mean_N", r.forces ? number(r.shaft_bearing_load_mean_N) : json(nullptr)},
+          {"shaft_bearing_load_max_N", r.forces ? number(r.shaft_bearing_load_max_N) : json(nullptr)},
+          {"outer_rotor_load_mean_N", r.forces ? number(r.outer_rotor_load_mean_N) : json(nullptr)},
+          {"outer_rotor_load_max_N", r.forces ? number(r.outer_rotor_load_max_N) : json(nullptr)},
+          {"loads_note", r.forces ? "" : "the table has no force columns (format 1.0): rebuild it with gerosim-geom build"},
+          {"bearing", r.bearing ? json{{"min_film_thickness_um", r.min_film_thickness_um},
+                                       {"max_eccentricity_ratio", r.max_eccentricity_ratio},
+                                       {"friction_torque_mean_Nm", r.bearing_friction_torque_mean_Nm},
+                                       {"bearing_load_max_N", r.outer_rotor_load_max_N},
+                                       {"orbit_max_displacement_um", r.orbit_max_displacement_um},
+                                       {"micro_motion", fixed != nullptr}}
+                                : json(nullptr)},
+          {"line", r.line ? json{{"sensor_pressure_mean_bar", r.sensor_pressure_mean_bar},
+                                 {"sensor_ripple_pp_bar", r.sensor_ripple_pp_bar}}
+                          : json(nullptr)},
+          {"fixed_nominal_position", fixed ? json{{"delivery_flow_lpm", fixed->delivery_flow_lpm},
+                                                  {"volumetric_efficiency", fixed->volumetric_efficiency},
+                                                  {"leakage_flow_lpm", fixed->leakage_flow_lpm},
+                                                  {"mean_tip_gap_um", fixed->mean_tip_gap_um},
+                                                  {"ripple_pp_bar", fixed->ripple_pp_bar},
+                                                  {"volumetric_efficiency_change", r.volumetric_efficiency - fixed->volumetric_efficiency}}
+                                           : json(nullptr)}};
 }
 }  // namespace
 
-std::string result_json(const Result& r, const GeometryModel& g, int indent) { return summary(r, g).dump(indent); }
+std::string result_json(const Result& r, const GeometryModel& g, int indent, const Result* fixed_nominal) {
+  return summary(r, g, fixed_nominal).dump(indent);
+}
 
 void write_time_series_csv(const std::filesystem::path& path, const Result& r) {
   write_file_atomically(path, [&](std::ostream& out) {
@@ -68,13 +96,20 @@ void write_time_series_csv(const std::filesystem::path& path, const Result& r) {
     out << "time_s,shaft_angle_deg";
     for (std::size_t k = 0; k < zo; ++k) out << ",p_dc" << k << "_bar";
     for (std::size_t k = 0; k < zo; ++k) out << ",V_dc" << k << "_mm3";
-    out << ",p_suction_port_bar,p_delivery_port_bar,delivery_flow_lpm,suction_flow_lpm\n";
+    out << ",p_suction_port_bar,p_delivery_port_bar,delivery_flow_lpm,suction_flow_lpm,inner_force_x_N,inner_force_y_N,"
+           "outer_force_x_N,outer_force_y_N,shaft_torque_Nm,outer_centre_x_um,outer_centre_y_um,min_film_um,"
+           "mean_tip_gap_um,p_sensor_bar\n";
     for (const Sample& s : r.last_cycle) {
       out << fmt::format("{:.9g},{:.6f}", s.time_s, s.shaft_angle_deg);
       for (double p : s.chamber_pressure_Pa) out << fmt::format(",{:.6g}", gauge_bar(p));
       for (double v : s.chamber_volume_m3) out << fmt::format(",{:.6g}", v * 1e9);
-      out << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}\n", gauge_bar(s.suction_port_pressure_Pa),
+      out << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}", gauge_bar(s.suction_port_pressure_Pa),
                          gauge_bar(s.delivery_port_pressure_Pa), s.delivery_flow_m3_s * to_lpm, s.suction_flow_m3_s * to_lpm);
+      auto cell = [](double v) { return std::isfinite(v) ? fmt::format(",{:.6g}", v) : std::string(","); };
+      out << cell(s.inner_force_N[0]) << cell(s.inner_force_N[1]) << cell(s.outer_force_N[0]) << cell(s.outer_force_N[1])
+          << cell(s.shaft_torque_Nm) << cell(s.outer_centre_m[0] * 1e6) << cell(s.outer_centre_m[1] * 1e6)
+          << cell(s.bearing.min_film_m > 0 ? s.bearing.min_film_m * 1e6 : std::nan("")) << cell(s.mean_gap_height_m * 1e6)
+          << cell(gauge_bar(s.sensor_pressure_Pa)) << "\n";
     }
   });
 }
@@ -119,6 +154,74 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
     p_angle.series.push_back(std::move(s));
   }
   write_file_atomically(folder / "pv_loop.svg", plot::render_svg(std::vector<LineChart>{pv, p_angle}, 1, 900, 420));
+
+  if (r.forces) {
+    Series inner{"on the inner rotor (shaft bearings)", angle, {}}, outer{"on the outer rotor (journal bearing)", angle, {}};
+    Series torque{"shaft torque", angle, {}};
+    for (const Sample& x : r.last_cycle) {
+      inner.y.push_back(std::hypot(x.inner_force_N[0], x.inner_force_N[1]));
+      outer.y.push_back(std::hypot(x.outer_force_N[0], x.outer_force_N[1]));
+      torque.y.push_back(x.shaft_torque_Nm);
+    }
+    const std::vector<LineChart> loads = {
+        {"pressure force on the rotors (" + tag + ")", "shaft angle [deg]", "force [N]", {inner, outer}},
+        {fmt::format("hydraulic torque on the shaft, mean {:.3f} N m ({})", r.hydraulic_torque_mean_Nm, tag), "shaft angle [deg]",
+         "torque [N m]", {torque}}};
+    write_file_atomically(folder / "loads.svg", plot::render_svg(loads, 1, 900, 340));
+  }
+  if (r.bearing) {
+    Series orbit{"outer-rotor centre", {}, {}}, film{"minimum film", angle, {}};
+    for (const Sample& x : r.last_cycle) {
+      orbit.x.push_back(x.outer_centre_m[0] * 1e6), orbit.y.push_back(x.outer_centre_m[1] * 1e6);
+      film.y.push_back(x.bearing.min_film_m * 1e6);
+    }
+    const double c = r.max_eccentricity_ratio > 0 ? r.orbit_max_displacement_um / r.max_eccentricity_ratio : 0;
+    Series circle{"clearance circle", {}, {}, "#999", true};
+    for (int i = 0; i <= 72; ++i) circle.x.push_back(c * std::cos(i * 0.0872664626)), circle.y.push_back(c * std::sin(i * 0.0872664626));
+    const std::vector<LineChart> charts = {
+        {fmt::format("outer-rotor centre in the bore over one revolution ({})", tag), "x [um]", "y [um]", {orbit, circle}},
+        {fmt::format("journal-bearing minimum film thickness, min {:.2f} um", r.min_film_thickness_um), "shaft angle [deg]",
+         "film thickness [um]", {film}}};
+    write_file_atomically(folder / "orbit.svg", plot::render_svg(charts, 2, 560, 520));
+  }
+  if (r.line) {
+    Series sensor{"sensor", angle, {}};
+    for (const Sample& x : r.last_cycle) sensor.y.push_back(gauge_bar(x.sensor_pressure_Pa));
+    write_file_atomically(folder / "ripple_sensor.svg",
+                          plot::render_svg(std::vector<LineChart>{{fmt::format("pressure at the line's sensor, {:.2f} bar peak-to-peak ({})",
+                                                                               r.sensor_ripple_pp_bar, tag),
+                                                                   "shaft angle [deg]", "pressure [bar gauge]", {sensor}}},
+                                           1, 900, 380));
+  }
+}
+
+void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<Result>& results) {
+  plot::LineChart chart{"delivery pressure ripple at the sensor (paper figure 10)", "shaft angle [deg]",
+                        "pressure - mean [bar]", {}};
+  json all = json::array();
+  std::string csv = "speed_rpm,shaft_angle_deg,p_sensor_bar\n";
+  for (const Result& r : results) {
+    if (!r.failure.empty() || !r.line) {
+      all.push_back({{"speed_rpm", r.point.speed_rpm}, {"status", "failed"}, {"error", r.failure.empty() ? "no line" : r.failure}});
+      continue;
+    }
+    plot::Series s{fmt::format("{:.0f} rpm", r.point.speed_rpm), {}, {}};
+    for (const Sample& x : r.last_cycle) {
+      s.x.push_back(x.shaft_angle_deg - r.last_cycle.front().shaft_angle_deg);
+      s.y.push_back(gauge_bar(x.sensor_pressure_Pa) - r.sensor_pressure_mean_bar);
+      csv += fmt::format("{},{:.6f},{:.6g}\n", r.point.speed_rpm, s.x.back(), gauge_bar(x.sensor_pressure_Pa));
+    }
+    chart.series.push_back(std::move(s));
+    all.push_back({{"speed_rpm", r.point.speed_rpm},
+                   {"status", "ok"},
+                   {"sensor_pressure_mean_bar", r.sensor_pressure_mean_bar},
+                   {"sensor_ripple_pp_bar", r.sensor_ripple_pp_bar},
+                   {"ripple_frequency_hz", r.ripple_frequency_hz},
+                   {"delivery_flow_lpm", r.delivery_flow_lpm}});
+  }
+  write_file_atomically(folder / "ripple_sensor.svg", plot::render_svg(std::vector<plot::LineChart>{chart}, 1, 900, 420));
+  write_file_atomically(folder / "ripple_sensor.csv", csv);
+  write_file_atomically(folder / "ripple_sensor.json", all.dump(2) + "\n");
 }
 
 void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<Result>& results, const GeometryModel& g) {

@@ -40,7 +40,10 @@ TEST(JournalBearing, ShortBearingLimitMatchesOcvirk) {
     EXPECT_NEAR(std::hypot(f[0], f[1]) / load, 1.0, 0.06) << "eps " << eps;
     // The journal sits at the attitude angle from the load (-f), ahead in the sense of rotation.
     const double phi = std::remainder(angle_of(e) - angle_of({-f[0], -f[1]}), 2 * pi) * 180 / pi;
-    EXPECT_NEAR(std::abs(phi), attitude, 4.0) << "eps " << eps;
+    EXPECT_NEAR(phi, attitude, 4.0) << "eps " << eps;
+    // Pure squeeze: the film resists the motion (force against the velocity).
+    const Vec squeeze = bearing.force(e, {0, 1e-4}, 0, mu);
+    EXPECT_LT(squeeze[1], 0) << "eps " << eps;
   }
   const BearingState at_rest = bearing.state({0, 0}, {0, 0}, omega, mu);
   EXPECT_NEAR(at_rest.friction_torque_Nm, 2 * pi * mu * omega * std::pow(0.03, 3) * 0.0075 / 30e-6, 1e-12);  // Petroff
@@ -207,4 +210,79 @@ TEST(PumpLoads, MeanShaftTorqueIsPressureRiseTimesDisplacementOverTwoPiWithoutLe
   EXPECT_NEAR(r.hydraulic_torque_mean_Nm / ideal, 1.0, 0.03) << r.hydraulic_torque_mean_Nm << " vs " << ideal;
   EXPECT_GT(r.shaft_bearing_load_mean_N, 0.5 * 10e5 * 0.01 * 0.02);  // about dp x b x half a diameter
   EXPECT_GT(r.outer_rotor_load_mean_N, 0.0);
+}
+
+namespace {
+// G78 (0.2 mm profiles, 96 angle steps) over a 5 x 5 grid of outer-rotor displacements.
+const gerosim::table::Table& position_table() {
+  static const gerosim::table::Table t = [] {
+    const auto c = gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml");
+    gerosim::geometry::BuildOptions o{180, 0, {-0.02, -0.01, 0.0, 0.01, 0.02}, {-0.02, -0.01, 0.0, 0.01, 0.02}, {}};
+    return gerosim::geometry::build_table(gerosim::geometry::Pump(c.design), o);
+  }();
+  return t;
+}
+}  // namespace
+
+TEST(MicroMotion, InterpolationOverPositionsReproducesADirectlyComputedOffGridPosition) {
+  const GeometryModel model(position_table());
+  auto c = gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml");
+  c.design.placement.outer_offset_mm = {-0.0065, 0.0031};
+  const gerosim::geometry::Pump moved(c.design);
+  for (int j : {0, 37, 101}) {
+    const double angle = position_table().angle.values[j];
+    const gerosim::geometry::Snapshot direct = moved.evaluate(angle);
+    for (int k : {0, 3, 6}) {
+      const GeometryModel::At at = model.at(k, angle, -6.5e-6, 3.1e-6, true);
+      const auto& f = direct.chambers[k];
+      EXPECT_NEAR(at.volume_m3 * 1e9, f.volume_mm3, 2e-4 * f.volume_mm3) << j << " " << k;
+      EXPECT_NEAR(at.gap_height_m * 1e3, f.gap_height_mm, 3e-4) << j << " " << k;  // 0.3 um of ~25 um
+      EXPECT_NEAR(at.area_m2[1] * 1e6, f.port_area_mm2[1], 5e-3 * std::max(1.0, f.port_area_mm2[1])) << j << " " << k;
+      EXPECT_NEAR(at.force_outer_m2[0] * 1e6, f.force_outer_mm2.x, 1e-3 * std::max(1.0, std::abs(f.force_outer_mm2.x)));
+    }
+  }
+}
+
+TEST(MicroMotion, TheOuterRotorSettlesOnAnOrbitInsideItsClearanceAndChangesTheLeakage) {
+  const GeometryModel model(position_table());
+  ModelParameters m = operating().model;
+  ASSERT_TRUE(m.bearing.has_value());
+  OperatingPoint point = operating().point;
+  const Result fixed = solve(model, m, point, operating().options);
+  m.micro_motion = true;
+  const Result moving = solve(model, m, point, operating().options);
+  ASSERT_TRUE(moving.bearing);
+  EXPECT_LT(moving.max_eccentricity_ratio, 0.95);
+  EXPECT_GT(moving.min_film_thickness_um, 0.0);
+  EXPECT_LT(moving.orbit_max_displacement_um, 20.0);
+  EXPECT_LT(std::abs(moving.mass_balance_error), 1e-4);
+  // A massless rotor follows its load: the mean position is near the quasi-static one.
+  double x = 0, y = 0, xs = 0, ys = 0;
+  for (std::size_t i = 0; i < moving.last_cycle.size(); ++i) {
+    x += moving.last_cycle[i].outer_centre_m[0], y += moving.last_cycle[i].outer_centre_m[1];
+    xs += fixed.last_cycle[i].outer_centre_m[0], ys += fixed.last_cycle[i].outer_centre_m[1];
+  }
+  EXPECT_LT(std::hypot(x - xs, y - ys) / std::hypot(xs, ys), 0.1);
+  // The displaced rotor changes the tip gaps and with them the leakage.
+  EXPECT_GT(std::abs(moving.mean_tip_gap_um - fixed.mean_tip_gap_um), 0.5);
+  EXPECT_GT(std::abs(moving.delivery_flow_lpm - fixed.delivery_flow_lpm), 0.01);
+  // Without a position table there is nothing to move over.
+  EXPECT_THROW(solve(g78_table(), m, point, operating().options), gerosim::InputError);
+}
+
+TEST(DeliveryLineOnThePump, MeanPressureFallsAlongTheLineByHagenPoiseuille) {
+  const SolverCase c = load_solver_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_ripple.toml");
+  ASSERT_TRUE(c.model.line.has_value());
+  ModelParameters m = c.model;
+  m.line->sensor_position_m = 0.0;  // at the port
+  OperatingPoint point = c.point;
+  point.speed_rpm = 500;
+  const Result at_port = solve(g78_table(), m, point, c.options);
+  m.line->sensor_position_m = m.line->length_m;  // at the orifice
+  const Result at_end = solve(g78_table(), m, point, c.options);
+  const DeliveryLine line(*m.line, m.fluid);
+  const double drop = line.poiseuille_drop_Pa(at_end.delivery_flow_lpm / 60000) / 1e5;
+  EXPECT_NEAR(at_port.sensor_pressure_mean_bar - at_end.sensor_pressure_mean_bar, drop, 0.05 * drop + 1e-3);
+  EXPECT_LT(std::abs(at_end.mass_balance_error), 1e-4);
+  EXPECT_GT(at_end.sensor_ripple_pp_bar, 0.0);
 }

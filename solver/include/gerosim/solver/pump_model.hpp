@@ -80,6 +80,7 @@ struct Sample {
   std::array<double, 2> outer_centre_m{};
   BearingState bearing;          ///< zeros without a bearing
   double sensor_pressure_Pa = 0;  ///< on the delivery line (NaN without one)
+  double mean_gap_height_m = 0;   ///< tip gap h_t averaged over the DCs
 };
 
 struct Result {
@@ -103,6 +104,7 @@ struct Result {
   bool bearing = false;                ///< journal-bearing outputs below are set
   double min_film_thickness_um = 0, max_eccentricity_ratio = 0, bearing_friction_torque_mean_Nm = 0;
   double orbit_max_displacement_um = 0;  ///< largest outer-rotor centre displacement over the cycle
+  double mean_tip_gap_um = 0;            ///< h_t averaged over DCs and the cycle
   bool line = false;                   ///< delivery-line outputs below are set
   double sensor_pressure_mean_bar = 0, sensor_ripple_pp_bar = 0;  ///< gauge
   double mass_balance_error = 0;   ///< (suction in - delivery out) / theoretical, cycle-mean mass flows

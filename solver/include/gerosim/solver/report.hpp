@@ -14,21 +14,32 @@ namespace gerosim::solver {
 /// lateral_leakage_lpm, volumetric_efficiency, ripple_pp_bar, flow_ripple_pp_lpm,
 /// ripple_frequency_hz, shaft_frequency_hz, min_chamber_pressure_bar, cavitation_fraction,
 /// mass_balance_error, revolutions, cycles, steps_per_revolution, rhs_per_revolution,
-/// wall_time_s, spectrum (first harmonics), hydraulic_torque_Nm (null: the table has no force
-/// columns yet).
-std::string result_json(const Result& result, const GeometryModel& geometry, int indent = 2);
+/// wall_time_s, spectrum (first harmonics), mean_tip_gap_um; loads (null without force
+/// columns in the table): hydraulic_torque_Nm (mean shaft torque), hydraulic_torque_pp_Nm,
+/// shaft_bearing_load_mean_N / _max_N, outer_rotor_load_mean_N / _max_N; "bearing" (min film,
+/// eccentricity, friction torque, orbit) and "line" (sensor pressure and ripple) when modelled.
+/// With `fixed_nominal`, the same point at the fixed nominal rotor position, for comparison with
+/// a micro-motion run.
+std::string result_json(const Result& result, const GeometryModel& geometry, int indent = 2,
+                        const Result* fixed_nominal = nullptr);
 
 /// Last cycle: time_s, shaft_angle_deg, p_dc0_bar ... (gauge), V_dc0_mm3 ..., port pressures,
 /// delivery_flow_lpm, suction_flow_lpm.
 void write_time_series_csv(const std::filesystem::path& path, const Result& result);
 
-/// ripple.svg (delivery pressure and flow over the last cycle, spectrum) and pv_loop.svg
-/// (each chamber's pressure against its volume, the paper's figure 11).
+/// ripple.svg (delivery pressure and flow over the last cycle, spectrum; the sensor pressure
+/// with a line, in ripple_sensor.svg), pv_loop.svg (each chamber's pressure against its volume, the paper's figure
+/// 11), loads.svg (forces on both rotors and the shaft torque vs angle) and, with a bearing,
+/// orbit.svg (the outer-rotor centre in its clearance circle, the film thickness vs angle).
 void write_result_plots(const std::filesystem::path& folder, const Result& result, const FluidProperties& fluid);
 
 /// Sweep outputs: a CSV row and a JSON object per point, and the P-Q curves per speed (paper
 /// figure 9) with the volumetric efficiency.
 void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<Result>& results,
                          const GeometryModel& geometry);
+
+/// The ripple at the line's sensor for several speeds (the paper's figure 10): ripple_sensor.svg
+/// (sensor pressure minus its mean vs shaft angle, one curve per speed), ripple_sensor.csv, .json.
+void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<Result>& results);
 
 }  // namespace gerosim::solver

@@ -59,7 +59,7 @@ struct GeometryModel::Impl {
   double period = 0, step = 0, width_m = 0, displacement = 0;
   bool forces = false;
   std::vector<double> dx, dy;  // position axes (m); empty: one position
-  enum Feature { volume, area_s, area_d, dh_s, dh_d, gap_h, gap_l, wall, fix, fiy, fox, foy, ti, to, count };
+  enum Feature { volume, area_s, area_d, dh_s, dh_d, gap_h, gap_l, wall, fox, foy, fix, fiy, ti, to, count };
   // value and slope (per degree) for [position][chamber][feature][angle]
   std::vector<double> value, slope;
   std::size_t offset(std::size_t position, int k, int f) const {
@@ -104,7 +104,7 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   };
   const Source sources[] = {{"volume", 1e-9},      {"area_suction", 1e-6},  {"area_delivery", 1e-6}, {"dh_suction", 1e-3},
                             {"dh_delivery", 1e-3}, {"gap_height", 1e-3},    {"gap_length", 1e-3},    {"", 0},
-                            {"force_inner_x", 1e-6}, {"force_inner_y", 1e-6}, {"force_outer_x", 1e-6}, {"force_outer_y", 1e-6},
+                            {"force_outer_x", 1e-6}, {"force_outer_y", 1e-6}, {"force_inner_x", 1e-6}, {"force_inner_y", 1e-6},
                             {"torque_inner", 1e-9},  {"torque_outer", 1e-9}};
   const auto& dv = t.column("dvolume_dangle").data;
   const auto& u_inner = t.column("gap_inner_wall_speed").data;
@@ -117,7 +117,7 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   for (std::size_t p = 0; p < positions; ++p)
     for (int k = 0; k < m.zo; ++k)
       for (int f = 0; f < Impl::count; ++f) {
-        if (f >= Impl::fix && !m.forces) continue;
+        if (f >= Impl::fox && !m.forces) continue;
         for (std::size_t j = 0; j < n; ++j) {
           const std::size_t i = t.index(p, j, k);
           // Couette: mean of the two walls' speeds, relative to the moving seal (docs/theory-solver.md).
@@ -128,7 +128,7 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
         std::copy(curve.begin(), curve.end(), m.value.begin() + static_cast<std::ptrdiff_t>(o));
         if (f == Impl::volume) {
           for (std::size_t j = 0; j < n; ++j) m.slope[o + j] = dv[t.index(p, j, k)] * 1e-9;
-        } else if (f >= Impl::fix) {  // signed and smooth: plain central differences
+        } else if (f >= Impl::fox) {  // signed and smooth: plain central differences
           for (std::size_t j = 0; j < n; ++j) m.slope[o + j] = (curve[(j + 1) % n] - curve[(j + n - 1) % n]) / (2 * m.step);
         } else {
           const std::vector<double> d = monotone_slopes(curve, m.step);
@@ -166,7 +166,7 @@ std::array<double, 4> GeometryModel::position_range_m() const {
   return {m.dx.front(), m.dx.back(), m.dy.front(), m.dy.back()};
 }
 
-GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, bool with_forces) const {
+GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients) const {
   const Impl& m = *impl_;
   double u = std::fmod(shaft_angle_deg, m.period);
   if (u < 0) u += m.period;
@@ -179,32 +179,47 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
   const double s2 = s * s, s3 = s2 * s, h = m.step;
   const double b[4] = {2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * h, -2 * s3 + 3 * s2, (s3 - s2) * h};
   const double db[4] = {(6 * s2 - 6 * s) / h, 3 * s2 - 4 * s + 1, (-6 * s2 + 6 * s) / h, 3 * s2 - 2 * s};
+  const int last = !m.forces || coefficients == Coefficients::none ? Impl::fox
+                   : coefficients == Coefficients::outer_force     ? Impl::fix
+                                                                   : Impl::count;
   double value[Impl::count] = {}, dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
-  const int features = m.forces && with_forces ? Impl::count : Impl::fix;
-  auto accumulate = [&](std::size_t position, double weight, double weight_dx, double weight_dy) {
-    for (int f = 0; f < features; ++f) {
-      const std::size_t o = m.offset(position, k, f);
-      const double v = b[0] * m.value[o + j] + b[1] * m.slope[o + j] + b[2] * m.value[o + jn] + b[3] * m.slope[o + jn];
-      value[f] += weight * v;
-      if (f == Impl::volume) {
-        dvalue_dangle += weight * (db[0] * m.value[o + j] + db[1] * m.slope[o + j] + db[2] * m.value[o + jn] + db[3] * m.slope[o + jn]);
-        dvolume_dpos[0] += weight_dx * v, dvolume_dpos[1] += weight_dy * v;
-      }
-    }
+  auto curve = [&](std::size_t position, int f) {
+    const std::size_t o = m.offset(position, k, f);
+    return b[0] * m.value[o + j] + b[1] * m.slope[o + j] + b[2] * m.value[o + jn] + b[3] * m.slope[o + jn];
+  };
+  auto volume_slope = [&](std::size_t position) {
+    const std::size_t o = m.offset(position, k, Impl::volume);
+    return db[0] * m.value[o + j] + db[1] * m.slope[o + j] + db[2] * m.value[o + jn] + db[3] * m.slope[o + jn];
   };
   if (m.dx.empty()) {
-    accumulate(0, 1.0, 0.0, 0.0);
+    for (int f = 0; f < last; ++f) value[f] = curve(0, f);
+    dvalue_dangle = volume_slope(0);
   } else {
-    const AxisWeights wx = axis_weights(m.dx, dx_m), wy = axis_weights(m.dy, dy_m);
     const int nx = static_cast<int>(m.dx.size()), ny = static_cast<int>(m.dy.size());
+    // Volume: bicubic (Catmull-Rom) over the 4 x 4 nodes around the cell.
+    const AxisWeights wx = axis_weights(m.dx, dx_m), wy = axis_weights(m.dy, dy_m);
     for (int a = 0; a < 4; ++a)
       for (int c = 0; c < 4; ++c) {
         const int ix = wx.first + a, iy = wy.first + c;
         if (ix < 0 || ix >= nx || iy < 0 || iy >= ny) continue;
-        const double w = wx.w[a] * wy.w[c];
-        if (w == 0 && wx.dw[a] * wy.w[c] == 0 && wx.w[a] * wy.dw[c] == 0) continue;
-        accumulate(static_cast<std::size_t>(ix * ny + iy), w, wx.dw[a] * wy.w[c], wx.w[a] * wy.dw[c]);
+        const double w = wx.w[a] * wy.w[c], wdx = wx.dw[a] * wy.w[c], wdy = wx.w[a] * wy.dw[c];
+        if (w == 0 && wdx == 0 && wdy == 0) continue;
+        const std::size_t position = static_cast<std::size_t>(ix * ny + iy);
+        const double v = curve(position, Impl::volume);
+        value[Impl::volume] += w * v;
+        dvalue_dangle += w * volume_slope(position);
+        dvolume_dpos[0] += wdx * v, dvolume_dpos[1] += wdy * v;
       }
+    // The rest: bilinear in the cell.
+    const int ix = wx.first + 1, iy = wy.first + 1;
+    const double sx = std::clamp((dx_m - m.dx[ix]) / (m.dx[ix + 1] - m.dx[ix]), 0.0, 1.0);
+    const double sy = std::clamp((dy_m - m.dy[iy]) / (m.dy[iy + 1] - m.dy[iy]), 0.0, 1.0);
+    const std::pair<std::size_t, double> corners[4] = {
+        {static_cast<std::size_t>(ix * ny + iy), (1 - sx) * (1 - sy)}, {static_cast<std::size_t>((ix + 1) * ny + iy), sx * (1 - sy)},
+        {static_cast<std::size_t>(ix * ny + iy + 1), (1 - sx) * sy}, {static_cast<std::size_t>((ix + 1) * ny + iy + 1), sx * sy}};
+    for (const auto& [position, w] : corners)
+      if (w != 0)
+        for (int f = 1; f < last; ++f) value[f] += w * curve(position, f);
   }
   At a{};
   a.volume_m3 = value[Impl::volume];

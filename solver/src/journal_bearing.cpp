@@ -202,7 +202,7 @@ Vec JournalBearing::force(const Vec& e, const Vec& v, double omega, double mu) c
   return squeeze_force(e, {v[0] + 0.5 * omega * e[1], v[1] - 0.5 * omega * e[0]}, mu);
 }
 
-Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, double mu) const {
+Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, double mu, double* beta_hint) const {
   const double eps = norm(e) / p_.clearance_m, theta_e = norm(e) > 0 ? std::atan2(e[1], e[0]) : 0.0;
   if (eps > max_eccentricity_ratio())
     throw NumericalError(fmt::format("journal bearing: eccentricity ratio {:.3f} beyond {:.2f} (minimum film {:.2f} um): "
@@ -224,6 +224,13 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, 
   const double step = 2 * pi / columns;
   double lo = 0, hi = 0, g_lo = 0;
   bool found = false;
+  if (beta_hint && std::isfinite(*beta_hint)) {  // a bracket around the earlier direction
+    for (double width = 0.002; width < 0.5 && !found; width *= 4) {
+      const double a = *beta_hint - width, b = *beta_hint + width;
+      const double g_a = mismatch(a), g_b = mismatch(b);
+      if (g_a <= 0 && g_b > 0 && g_b - g_a < pi) lo = a, hi = b, g_lo = g_a, found = true;
+    }
+  }
   double previous = mismatch(0);
   for (int c = 1; c <= columns && !found; ++c) {
     const double g = mismatch(c * step);
@@ -231,12 +238,27 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, 
     previous = g;
   }
   if (!found) throw NumericalError(fmt::format("journal bearing: no squeeze direction carries a load at eps = {:.3f}", eps));
-  for (int it = 0; it < 60 && hi - lo > 1e-13; ++it) {
-    const double mid = 0.5 * (lo + hi), g = mismatch(mid);
-    if ((g > 0) == (g_lo > 0)) lo = mid, g_lo = g;
-    else hi = mid;
+  // Illinois regula falsi on the bracket: the mismatch is smooth in beta.
+  double g_hi = mismatch(hi);
+  int side = 0;
+  for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
+    const double mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo), g = mismatch(mid);
+    if (std::abs(g) < 1e-13) {
+      lo = hi = mid;
+      break;
+    }
+    if ((g > 0) == (g_lo > 0)) {
+      lo = mid, g_lo = g;
+      if (side == +1) g_hi /= 2;
+      side = +1;
+    } else {
+      hi = mid, g_hi = g;
+      if (side == -1) g_lo /= 2;
+      side = -1;
+    }
   }
   const double beta = 0.5 * (lo + hi);
+  if (beta_hint) *beta_hint = beta;
   const Vec f = table_->at(eps, beta);
   const double k = 6 * mu * std::pow(p_.radius_m, 3) * p_.width_m / std::pow(p_.clearance_m, 3);
   const double speed = load / (k * norm(f));

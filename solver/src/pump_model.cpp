@@ -91,9 +91,12 @@ public:
     if (motion_) flows.centre = {y[x_index_], y[x_index_ + 1]};
     double into_suction_port = 0, into_delivery_port = 0;
     const bool with_forces = (motion_ || loads) && geometry_.has_forces();
+    const auto coefficients = loads ? GeometryModel::Coefficients::all
+                              : motion_ ? GeometryModel::Coefficients::outer_force
+                                        : GeometryModel::Coefficients::none;
     std::vector<GeometryModel::At>& at = scratch_;
     at.resize(static_cast<std::size_t>(zo_));
-    for (int k = 0; k < zo_; ++k) at[k] = geometry_.at(k, angle, flows.centre[0], flows.centre[1], with_forces);
+    for (int k = 0; k < zo_; ++k) at[k] = geometry_.at(k, angle, flows.centre[0], flows.centre[1], coefficients);
     std::vector<double> net(zo_, 0.0);
     for (int k = 0; k < zo_; ++k) {
       const double pk = y[k];
@@ -156,7 +159,9 @@ public:
     }
     // Rotor radial movement: the film must balance the pressure force on the outer rotor; the
     // mobility method gives the centre velocity at which it does.
-    if (motion_) flows.centre_velocity = bearing_->velocity(flows.centre, {-flows.outer_force[0], -flows.outer_force[1]}, outer_speed(), fluid_.viscosity());
+    if (motion_)
+      flows.centre_velocity = bearing_->velocity(flows.centre, {-flows.outer_force[0], -flows.outer_force[1]}, outer_speed(),
+                                                 fluid_.viscosity(), &beta_hint_);
     if (ydot) {
       for (int k = 0; k < zo_; ++k) {
         double rho, drho;
@@ -245,6 +250,7 @@ private:
   std::array<double, 4> range_{};
   mutable std::vector<GeometryModel::At> scratch_;
   mutable std::string problem_;
+  mutable double beta_hint_ = std::numeric_limits<double>::quiet_NaN();  // the bearing's last squeeze direction
 };
 }  // namespace
 
@@ -314,9 +320,12 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   if (const DeliveryLine* line = ode.line())
     for (std::size_t i = 0; i < line->size(); ++i) {
       const std::size_t part = i % DeliveryLine::states_per_segment;
-      io.absolute_tolerance[ode.line_index() + i] = part == 0 ? 1e-4 * std::max(q_theoretical, 1e-9)  // flows
-                                                    : part == 4 ? 1.0                                   // pressures
-                                                                : 1e-6;                                 // friction states (m/s)
+      // The line's waves need not be resolved as finely as the chambers' compression: 10 Pa on
+      // its pressures (1e-4 bar against ripples of tenths of a bar), 1e-4 of the mean flow,
+      // 1 mm/s on the friction states (velocities of the order of 1 m/s times Trikha's m_j).
+      io.absolute_tolerance[ode.line_index() + i] = part == 0 ? 1e-4 * std::max(q_theoretical, 1e-9)
+                                                    : part == 4 ? 10.0
+                                                                : 1e-3;
     }
   const double mass_per_cycle = std::max(q_theoretical * cycle_s * fluid.density(1e5), 1e-12);
   for (int i = 0; i < 3; ++i) io.absolute_tolerance[ode.integral_index(i)] = 1e-8 * mass_per_cycle;

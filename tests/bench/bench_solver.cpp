@@ -1,6 +1,7 @@
 // Solver benchmarks (Google Benchmark; not timed in CI). The targets on 2 cores: one
 // G78 operating point (1000 rpm, 10 bar fixed delivery) from start to periodic steady state
-// under 0.3 s, a 4 speeds x 6 loads sweep under 5 s.
+// under 0.3 s, a 4 speeds x 6 loads sweep under 5 s; with micro-motion and the delivery line,
+// within 3x the fixed-position run (Mechanics/3 against Mechanics/0; 1: line only, 2: motion only).
 //   bench_solver --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -58,6 +59,38 @@ void Sweep4x6(benchmark::State& state) {
   }
 }
 BENCHMARK(Sweep4x6)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The mechanics target: one G78 point with micro-motion and the delivery line to periodic
+// steady state within 3x the fixed-position run of the same point (same 720-step table over
+// the position grid of meshes/g78/g78_micro_motion.toml, same orifice load, no line, rotor held).
+const GeometryModel& g78_positions() {
+  static const GeometryModel model = [] {
+    const auto c = gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_micro_motion.toml");
+    gerosim::geometry::BuildOptions o{c.angle_steps, 0, c.outer_dx_mm, c.outer_dy_mm, {}};
+    return GeometryModel(gerosim::geometry::build_table(gerosim::geometry::Pump(c.design), o));
+  }();
+  return model;
+}
+const SolverCase& ripple_case() {
+  static const SolverCase c = load_solver_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_ripple.toml");
+  return c;
+}
+
+void Mechanics(benchmark::State& state) {
+  // 0: fixed position, no line; 1: line only; 2: micro-motion only; 3: both.
+  ModelParameters m = ripple_case().model;
+  m.micro_motion = (state.range(0) & 2) != 0;
+  if ((state.range(0) & 1) == 0) m.line.reset();
+  OperatingPoint p = ripple_case().point;
+  p.speed_rpm = 1000;
+  Result r;
+  for (auto _ : state) r = solve(g78_positions(), m, p, ripple_case().options);
+  state.counters["revolutions"] = r.revolutions;
+  state.counters["steps_per_rev"] = r.steps_per_revolution;
+  state.counters["rhs_per_rev"] = r.rhs_per_revolution;
+  state.counters["jacobians_per_rev"] = r.jacobians_per_revolution;
+}
+BENCHMARK(Mechanics)->ArgName("line1_motion2")->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

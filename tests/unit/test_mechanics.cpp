@@ -233,7 +233,7 @@ TEST(MicroMotion, InterpolationOverPositionsReproducesADirectlyComputedOffGridPo
     const double angle = position_table().angle.values[j];
     const gerosim::geometry::Snapshot direct = moved.evaluate(angle);
     for (int k : {0, 3, 6}) {
-      const GeometryModel::At at = model.at(k, angle, -6.5e-6, 3.1e-6, true);
+      const GeometryModel::At at = model.at(k, angle, -6.5e-6, 3.1e-6, GeometryModel::Coefficients::all);
       const auto& f = direct.chambers[k];
       EXPECT_NEAR(at.volume_m3 * 1e9, f.volume_mm3, 2e-4 * f.volume_mm3) << j << " " << k;
       EXPECT_NEAR(at.gap_height_m * 1e3, f.gap_height_mm, 3e-4) << j << " " << k;  // 0.3 um of ~25 um

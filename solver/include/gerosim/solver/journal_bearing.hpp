@@ -48,7 +48,10 @@ public:
   Vec force(const Vec& e, const Vec& v, double omega, double mu) const;
   /// The centre velocity at which the film force equals `film_force` (N): the mobility method.
   /// Throws NumericalError beyond the table's eccentricity range (the film would collapse).
-  Vec velocity(const Vec& e, const Vec& film_force, double omega, double mu) const;
+  /// `beta_hint`, if given, holds the squeeze direction of a nearby earlier call (radians from
+  /// the line of centres) to start from, and receives this call's: an integration calls this
+  /// at states close together, and the search then takes a few steps instead of a scan.
+  Vec velocity(const Vec& e, const Vec& film_force, double omega, double mu, double* beta_hint = nullptr) const;
   /// Film figures for a state (force from force(), friction torque on the journal).
   BearingState state(const Vec& e, const Vec& v, double omega, double mu) const;
   /// The displacement at which a steady journal (v = 0) carries `film_force` (quasi-static

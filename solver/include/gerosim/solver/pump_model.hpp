@@ -147,9 +147,12 @@ public:
     double dvolume_dposition_m2[2];
   };
   /// Features of DC k at a shaft angle (degrees, any value: periodic) and, for a micro-motion
-  /// table, an outer-rotor displacement (m; clamped to the grid). Force and torque
-  /// coefficients only `with_forces` (they cost as much again as the fluid features).
-  At at(int k, double shaft_angle_deg, double dx_m = 0, double dy_m = 0, bool with_forces = false) const;
+  /// table, an outer-rotor displacement (m; clamped to the grid). Over positions the volume is
+  /// bicubic (C1, so that dV/dposition is continuous: mass conservation of a moving rotor), the
+  /// other features bilinear within the grid cell. Which force and torque coefficients to
+  /// interpolate (each costs as much as a fluid feature):
+  enum class Coefficients { none, outer_force, all };
+  At at(int k, double shaft_angle_deg, double dx_m = 0, double dy_m = 0, Coefficients coefficients = Coefficients::none) const;
 
 private:
   struct Impl;

@@ -23,11 +23,12 @@ void require(bool ok, const std::string& what) {
 
 // The pump as an ODE system. State: chamber pressures, the suction port pressure, with
 // micro-motion the outer-rotor centre (m, from the bore centre), the delivery port pressure
-// (Pa, absolute), with a delivery line its states (DeliveryLine), then four running integrals
-// for the cycle means: mass from the suction boundary, mass to the delivery boundary, mass
-// through the lateral gap (kg), and the time integral of the delivery port pressure (Pa s).
-// The ports, the rotor centre and the line's first states sit next to the chambers so that the
-// Newton matrix of a long line can be banded (the integrals feed nothing back).
+// (Pa, absolute), four running integrals for the cycle means: mass from the suction boundary,
+// mass to the delivery boundary, mass through the lateral gap (kg), and the time integral of
+// the delivery port pressure (Pa s); then, with a delivery line, its states (DeliveryLine).
+// Everything that couples to the chambers sits next to them so that the Newton matrix of a
+// long line can be banded; the integrals must be inside the band too, or the Newton iteration
+// would leave them errors of the order of its tolerance at every step (mass balance 5e-4).
 class PumpOde : public OdeSystem {
 public:
   PumpOde(const GeometryModel& g, const ModelParameters& m, const OperatingPoint& op)
@@ -44,12 +45,12 @@ public:
     motion_ = m.micro_motion;
     x_index_ = zo_ + 1;
     delivery_index_ = x_index_ + (motion_ ? 2 : 0);
-    line_index_ = delivery_index_ + 1;
-    integral_index_ = line_index_ + (line_ ? line_->size() : 0);
+    integral_index_ = delivery_index_ + 1;
+    line_index_ = integral_index_ + 4;
     range_ = g.position_range_m();
   }
 
-  std::size_t size() const override { return integral_index_ + 4; }
+  std::size_t size() const override { return line_index_ + (line_ ? line_->size() : 0); }
   std::size_t suction_index() const { return zo_; }
   std::size_t delivery_index() const { return delivery_index_; }
   std::size_t position_index() const { return x_index_; }
@@ -61,8 +62,10 @@ public:
   double angle_at(double t) const { return degrees_per_s_ * t; }
   double outer_speed() const { return omega_ * geometry_.inner_teeth() / zo_; }
   const Fluid& fluid() const { return fluid_; }
-  /// Half-bandwidth of the coupled states (the delivery port sees chamber 0), 0 for dense.
-  long band() const { return line_ ? static_cast<long>(delivery_index_) : 0; }
+  /// Half-bandwidth of the coupled states (the last integral sees chamber 0), 0 for dense.
+  /// Only the orifice flow at the line's far end stays outside the band: its integral's
+  /// Newton row misses that one coupling, which costs convergence speed, not accuracy.
+  long band() const { return line_ ? static_cast<long>(integral_index_ + 3) : 0; }
 
   // Orifice, paper eq. (4), with Cd = cd_max tanh(2 lambda / lambda_crit): the flow number
   // lambda = D_H / nu sqrt(2 |dp| / rho) makes the flow laminar (linear in dp) near dp = 0, so
@@ -232,7 +235,7 @@ public:
     if (i == delivery_index()) return "p_delivery_port";
     if (motion_ && i == x_index_) return "outer_centre_x";
     if (motion_ && i == x_index_ + 1) return "outer_centre_y";
-    if (line_ && i >= line_index_ && i < integral_index_) return line_->component_name(i - line_index_);
+    if (line_ && i >= line_index_) return line_->component_name(i - line_index_);
     return fmt::format("integral{}", i - integral_index_);
   }
 
@@ -320,11 +323,11 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   if (const DeliveryLine* line = ode.line())
     for (std::size_t i = 0; i < line->size(); ++i) {
       const std::size_t part = i % DeliveryLine::states_per_segment;
-      // The line's waves need not be resolved as finely as the chambers' compression: 10 Pa on
-      // its pressures (1e-4 bar against ripples of tenths of a bar), 1e-4 of the mean flow,
+      // The line needs not be resolved as finely as the chambers: 1 Pa on
+      // its pressures (its stored volume enters the mass balance), 1e-4 of the mean flow,
       // 1 mm/s on the friction states (velocities of the order of 1 m/s times Trikha's m_j).
       io.absolute_tolerance[ode.line_index() + i] = part == 0 ? 1e-4 * std::max(q_theoretical, 1e-9)
-                                                    : part == 4 ? 10.0
+                                                    : part == 4 ? 1.0
                                                                 : 1e-3;
     }
   const double mass_per_cycle = std::max(q_theoretical * cycle_s * fluid.density(1e5), 1e-12);

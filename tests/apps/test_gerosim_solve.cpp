@@ -103,3 +103,80 @@ TEST(GerosimSolve, SweepRecordsFailedPointsAndStillWritesTheRest) {
   EXPECT_NE(j[0].at("error").get<std::string>().find("steady state"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "sweep.csv"));
 }
+
+namespace {
+// A micro-motion table: G78 over a 3 x 3 grid of outer-rotor positions, 180 angle steps.
+const fs::path& position_table() {
+  static const fs::path path = [] {
+    const fs::path dir = fs::temp_directory_path() / ("gerosim_solve_positions_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::ifstream in(std::string(gerosim::test::meshes_dir) + "/g78/g78_micro_motion.toml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (const char* file : {"g78_inner.stl", "g78_outer.stl", "g78_suction.txt", "g78_delivery.txt"}) {
+      const auto at = text.find(file);
+      text.replace(at, std::string(file).size(), std::string(gerosim::test::meshes_dir) + "/g78/" + file);
+    }
+    text.replace(text.find("[-0.02, -0.01, 0.0, 0.01, 0.02]"), 31, "[-0.02, 0.0, 0.02]");
+    text.replace(text.find("[-0.02, -0.01, 0.0, 0.01, 0.02]"), 31, "[-0.02, 0.0, 0.02]");
+    std::ofstream(dir / "case.toml") << text;
+    const fs::path p = dir / "table.gtb";
+    const auto r = run(gerosim::test::gerosim_geom, fmt::format("build {} -o {} --angle-steps 180", (dir / "case.toml").string(), p.string()));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_NE(r.err.find("x 9 positions"), std::string::npos) << r.err;
+    return p;
+  }();
+  return path;
+}
+}  // namespace
+
+TEST(GerosimSolve, RunReportsLoadsAndJournalBearingFigures) {
+  const fs::path out = fs::temp_directory_path() / ("gerosim_solve_loads_" + std::to_string(::getpid()));
+  const auto r = run(gerosim::test::gerosim_solve, fmt::format("run {} -c {} --json -o {}", table().string(), operating, out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  // 10 bar over 3.73 cm3/rev: 0.593 N m ideal.
+  EXPECT_NEAR(j.at("hydraulic_torque_Nm").get<double>(), 10e5 * 3.7285e-6 / (2 * 3.141592653589793), 0.05);
+  EXPECT_GT(j.at("shaft_bearing_load_max_N").get<double>(), 100.0);
+  ASSERT_TRUE(j.at("bearing").is_object());
+  EXPECT_GT(j.at("bearing").at("min_film_thickness_um").get<double>(), 0.0);
+  EXPECT_LT(j.at("bearing").at("max_eccentricity_ratio").get<double>(), 1.0);
+  EXPECT_TRUE(j.at("line").is_null());
+  for (const char* f : {"loads.svg", "orbit.svg"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+}
+
+TEST(GerosimSolve, MicroMotionComparesWithTheFixedNominalPosition) {
+  const fs::path out = fs::temp_directory_path() / ("gerosim_solve_motion_" + std::to_string(::getpid()));
+  const auto r = run(gerosim::test::gerosim_solve,
+                     fmt::format("run {} -c {} --micro-motion --json -o {}", position_table().string(), operating, out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("bearing").at("micro_motion").get<bool>());
+  EXPECT_LT(j.at("bearing").at("orbit_max_displacement_um").get<double>(), 20.0);
+  ASSERT_TRUE(j.at("fixed_nominal_position").is_object());
+  EXPECT_NE(j.at("fixed_nominal_position").at("volumetric_efficiency").get<double>(), j.at("volumetric_efficiency").get<double>());
+  // A fixed-position table cannot move.
+  const auto bad = run(gerosim::test::gerosim_solve, fmt::format("run {} -c {} --micro-motion", table().string(), operating));
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_NE(bad.err.find("[positions]"), std::string::npos) << bad.err;
+}
+
+TEST(GerosimSolve, RippleCommandGivesTheSensorRippleForEachSpeed) {
+  const fs::path out = fs::temp_directory_path() / ("gerosim_solve_ripple_" + std::to_string(::getpid()));
+  const std::string ripple = std::string(gerosim::test::meshes_dir) + "/g78/g78_ripple.toml";
+  const auto r = run(gerosim::test::gerosim_solve, fmt::format("ripple {} -c {} -o {}", table().string(), ripple, out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"ripple_sensor.svg", "ripple_sensor.csv", "ripple_sensor.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  std::ifstream in(out / "ripple_sensor.json");
+  const auto j = nlohmann::json::parse(in);
+  ASSERT_EQ(j.size(), 3u);  // 300, 400, 500 rpm
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(j[i].at("status"), "ok");
+    EXPECT_NEAR(j[i].at("ripple_frequency_hz").get<double>(), 7 * j[i].at("speed_rpm").get<double>() / 60, 1e-6);
+  }
+  // More flow through one orifice: more pressure.
+  EXPECT_GT(j[2].at("sensor_pressure_mean_bar").get<double>(), j[0].at("sensor_pressure_mean_bar").get<double>());
+  // A fixed delivery pressure cannot feed a line that ends at an orifice.
+  const auto bad = run(gerosim::test::gerosim_solve, fmt::format("run {} -c {} --line", table().string(), operating));
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_NE(bad.err.find("[line]"), std::string::npos) << bad.err;
+}

@@ -163,6 +163,9 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
           {"min_chamber_pressure_bar", r.min_chamber_pressure_bar},
           {"cavitation_fraction", r.cavitation_fraction},
           {"delivery_pressure_mean_bar", r.delivery_pressure_mean_bar},
+          {"hydraulic_torque_Nm", r.forces ? r.hydraulic_torque_mean_Nm : std::nan("")},
+          {"shaft_bearing_load_max_N", r.forces ? r.shaft_bearing_load_max_N : std::nan("")},
+          {"min_film_thickness_um", r.bearing ? r.min_film_thickness_um : std::nan("")},
       };
       for (const auto& [name, value] : results) {
         const std::string key = std::string(name) + "@" + lp.label;

@@ -41,7 +41,8 @@ const std::vector<std::string> geometric_outputs = {"displacement_cm3", "min_tip
 const std::vector<std::string> point_outputs = {
     "delivery_flow_lpm",  "theoretical_flow_lpm", "leakage_flow_lpm",        "lateral_leakage_lpm",
     "volumetric_efficiency", "ripple_pp_bar",     "flow_ripple_pp_lpm",       "min_chamber_pressure_bar",
-    "cavitation_fraction", "delivery_pressure_mean_bar"};
+    "cavitation_fraction", "delivery_pressure_mean_bar", "hydraulic_torque_Nm", "shaft_bearing_load_max_N",
+    "min_film_thickness_um"};
 
 double generator_value(const geometry::GerotorParameters& g, const std::string& field) {
   if (field == "eccentricity_mm") return g.eccentricity_mm;
@@ -278,6 +279,8 @@ Study load_study(const fs::path& path) {
       o.fail(o.table().get("name"), fmt::format("output '{}' is not known: expected one of {}", spec.name, join(known_output_names())));
     if (o.has("lower")) spec.lower = o.number("lower", std::nullopt);
     if (o.has("upper")) spec.upper = o.number("upper", std::nullopt);
+    if (spec.name == "min_film_thickness_um" && !s.base_operating.model.bearing)
+      o.fail(o.table().get("name"), fmt::format("min_film_thickness_um needs the journal bearing: add [bearing] to {}", operating_path.string()));
     if (spec.lower && spec.upper && *spec.lower >= *spec.upper)
       o.fail(o.table().get("upper"), fmt::format("upper = {} must be above lower = {}", *spec.upper, *spec.lower));
     for (const OutputSpec& other : s.outputs)

@@ -292,11 +292,23 @@ Vec JournalBearing::steady_position(const Vec& film_force, double omega, double 
   if (norm(steady(hi)) < load)
     throw NumericalError(fmt::format("journal bearing: a steady film carries at most {:.1f} N at eps = {:.2f}, the load is {:.1f} N",
                                      norm(steady(hi)), hi, load));
-  for (int it = 0; it < 80 && hi - lo > 1e-12; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (norm(steady(mid)) < load ? lo : hi) = mid;
+  // |F| grows monotonically with eps: Illinois regula falsi on g = |F| - load.
+  double g_lo = -load, g_hi = norm(steady(hi)) - load, eps = hi;
+  int side = 0;
+  for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
+    eps = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
+    const double g = norm(steady(eps)) - load;
+    if (std::abs(g) <= 1e-10 * load) break;
+    if (g < 0) {
+      lo = eps, g_lo = g;
+      if (side == +1) g_hi /= 2;
+      side = +1;
+    } else {
+      hi = eps, g_hi = g;
+      if (side == -1) g_lo /= 2;
+      side = -1;
+    }
   }
-  const double eps = 0.5 * (lo + hi);
   const Vec f = steady(eps);  // at theta_e = 0; rotate so that it points along the wanted force
   const double turn = std::atan2(film_force[1], film_force[0]) - std::atan2(f[1], f[0]);
   return rotate({eps * p_.clearance_m, 0}, turn);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gerosim/core/error.hpp"
+#include "interpolation.hpp"
 
 namespace gerosim::solver {
 
@@ -75,31 +76,6 @@ Vec squeeze_integral(double length_over_diameter, double eps, double beta, std::
   return f;
 }
 
-// Catmull-Rom weights on a non-uniform axis (one-sided slopes at the ends): value weights w
-// and derivative weights dw for nodes first .. first + 3 (clamped).
-void cubic_weights(const std::vector<double>& axis, double x, int& first, double w[4], double dw[4]) {
-  const int n = static_cast<int>(axis.size());
-  int i = static_cast<int>(std::upper_bound(axis.begin(), axis.end(), x) - axis.begin()) - 1;
-  i = std::clamp(i, 0, n - 2);
-  const double h = axis[i + 1] - axis[i], s = std::clamp((x - axis[i]) / h, 0.0, 1.0);
-  const double h00 = 2 * s * s * s - 3 * s * s + 1, h10 = s * s * s - 2 * s * s + s, h01 = 1 - h00, h11 = s * s * s - s * s;
-  const double d00 = (6 * s * s - 6 * s) / h, d10 = (3 * s * s - 4 * s + 1) / h, d01 = -d00, d11 = (3 * s * s - 2 * s) / h;
-  first = i - 1;
-  for (int k = 0; k < 4; ++k) w[k] = dw[k] = 0;
-  auto add = [&](int node, double value_weight, double derivative_weight) {
-    w[node - first] += value_weight, dw[node - first] += derivative_weight;
-  };
-  add(i, h00, d00), add(i + 1, h01, d01);
-  // slope at node i: (f[i+1] - f[i-1]) / (x[i+1] - x[i-1]), or one-sided at the start
-  auto slope = [&](int node, double a, double b) {
-    const int lo = std::max(node - 1, 0), hi = std::min(node + 1, n - 1);
-    const double span = axis[hi] - axis[lo];
-    add(hi, a / span, b / span), add(lo, -a / span, -b / span);
-  };
-  slope(i, h * h10, h * d10);
-  slope(i + 1, h * h11, h * d11);
-}
-
 }  // namespace
 
 struct JournalBearing::Table {
@@ -110,9 +86,9 @@ struct JournalBearing::Table {
 
   // f at (eps, beta): Catmull-Rom in eps, periodic Catmull-Rom in beta.
   Vec at(double e, double beta) const {
-    int first;
-    double w[4], dw[4];
-    cubic_weights(eps, e, first, w, dw);
+    const AxisWeights weights = axis_weights(eps, e);
+    const int first = weights.first;
+    const double* w = weights.w;
     const double x = wrap(beta) < 0 ? wrap(beta) + 2 * pi : wrap(beta);
     const double step = 2 * pi / betas, u = x / step;
     const int j = static_cast<int>(std::floor(u)) % betas;

@@ -246,3 +246,52 @@ name = "displacement_cm3"
   for (const char* f : {"results.csv", "results.json", "summary.json", "histograms.svg", "tornado.svg", "scatter.svg"})
     EXPECT_TRUE(fs::exists(dir / "out" / f)) << f;
 }
+
+TEST(StudyOnAParametricPump, GeneratorParametersHaveTheirKnownEffects) {
+  // A parametric G78: the tip clearance sets the uniform radial gap, the width scales the
+  // displacement. One-at-a-time at the tolerance limits.
+  const fs::path dir = temp_folder("generator");
+  std::ofstream(dir / "case.toml") << R"([generator]
+inner_teeth = 7
+eccentricity_mm = 2.0
+arc_radius_mm = 6.0
+arc_centre_radius_mm = 21.0
+root_radius_mm = 20.0
+width_mm = 10.0
+tip_clearance_mm = 0.03
+resolution_mm = 0.2
+[grid]
+angle_steps = 96
+)";
+  std::ofstream(dir / "study.toml") << fmt::format(R"(case = "case.toml"
+operating = "{}/g78/g78_operating.toml"
+[sampling]
+method = "one_at_a_time"
+[[parameters]]
+name = "generator.tip_clearance_mm"
+distribution = "uniform"
+tolerance = 0.01
+[[parameters]]
+name = "generator.width_mm"
+distribution = "uniform"
+tolerance = 1.0
+[[outputs]]
+name = "min_tip_gap_um"
+[[outputs]]
+name = "displacement_cm3"
+)", gerosim::test::meshes_dir);
+  const Study study = load_study(dir / "study.toml");
+  ASSERT_EQ(study.samples, 5);
+  const Sampler sampler(study);
+  std::vector<SampleOutcome> o;
+  for (int i = 0; i < 5; ++i) {
+    o.push_back(evaluate_sample(study, i, sampler.values(i)));
+    ASSERT_EQ(o.back().status, SampleStatus::ok) << i << ": " << o.back().reason;
+  }
+  // Sample 1/2: clearance 20/40 um; 3/4: width 9/11 mm. Outputs: [min_tip_gap_um, displacement_cm3].
+  EXPECT_NEAR(o[0].outputs[0], 30.0, 1.0);
+  EXPECT_NEAR(o[1].outputs[0], 20.0, 1.0);
+  EXPECT_NEAR(o[2].outputs[0], 40.0, 1.0);
+  EXPECT_NEAR(o[3].outputs[1] / o[0].outputs[1], 0.9, 1e-9);
+  EXPECT_NEAR(o[4].outputs[1] / o[0].outputs[1], 1.1, 1e-9);
+}

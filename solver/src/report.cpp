@@ -46,7 +46,7 @@ json summary(const Result& r, const GeometryModel& g, const Result* fixed = null
           {"ripple_pp_bar", r.ripple_pp_bar},
           {"flow_ripple_pp_lpm", r.flow_ripple_pp_lpm},
           {"ripple_frequency_hz", r.ripple_frequency_hz},
-          {"spectrum_of", r.point.load_orifice_area_m2 ? "delivery_pressure_bar" : "delivery_flow_lpm"},
+          {"spectrum_of", !r.point.load_orifice_area_m2 ? "delivery_flow_lpm" : r.line ? "sensor_pressure_bar" : "delivery_pressure_bar"},
           {"spectrum", spectrum},
           {"min_chamber_pressure_bar", r.min_chamber_pressure_bar},
           {"cavitation_fraction", r.cavitation_fraction},

@@ -139,7 +139,7 @@ TEST(GerosimStackup, TwoMpiRanksGiveIdenticalResults) {
   if (std::string(gerosim::test::mpiexec).empty()) GTEST_SKIP() << "built without MPI";
   const fs::path out = folder() / "mpi";
   const RunResult r = gerosim::test::run_binary(
-      fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader,tcp {} --oversubscribe -n 2",
+      fmt::format("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader,tcp OMPI_MCA_btl_vader_single_copy_mechanism=none {} --oversubscribe -n 2",
                   gerosim::test::mpiexec),
       fmt::format("{} run {} -j 1 -o {}", gerosim::test::gerosim_stackup, study().string(), out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.out << r.err;

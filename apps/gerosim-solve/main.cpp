@@ -53,6 +53,25 @@ struct Common {
   }
 };
 
+// Every point on all cores. A point that cannot be solved is recorded with its error; the
+// others still run.
+std::vector<Result> solve_all(const GeometryModel& geometry, const SolverCase& c, const std::vector<OperatingPoint>& points,
+                              int threads, const char* what) {
+  std::vector<Result> results(points.size());
+  parallel_for(
+      static_cast<int>(points.size()), threads,
+      [&](int i) {
+        try {
+          results[i] = solve(geometry, c.model, points[i], c.options);
+        } catch (const NumericalError& e) {
+          results[i].point = points[i];
+          results[i].failure = e.what();
+        }
+      },
+      [what](int done, int total) { print_progress(what, done, total); });
+  return results;
+}
+
 void apply_delivery(OperatingPoint& p, std::optional<double> pressure_bar, std::optional<double> orifice_mm2) {
   if (pressure_bar && orifice_mm2) throw InputError("give --delivery-pressure-bar or --load-orifice-mm2, not both");
   if (pressure_bar) p.delivery_pressure_Pa = (1 + *pressure_bar) * 1e5, p.load_orifice_area_m2.reset();
@@ -166,19 +185,7 @@ public:
     }
     for (const auto& p : points) p.check();
     const GeometryModel geometry(table::read_table(*c.table));
-    std::vector<Result> results(points.size());
-    // A point that cannot be solved is recorded with its error; the others still run.
-    parallel_for(
-        static_cast<int>(points.size()), common_.threads,
-        [&](int i) {
-          try {
-            results[i] = solve(geometry, c.model, points[i], c.options);
-          } catch (const NumericalError& e) {
-            results[i].point = points[i];
-            results[i].failure = e.what();
-          }
-        },
-        [](int done, int total) { print_progress("sweep", done, total); });
+    const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "sweep");
     if (json_) {
       std::cout << "[";
       for (std::size_t i = 0; i < results.size(); ++i) std::cout << (i ? ",\n" : "\n") << result_json(results[i], geometry);
@@ -232,20 +239,12 @@ public:
     const std::vector<double> speeds = speeds_.empty() ? c.sweep.speeds_rpm : speeds_;
     if (speeds.empty()) throw InputError("ripple: no speeds: give --speeds-rpm or [sweep] speeds_rpm");
     const GeometryModel geometry(table::read_table(*c.table));
-    std::vector<Result> results(speeds.size());
-    parallel_for(
-        static_cast<int>(speeds.size()), common_.threads,
-        [&](int i) {
-          OperatingPoint op = c.point;
-          op.speed_rpm = speeds[i];
-          try {
-            results[i] = solve(geometry, c.model, op, c.options);
-          } catch (const NumericalError& e) {
-            results[i].point = op;
-            results[i].failure = e.what();
-          }
-        },
-        [](int done, int total) { print_progress("ripple", done, total); });
+    std::vector<OperatingPoint> points;
+    for (double speed : speeds) {
+      points.push_back(c.point);
+      points.back().speed_rpm = speed;
+    }
+    const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "ripple");
     int failed = 0;
     for (const Result& r : results) {
       if (!r.failure.empty()) {

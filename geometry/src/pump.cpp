@@ -12,6 +12,7 @@
 
 #include "exact.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/roots.hpp"
 
 namespace gerosim::geometry {
 
@@ -31,30 +32,6 @@ std::optional<std::pair<Vec2, double>> circle_through(Vec2 a, Vec2 b, Vec2 c) {
   if (!(std::abs(d) > 1e-12 * norm(ab) * norm(ac))) return std::nullopt;
   const Vec2 centre = a + Vec2{(ac.y * norm2(ab) - ab.y * norm2(ac)) / d, (ab.x * norm2(ac) - ac.x * norm2(ab)) / d};
   return std::make_pair(centre, norm(a - centre));
-}
-
-// Illinois regula falsi on a bracket [a, b] whose ends have values of opposite signs:
-// superlinear, and it never leaves the bracket. Stops when |f| <= f_tolerance or the bracket is
-// narrower than x_tolerance, and returns the last secant point.
-template <class F>
-double illinois_root(F&& f, double a, double fa, double b, double fb, double x_tolerance, double f_tolerance,
-                     int max_iterations) {
-  int side = 0;
-  for (int it = 0; it < max_iterations && std::abs(b - a) > x_tolerance; ++it) {
-    const double c = (a * fb - b * fa) / (fb - fa);
-    const double fc = f(c);
-    if (std::abs(fc) <= f_tolerance) return c;
-    if ((fc > 0) == (fb > 0)) {
-      b = c, fb = fc;
-      if (side == -1) fa /= 2;
-      side = -1;
-    } else {
-      a = c, fa = fc;
-      if (side == +1) fb /= 2;
-      side = +1;
-    }
-  }
-  return (a * fb - b * fa) / (fb - fa);
 }
 
 double wrap_angle(double a) {  // to [-pi, pi)

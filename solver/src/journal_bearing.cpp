@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/roots.hpp"
 #include "interpolation.hpp"
 
 namespace gerosim::solver {
@@ -214,26 +215,8 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, 
     previous = g;
   }
   if (!found) throw NumericalError(fmt::format("journal bearing: no squeeze direction carries a load at eps = {:.3f}", eps));
-  // Illinois regula falsi on the bracket: the mismatch is smooth in beta.
-  double g_hi = mismatch(hi);
-  int side = 0;
-  for (int it = 0; it < 60 && hi - lo > 1e-12; ++it) {
-    const double mid = (lo * g_hi - hi * g_lo) / (g_hi - g_lo), g = mismatch(mid);
-    if (std::abs(g) < 1e-13) {
-      lo = hi = mid;
-      break;
-    }
-    if ((g > 0) == (g_lo > 0)) {
-      lo = mid, g_lo = g;
-      if (side == +1) g_hi /= 2;
-      side = +1;
-    } else {
-      hi = mid, g_hi = g;
-      if (side == -1) g_lo /= 2;
-      side = -1;
-    }
-  }
-  const double beta = 0.5 * (lo + hi);
+  // The mismatch is smooth in beta: regula falsi on the bracket.
+  const double beta = illinois_root(mismatch, lo, g_lo, hi, mismatch(hi), 1e-12, 1e-13, 60);
   if (beta_hint) *beta_hint = beta;
   const Vec f = table_->at(eps, beta);
   const double k = 6 * mu * std::pow(p_.radius_m, 3) * p_.width_m / std::pow(p_.clearance_m, 3);
@@ -264,27 +247,13 @@ Vec JournalBearing::steady_position(const Vec& film_force, double omega, double 
   const double load = norm(film_force);
   if (load == 0) return {0, 0};
   auto steady = [&](double eps) { return force({eps * p_.clearance_m, 0}, {0, 0}, omega, mu); };
-  double lo = 0, hi = max_eccentricity_ratio();
+  const double hi = max_eccentricity_ratio();
   if (norm(steady(hi)) < load)
     throw NumericalError(fmt::format("journal bearing: a steady film carries at most {:.1f} N at eps = {:.2f}, the load is {:.1f} N",
                                      norm(steady(hi)), hi, load));
-  // |F| grows monotonically with eps: Illinois regula falsi on g = |F| - load.
-  double g_lo = -load, g_hi = norm(steady(hi)) - load, eps = hi;
-  int side = 0;
-  for (int it = 0; it < 100 && hi - lo > 1e-12; ++it) {
-    eps = (lo * g_hi - hi * g_lo) / (g_hi - g_lo);
-    const double g = norm(steady(eps)) - load;
-    if (std::abs(g) <= 1e-10 * load) break;
-    if (g < 0) {
-      lo = eps, g_lo = g;
-      if (side == +1) g_hi /= 2;
-      side = +1;
-    } else {
-      hi = eps, g_hi = g;
-      if (side == -1) g_lo /= 2;
-      side = -1;
-    }
-  }
+  // |F| grows monotonically with eps.
+  const double eps = illinois_root([&](double x) { return norm(steady(x)) - load; }, 0.0, -load, hi,
+                                   norm(steady(hi)) - load, 1e-12, 1e-10 * load, 100);
   const Vec f = steady(eps);  // at theta_e = 0; rotate so that it points along the wanted force
   const double turn = std::atan2(film_force[1], film_force[0]) - std::atan2(f[1], f[0]);
   return rotate({eps * p_.clearance_m, 0}, turn);

@@ -114,13 +114,17 @@ TEST(GerosimStackup, OneAndTwoThreadsGiveIdenticalResults) {
 
 TEST(GerosimStackup, ResumesAfterKillMinusNineToIdenticalResults) {
   const fs::path out = folder() / "killed";
-  // Somewhere between the first and the last sample of a run as long as the reference one.
+  // At a random moment after the first sample is in the database (its progress line comes after
+  // the commit) and well before a run as long as the reference one would end.
   const double run_s = nlohmann::json::parse(slurp(reference() / "run.json"))["wall_time_s"].get<double>();
   std::random_device entropy;
-  const double delay_s = 0.1 + std::uniform_real_distribution<double>(0.15, 0.8)(entropy) * run_s;
-  SCOPED_TRACE(fmt::format("killed after {:.2f} s", delay_s));
-  const std::string script = fmt::format("{} run {} -j 1 -o {} >/dev/null 2>&1 & pid=$!; sleep {:.3f}; kill -9 $pid; wait $pid",
-                                         gerosim::test::gerosim_stackup, study().string(), out.string(), delay_s);
+  const double delay_s = std::uniform_real_distribution<double>(0.0, 0.5)(entropy) * run_s;
+  SCOPED_TRACE(fmt::format("killed {:.2f} s after the first sample", delay_s));
+  const fs::path log = folder() / "killed.log";
+  const std::string script = fmt::format(
+      "{} run {} -j 1 -o {} >/dev/null 2>{} & pid=$!; for i in $(seq 3000); do grep -q 'samples:' {} && break; sleep 0.02; done; "
+      "sleep {:.3f}; kill -9 $pid; wait $pid",
+      gerosim::test::gerosim_stackup, study().string(), out.string(), log.string(), log.string(), delay_s);
   std::system(script.c_str());
   ASSERT_TRUE(fs::exists(out / "results.sqlite"));
   const RunResult again = stackup(fmt::format("run {} -o {}", study().string(), out.string()));

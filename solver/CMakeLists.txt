@@ -6,7 +6,7 @@ add_library(gerosim::solver ALIAS gerosim_solver)
 target_include_directories(gerosim_solver PUBLIC include)
 target_link_libraries(gerosim_solver
   PUBLIC gerosim::core gerosim::table
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
           SUNDIALS::sunlinsoldense_shared
           SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared gerosim::plot fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 gerosim_warnings(gerosim_solver)

@@ -1,4 +1,4 @@
-#include <cvode/cvode.h>
+#include <cvodes/cvodes.h>
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
 #include <sunlinsol/sunlinsol_band.h>
@@ -18,12 +18,12 @@ namespace gerosim::solver {
 struct CvodeIntegrator::Impl {
   OdeSystem& system;
   SUNContext context = nullptr;
-  N_Vector y = nullptr, abstol = nullptr;
+  N_Vector y = nullptr, abstol = nullptr, quad = nullptr, quad_abstol = nullptr;
   SUNMatrix matrix = nullptr;
   SUNLinearSolver linear_solver = nullptr;
   void* cvode = nullptr;
   double t = 0;
-  std::vector<double> state;
+  std::vector<double> state, quadratures;
 
   explicit Impl(OdeSystem& s) : system(s) {}
   ~Impl() {
@@ -31,6 +31,8 @@ struct CvodeIntegrator::Impl {
     if (linear_solver) SUNLinSolFree(linear_solver);
     if (matrix) SUNMatDestroy(matrix);
     if (abstol) N_VDestroy(abstol);
+    if (quad) N_VDestroy(quad);
+    if (quad_abstol) N_VDestroy(quad_abstol);
     if (y) N_VDestroy(y);
     if (context) SUNContext_Free(&context);
   }
@@ -40,6 +42,15 @@ struct CvodeIntegrator::Impl {
     auto* self = static_cast<Impl*>(user);
     try {
       return self->system.rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+    } catch (...) {
+      return -1;
+    }
+  }
+
+  static int quadrature_rhs(realtype t, N_Vector y, N_Vector qdot, void* user) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      return self->system.quadrature_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot));
     } catch (...) {
       return -1;
     }
@@ -86,6 +97,20 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector
   if (options.max_step > 0) m.check(CVodeSetMaxStep(m.cvode, options.max_step), "CVodeSetMaxStep");
   m.check(CVodeSetMaxErrTestFails(m.cvode, 20), "CVodeSetMaxErrTestFails");
   m.check(CVodeSetMaxConvFails(m.cvode, 50), "CVodeSetMaxConvFails");
+  if (const auto nq = static_cast<sunindextype>(system.quadrature_size()); nq > 0) {
+    m.quad = N_VNew_Serial(nq, m.context);
+    m.quad_abstol = N_VNew_Serial(nq, m.context);
+    if (!m.quad || !m.quad_abstol) throw NumericalError("SUNDIALS could not allocate the quadrature vectors");
+    for (sunindextype i = 0; i < nq; ++i) {
+      NV_Ith_S(m.quad, i) = 0;
+      NV_Ith_S(m.quad_abstol, i) =
+          options.quadrature_absolute_tolerance.empty() ? 1e-3 : options.quadrature_absolute_tolerance.at(i);
+    }
+    m.check(CVodeQuadInit(m.cvode, &Impl::quadrature_rhs, m.quad), "CVodeQuadInit");
+    m.check(CVodeQuadSVtolerances(m.cvode, options.relative_tolerance, m.quad_abstol), "CVodeQuadSVtolerances");
+    m.check(CVodeSetQuadErrCon(m.cvode, SUNTRUE), "CVodeSetQuadErrCon");
+    m.quadratures.assign(static_cast<std::size_t>(nq), 0.0);
+  }
   m.t = t0;
   m.state = y0;
 }
@@ -99,6 +124,12 @@ const std::vector<double>& CvodeIntegrator::advance(double t_out) {
   const double* y = N_VGetArrayPointer(m.y);
   std::copy(y, y + m.state.size(), m.state.begin());
   m.t = t_reached;
+  if (m.quad && flag >= 0) {
+    realtype t_quad = 0;
+    m.check(CVodeGetQuad(m.cvode, &t_quad, m.quad), "CVodeGetQuad");
+    const double* q = N_VGetArrayPointer(m.quad);
+    std::copy(q, q + m.quadratures.size(), m.quadratures.begin());
+  }
   if (flag < 0) {
     // Name the components with the largest weighted local error estimates.
     std::string worst;
@@ -126,9 +157,15 @@ void CvodeIntegrator::reinitialize(double t, const std::vector<double>& y) {
   Impl& m = *impl_;
   std::copy(y.begin(), y.end(), N_VGetArrayPointer(m.y));
   m.check(CVodeReInit(m.cvode, t, m.y), "CVodeReInit");
+  if (m.quad) {
+    std::copy(m.quadratures.begin(), m.quadratures.end(), N_VGetArrayPointer(m.quad));
+    m.check(CVodeQuadReInit(m.cvode, m.quad), "CVodeQuadReInit");
+  }
   m.t = t;
   m.state = y;
 }
+
+const std::vector<double>& CvodeIntegrator::quadratures() const { return impl_->quadratures; }
 
 double CvodeIntegrator::time() const { return impl_->t; }
 

@@ -27,8 +27,9 @@ void require(bool ok, const std::string& what) {
 // mass to the delivery boundary, mass through the lateral gap (kg), and the time integral of
 // the delivery port pressure (Pa s); then, with a delivery line, its states (DeliveryLine).
 // Everything that couples to the chambers sits next to them so that the Newton matrix of a
-// long line can be banded; the integrals must be inside the band too, or the Newton iteration
-// would leave them errors of the order of its tolerance at every step (mass balance 5e-4).
+// long line can be banded. With a line the integrals are quadratures instead: kept as states
+// outside the band, the Newton iteration left them errors of the order of its tolerance at every
+// step (mass balance 5e-4), and inside it they widened the band from 11 to 15 (+50 % time).
 class PumpOde : public OdeSystem {
 public:
   PumpOde(const GeometryModel& g, const ModelParameters& m, const OperatingPoint& op)
@@ -45,8 +46,11 @@ public:
     motion_ = m.micro_motion;
     x_index_ = zo_ + 1;
     delivery_index_ = x_index_ + (motion_ ? 2 : 0);
+    // With a line the cycle-mean integrals are CVODES quadratures (outside the Newton matrix,
+    // which is then banded); without one they are states of the dense system.
+    quadratures_ = line_.has_value();
     integral_index_ = delivery_index_ + 1;
-    line_index_ = integral_index_ + 4;
+    line_index_ = integral_index_ + (quadratures_ ? 0 : 4);
     range_ = g.position_range_m();
   }
 
@@ -62,10 +66,27 @@ public:
   double angle_at(double t) const { return degrees_per_s_ * t; }
   double outer_speed() const { return omega_ * geometry_.inner_teeth() / zo_; }
   const Fluid& fluid() const { return fluid_; }
-  /// Half-bandwidth of the coupled states (the last integral sees chamber 0), 0 for dense.
-  /// Only the orifice flow at the line's far end stays outside the band: its integral's
-  /// Newton row misses that one coupling, which costs convergence speed, not accuracy.
-  long band() const { return line_ ? static_cast<long>(integral_index_ + 3) : 0; }
+  /// Half-bandwidth of the coupled states (the delivery port sees chamber 0), 0 for dense.
+  long band() const { return line_ ? static_cast<long>(delivery_index_) : 0; }
+  std::size_t quadrature_size() const override { return quadratures_ ? 4 : 0; }
+  int quadrature_rhs(double t, const double* y, double* qdot) override {
+    try {
+      const Flows f = evaluate(t, y, nullptr);
+      qdot[0] = f.from_suction_boundary, qdot[1] = f.to_delivery_boundary, qdot[2] = f.lateral, qdot[3] = y[delivery_index_];
+    } catch (const NumericalError& e) {
+      problem_ = e.what();
+      return 1;
+    }
+    return 0;
+  }
+  /// The four running integrals: from the state, or from the integrator's quadratures.
+  std::array<double, 4> integrals(const std::vector<double>& state, const CvodeIntegrator& integrator) const {
+    if (quadratures_) {
+      const auto& q = integrator.quadratures();
+      return {q[0], q[1], q[2], q[3]};
+    }
+    return {state[integral_index_], state[integral_index_ + 1], state[integral_index_ + 2], state[integral_index_ + 3]};
+  }
 
   // Orifice, paper eq. (4), with Cd = cd_max tanh(2 lambda / lambda_crit): the flow number
   // lambda = D_H / nu sqrt(2 |dp| / rho) makes the flow laminar (linear in dp) near dp = 0, so
@@ -184,10 +205,12 @@ public:
       ydot[delivery_index()] = point_.load_orifice_area_m2 ? port_rate(pd, model_.delivery_port_volume_m3, into_delivery_port) : 0;
       if (motion_) ydot[x_index_] = flows.centre_velocity[0], ydot[x_index_ + 1] = flows.centre_velocity[1];
       if (line_) line_->rhs(pd, line_outflow, y + line_index_, ydot + line_index_);
-      ydot[integral_index(0)] = flows.from_suction_boundary;
-      ydot[integral_index(1)] = flows.to_delivery_boundary;
-      ydot[integral_index(2)] = flows.lateral;
-      ydot[integral_index(3)] = pd;
+      if (!quadratures_) {
+        ydot[integral_index(0)] = flows.from_suction_boundary;
+        ydot[integral_index(1)] = flows.to_delivery_boundary;
+        ydot[integral_index(2)] = flows.lateral;
+        ydot[integral_index(3)] = pd;
+      }
     }
     return flows;
   }
@@ -248,7 +271,7 @@ private:
   double omega_ = 0, degrees_per_s_ = 0, lateral_conductance_ = 0, load_dh_ = 0, inlet_dh_ = 0;
   std::optional<JournalBearing> bearing_;
   std::optional<DeliveryLine> line_;
-  bool motion_ = false;
+  bool motion_ = false, quadratures_ = false;
   std::size_t x_index_ = 0, delivery_index_ = 0, line_index_ = 0, integral_index_ = 0;
   std::array<double, 4> range_{};
   mutable std::vector<GeometryModel::At> scratch_;
@@ -331,8 +354,12 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
                                                                 : 1e-3;
     }
   const double mass_per_cycle = std::max(q_theoretical * cycle_s * fluid.density(1e5), 1e-12);
-  for (int i = 0; i < 3; ++i) io.absolute_tolerance[ode.integral_index(i)] = 1e-8 * mass_per_cycle;
-  io.absolute_tolerance[ode.integral_index(3)] = 1e-6 * cycle_s * 1e5;
+  const std::array<double, 4> integral_tolerance = {1e-8 * mass_per_cycle, 1e-8 * mass_per_cycle, 1e-8 * mass_per_cycle,
+                                                     1e-6 * cycle_s * 1e5};
+  if (ode.quadrature_size() > 0)
+    io.quadrature_absolute_tolerance.assign(integral_tolerance.begin(), integral_tolerance.end());
+  else
+    for (int i = 0; i < 4; ++i) io.absolute_tolerance[ode.integral_index(i)] = integral_tolerance[static_cast<std::size_t>(i)];
   io.max_step = cycle_s / (4.0 * zo);  // never step over a port event
   CvodeIntegrator integrator(ode, 0.0, y, io);
 
@@ -376,7 +403,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   };
   bool converged = false;
   double mean_mass_in = 0, mean_mass_out = 0, mean_lateral = 0, mean_pd = 0;
-  std::vector<double> start = y;
+  std::array<double, 4> start = ode.integrals(y, integrator);
   for (int cycle = 0; cycle < options.max_cycles && !converged; ++cycle) {
     samples.clear();
     for (int i = 1; i <= options.samples_per_cycle; ++i) {
@@ -386,10 +413,11 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     }
     t = (cycle + 1) * cycle_s;
     std::vector<double> end = integrator.advance(t);
-    mean_mass_in = (end[ode.integral_index(0)] - start[ode.integral_index(0)]) / cycle_s;
-    mean_mass_out = (end[ode.integral_index(1)] - start[ode.integral_index(1)]) / cycle_s;
-    mean_lateral = (end[ode.integral_index(2)] - start[ode.integral_index(2)]) / cycle_s;
-    mean_pd = (end[ode.integral_index(3)] - start[ode.integral_index(3)]) / cycle_s;
+    const std::array<double, 4> integral = ode.integrals(end, integrator);
+    mean_mass_in = (integral[0] - start[0]) / cycle_s;
+    mean_mass_out = (integral[1] - start[1]) / cycle_s;
+    mean_lateral = (integral[2] - start[2]) / cycle_s;
+    mean_pd = (integral[3] - start[3]) / cycle_s;
     flow_history.push_back(mean_mass_out);
     pressure_history.push_back(mean_pd);
     r.cycles = cycle + 1;
@@ -424,7 +452,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
         }
       }
     }
-    start = end;
+    start = integral;
   }
   if (!converged)
     throw NumericalError(fmt::format("no periodic steady state after {} outer-rotor revolutions at {} rpm "

@@ -20,6 +20,10 @@ public:
   virtual std::string describe(double t, const std::vector<double>& y) const = 0;
   /// Name of state component i, for error messages.
   virtual std::string component_name(std::size_t i) const = 0;
+  /// Quadratures: integrals q' = g(t, y) that feed nothing back, integrated with error control
+  /// but outside the Newton iteration (CVODES quadratures). None by default.
+  virtual std::size_t quadrature_size() const { return 0; }
+  virtual int quadrature_rhs(double /*t*/, const double* /*y*/, double* /*qdot*/) { return 0; }
 };
 
 struct IntegratorOptions {
@@ -31,6 +35,7 @@ struct IntegratorOptions {
   /// difference quotients cost 2 w + 1 right-hand sides per Jacobian instead of one per state).
   /// Couplings outside the band are left out of the Newton matrix only, never of the model.
   long band_half_width = 0;
+  std::vector<double> quadrature_absolute_tolerance;  ///< per quadrature (the relative one is shared)
 };
 
 struct IntegratorStatistics {
@@ -49,8 +54,11 @@ public:
 
   /// Integrates to t_out (CV_NORMAL) and returns the state there. Throws NumericalError.
   const std::vector<double>& advance(double t_out);
-  /// Restarts at (t, y) with the same options (after a jump of the state).
+  /// Restarts at (t, y) with the same options (after a jump of the state); quadratures go on
+  /// from their current values.
   void reinitialize(double t, const std::vector<double>& y);
+  /// The quadratures at the time of the last advance() (empty if the system has none).
+  const std::vector<double>& quadratures() const;
   double time() const;
   IntegratorStatistics statistics() const;
 

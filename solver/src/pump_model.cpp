@@ -44,18 +44,50 @@ public:
     if (m.bearing && g.has_forces()) bearing_.emplace(*m.bearing);  // film figures need the rotor loads
     if (m.line) line_.emplace(*m.line, m.fluid);
     motion_ = m.micro_motion;
-    x_index_ = zo_ + 1;
-    delivery_index_ = x_index_ + (motion_ ? 2 : 0);
     // With a line the cycle-mean integrals are CVODES quadratures (outside the Newton matrix,
     // which is then banded); without one they are states of the dense system.
     quadratures_ = line_.has_value();
-    integral_index_ = delivery_index_ + 1;
-    line_index_ = integral_index_ + (quadratures_ ? 0 : 4);
+    const std::size_t hubs = 2 + (motion_ ? 2 : 0);  // suction, (centre x, y), delivery
+    chamber_index_.resize(static_cast<std::size_t>(zo_));
+    if (!line_) {  // dense: chambers first, in order
+      for (int k = 0; k < zo_; ++k) chamber_index_[static_cast<std::size_t>(k)] = static_cast<std::size_t>(k);
+      suction_index_ = zo_;
+    } else {
+      // Banded: the chambers zig-zag round the ring (0, z-1, 1, z-2, ...) so that ring
+      // neighbours sit close, half of them before and half after the ports and the rotor
+      // centre, which every chamber sees: half-bandwidth 7 with micro-motion instead of 11.
+      std::vector<int> zig;
+      for (int a = 0, b = zo_ - 1; a <= b; ++a, --b) {
+        zig.push_back(a);
+        if (a != b) zig.push_back(b);
+      }
+      const std::size_t half = zig.size() / 2;
+      for (std::size_t i = 0; i < zig.size(); ++i)
+        chamber_index_[static_cast<std::size_t>(zig[i])] = i < half ? i : i + hubs;
+      suction_index_ = half;
+    }
+    x_index_ = suction_index_ + 1;
+    delivery_index_ = x_index_ + (motion_ ? 2 : 0);
+    const std::size_t after_chambers = static_cast<std::size_t>(zo_) + hubs;
+    integral_index_ = line_ ? after_chambers : delivery_index_ + 1;
+    line_index_ = after_chambers + (quadratures_ ? 0 : 4);
+    if (line_) {  // the widest coupling: any chamber with a hub or a ring neighbour, the port with the line
+      for (int k = 0; k < zo_; ++k) {
+        const long c = static_cast<long>(chamber(k)), next = static_cast<long>(chamber((k + 1) % zo_));
+        band_ = std::max({band_, std::abs(c - static_cast<long>(suction_index_)), std::abs(c - static_cast<long>(delivery_index_)),
+                          std::abs(c - next)});
+        if (motion_) band_ = std::max({band_, std::abs(c - static_cast<long>(x_index_)), std::abs(c - static_cast<long>(x_index_ + 1))});
+      }
+      // The line's own rows reach one segment (flow to its end pressure); its first flow sees the port.
+      band_ = std::max({band_, static_cast<long>(DeliveryLine::states_per_segment - 1),
+                        static_cast<long>(line_index_ - delivery_index_)});
+    }
     range_ = g.position_range_m();
   }
 
   std::size_t size() const override { return line_index_ + (line_ ? line_->size() : 0); }
-  std::size_t suction_index() const { return zo_; }
+  std::size_t chamber(int k) const { return chamber_index_[static_cast<std::size_t>(k)]; }
+  std::size_t suction_index() const { return suction_index_; }
   std::size_t delivery_index() const { return delivery_index_; }
   std::size_t position_index() const { return x_index_; }
   std::size_t line_index() const { return line_index_; }
@@ -66,8 +98,8 @@ public:
   double angle_at(double t) const { return degrees_per_s_ * t; }
   double outer_speed() const { return omega_ * geometry_.inner_teeth() / zo_; }
   const Fluid& fluid() const { return fluid_; }
-  /// Half-bandwidth of the coupled states (the delivery port sees chamber 0), 0 for dense.
-  long band() const { return line_ ? static_cast<long>(delivery_index_) : 0; }
+  /// Half-bandwidth of the coupled states, 0 for a dense Newton matrix (no line).
+  long band() const { return band_; }
   std::size_t quadrature_size() const override { return quadratures_ ? 4 : 0; }
   int quadrature_rhs(double t, const double* y, double* qdot) override {
     try {
@@ -123,7 +155,7 @@ public:
     for (int k = 0; k < zo_; ++k) at[k] = geometry_.at(k, angle, flows.centre[0], flows.centre[1], coefficients);
     std::vector<double> net(zo_, 0.0);
     for (int k = 0; k < zo_; ++k) {
-      const double pk = y[k];
+      const double pk = y[chamber(k)];
       const double from_s = orifice(ps, pk, at[k].area_m2[0], at[k].dh_m[0], model_.cd_max);
       const double from_d = orifice(pd, pk, at[k].area_m2[1], at[k].dh_m[1], model_.cd_max);
       net[k] += from_s + from_d;
@@ -134,9 +166,10 @@ public:
         // mean of the two walls' speeds (docs/theory-solver.md derives it).
         const int next = (k + 1) % zo_;
         const double h = at[k].gap_height_m;
-        const double rho = fluid_.density(0.5 * (pk + y[next]));
+        const double p_next = y[chamber(next)];
+        const double rho = fluid_.density(0.5 * (pk + p_next));
         const double q = geometry_.width_m() *
-                         (h * h * h / (12 * fluid_.viscosity() * at[k].gap_length_m) * (pk - y[next]) +
+                         (h * h * h / (12 * fluid_.viscosity() * at[k].gap_length_m) * (pk - p_next) +
                           h * at[k].wall_speed_m_per_rad * omega_);
         net[k] -= rho * q;
         net[next] += rho * q;
@@ -189,12 +222,12 @@ public:
     if (ydot) {
       for (int k = 0; k < zo_; ++k) {
         double rho, drho;
-        fluid_.density_and_derivative(y[k], rho, drho);
+        fluid_.density_and_derivative(y[chamber(k)], rho, drho);
         double dv_dt = at[k].dvolume_dangle_m3_per_rad * omega_;
         if (motion_)
           dv_dt += at[k].dvolume_dposition_m2[0] * flows.centre_velocity[0] + at[k].dvolume_dposition_m2[1] * flows.centre_velocity[1];
         // Paper eq. (3): dp/dt = (sum of mass flows in - rho dV/dt) / (V drho/dp).
-        ydot[k] = (net[k] - rho * dv_dt) / (at[k].volume_m3 * drho);
+        ydot[chamber(k)] = (net[k] - rho * dv_dt) / (at[k].volume_m3 * drho);
       }
       auto port_rate = [&](double p, double volume, double inflow) {
         double rho, drho;
@@ -216,9 +249,9 @@ public:
   }
 
   int rhs(double t, const double* y, double* ydot) override {
-    for (std::size_t i = 0; i < zo_ + 1u; ++i)
-      if (!(y[i] > 0) || !std::isfinite(y[i])) return 1;  // recoverable: CVODE retries smaller
-    if (!(y[delivery_index_] > 0)) return 1;
+    for (int k = 0; k < zo_; ++k)
+      if (!(y[chamber(k)] > 0) || !std::isfinite(y[chamber(k)])) return 1;  // recoverable: CVODE retries smaller
+    if (!(y[suction_index_] > 0) || !(y[delivery_index_] > 0)) return 1;
     if (motion_ && !inside_grid(y[x_index_], y[x_index_ + 1])) {
       problem_ = fmt::format("the outer-rotor centre reached ({:.2f}, {:.2f}) um, outside the table's position grid "
                              "[{:.1f}, {:.1f}] x [{:.1f}, {:.1f}] um: widen [positions] in the case",
@@ -244,7 +277,7 @@ public:
 
   std::string describe(double t, const std::vector<double>& y) const override {
     std::string pressures;
-    for (int k = 0; k < zo_; ++k) pressures += fmt::format("{}{:.4g}", k ? ", " : "", y[k] / 1e5);
+    for (int k = 0; k < zo_; ++k) pressures += fmt::format("{}{:.4g}", k ? ", " : "", y[chamber(k)] / 1e5);
     std::string text = fmt::format("t = {:.6g} s (shaft angle {:.3f} deg, {:.0f} rpm), chamber pressures [{}] bar abs, "
                                    "suction port {:.4g}, delivery port {:.4g} bar abs",
                                    t, angle_at(t), point_.speed_rpm, pressures, y[suction_index()] / 1e5, y[delivery_index()] / 1e5);
@@ -253,7 +286,8 @@ public:
     return text;
   }
   std::string component_name(std::size_t i) const override {
-    if (i < static_cast<std::size_t>(zo_)) return fmt::format("p_DC{}", i);
+    for (int k = 0; k < zo_; ++k)
+      if (i == chamber(k)) return fmt::format("p_DC{}", k);
     if (i == suction_index()) return "p_suction_port";
     if (i == delivery_index()) return "p_delivery_port";
     if (motion_ && i == x_index_) return "outer_centre_x";
@@ -272,7 +306,9 @@ private:
   std::optional<JournalBearing> bearing_;
   std::optional<DeliveryLine> line_;
   bool motion_ = false, quadratures_ = false;
-  std::size_t x_index_ = 0, delivery_index_ = 0, line_index_ = 0, integral_index_ = 0;
+  std::vector<std::size_t> chamber_index_;  // state index of each chamber's pressure
+  long band_ = 0;
+  std::size_t suction_index_ = 0, x_index_ = 0, delivery_index_ = 0, line_index_ = 0, integral_index_ = 0;
   std::array<double, 4> range_{};
   mutable std::vector<GeometryModel::At> scratch_;
   mutable std::string problem_;
@@ -324,7 +360,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   const Fluid& fluid = ode.fluid();
 
   std::vector<double> y(ode.size(), 0.0);
-  for (int k = 0; k < zo; ++k) y[k] = point.suction_pressure_Pa;
+  for (int k = 0; k < zo; ++k) y[ode.chamber(k)] = point.suction_pressure_Pa;
   y[ode.suction_index()] = point.suction_pressure_Pa;
   if (point.delivery_pressure_Pa) {
     y[ode.delivery_index()] = *point.delivery_pressure_Pa;
@@ -374,7 +410,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     s.time_s = time;
     s.shaft_angle_deg = ode.angle_at(time);
     for (int k = 0; k < zo; ++k) {
-      s.chamber_pressure_Pa.push_back(state[k]);
+      s.chamber_pressure_Pa.push_back(state[ode.chamber(k)]);
       s.chamber_volume_m3.push_back(geometry.at(k, s.shaft_angle_deg).volume_m3);
     }
     s.suction_port_pressure_Pa = state[ode.suction_index()];

@@ -120,7 +120,9 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
   std::size_t labelled = 0;
   for (const Series& s : chart.series) labelled += !s.label.empty();
   if (labelled > 1) {
-    const double width = 160, height = 15.0 * static_cast<double>(labelled) + 8;
+    std::size_t longest = 0;
+    for (const Series& s : chart.series) longest = std::max(longest, s.label.size());
+    const double width = std::max(160.0, 6.6 * static_cast<double>(longest) + 34), height = 15.0 * static_cast<double>(labelled) + 8;
     svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" fill-opacity="0.85" stroke="#ccc"/>)" "\n",
                        right - width - 6, top + 4, width, height);
     std::size_t row = 0;

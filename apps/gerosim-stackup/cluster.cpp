@@ -41,9 +41,9 @@ Cluster::Cluster(int&, char**&) {
 Cluster::~Cluster() = default;
 void Cluster::abort(int) const {}
 
-void Cluster::run(const stackup::Study& study, std::vector<int> todo, const stackup::RunOptions& options,
+void Cluster::run(const stackup::Study& study, std::vector<int> remaining, const stackup::RunOptions& options,
                   stackup::ResultStore* store, const std::function<void(const stackup::SampleOutcome&)>& recorded) const {
-  stackup::run_samples(study, todo, options, [&](const stackup::SampleOutcome& o) {
+  stackup::run_samples(study, remaining, options, [&](const stackup::SampleOutcome& o) {
     store->record(o, "rank 0");
     recorded(o);
   });
@@ -108,25 +108,25 @@ void Cluster::abort(int exit_code) const {
   if (mpi_ && size_ > 1) MPI_Abort(MPI_COMM_WORLD, exit_code);
 }
 
-void Cluster::run(const stackup::Study& study, std::vector<int> todo, const stackup::RunOptions& options,
+void Cluster::run(const stackup::Study& study, std::vector<int> remaining, const stackup::RunOptions& options,
                   stackup::ResultStore* store, const std::function<void(const stackup::SampleOutcome&)>& recorded) const {
   const std::string me = fmt::format("rank {}", rank_);
   if (!mpi_ || size_ == 1) {
-    stackup::run_samples(study, todo, options, [&](const stackup::SampleOutcome& o) {
+    stackup::run_samples(study, remaining, options, [&](const stackup::SampleOutcome& o) {
       store->record(o, me);
       recorded(o);
     });
     return;
   }
   // Rank 0 knows what is left (it owns the database) and tells the others.
-  int count = static_cast<int>(todo.size());
+  int count = static_cast<int>(remaining.size());
   MPI_Bcast(&count, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  todo.resize(static_cast<std::size_t>(count));
-  if (count > 0) MPI_Bcast(todo.data(), count, MPI_INT, 0, MPI_COMM_WORLD);
+  remaining.resize(static_cast<std::size_t>(count));
+  if (count > 0) MPI_Bcast(remaining.data(), count, MPI_INT, 0, MPI_COMM_WORLD);
   // Rank r takes every size-th sample: samples cost about the same, and the share is known to
   // every rank without messages.
   std::vector<int> mine;
-  for (int k = rank_; k < count; k += size_) mine.push_back(todo[static_cast<std::size_t>(k)]);
+  for (int k = rank_; k < count; k += size_) mine.push_back(remaining[static_cast<std::size_t>(k)]);
   std::mutex mpi;  // MPI_THREAD_SERIALIZED: one MPI call at a time
 
   if (rank_ != 0) {

@@ -19,10 +19,10 @@ public:
   /// Ends every rank at once after an error on one of them (MPI_Abort); no-op for one rank.
   void abort(int exit_code) const;
 
-  /// Shares `todo` (meaningful on rank 0, sent to the others) between the ranks, each running
+  /// Shares `remaining` (meaningful on rank 0, sent to the others) between the ranks, each running
   /// its share on `options.threads` threads. Rank 0 records every outcome in `store` (null on
   /// the other ranks) and calls `recorded` after each. Returns when all samples are recorded.
-  void run(const stackup::Study& study, std::vector<int> todo, const stackup::RunOptions& options,
+  void run(const stackup::Study& study, std::vector<int> remaining, const stackup::RunOptions& options,
            stackup::ResultStore* store, const std::function<void(const stackup::SampleOutcome&)>& recorded) const;
 
 private:

@@ -64,7 +64,7 @@ public:
     const Study study = load_study(study_);
     const fs::path folder = output_folder(output_, study_);
     std::unique_ptr<ResultStore> store;
-    std::vector<int> todo;
+    std::vector<int> remaining;
     std::size_t done_before = 0;
     if (cluster_.rank() == 0) {
       const fs::path db = folder / "results.sqlite";
@@ -74,17 +74,17 @@ public:
       const std::set<int> done = store->finished();
       done_before = done.size();
       for (int i = 0; i < study.samples; ++i)
-        if (!done.count(i)) todo.push_back(i);
+        if (!done.count(i)) remaining.push_back(i);
       std::cerr << fmt::format("{}: {} samples, {} done, {} to run on {} rank(s) x {} thread(s); results in {}\n", study.name,
-                               study.samples, done_before, todo.size(), cluster_.size(),
+                               study.samples, done_before, remaining.size(), cluster_.size(),
                                threads_ > 0 ? std::to_string(threads_) : "all", folder.string());
     }
     const auto start = std::chrono::steady_clock::now();
-    const int total = static_cast<int>(todo.size());
+    const int total = static_cast<int>(remaining.size());
     int finished = 0;
     double geometry_s = 0, solve_s = 0;
     RunOptions options{threads_, folder / "tables"};
-    cluster_.run(study, todo, options, store.get(), [&](const SampleOutcome& o) {
+    cluster_.run(study, remaining, options, store.get(), [&](const SampleOutcome& o) {
       ++finished;
       geometry_s += o.geometry_s, solve_s += o.solve_s;
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

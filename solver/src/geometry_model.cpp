@@ -94,11 +94,11 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
     for (int k = 0; k < m.zo; ++k)
       for (int f = 0; f < Impl::count; ++f) {
         if (f >= Impl::fox && !m.forces) continue;
+        const std::vector<double>* data = f == Impl::wall ? nullptr : &t.column(sources[f].column).data;
         for (std::size_t j = 0; j < n; ++j) {
           const std::size_t i = t.index(p, j, k);
           // Couette: mean of the two walls' speeds, relative to the moving seal (docs/theory-solver.md).
-          curve[j] = f == Impl::wall ? 1e-3 * (0.5 * (u_inner[i] + u_outer[i]) - u_seal[i])
-                                     : t.column(sources[f].column).data[i] * sources[f].scale;
+          curve[j] = data ? (*data)[i] * sources[f].scale : 1e-3 * (0.5 * (u_inner[i] + u_outer[i]) - u_seal[i]);
         }
         const std::size_t o = m.offset(p, k, f);
         std::copy(curve.begin(), curve.end(), m.value.begin() + static_cast<std::ptrdiff_t>(o));

@@ -208,7 +208,7 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, 
       if (g_a <= 0 && g_b > 0 && g_b - g_a < pi) lo = a, hi = b, g_lo = g_a, found = true;
     }
   }
-  double previous = mismatch(0);
+  double previous = found ? 0.0 : mismatch(0);  // the scan, only without a usable hint
   for (int c = 1; c <= columns && !found; ++c) {
     const double g = mismatch(c * step);
     if (previous <= 0 && g > 0 && g - previous < pi) lo = (c - 1) * step, hi = c * step, g_lo = previous, found = true;

@@ -409,13 +409,16 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     Sample s;
     s.time_s = time;
     s.shaft_angle_deg = ode.angle_at(time);
-    for (int k = 0; k < zo; ++k) {
-      s.chamber_pressure_Pa.push_back(state[ode.chamber(k)]);
-      s.chamber_volume_m3.push_back(geometry.at(k, s.shaft_angle_deg).volume_m3);
-    }
     s.suction_port_pressure_Pa = state[ode.suction_index()];
     s.delivery_port_pressure_Pa = state[ode.delivery_index()];
     const auto flows = ode.evaluate(time, state.data(), nullptr, true);
+    // Volumes and tip gaps at the rotor's actual position (it moves with micro-motion).
+    for (int k = 0; k < zo; ++k) {
+      const GeometryModel::At at = geometry.at(k, s.shaft_angle_deg, flows.centre[0], flows.centre[1]);
+      s.chamber_pressure_Pa.push_back(state[ode.chamber(k)]);
+      s.chamber_volume_m3.push_back(at.volume_m3);
+      s.mean_gap_height_m += at.gap_height_m / zo;
+    }
     s.delivery_flow_m3_s = flows.to_delivery_boundary / fluid.density(s.delivery_port_pressure_Pa);
     s.suction_flow_m3_s = flows.from_suction_boundary / fluid.density(s.suction_port_pressure_Pa);
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -433,7 +436,6 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       s.outer_centre_m = ode.moving() ? flows.centre : bearing->steady_position(film, ode.outer_speed(), fluid.viscosity());
       s.bearing = bearing->state(s.outer_centre_m, flows.centre_velocity, ode.outer_speed(), fluid.viscosity());
     }
-    for (int k = 0; k < zo; ++k) s.mean_gap_height_m += geometry.at(k, s.shaft_angle_deg, flows.centre[0], flows.centre[1]).gap_height_m / zo;
     s.sensor_pressure_Pa = ode.line() ? ode.line()->sensor_pressure(s.delivery_port_pressure_Pa, state.data() + ode.line_index()) : nan;
     return s;
   };

@@ -19,6 +19,15 @@
 
 namespace gerosim::apps {
 namespace {
+// Loads a case and says on stderr what "auto" axes and rotations found, before anything can fail.
+gerosim::geometry::Case load_case_noting(const std::string& path) {
+  gerosim::geometry::Case c = gerosim::geometry::load_case(path);
+  for (const auto& line : c.found_placements) std::cerr << fmt::format("{}: found {}\n", path, line);
+  return c;
+}
+}  // namespace
+
+namespace {
 
 namespace fs = std::filesystem;
 using namespace gerosim::geometry;
@@ -103,7 +112,7 @@ public:
     if (threads_ < 0) throw InputError(fmt::format("--threads {} must be >= 0", threads_));
   }
   void execute() override {
-    const Case c = load_case(case_);
+    const Case c = load_case_noting(case_);
     const Pump pump(c.design);
     BuildOptions options;
     options.angle_steps = steps_.value_or(c.angle_steps);
@@ -137,7 +146,7 @@ public:
     return c;
   }
   void execute() override {
-    const Case c = load_case(case_);
+    const Case c = load_case_noting(case_);
     const Pump pump(c.design);
     table::Table table;
     if (table_.empty()) {
@@ -150,8 +159,8 @@ public:
       table = table::nominal_position(table::read_table(table_));
     }
     const Audit audit = audit_table(table);
-    if (json_) std::cout << audit_json(audit, &pump) << '\n';
-    else std::cout << audit_text(audit);
+    if (json_) std::cout << audit_json(audit, &pump, c.found_placements) << '\n';
+    else std::cout << audit_text(audit, c.found_placements);
     if (!plots_.empty()) {
       write_feature_plots(fs::path(plots_) / "features.svg", table);
       write_rotor_pictures(fs::path(plots_) / "rotors.svg", pump);
@@ -201,7 +210,7 @@ public:
     return c;
   }
   void execute() override {
-    const Case c = load_case(case_);
+    const Case c = load_case_noting(case_);
     const Pump pump(c.design);
     if (dc_ < 0 || dc_ >= pump.chambers())
       throw InputError(fmt::format("--dc {} must be between 0 and {}", dc_, pump.chambers() - 1));

@@ -26,6 +26,11 @@ Audit audit_table(const table::Table& t) {
   const double step = t.angle.period / static_cast<double>(n);
   auto angle = [&](std::size_t j) { return t.angle.values[j]; };
 
+  if (const table::Column* contact = t.find_column("contact_rotation"))
+    for (std::size_t j = 0; j < n; ++j) {
+      a.angle_deg.push_back(angle(j));
+      a.contact_rotation_deg.push_back(contact->data[t.index(0, j, 0)]);
+    }
   double swing_sum = 0;
   for (int k = 0; k < zo; ++k) {
     ChamberAudit c{k, 1e300, -1e300, 0, 0};
@@ -93,7 +98,7 @@ Audit audit_table(const table::Table& t) {
   return a;
 }
 
-std::string audit_json(const Audit& a, const Pump* pump) {
+std::string audit_json(const Audit& a, const Pump* pump, const std::vector<std::string>& found_placements) {
   json j;
   j["displacement_cm3_per_rev"] = a.displacement_cm3_per_rev;
   j["kinematic_flow_irregularity"] = a.kinematic_flow_irregularity;
@@ -109,6 +114,8 @@ std::string audit_json(const Audit& a, const Pump* pump) {
                              {"volume_max_mm3", c.volume_max_mm3},
                              {"angle_at_min_deg", c.angle_at_min_deg},
                              {"angle_at_max_deg", c.angle_at_max_deg}});
+  j["found_placements"] = found_placements;
+  j["contact_rotation"] = {{"angle_deg", a.angle_deg}, {"rotation_deg", a.contact_rotation_deg}};
   j["timing_faults"] = json::array();
   for (const auto& f : a.faults)
     j["timing_faults"].push_back({{"dc", f.dc},
@@ -143,8 +150,9 @@ std::string audit_json(const Audit& a, const Pump* pump) {
   return j.dump(2);
 }
 
-std::string audit_text(const Audit& a) {
+std::string audit_text(const Audit& a, const std::vector<std::string>& found_placements) {
   std::string s;
+  for (const auto& line : found_placements) s += fmt::format("found (pin it in the case file): {}\n", line);
   s += fmt::format("displacement            {:.4f} cm3/rev\n", a.displacement_cm3_per_rev);
   s += fmt::format("kinematic irregularity  {:.4f} (q_max - q_min) / q_mean\n", a.kinematic_flow_irregularity);
   s += fmt::format("max port area           suction {:.3f} mm2, delivery {:.3f} mm2\n", a.port_area_max_mm2[0],
@@ -155,6 +163,11 @@ std::string audit_text(const Audit& a) {
   for (const auto& c : a.chambers)
     s += fmt::format("DC {}: V_min {:9.3f} mm3 at {:7.2f} deg, V_max {:9.3f} mm3 at {:7.2f} deg\n", c.dc,
                      c.volume_min_mm3, c.angle_at_min_deg, c.volume_max_mm3, c.angle_at_max_deg);
+  if (!a.contact_rotation_deg.empty()) {
+    const auto [lo, hi] = std::minmax_element(a.contact_rotation_deg.begin(), a.contact_rotation_deg.end());
+    s += fmt::format("contact rotation        {:.5f} .. {:.5f} deg (at {:.2f} and {:.2f} deg shaft angle)\n", *lo, *hi,
+                     a.angle_deg[lo - a.contact_rotation_deg.begin()], a.angle_deg[hi - a.contact_rotation_deg.begin()]);
+  }
   if (a.faults.empty()) s += "port timing: no DC is open to both ports or trapped\n";
   for (const auto& f : a.faults)
     s += f.kind == "trapped"

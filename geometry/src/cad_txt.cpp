@@ -106,7 +106,7 @@ Profile pick_loop(const std::vector<Profile>& loops, LoopRole role, std::optiona
       outermost += nested ? 0 : 1;
     }
     if (outermost > 1)
-      throw InputError(fmt::format("{}: holds {} separate parts; set pick_point_mm to a point inside "
+      throw InputError(fmt::format("{}: holds {} separate parts; set pick_point = [x, y] (file coordinates) to a point inside "
                                    "the wanted loop. Loops found:{}",
                                    file, outermost, listing()));
     return *by_area.front();
@@ -115,7 +115,7 @@ Profile pick_loop(const std::vector<Profile>& loops, LoopRole role, std::optiona
   for (std::size_t i = 1; i < by_area.size(); ++i)
     if (contains(by_area.front()->points, by_area[i]->points[0])) return *by_area[i];
   throw InputError(fmt::format("{}: found no inner (working) boundary of the outer rotor; set "
-                               "pick_point_mm. Loops found:{}",
+                               "pick_point = [x, y] (file coordinates). Loops found:{}",
                                file, listing()));
 }
 

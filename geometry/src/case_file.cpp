@@ -2,7 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <set>
 #include <sstream>
 #include "gerosim/core/toml_section.hpp"
@@ -30,21 +32,50 @@ double unit_scale(const Section& s) {
   s.fail(s.table().get("units"), fmt::format("units = '{}' is not known: expected \"mm\", \"cm\", \"m\" or \"in\"", units));
 }
 
+// `axis` or `rotation_deg`: a value, or "auto" (found from the outline, rotors only).
+bool is_auto(const Section& s, const char* key) {
+  const toml::node* node = s.table().get(key);
+  if (!node || !node->is_string()) return false;
+  if (*node->value<std::string>() != "auto")
+    s.fail(node, fmt::format("'{}' = '{}': expected {} or \"auto\"", s.key(key), *node->value<std::string>(),
+                             std::string(key) == "axis" ? "[x, y]" : "a number"));
+  return true;
+}
+
 // A profile from a CAD file, moved into its own frame (axis at origin) and converted to mm.
-Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, std::vector<fs::path>& files) {
-  s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z"});
+// `teeth` is the rotor's tooth count (0 for a port); rotor outlines are made star-shaped about
+// their axis within its tolerance and then offset by `offset_mm`. What "auto" found goes to
+// `found`, so that the audit can print it for the user to pin.
+Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, std::vector<fs::path>& files,
+                     int teeth, std::vector<std::string>& found) {
+  const bool rotor = teeth > 0;
+  if (rotor)
+    s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z", "offset_mm"});
+  else
+    s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z"});
   const fs::path file = case_dir / s.text("file", std::nullopt);
   const double scale = unit_scale(s);
-  const Vec2 axis = point_of(s, "axis").value_or(Vec2{});
-  const double rotation = s.number("rotation_deg", 0.0, -360, 360);
+  const bool auto_axis = rotor && is_auto(s, "axis"), auto_rotation = rotor && is_auto(s, "rotation_deg");
   CadReadOptions options;
   if (s.has("slice_z")) options.slice_z = s.number("slice_z", std::nullopt);
   options.arc_resolution = 0.02 / scale;
   files.push_back(file);
   const std::vector<Profile> loops = read_cad_loops(file, options);
   Profile profile = pick_loop(loops, role, point_of(s, "pick_point"), file.string());
-  const Pose to_frame{{0, 0}, rotation * 3.14159265358979323846 / 180};
-  for (Vec2& p : profile.points) p = to_frame.apply((p - axis) * scale);
+  const Vec2 axis = auto_axis ? area_centroid(profile.points) : point_of(s, "axis").value_or(Vec2{});
+  for (Vec2& p : profile.points) p = (p - axis) * scale;
+  double rotation = 0;
+  if (auto_rotation) {
+    if (signed_area(profile.points) < 0) std::reverse(profile.points.begin(), profile.points.end());
+    rotation = deepest_point_rotation_rad(profile.points, teeth);
+  } else {
+    rotation = s.number("rotation_deg", 0.0, -360, 360) * std::numbers::pi / 180;
+  }
+  for (Vec2& p : profile.points) p = rotate(p, rotation);
+  profile.file_frame = {axis, rotation, scale};
+  if (auto_axis || auto_rotation)
+    found.push_back(fmt::format("[{}] axis = [{:.6f}, {:.6f}], rotation_deg = {:.6f}", s.name(), axis.x, axis.y,
+                                rotation * 180 / std::numbers::pi));
   double extent = 0;
   for (Vec2 p : profile.points) extent = std::max(extent, norm(p));
   if (extent < 1.0 || extent > 2000.0)
@@ -53,6 +84,12 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
                                  "check 'units' and 'axis'",
                                  file.string(), extent, s.text("units", "mm")));
   profile.source = file.string();
+  if (rotor) {
+    const std::string what = role == LoopRole::rotor_outline ? "inner rotor" : "outer rotor";
+    profile = star_shaped(validated(std::move(profile), what), what);
+    const double offset_mm = s.number("offset_mm", 0.0, -0.2 * extent, 0.2 * extent);
+    profile = with_material_offset(profile, offset_mm, role == LoopRole::rotor_working, what);
+  }
   return profile;
 }
 
@@ -78,7 +115,7 @@ Case load_case(const fs::path& path) {
 
   const Section placement = top.sub("placement", false);
   placement.allow({"eccentricity_mm", "inner_offset_mm", "outer_offset_mm", "relative_rotation_deg",
-                   "contact_rotation", "contact_gap_mm"});
+                   "contact_rotation", "contact_gap_mm", "driving_rotor"});
   const Section grid = top.sub("grid", false);
   grid.allow({"angle_steps"});
   c.angle_steps = grid.integer("angle_steps", 1440, 16, 1000000);
@@ -129,13 +166,15 @@ Case load_case(const fs::path& path) {
     rotors.allow({"inner_teeth", "width_mm", "inner", "outer"});
     d.inner_teeth = rotors.integer("inner_teeth", std::nullopt, 3, 40);
     d.width_mm = rotors.number("width_mm", std::nullopt, 0, 1e4, true);
-    d.inner = load_profile(rotors.sub("inner", true), LoopRole::rotor_outline, dir, c.cad_files);
-    d.outer = load_profile(rotors.sub("outer", true), LoopRole::rotor_working, dir, c.cad_files);
+    d.inner = load_profile(rotors.sub("inner", true), LoopRole::rotor_outline, dir, c.cad_files, d.inner_teeth,
+                           c.found_placements);
+    d.outer = load_profile(rotors.sub("outer", true), LoopRole::rotor_working, dir, c.cad_files, d.inner_teeth + 1,
+                           c.found_placements);
     const Section ports = top.sub("ports", true);
     ports.allow({"suction", "delivery", "exact_booleans"});
     d.exact_port_booleans = ports.boolean("exact_booleans", false);
-    d.suction = load_profile(ports.sub("suction", true), LoopRole::port, dir, c.cad_files);
-    d.delivery = load_profile(ports.sub("delivery", true), LoopRole::port, dir, c.cad_files);
+    d.suction = load_profile(ports.sub("suction", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
+    d.delivery = load_profile(ports.sub("delivery", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
     d.placement.eccentricity_mm = placement.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
   }
   if (placement.has("eccentricity_mm"))
@@ -145,6 +184,11 @@ Case load_case(const fs::path& path) {
   d.placement.relative_rotation_deg = placement.number("relative_rotation_deg", 0.0, -360, 360);
   d.placement.contact_rotation = placement.boolean("contact_rotation", false);
   d.placement.contact_gap_mm = placement.number("contact_gap_mm", 1e-4, 0, 1, true);
+  const std::string driving = placement.text("driving_rotor", "inner");
+  if (driving != "inner" && driving != "outer")
+    placement.fail(placement.table().get("driving_rotor"),
+                   fmt::format("'placement.driving_rotor' = '{}': expected \"inner\" or \"outer\"", driving));
+  d.placement.outer_drives = driving == "outer";
   return c;
 }
 

@@ -4,6 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
+#include <limits>
+#include <tuple>
+#include <numbers>
 
 #include "exact.hpp"
 #include "gerosim/core/error.hpp"
@@ -35,8 +39,99 @@ bool contains(const std::vector<Vec2>& polygon, Vec2 p) {
   return inside;
 }
 
+double star_tolerance_mm(const Profile& profile) {
+  double radius = 0;
+  for (Vec2 p : profile.points) radius = std::max(radius, norm(p));
+  return std::max(1e-3, 2e-5 * radius);
+}
+
+Profile star_shaped(Profile profile, const std::string& what) {
+  auto& pts = profile.points;
+  const double tolerance = star_tolerance_mm(profile);
+  auto wrap = [](double a) { return a - 2 * std::numbers::pi * std::floor((a + std::numbers::pi) / (2 * std::numbers::pi)); };
+  auto polar = [](Vec2 p) { return std::atan2(p.y, p.x); };
+  auto fail = [&](Vec2 at, double back_mm, const std::string& more) {
+    const Vec2 f = profile.in_file(at);
+    throw GeometryError(fmt::format(
+        "{}: the {} outline turns back about its axis by {:.4g} mm (tangentially) near ({:.6g}, {:.6g}) in the "
+        "file's coordinates, more than the {:.3g} mm tolerated: gerosim needs rotor outlines that are star-shaped "
+        "about the rotor axis. {}",
+        profile.source.empty() ? "<memory>" : profile.source, what, back_mm, f.x, f.y, tolerance, more));
+  };
+  const std::string hint =
+      "If 'axis' is not the rotor centre, set it (axis = \"auto\" finds it from the outline's symmetry); an "
+      "outline that really folds back (e.g. pins in a ring) is not supported yet";
+  // One forward pass against the last kept vertex: a back-step within the tolerance is a
+  // wiggle of the export and the vertex goes, anything larger is a real fold of the outline.
+  std::vector<Vec2> kept;
+  kept.reserve(pts.size());
+  for (Vec2 p : pts) {
+    if (!(norm(p) > tolerance)) fail(p, 0, "A point lies on the axis.");
+    if (kept.empty()) {
+      kept.push_back(p);
+      continue;
+    }
+    const double step = wrap(polar(p) - polar(kept.back()));
+    if (step > 0) {
+      kept.push_back(p);
+      continue;
+    }
+    const double back = -step * norm(p);
+    if (back > tolerance) fail(p, back, hint);
+  }
+  // The closing step, from the last kept vertex back to the first.
+  while (kept.size() > 3 && !(wrap(polar(kept.front()) - polar(kept.back())) > 0)) {
+    const double back = -wrap(polar(kept.front()) - polar(kept.back())) * norm(kept.back());
+    if (back > tolerance) fail(kept.back(), back, hint);
+    kept.pop_back();
+  }
+  double turned = 0;
+  for (std::size_t i = 0; i < kept.size(); ++i) turned += wrap(polar(kept[(i + 1) % kept.size()]) - polar(kept[i]));
+  if (kept.size() < 3 || std::abs(turned - 2 * std::numbers::pi) > 1e-6)
+    throw GeometryError(fmt::format("{}: the {} outline does not go round its axis once (it turns {:.1f} deg about "
+                                    "it): 'axis' must lie inside the outline",
+                                    profile.source.empty() ? "<memory>" : profile.source, what,
+                                    turned * 180 / std::numbers::pi));
+  pts = std::move(kept);
+  return profile;
+}
+
+Vec2 area_centroid(const std::vector<Vec2>& polygon) {
+  double twice_area = 0;
+  Vec2 moment;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 a = polygon[i], b = polygon[(i + 1) % n];
+    const double c = cross(a, b);
+    twice_area += c;
+    moment = moment + c * (a + b);
+  }
+  return twice_area != 0 ? moment * (1.0 / (3 * twice_area)) : Vec2{};
+}
+
+double deepest_point_rotation_rad(const std::vector<Vec2>& polygon, int z) {
+  // Fan triangles from the centre: the z-th moment of the region, int w^z dA with w = x + iy,
+  // is the sum over triangles (0, a, b) of area * (average of w^z), exact for the triangle by
+  // the symmetric-polynomial formula: mean of w^z = 2/((z+1)(z+2)) sum_{j} a^j b^(z-j).
+  std::complex<double> moment = 0;
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::complex<double> a{polygon[i].x, polygon[i].y}, b{polygon[(i + 1) % n].x, polygon[(i + 1) % n].y};
+    std::complex<double> sum = 0;
+    for (int j = 0; j <= z; ++j) sum += std::pow(a, j) * std::pow(b, z - j);
+    moment += 0.5 * cross(polygon[i], polygon[(i + 1) % n]) * 2.0 / ((z + 1.0) * (z + 2)) * sum;
+  }
+  // The region reaches furthest at the directions arg(moment)/z + 2 pi k/z; the deepest points
+  // lie half a pitch from them.
+  const double pitch = 2 * std::numbers::pi / z;
+  double deepest = std::arg(moment) / z + pitch / 2;
+  double rotation = -deepest;
+  rotation -= pitch * std::round(rotation / pitch);
+  return rotation;
+}
+
 Profile offset(const Profile& profile, double distance_mm) {
-  Profile out{{}, fmt::format("{} offset by {} mm", profile.source, distance_mm)};
+  Profile out{{}, fmt::format("{} offset by {} mm", profile.source, distance_mm), profile.file_frame};
   const std::size_t n = profile.points.size();
   out.points.reserve(n);
   const double orientation = signed_area(profile.points) >= 0 ? 1.0 : -1.0;
@@ -55,6 +150,14 @@ Profile offset(const Profile& profile, double distance_mm) {
     out.points.push_back(here + direction * (distance_mm / dot(direction, n1)));
   }
   return out;
+}
+
+Profile with_material_offset(const Profile& profile, double material_mm, bool material_outside,
+                             const std::string& what) {
+  if (material_mm == 0) return profile;
+  Profile moved = offset(profile, material_outside ? -material_mm : material_mm);
+  moved.source = profile.source;  // errors still point at the file the user gave
+  return validated(std::move(moved), fmt::format("{} (offset by {} mm)", what, material_mm));
 }
 
 std::vector<Vec2> transformed(const std::vector<Vec2>& points, const Pose& pose) {
@@ -82,7 +185,27 @@ std::string describe_crossing(const std::vector<Vec2>& pts) {
                            i, a.x, a.y, b.x, b.y, j, x.x, x.y);
       }
     }
-  return "it touches itself";
+  if (n < 4) return fmt::format("it collapses to {} point{}", n, n == 1 ? "" : "s");
+  // No proper crossing: two non-adjacent edges touch. Name the closest such pair.
+  auto point_segment = [](Vec2 p, Vec2 a, Vec2 b) {
+    const Vec2 ab = b - a;
+    const double t = norm2(ab) > 0 ? std::clamp(dot(p - a, ab) / norm2(ab), 0.0, 1.0) : 0.0;
+    return std::make_pair(norm(p - (a + t * ab)), a + t * ab);
+  };
+  double best = std::numeric_limits<double>::infinity();
+  std::size_t bi = 0, bj = 0;
+  Vec2 where;
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 2; j < n; ++j) {
+      if (i == 0 && j == n - 1) continue;
+      const Vec2 a = pts[i], b = pts[(i + 1) % n], c = pts[j], d = pts[(j + 1) % n];
+      for (auto [p, s0, s1] : {std::tuple{a, c, d}, std::tuple{b, c, d}, std::tuple{c, a, b}, std::tuple{d, a, b}}) {
+        const auto [distance, foot] = point_segment(p, s0, s1);
+        if (distance < best) best = distance, bi = i, bj = j, where = 0.5 * (p + foot);
+      }
+    }
+  return fmt::format("segments {} and {} touch (within {:.3g} mm) near ({:.4f}, {:.4f}) mm", bi, bj, best, where.x,
+                     where.y);
 }
 
 std::vector<std::string> profile_problems(const Profile& profile) {

@@ -45,8 +45,8 @@ struct Pump::Impl {
   int zi = 0, zo = 0;
   const std::vector<Vec2>* inner = nullptr;
   const std::vector<Vec2>* outer = nullptr;
-  std::vector<Vec2> inner_normals;  // outward pseudo-normal at each inner vertex
-  std::unique_ptr<exact::ClosestPoint> inner_index;
+  std::vector<Vec2> inner_normals, outer_normals;  // outward pseudo-normal at each vertex
+  std::unique_ptr<exact::ClosestPoint> inner_index, outer_index;
   std::vector<double> tooth_angles_deg;
   // Tooth k's window: outer vertices window_start[k], ... (window_size[k] of them, mod n),
   // with cumulative arc length from the window start.
@@ -69,22 +69,35 @@ struct Pump::Impl {
     return {design.placement.outer_offset_mm, shaft_rad * zi / zo};
   }
 
-  // Distance from a point (inner-rotor frame) to the inner outline, negative inside the rotor.
-  double signed_distance(Vec2 q, exact::ClosestPoint::Hit* out = nullptr,
-                         const exact::ClosestPoint::Hit* hint = nullptr) const {
-    const auto hit = inner_index->closest(q, hint);
+  // Signed distance from a point (in the outline's own frame) to a closed CCW outline, positive
+  // outside it; the side is decided by the segment's normal or, at a vertex, by the bisector of
+  // the two edge normals (the pseudo-normal), so it is right for any point, near or far.
+  static double signed_distance_to(const std::vector<Vec2>& outline, const std::vector<Vec2>& vertex_normals,
+                                   const exact::ClosestPoint& index, Vec2 q, exact::ClosestPoint::Hit* out,
+                                   const exact::ClosestPoint::Hit* hint) {
+    const auto hit = index.closest(q, hint);
     if (out) *out = hit;
-    const std::size_t n = inner->size();
+    const std::size_t n = outline.size();
     Vec2 normal;
     if (hit.t <= 0.0) {
-      normal = inner_normals[hit.segment];
+      normal = vertex_normals[hit.segment];
     } else if (hit.t >= 1.0) {
-      normal = inner_normals[(hit.segment + 1) % n];
+      normal = vertex_normals[(hit.segment + 1) % n];
     } else {
-      const Vec2 d = (*inner)[(hit.segment + 1) % n] - (*inner)[hit.segment];
+      const Vec2 d = outline[(hit.segment + 1) % n] - outline[hit.segment];
       normal = {d.y, -d.x};
     }
     return dot(q - hit.point, normal) >= 0 ? hit.distance : -hit.distance;
+  }
+  // Distance from a point (inner-rotor frame) to the inner outline, negative inside the rotor.
+  double signed_distance(Vec2 q, exact::ClosestPoint::Hit* out = nullptr,
+                         const exact::ClosestPoint::Hit* hint = nullptr) const {
+    return signed_distance_to(*inner, inner_normals, *inner_index, q, out, hint);
+  }
+  // Distance from a point (outer-rotor frame) to the outer working outline, negative inside the
+  // outer rotor's material (outside the CCW outline).
+  double outer_signed_distance(Vec2 q) const {
+    return -signed_distance_to(*outer, outer_normals, *outer_index, q, nullptr, nullptr);
   }
 
   Vec2 outer_vertex(int tooth, std::size_t offset) const {
@@ -244,26 +257,19 @@ struct Pump::Impl {
   }
 
   // The other half of the polyline-to-polyline distance: inner vertices near the seal against
-  // the outer segments near it. Where the inner profile is concave its chords bulge towards the
-  // outer tooth, so near a contact an inner vertex can cross an outer chord although every
-  // outer vertex is still clear of the inner polyline. Negative inside the outer rotor.
+  // the outer outline. Where the inner profile is concave its chords bulge towards the outer
+  // tooth, so near a contact an inner vertex can cross an outer chord although every outer
+  // vertex is still clear of the inner polyline. Negative inside the outer rotor. The distance
+  // is to the whole outer outline (not to the segments next to the seal by index: with vertices
+  // spaced unevenly, as spline exports are, a vertex a few indices away lies beyond them and
+  // their extended lines put it on the wrong side).
   double inner_vertex_clearance(const Seal& seal, const Pose& ip, const Pose& op) const {
     constexpr long reach = 6;
-    const auto ni = static_cast<long>(inner->size()), no = static_cast<long>(outer->size());
+    const auto ni = static_cast<long>(inner->size());
     double best = std::numeric_limits<double>::infinity();
     for (long dj = -reach; dj <= reach + 1; ++dj) {
       const long j = ((static_cast<long>(seal.inner_segment) + dj) % ni + ni) % ni;
-      const Vec2 p = op.inverse(ip.apply((*inner)[j]));  // inner vertex in the outer frame
-      double nearest = std::numeric_limits<double>::infinity(), sign = 1;
-      for (long di = -reach; di <= reach; ++di) {
-        const long i = ((static_cast<long>(seal.outer_segment) + di) % no + no) % no;
-        const Vec2 a = (*outer)[i], b = (*outer)[(i + 1) % no];
-        const Vec2 ab = b - a;
-        const double t = std::clamp(dot(p - a, ab) / norm2(ab), 0.0, 1.0);
-        const double d = norm(p - (a + t * ab));
-        if (d < nearest) nearest = d, sign = cross(ab, p - a) >= 0 ? 1.0 : -1.0;
-      }
-      best = std::min(best, sign * nearest);
+      best = std::min(best, outer_signed_distance(op.inverse(ip.apply((*inner)[j]))));
     }
     return best;
   }
@@ -333,33 +339,74 @@ struct Pump::Impl {
     return contact_rotation(shaft_rad, false, seals);
   }
 
-  // Drive-rotor rotation that leaves exactly contact_gap at the tightest seal (paper fig. 5).
+  // Drive-rotor rotation that leaves exactly contact_gap at the tightest seal of the driving
+  // flank (paper fig. 5). The search runs in "closing" coordinates x (x > 0 turns the inner rotor
+  // so that the driving flank closes: forward when the inner rotor drives, backward when the
+  // outer one does). The feasible rotations, where every seal keeps the contact gap, form an
+  // interval [x_lo, x_hi]; the answer is x_hi, reached from any start: forward from inside it,
+  // back from beyond it (overlap on the driving flank), or across it from before it (overlap on
+  // the trailing flank, e.g. a centring error larger than the clearance).
   // Every evaluation starts from the seals of the previous one (`seals`): the rotation changes
   // little between them, so each seal is found by a short descent instead of a scan.
   double contact_rotation(double shaft_rad, bool smooth, std::vector<Seal>& seals) const {
     const double target = design.placement.contact_gap_mm;
-    auto f = [&](double x) { return min_gap(shaft_rad, x, smooth, seals) - target; };
+    const double sense = design.placement.outer_drives ? -1.0 : 1.0;
+    auto f = [&](double x) { return min_gap(shaft_rad, sense * x, smooth, seals) - target; };
+    constexpr double limit = 10 * deg;
     double a = 0, fa = f(0);
     const double gap_at_nominal_phase = fa + target;
     if (std::abs(fa) < 1e-9) return 0;
-    // Expand a bracket: forward (closing the driving flank) if there is play, backward if the
-    // rotors overlap at the nominal phase.
-    const double direction = fa > 0 ? 1 : -1;
-    double step = std::max(std::abs(fa), 1e-5) / 20.0;  // rad, gap over a ~20 mm lever
+    double tried_lo = 0, tried_hi = 0;
+    auto tried = [&](double x) { tried_lo = std::min(tried_lo, x), tried_hi = std::max(tried_hi, x); };
+    auto no_contact = [&](const std::string& why) {
+      return GeometryError(fmt::format(
+          "contact rotation at shaft angle {:.4f} deg: {} (drive-rotor rotations tried from {:.4f} to {:.4f} deg; "
+          "min gap {:.5f} mm at the nominal phase): check the clearances, centring errors, tooth count and units",
+          shaft_rad / deg, why, sense * tried_lo / deg, sense * tried_hi / deg, gap_at_nominal_phase));
+    };
     double b = a, fb = fa;
     std::vector<Seal> seals_at_a = seals;
-    for (int i = 0; i < 40 && (fb > 0) == (fa > 0); ++i) {
-      a = b, fa = fb, seals_at_a = seals;
-      b = a + direction * step;
-      fb = f(b);
-      step *= 2;
-      if (std::abs(b) > 10 * deg) break;
+    bool bracketed = false;
+    if (fa < 0) {
+      // Overlap at the start: secant steps towards the side where the gap opens, aiming a little
+      // inside the feasible interval (gap = 2 x contact gap).
+      const double h = std::max(1e-9, std::abs(fa) / (20 * std::max(inner_radius_max, 1.0)));
+      double slope = (f(h) - f(-h)) / (2 * h);
+      tried(h), tried(-h);
+      if (!(slope != 0)) throw no_contact("the tightest seal does not move when the drive rotor turns");
+      const double direction = slope > 0 ? 1 : -1;
+      double x = 0, fx = fa;
+      for (int i = 0;; ++i) {
+        const double xn = x + (target - fx) / slope;
+        tried(xn);
+        if (std::abs(xn) > limit || i == 60) throw no_contact("the rotors interfere at every rotation tried");
+        const double fxn = f(xn);
+        if (fxn > 0) {
+          a = xn, fa = fxn, seals_at_a = seals;
+          break;
+        }
+        slope = (fxn - fx) / (xn - x);
+        if (!(slope * direction > 0))
+          throw no_contact("the rotors interfere on both flanks at once (the overlap at one flank grows as the "
+                           "other closes)");
+        x = xn, fx = fxn;
+      }
+      if (direction < 0) b = x, fb = fx, bracketed = true;  // just beyond the driving-flank contact
     }
-    if ((fb > 0) == (fa > 0))
-      throw GeometryError(fmt::format("contact rotation: no drive-rotor rotation within +-10 deg "
-                                      "closes the clearance at shaft angle {:.4f} deg (min gap "
-                                      "{:.5f} mm at the nominal phase); the rotors interfere on both flanks or never meet",
-                                      shaft_rad / deg, gap_at_nominal_phase));
+    if (!bracketed) {
+      // Forward from inside the feasible interval to the driving-flank contact.
+      double step = std::max(std::abs(fa), 1e-5) / 20.0;  // rad, gap over a ~20 mm lever
+      b = a, fb = fa;
+      for (int i = 0; i < 40 && fb > 0; ++i) {
+        a = b, fa = fb, seals_at_a = seals;
+        b = a + step;
+        tried(b);
+        fb = f(b);
+        step *= 2;
+        if (std::abs(b) > limit) break;
+      }
+      if (fb > 0) throw no_contact("no rotation closes the driving flank: the rotors never meet");
+    }
     // Within the bracket a rotation moves every inner-rotor point by at most r_max |b - a|, so
     // a seal's gap changes at most by that much: teeth whose gap at one end exceeds the
     // tightest one there by more than twice that can never be the tightest inside the bracket,
@@ -371,8 +418,8 @@ struct Pump::Impl {
       const Seal& s = seals_at_a[static_cast<std::size_t>(k)];
       if ((smooth ? s.smooth_gap_mm : s.clearance_mm) <= fa + target + reach) candidates.push_back(k);
     }
-    auto g = [&](double x) { return min_gap(shaft_rad, x, smooth, seals, candidates) - target; };
-    return illinois_root(g, a, fa, b, fb, 1e-13, 1e-10, 100);
+    auto g = [&](double x) { return min_gap(shaft_rad, sense * x, smooth, seals, candidates) - target; };
+    return sense * illinois_root(g, a, fa, b, fb, 1e-13, 1e-10, 100);
   }
 
   // Gap length l_t at seal k: distance between the points either side of the seal where the gap
@@ -425,33 +472,25 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
   m.design.suction = validated(m.design.suction, "suction port");
   m.design.delivery = validated(m.design.delivery, "delivery port");
 
-  // Both outlines must be star-shaped about their axes: the polar angle increases along them.
-  auto check_star = [](const Profile& p, const char* what) {
-    double turned = 0;
-    for (std::size_t i = 0; i < p.points.size(); ++i) {
-      const Vec2 a = p.points[i], b = p.points[(i + 1) % p.points.size()];
-      const double step = wrap_angle(std::atan2(b.y, b.x) - std::atan2(a.y, a.x));
-      if (!(step > 0))
-        throw GeometryError(fmt::format(
-            "{}: the {} outline is not star-shaped about its axis near point {} ({:.4f}, {:.4f}) "
-            "mm: check the rotor axis position in the case file",
-            p.source, what, i, a.x, a.y));
-      turned += step;
-    }
-    if (std::abs(turned - 2 * pi) > 1e-6)
-      throw GeometryError(fmt::format("{}: the {} outline does not go round its axis once", p.source, what));
-  };
-  check_star(m.design.inner, "inner rotor");
-  check_star(m.design.outer, "outer rotor");
+  // Both outlines must be star-shaped about their axes (the tooth windows are polar-angle
+  // ranges); sub-micrometre back-steps of spline exports are smoothed away.
+  m.design.inner = star_shaped(std::move(m.design.inner), "inner rotor");
+  m.design.outer = star_shaped(std::move(m.design.outer), "outer rotor");
 
-  const std::size_t ni = m.inner->size(), no = m.outer->size();
-  m.inner_normals.resize(ni);
-  for (std::size_t i = 0; i < ni; ++i) {
-    const Vec2 before = (*m.inner)[i] - (*m.inner)[(i + ni - 1) % ni];
-    const Vec2 after = (*m.inner)[(i + 1) % ni] - (*m.inner)[i];
-    m.inner_normals[i] = unit(Vec2{before.y, -before.x}) + unit(Vec2{after.y, -after.x});
-  }
+  const std::size_t no = m.outer->size();
+  auto pseudo_normals = [](const std::vector<Vec2>& pts) {
+    const std::size_t n = pts.size();
+    std::vector<Vec2> normals(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 before = pts[i] - pts[(i + n - 1) % n], after = pts[(i + 1) % n] - pts[i];
+      normals[i] = unit(Vec2{before.y, -before.x}) + unit(Vec2{after.y, -after.x});
+    }
+    return normals;
+  };
+  m.inner_normals = pseudo_normals(*m.inner);
+  m.outer_normals = pseudo_normals(*m.outer);
   m.inner_index = std::make_unique<exact::ClosestPoint>(*m.inner);
+  m.outer_index = std::make_unique<exact::ClosestPoint>(*m.outer);
   m.outer_spacing = perimeter(*m.outer) / static_cast<double>(no);
   for (const Vec2& p : *m.inner) m.inner_radius_max = std::max(m.inner_radius_max, norm(p));
 
@@ -632,9 +671,12 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
     if (norm2(poly.front() - poly.back()) <= 1e-24) poly.pop_back();
     if (!exact::is_simple(poly))
       throw GeometryError(fmt::format(
-          "chamber {} at shaft angle {:.4f} deg is not a simple polygon ({}): the rotors interfere "
-          "between their seals (check profiles, clearances and placement)",
-          k, shaft_angle_deg, describe_crossing(poly)));
+          "chamber {} at shaft angle {:.4f} deg is not a simple polygon: {} (housing frame; {} outer-wall and {} "
+          "inner-wall points); its seals: tooth {} gap {:.5f} mm at ({:.4f}, {:.4f}) mm, tooth {} gap {:.5f} mm "
+          "at ({:.4f}, {:.4f}) mm. The rotors interfere between the seals, or a seal was not found where the "
+          "rotors come closest (check profiles, clearances and placement)",
+          k, shaft_angle_deg, describe_crossing(poly), outer_wall_end, poly.size() - outer_wall_end, k, a.gap_mm,
+          a.outer_point.x, a.outer_point.y, (k + 1) % m.zo, b.gap_mm, b.outer_point.x, b.outer_point.y));
 
     ChamberFeatures& f = snap.chambers[k];
     // Pressure on each wall: the outward normal of the CCW chamber times ds is (dy, -dx) per

@@ -79,8 +79,8 @@ geometry::PumpDesign perturbed_design(const Study& study, const std::vector<doub
   }
   // More material on either rotor closes the clearance: the inner outline grows outward, the
   // outer rotor's working outline (the pocket boundary) moves inward.
-  if (inner_offset != 0) design.inner = geometry::validated(geometry::offset(design.inner, inner_offset), "inner rotor (offset)");
-  if (outer_offset != 0) design.outer = geometry::validated(geometry::offset(design.outer, -outer_offset), "outer rotor (offset)");
+  design.inner = geometry::with_material_offset(design.inner, inner_offset, false, "inner rotor");
+  design.outer = geometry::with_material_offset(design.outer, outer_offset, true, "outer rotor");
   return design;
 }
 

@@ -70,4 +70,22 @@ double exact_chamber_area(const geometry::GerotorParameters& p, int k, double th
   return area;
 }
 
+double exact_displacement_cm3(const geometry::GerotorParameters& p) {
+  const int zi = p.inner_teeth, zo = zi + 1;
+  auto extreme = [&](double lo, double hi, bool maximum) {
+    const double g = (std::sqrt(5.0) - 1) / 2;
+    auto f = [&](double a) { return (maximum ? -1 : 1) * exact_chamber_area(p, 0, a); };
+    double a = lo, b = hi;
+    for (int i = 0; i < 80; ++i) {
+      const double c = b - g * (b - a), d = a + g * (b - a);
+      if (f(c) < f(d)) b = d;
+      else a = c;
+    }
+    return exact_chamber_area(p, 0, 0.5 * (a + b));
+  };
+  const double at_plus_x = 180.0 + 180.0 * zo / zi;  // DC 0 centred on +x, half an outer turn later
+  const double a_max = extreme(150, 210, true), a_min = extreme(at_plus_x - 30, at_plus_x + 30, false);
+  return zi * (a_max - a_min) * p.width_mm / 1000;
+}
+
 }  // namespace gerosim::test

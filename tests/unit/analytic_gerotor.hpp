@@ -11,4 +11,8 @@ namespace gerosim::test {
 /// inner centre at (e, 0)).
 double exact_chamber_area(const geometry::GerotorParameters& p, int k, double theta_deg);
 
+/// Exact displacement (cm^3 per shaft revolution): z_i b (A_max - A_min) of one chamber, the
+/// extremes located by golden-section search on the exact area (centred on -x and on +x).
+double exact_displacement_cm3(const geometry::GerotorParameters& p);
+
 }  // namespace gerosim::test

@@ -94,22 +94,7 @@ TEST(Geometry, ChamberVolumesMatchTheExactGerotor) {
 }
 
 TEST(Geometry, DisplacementMatchesTheExactGerotorWithinPointOnePercent) {
-  const GerotorParameters p = g78();
-  // Exact swing of one chamber: the extremes lie where the chamber is centred on -x / +x; locate
-  // them by golden-section search on the exact area.
-  auto extreme = [&](double lo, double hi, bool maximum) {
-    const double g = (std::sqrt(5.0) - 1) / 2;
-    auto f = [&](double a) { return (maximum ? -1 : 1) * gerosim::test::exact_chamber_area(p, 0, a); };
-    double a = lo, b = hi;
-    for (int i = 0; i < 80; ++i) {
-      const double c = b - g * (b - a), d = a + g * (b - a);
-      (f(c) < f(d) ? b : a) = (f(c) < f(d) ? d : c);
-    }
-    return gerosim::test::exact_chamber_area(p, 0, 0.5 * (a + b));
-  };
-  const double period = 360.0 * 8 / 7;
-  const double a_max = extreme(150, 210, true), a_min = extreme(350, period + 20, false);
-  const double exact_cm3 = 7 * (a_max - a_min) * p.width_mm / 1000;
+  const double exact_cm3 = gerosim::test::exact_displacement_cm3(g78());
   const Audit audit = audit_table(nominal_table());
   EXPECT_NEAR(audit.displacement_cm3_per_rev, exact_cm3, 1e-3 * exact_cm3);
   EXPECT_NEAR(audit.displacement_cm3_per_rev, 3.73, 0.01);  // the order of magnitude users expect

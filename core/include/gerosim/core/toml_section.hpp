@@ -37,6 +37,7 @@ public:
                      static_cast<int>(source.begin.column), what);
   }
   std::string key(const std::string& k) const { return name_.empty() ? k : name_ + "." + k; }
+  const std::string& name() const { return name_; }
 
   /// Unknown keys are errors: a typo must not silently fall back to a default.
   void allow(std::initializer_list<const char*> keys) const {

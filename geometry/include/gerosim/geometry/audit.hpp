@@ -42,14 +42,18 @@ struct Audit {
   /// space, so this must be round-off for rigid rotors).
   double volume_sum_variation_mm3 = 0;
   std::vector<TimingFault> faults;
+  /// The drive rotor's contact rotation at each table angle (deg; empty when the table has no
+  /// contact_rotation column, all zero without contact_rotation).
+  std::vector<double> angle_deg, contact_rotation_deg;
 };
 
 Audit audit_table(const table::Table& table);
 
 /// Audit as JSON text (keys carry units), optionally with the pump's profile checks and seals.
-std::string audit_json(const Audit& audit, const Pump* pump);
+/// `found_placements`: what "auto" axes and rotations of the case found (Case::found_placements).
+std::string audit_json(const Audit& audit, const Pump* pump, const std::vector<std::string>& found_placements = {});
 /// Human-readable summary for the terminal.
-std::string audit_text(const Audit& audit);
+std::string audit_text(const Audit& audit, const std::vector<std::string>& found_placements = {});
 
 /// SVG of the features vs angle of one DC (the paper's figure 6) and the volumes of all DCs.
 void write_feature_plots(const std::filesystem::path& path, const table::Table& table, int dc = 0);

@@ -21,6 +21,9 @@ struct Case {
   std::vector<double> outer_dx_mm, outer_dy_mm;
   std::vector<std::filesystem::path> cad_files;  ///< sources, for provenance hashes
   std::optional<GerotorParameters> generator;  ///< set when the rotors come from parameters
+  /// What `axis = "auto"` / `rotation_deg = "auto"` found, one line per profile, in case-file
+  /// syntax so that the user can pin it.
+  std::vector<std::string> found_placements;
   std::string case_json;                       ///< the case as read, JSON text, for provenance
 };
 

@@ -11,6 +11,17 @@ namespace gerosim::geometry {
 struct Profile {
   std::vector<Vec2> points;
   std::string source;  ///< where it came from, for error messages ("g78_inner.txt", "generator")
+  /// How the points map back to the source file's coordinates (for messages): a case file moves
+  /// a CAD loop into the rotor frame by p = R(rotation) (p_file - axis) scale.
+  struct FileFrame {
+    Vec2 axis;                ///< file units
+    double rotation_rad = 0;
+    double scale = 1;         ///< mm per file unit
+  } file_frame;
+  /// A point of this profile in the source file's coordinates and units.
+  Vec2 in_file(Vec2 p) const {
+    return file_frame.axis + rotate(p, -file_frame.rotation_rad) * (1.0 / file_frame.scale);
+  }
 };
 
 double signed_area(const std::vector<Vec2>& polygon);  ///< shoelace (paper eq. 1), > 0 if CCW
@@ -29,6 +40,28 @@ std::string describe_crossing(const std::vector<Vec2>& polygon);
 /// ("inner rotor") in the message.
 Profile validated(Profile profile, const std::string& what);
 
+/// Back-steps of the polar angle that a rotor outline may have and still count as star-shaped
+/// about its axis (spline exports wiggle where the outline runs nearly radially): a vertex that
+/// turns back by at most this tangential distance (mm) is dropped. 1 um, or 2e-5 of the
+/// outline's largest radius if that is larger.
+double star_tolerance_mm(const Profile& profile);
+
+/// The profile (in its rotor frame, axis at the origin, CCW) with the vertices that step back in
+/// polar angle by less than star_tolerance_mm() removed, so that the polar angle increases
+/// strictly along it. Throws GeometryError naming the file, the point in file coordinates, the
+/// size of the back-step and what to change if it steps back further, or does not go round the
+/// axis exactly once. `what` names the role ("inner rotor").
+Profile star_shaped(Profile profile, const std::string& what);
+
+/// Centroid of the enclosed area. For an outline with z-fold rotational symmetry (any rotor)
+/// it is exactly the symmetry centre, whatever the sampling: what `axis = "auto"` uses.
+Vec2 area_centroid(const std::vector<Vec2>& polygon);
+/// Rotation (rad, in (-pi/z, pi/z]) that puts the deepest point of a z-fold symmetric outline
+/// centred at the origin (an inner-rotor valley, an outer-rotor tooth tip) on +x, from the phase
+/// of the region's z-th complex area moment (not from one vertex, so sampling noise averages
+/// out): what `rotation_deg = "auto"` uses.
+double deepest_point_rotation_rad(const std::vector<Vec2>& polygon, int z);
+
 /// True if p is strictly inside the polygon (even-odd rule).
 bool contains(const std::vector<Vec2>& polygon, Vec2 p);
 
@@ -38,6 +71,11 @@ bool contains(const std::vector<Vec2>& polygon, Vec2 p);
 /// small against the edge length and the radius of curvature (manufacturing tolerances); the
 /// caller validates the result (a large inward offset of a concave corner can self-intersect).
 Profile offset(const Profile& profile, double distance_mm);
+/// A rotor outline with its material grown by `material_mm` along the normal (< 0 shrinks it):
+/// the inner rotor's outline (material inside) moves outward, the outer rotor's working outline
+/// (material outside) inward. The result is validated (`what` names the rotor in errors).
+Profile with_material_offset(const Profile& profile, double material_mm, bool material_outside,
+                             const std::string& what);
 /// Profile moved by a rigid motion.
 std::vector<Vec2> transformed(const std::vector<Vec2>& points, const Pose& pose);
 

@@ -22,6 +22,9 @@ struct Placement {
   /// Rotate the drive (inner) rotor at each angle by the small angle that closes the clearance
   /// on the driving flank (paper figure 5).
   bool contact_rotation = false;
+  /// Which rotor drives: false (default) the inner rotor pushes the outer one (contact on the
+  /// inner rotor's leading flanks), true the outer rotor pushes the inner one.
+  bool outer_drives = false;
   double contact_gap_mm = 1e-4;    ///< gap left at the contact so that chambers stay polygons
 };
 

@@ -1,0 +1,161 @@
+// CAD as other tools write it: both parts in one file, drawn anywhere, spline-like outlines with
+// sub-micrometre back-steps, zero clearance; the contact search from either side of contact;
+// true interference depths. Expected values come from closed forms (the exact circular-arc
+// gerotor) and from invariants (the same contact from any start, mirror symmetry).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "analytic_gerotor.hpp"
+#include "gerosim/core/error.hpp"
+#include "gerosim/geometry/audit.hpp"
+#include "gerosim/geometry/cad_io.hpp"
+#include "gerosim/geometry/case_file.hpp"
+#include "gerosim/geometry/generator.hpp"
+#include "gerosim/geometry/pump.hpp"
+#include "gerosim/geometry/table_build.hpp"
+#include "gerosim_test_paths.hpp"
+
+using namespace gerosim::geometry;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+// The parameters meshes/arc67/make_arc67.py draws with (and the clearance its case adds).
+GerotorParameters arc67() {
+  GerotorParameters p;
+  p.inner_teeth = 6, p.eccentricity_mm = 2.0, p.arc_radius_mm = 6.0, p.arc_centre_radius_mm = 18.0;
+  p.root_radius_mm = 16.5, p.width_mm = 10.0, p.tip_clearance_mm = 0.02;
+  return p;
+}
+
+PumpDesign generated(const GerotorParameters& p) {
+  const GerotorProfiles rotors = generate_rotors(p);
+  const PortProfiles ports = generate_ports(p, {});
+  PumpDesign d{rotors.inner, rotors.outer, ports.suction, ports.delivery, p.inner_teeth, p.width_mm, {}, 0.1};
+  d.placement.eccentricity_mm = p.eccentricity_mm;
+  return d;
+}
+
+double wrap_to_pitch(double angle_deg, double pitch_deg) {
+  return angle_deg - pitch_deg * std::round(angle_deg / pitch_deg);
+}
+
+}  // namespace
+
+TEST(ThirdPartyCad, OneStlWithBothPartsDrawnAnywhereRunsAtTheClearanceOfItsCase) {
+  const Case c = load_case(std::string(gerosim::test::meshes_dir) + "/arc67/arc67.toml");
+  // What "auto" found against how make_arc67.py placed the parts: inner at (60, 0) turned by
+  // 17 deg, outer at the origin turned by 5 deg.
+  const auto& inner_frame = c.design.inner.file_frame;
+  const auto& outer_frame = c.design.outer.file_frame;
+  EXPECT_NEAR(inner_frame.axis.x, 60.0, 1e-4);
+  EXPECT_NEAR(inner_frame.axis.y, 0.0, 1e-4);
+  EXPECT_NEAR(wrap_to_pitch(inner_frame.rotation_rad * 180 / pi + 17.0, 60.0), 0.0, 0.01);
+  EXPECT_NEAR(norm(outer_frame.axis), 0.0, 1e-4);
+  EXPECT_NEAR(wrap_to_pitch(outer_frame.rotation_rad * 180 / pi + 5.0, 360.0 / 7), 0.0, 0.01);
+  ASSERT_EQ(c.found_placements.size(), 2u);
+  // The file really is awkward: the sliced inner outline steps back in polar angle about its axis.
+  const auto loops = read_cad_loops(std::string(gerosim::test::meshes_dir) + "/arc67/arc67_pair.stl");
+  const Profile raw = pick_loop(loops, LoopRole::rotor_outline, Vec2{67.0, 0.0}, "arc67_pair.stl");
+  int back_steps = 0;
+  for (std::size_t i = 0; i < raw.points.size(); ++i) {
+    const Vec2 a = raw.points[i] - Vec2{60, 0}, b = raw.points[(i + 1) % raw.points.size()] - Vec2{60, 0};
+    back_steps += cross(a, b) < 0 ? 1 : 0;
+  }
+  EXPECT_GE(back_steps, 12) << "two per lobe where the flanks cross the pitch circle";
+
+  const Pump pump(c.design);
+  const auto table = build_table(pump, {c.angle_steps, 0, {}});
+  const Audit audit = audit_table(table);
+  const double exact_cm3 = gerosim::test::exact_displacement_cm3(arc67());
+  EXPECT_NEAR(audit.displacement_cm3_per_rev, exact_cm3, 1e-3 * exact_cm3);
+  // The clearance is the case's offset: 20 um at the tightest seal.
+  EXPECT_NEAR(audit.gap_height_min_mm, 0.02, 0.002);
+  EXPECT_LT(audit.volume_sum_variation_mm3, 1e-6 * 500);
+}
+
+TEST(ThirdPartyCad, ZeroClearanceOverlapIsReportedAtItsTrueDepth) {
+  // The arc67 pair with 3 um more material on the inner rotor: it overlaps the outer rotor by
+  // 3 um where they are conjugate (closed form: growth minus clearance), all along the contact.
+  PumpDesign d = generated(arc67());
+  d.inner = with_material_offset(d.inner, 0.02 + 0.003, false, "inner rotor");
+  const Pump pump(d);
+  const auto ranges = pump.scan_interference(360);
+  ASSERT_FALSE(ranges.empty());
+  for (const auto& r : ranges) EXPECT_NEAR(r.depth_mm, 0.003, 0.0006) << r.from_deg << " .. " << r.to_deg;
+}
+
+TEST(Contact, TheSameContactFromInsideThePlayAndFromOverlapOnEitherFlank) {
+  // G78's play is about +-0.1 deg of drive-rotor rotation: 0.3 deg beyond it either way the
+  // rotors overlap at the start, on the driving flank (+) or the trailing flank (-).
+  for (double shaft_deg : {0.0, 7.3, 21.0}) {
+    double pose_angle[3];
+    int i = 0;
+    for (double start_deg : {0.0, 0.3, -0.3}) {
+      PumpDesign d = generated(GerotorParameters{});
+      d.placement.contact_rotation = true;
+      d.placement.relative_rotation_deg = start_deg;
+      pose_angle[i++] = Pump(d).seals(shaft_deg).inner_pose.angle_rad;
+    }
+    EXPECT_NEAR(pose_angle[1], pose_angle[0], 1e-9) << "from overlap on the driving flank at " << shaft_deg;
+    EXPECT_NEAR(pose_angle[2], pose_angle[0], 1e-9) << "from overlap on the trailing flank at " << shaft_deg;
+  }
+}
+
+TEST(Contact, ACentringErrorLargerThanTheClearanceStillFindsTheDrivingContact) {
+  PumpDesign d = generated(GerotorParameters{});  // 30 um tip clearance
+  d.placement.inner_offset_mm = {0.0, 0.06};
+  d.placement.contact_rotation = true;
+  const Pump pump(d);
+  EXPECT_TRUE(pump.scan_interference(180).empty());
+  for (double shaft_deg : {0.0, 30.0, 100.0, 250.0}) {
+    const Snapshot s = pump.seals(shaft_deg);
+    double tightest = 1e9;
+    for (const Seal& seal : s.seals) tightest = std::min(tightest, seal.clearance_mm);
+    EXPECT_GT(tightest, 0.0) << shaft_deg;
+    EXPECT_LT(tightest, 1e-3) << "in contact at " << shaft_deg;
+  }
+}
+
+TEST(Contact, AnOuterRotorDriveClosesTheOtherFlankByMirrorSymmetry) {
+  // At shaft angle 0 the nominal pump is symmetric about the x axis: the outer-drive contact is
+  // the mirror image of the inner-drive one.
+  PumpDesign d = generated(GerotorParameters{});
+  d.placement.contact_rotation = true;
+  const double inner_drive = Pump(d).seals(0).contact_rotation_deg;
+  d.placement.outer_drives = true;
+  const double outer_drive = Pump(d).seals(0).contact_rotation_deg;
+  EXPECT_GT(inner_drive, 0.0);
+  EXPECT_NEAR(outer_drive, -inner_drive, 1e-7);
+}
+
+TEST(StarShape, SubMicrometreBackStepsAreDroppedAndRealFoldsNamedInFileCoordinates) {
+  Profile circle;
+  circle.source = "circle.txt";
+  circle.file_frame = {{100.0, 50.0}, 0.0, 1.0};
+  const int n = 720;
+  for (int i = 0; i < n; ++i)
+    circle.points.push_back(20.0 * Vec2{std::cos(2 * pi * i / n), std::sin(2 * pi * i / n)});
+  Profile wiggly = circle;
+  // A repeated knot 0.5 um behind vertex 100 (tangentially).
+  const Vec2 p = wiggly.points[100], tangent = perp(p) * (1.0 / norm(p));
+  wiggly.points.insert(wiggly.points.begin() + 101, p - 0.0005 * tangent);
+  EXPECT_EQ(star_shaped(wiggly, "inner rotor").points.size(), static_cast<std::size_t>(n));
+
+  Profile folded = circle;
+  folded.points.insert(folded.points.begin() + 101, p - 0.02 * tangent);
+  try {
+    star_shaped(folded, "inner rotor");
+    ADD_FAILURE() << "a 20 um fold was accepted";
+  } catch (const gerosim::GeometryError& e) {
+    const std::string what = e.what();
+    const Vec2 in_file = folded.in_file(p - 0.02 * tangent);
+    EXPECT_NE(what.find("circle.txt"), std::string::npos) << what;
+    EXPECT_NE(what.find(fmt::format("({:.6g}, {:.6g})", in_file.x, in_file.y)), std::string::npos) << what;
+    EXPECT_NE(what.find("0.02 mm"), std::string::npos) << what;
+  }
+}

@@ -8,6 +8,7 @@ add_library(gerosim_geometry
   src/cad_txt.cpp
   src/cad_stl.cpp
   src/cad_dxf.cpp
+  src/spline.cpp
   src/case_file.cpp
   src/table_build.cpp
   src/audit.cpp

@@ -4,8 +4,13 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <numbers>
+#include <string>
+
+#include "spline.hpp"
 
 #include "cad_formats.hpp"
 #include "gerosim/core/atomic_file.hpp"
@@ -16,30 +21,41 @@ namespace gerosim::geometry {
 
 namespace {
 constexpr double pi = std::numbers::pi;
+/// Points that the tessellation of one DXF file may make (arcs, circles, bulges, splines).
+constexpr std::size_t max_dxf_points = 2'000'000;
 
 class Collector : public DL_CreationAdapter {
 public:
-  explicit Collector(double resolution) : resolution_(resolution) {}
+  Collector(double resolution, std::string where) : resolution_(resolution), where_(std::move(where)) {}
 
   std::vector<std::pair<Vec2, Vec2>> segments;
   std::vector<Profile> circles;
   int unsupported = 0;
+  int splines = 0;
 
   void addLine(const DL_LineData& d) override {
     flush();
+    finite({d.x1, d.y1}, "LINE start"), finite({d.x2, d.y2}, "LINE end");
     segments.push_back({{d.x1, d.y1}, {d.x2, d.y2}});
   }
   void addArc(const DL_ArcData& d) override {
     flush();
+    finite({d.cx, d.cy}, "ARC centre");
+    if (!(std::isfinite(d.radius) && d.radius > 0 && std::isfinite(d.angle1) && std::isfinite(d.angle2)))
+      throw InputError(fmt::format("{}: an ARC has radius {} and angles {}..{} deg: expected finite values, radius > 0",
+                                   where_, d.radius, d.angle1, d.angle2));
     double a0 = d.angle1 * pi / 180, a1 = d.angle2 * pi / 180;
     while (a1 <= a0) a1 += 2 * pi;
     arc({d.cx, d.cy}, d.radius, a0, a1);
   }
   void addCircle(const DL_CircleData& d) override {
     flush();
+    finite({d.cx, d.cy}, "CIRCLE centre");
+    if (!(std::isfinite(d.radius) && d.radius > 0))
+      throw InputError(fmt::format("{}: a CIRCLE has radius {}: expected a finite number > 0", where_, d.radius));
     Profile circle;
-    const int n = std::max(16, static_cast<int>(std::ceil(2 * pi * d.radius / resolution_)));
-    for (int i = 0; i < n; ++i)
+    const std::size_t n = points_for(2 * pi * d.radius, 16, fmt::format("CIRCLE of radius {}", d.radius));
+    for (std::size_t i = 0; i < n; ++i)
       circle.points.push_back({d.cx + d.radius * std::cos(2 * pi * i / n), d.cy + d.radius * std::sin(2 * pi * i / n)});
     circles.push_back(std::move(circle));
   }
@@ -49,11 +65,30 @@ public:
     closed_ = (d.flags & 1) != 0;
   }
   void addVertex(const DL_VertexData& d) override {
-    if (in_polyline_) vertices_.push_back({{d.x, d.y}, d.bulge});
+    if (!in_polyline_) return;
+    finite({d.x, d.y}, "polyline vertex");
+    if (!std::isfinite(d.bulge)) throw InputError(fmt::format("{}: a polyline vertex has bulge {}", where_, d.bulge));
+    vertices_.push_back({{d.x, d.y}, d.bulge});
   }
   void endSequence() override { flush(); }
   void endEntity() override { flush(); }
-  void addSpline(const DL_SplineData&) override { ++unsupported; }
+  void addSpline(const DL_SplineData& d) override {
+    flush();
+    in_spline_ = true;
+    spline_ = {};
+    spline_.degree = static_cast<int>(d.degree);
+  }
+  void addControlPoint(const DL_ControlPointData& d) override {
+    if (!in_spline_) return;
+    spline_.control_points.push_back({d.x, d.y});
+    spline_.weights.push_back(d.w);
+  }
+  void addKnot(const DL_KnotData& d) override {
+    if (in_spline_) spline_.knots.push_back(d.k);
+  }
+  void addFitPoint(const DL_FitPointData& d) override {
+    if (in_spline_) spline_.fit_points.push_back({d.x, d.y});
+  }
   void addEllipse(const DL_EllipseData&) override { ++unsupported; }
   void finish() { flush(); }
 
@@ -63,13 +98,35 @@ private:
     double bulge;
   };
   double resolution_;
-  bool in_polyline_ = false, closed_ = false;
+  std::string where_;
+  bool in_polyline_ = false, closed_ = false, in_spline_ = false;
   std::vector<Vertex> vertices_;
+  SplineInput spline_;
+  // Every tessellation draws from one budget, so that a tiny file cannot ask for gigabytes
+  // (a 64-byte CIRCLE of radius 1e5 mm would be 31 M points at 0.02 mm).
+  std::size_t budget_ = max_dxf_points;
+
+  void finite(Vec2 p, const char* what) const {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y))
+      throw InputError(fmt::format("{}: a {} is ({}, {}): coordinates must be finite numbers", where_, what, p.x, p.y));
+  }
+  // Points for a curve of this length at the resolution, checked against the budget before any
+  // conversion to an integer.
+  std::size_t points_for(double length, std::size_t minimum, const std::string& what) {
+    const double wanted = std::max(static_cast<double>(minimum), std::ceil(length / resolution_));
+    if (!(wanted <= static_cast<double>(budget_)))
+      throw InputError(fmt::format("{}: the {} needs {:.3g} points at a {:.3g} resolution, more than the {} left of "
+                                   "the budget of {} points per file (docs/case-file.md): check the file's units "
+                                   "and sizes",
+                                   where_, what, wanted, resolution_, budget_, max_dxf_points));
+    budget_ -= static_cast<std::size_t>(wanted);
+    return static_cast<std::size_t>(wanted);
+  }
 
   void arc(Vec2 c, double r, double a0, double a1) {
-    const int n = std::max(2, static_cast<int>(std::ceil(std::abs(a1 - a0) * r / resolution_)));
+    const std::size_t n = points_for(std::abs(a1 - a0) * r, 2, fmt::format("ARC of radius {}", r));
     Vec2 prev = c + r * Vec2{std::cos(a0), std::sin(a0)};
-    for (int i = 1; i <= n; ++i) {
+    for (std::size_t i = 1; i <= n; ++i) {
       const double a = a0 + (a1 - a0) * i / n;
       const Vec2 next = c + r * Vec2{std::cos(a), std::sin(a)};
       segments.push_back({prev, next});
@@ -89,15 +146,21 @@ private:
     const Vec2 c = 0.5 * (p + q) + h * perp(dir);
     const double r = norm(p - c);
     const double a0 = std::atan2(p.y - c.y, p.x - c.x);
-    const int n = std::max(2, static_cast<int>(std::ceil(std::abs(theta) * r / resolution_)));
+    const std::size_t n = points_for(std::abs(theta) * r, 2, fmt::format("polyline arc of bulge {}", bulge));
     Vec2 prev = p;
-    for (int i = 1; i <= n; ++i) {
+    for (std::size_t i = 1; i <= n; ++i) {
       const Vec2 next = i == n ? q : c + r * Vec2{std::cos(a0 + theta * i / n), std::sin(a0 + theta * i / n)};
       segments.push_back({prev, next});
       prev = next;
     }
   }
   void flush() {
+    if (in_spline_) {
+      in_spline_ = false;
+      ++splines;
+      const std::vector<Vec2> pts = tessellate_spline(spline_, resolution_, budget_, where_);
+      for (std::size_t i = 0; i + 1 < pts.size(); ++i) segments.push_back({pts[i], pts[i + 1]});
+    }
     if (!in_polyline_) return;
     const std::size_t n = vertices_.size();
     for (std::size_t i = 0; i + 1 < n; ++i) bulged(vertices_[i].p, vertices_[i + 1].p, vertices_[i].bulge);
@@ -166,17 +229,77 @@ std::vector<Profile> chain_segments(const std::vector<std::pair<Vec2, Vec2>>& se
   return loops;
 }
 
+// dxflib 3.26 multiplies the counts of LWPOLYLINE (90), SPLINE (72, 73, 74) and LEADER (76) in
+// int and writes that many entries into the array it allocates: a count near 2^30 overflows the
+// heap. Every count is checked against what the file can hold before dxflib sees it (each entry
+// takes at least two group lines, four bytes).
+void guard_dxf_counts(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IoError(fmt::format("{}: cannot open for reading", path.string()));
+  const auto size = static_cast<long long>(std::filesystem::file_size(path));
+  std::string code, value, entity;
+  long long line = 0;
+  auto trim = [](std::string& t) {
+    while (!t.empty() && (t.back() == '\r' || t.back() == ' ' || t.back() == '\t')) t.pop_back();
+    const auto first = t.find_first_not_of(" \t");
+    t.erase(0, first == std::string::npos ? t.size() : first);
+  };
+  while (std::getline(in, code) && std::getline(in, value)) {
+    line += 2;
+    trim(code), trim(value);
+    if (code == "0") {
+      entity = value;
+      continue;
+    }
+    // Real-valued groups (coordinates, radii, angles, bulges, weights): dxflib turns what does
+    // not parse ("nan", "1e999") into 0 or inf without a word, so check them here.
+    int group = -1;
+    try {
+      group = std::stoi(code);
+    } catch (const std::exception&) {
+      throw InputError(path.string(), static_cast<int>(line - 1), 0,
+                       fmt::format("'{}' is not a DXF group code (expected an integer)", code.substr(0, 40)));
+    }
+    if (group >= 10 && group <= 59) {
+      char* end = nullptr;
+      const double x = std::strtod(value.c_str(), &end);
+      if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(x))
+        throw InputError(path.string(), static_cast<int>(line), 0,
+                         fmt::format("{} group {} holds '{}': expected a finite number", entity.empty() ? "DXF" : entity,
+                                     code, value.substr(0, 40)));
+    }
+    const bool count = (entity == "LWPOLYLINE" && code == "90") ||
+                       (entity == "SPLINE" && (code == "72" || code == "73" || code == "74")) ||
+                       (entity == "LEADER" && code == "76");
+    if (!count) continue;
+    long long n = -1;
+    try {
+      std::size_t used = 0;
+      n = std::stoll(value, &used);
+      if (used != value.size()) n = -1;
+    } catch (const std::exception&) {
+      n = -1;
+    }
+    if (n < 0 || n > size / 4)
+      throw InputError(path.string(), static_cast<int>(line), 0,
+                       fmt::format("{} group {} declares {} entries: expected a count from 0 to {}, what a file of "
+                                   "{} bytes can hold",
+                                   entity, code, value, size / 4, size));
+  }
+}
+
 std::vector<Profile> read_dxf_loops(const std::filesystem::path& path, double arc_resolution) {
-  Collector collector(arc_resolution);
+  guard_dxf_counts(path);
+  Collector collector(arc_resolution, path.string());
   DL_Dxf dxf;
   if (!dxf.in(path.string(), &collector))
     throw IoError(fmt::format("{}: cannot open or read as DXF", path.string()));
   collector.finish();
   if (collector.segments.empty() && collector.circles.empty())
-    throw InputError(fmt::format("{}: no LINE, ARC, CIRCLE or (LW)POLYLINE entities found{}",
+    throw InputError(fmt::format("{}: no LINE, ARC, CIRCLE, (LW)POLYLINE or SPLINE entities found{}",
                                  path.string(),
-                                 collector.unsupported ? fmt::format(" ({} SPLINE/ELLIPSE entities are not "
-                                                                     "supported: export them as polylines)",
+                                 collector.unsupported ? fmt::format(" ({} ELLIPSE entities are not "
+                                                                     "supported: export them as polylines or splines)",
                                                                      collector.unsupported)
                                                        : ""));
   double extent = 0;

@@ -86,11 +86,31 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
   profile.source = file.string();
   if (rotor) {
     const std::string what = role == LoopRole::rotor_outline ? "inner rotor" : "outer rotor";
-    profile = star_shaped(validated(std::move(profile), what), what);
+    profile = tidy_rotor_outline(validated(std::move(profile), what), what);
     const double offset_mm = s.number("offset_mm", 0.0, -0.2 * extent, 0.2 * extent);
     profile = with_material_offset(profile, offset_mm, role == LoopRole::rotor_working, what);
   }
   return profile;
+}
+
+// [rotors.outer] pins = { count, radius_mm, circle_radius_mm, bore_radius_mm, resolution_mm }:
+// a ring of cylindrical pins instead of an outline from a file.
+Profile pin_ring(const Section& s, int outer_teeth) {
+  s.allow({"pins", "offset_mm"});
+  const Section pins = s.sub("pins", true);
+  pins.allow({"count", "radius_mm", "circle_radius_mm", "bore_radius_mm", "resolution_mm"});
+  const int count = pins.integer("count", std::nullopt, 4, 41);
+  if (count != outer_teeth)
+    pins.fail(pins.table().get("count"),
+              fmt::format("'{}' = {}: the outer rotor needs inner_teeth + 1 = {} pins", pins.key("count"), count, outer_teeth));
+  const double r = pins.number("radius_mm", std::nullopt, 0, 1e3, true);
+  const double circle = pins.number("circle_radius_mm", std::nullopt, 0, 2e3, true);
+  const double bore = pins.number("bore_radius_mm", circle, 0, 2e3, true);
+  const double resolution = pins.number("resolution_mm", std::min(0.05, r / 20), 0, r, true);
+  Profile ring = pin_ring_outline(count, r, circle, bore, resolution);
+  ring.source = fmt::format("[{}] ({} pins of radius {} mm on a {} mm circle, bore {} mm)", pins.name(), count, r,
+                            circle, bore);
+  return with_material_offset(ring, s.number("offset_mm", 0.0, -r / 2, r / 2), true, "outer rotor");
 }
 
 std::string to_json(const toml::table& table) {
@@ -168,8 +188,11 @@ Case load_case(const fs::path& path) {
     d.width_mm = rotors.number("width_mm", std::nullopt, 0, 1e4, true);
     d.inner = load_profile(rotors.sub("inner", true), LoopRole::rotor_outline, dir, c.cad_files, d.inner_teeth,
                            c.found_placements);
-    d.outer = load_profile(rotors.sub("outer", true), LoopRole::rotor_working, dir, c.cad_files, d.inner_teeth + 1,
-                           c.found_placements);
+    const Section outer = rotors.sub("outer", true);
+    if (outer.has("pins"))
+      d.outer = pin_ring(outer, d.inner_teeth + 1);
+    else
+      d.outer = load_profile(outer, LoopRole::rotor_working, dir, c.cad_files, d.inner_teeth + 1, c.found_placements);
     const Section ports = top.sub("ports", true);
     ports.allow({"suction", "delivery", "exact_booleans"});
     d.exact_port_booleans = ports.boolean("exact_booleans", false);

@@ -79,21 +79,6 @@ GerotorProfiles generate_rotors(const GerotorParameters& p) {
   const int zi = p.inner_teeth, zo = zi + 1;
   const double r = p.arc_radius_mm, R = p.arc_centre_radius_mm;
 
-  // Outer rotor, one period centred on tooth 0 (on +x): tooth arc, then half pockets either side.
-  // The arc is the part of the tooth circle inside the pocket circle: angles pi +- alpha_max
-  // about the arc centre.
-  const double cos_alpha = (R * R + r * r - p.root_radius_mm * p.root_radius_mm) / (2 * R * r);
-  const double alpha_max = std::acos(std::clamp(cos_alpha, -1.0, 1.0));
-  const Vec2 centre{R, 0};
-  const Vec2 arc_end = centre + r * Vec2{std::cos(pi - alpha_max), std::sin(pi - alpha_max)};
-  const double beta = std::atan2(arc_end.y, arc_end.x);  // polar angle of the arc/pocket junction
-  std::vector<Vec2> outer_period;
-  // From the middle of the pocket before tooth 0 (polar angle -pi/zo) to the middle after it.
-  append_arc(outer_period, {0, 0}, p.root_radius_mm, -pi / zo, -beta, p.resolution_mm);
-  // Tooth arc traversed clockwise about its centre, i.e. counter-clockwise about the origin.
-  append_arc(outer_period, centre, r, pi + alpha_max, pi - alpha_max, p.resolution_mm);
-  append_arc(outer_period, {0, 0}, p.root_radius_mm, beta, pi / zo, p.resolution_mm);
-
   // Inner rotor: offset of the arc-centre locus, one lobe period t in [-pi/zi, pi/zi).
   // The locus is z_i-periodic: P(t + 2 pi/z_i) = R(2 pi/z_i) P(t).
   const double offset = r + p.tip_clearance_mm;
@@ -122,8 +107,35 @@ GerotorProfiles generate_rotors(const GerotorParameters& p) {
 
   GerotorProfiles out;
   out.inner = validated({replicate(inner_period, zi), "generator"}, "inner rotor");
-  out.outer = validated({replicate(outer_period, zo), "generator"}, "outer rotor");
+  out.outer = pin_ring_outline(zo, r, R, p.root_radius_mm, p.resolution_mm);
   return out;
+}
+
+Profile pin_ring_outline(int count, double pin_radius_mm, double circle_radius_mm, double bore_radius_mm,
+                         double resolution_mm) {
+  const double r = pin_radius_mm, R = circle_radius_mm, bore = bore_radius_mm;
+  require(count >= 4 && count <= 41, fmt::format("pin count {} must be between 4 and 41", count));
+  require(r > 0 && R > 0 && resolution_mm > 0 && resolution_mm < r,
+          fmt::format("pins: radius {} mm and circle radius {} mm must be > 0, resolution {} mm between 0 and the "
+                      "pin radius", r, R, resolution_mm));
+  require(bore > R - r && bore < R + r,
+          fmt::format("pins: bore radius {} mm must lie between R - r = {} and R + r = {} mm so that the bore cuts "
+                      "the pin circles", bore, R - r, R + r));
+  require(2 * R * std::sin(pi / count) > 2 * r,
+          fmt::format("pins: {} pins of radius {} mm on a {} mm circle overlap", count, r, R));
+  // One period centred on pin 0 (on +x): bore arc, pin arc, bore arc. The pin arc is the part of
+  // the pin circle inside the bore: angles pi +- alpha_max about the pin centre.
+  const double cos_alpha = (R * R + r * r - bore * bore) / (2 * R * r);
+  const double alpha_max = std::acos(std::clamp(cos_alpha, -1.0, 1.0));
+  const Vec2 centre{R, 0};
+  const Vec2 arc_end = centre + r * Vec2{std::cos(pi - alpha_max), std::sin(pi - alpha_max)};
+  const double beta = std::atan2(arc_end.y, arc_end.x);  // polar angle of the pin/bore junction
+  std::vector<Vec2> period;
+  append_arc(period, {0, 0}, bore, -pi / count, -beta, resolution_mm);
+  // Pin arc traversed clockwise about its centre, i.e. counter-clockwise along the outline.
+  append_arc(period, centre, r, pi + alpha_max, pi - alpha_max, resolution_mm);
+  append_arc(period, {0, 0}, bore, beta, pi / count, resolution_mm);
+  return validated({replicate(period, count), "generator"}, "outer rotor");
 }
 
 PortProfiles generate_ports(const GerotorParameters& p, const PortParameters& ports) {

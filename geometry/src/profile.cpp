@@ -45,53 +45,45 @@ double star_tolerance_mm(const Profile& profile) {
   return std::max(1e-3, 2e-5 * radius);
 }
 
-Profile star_shaped(Profile profile, const std::string& what) {
+Profile tidy_rotor_outline(Profile profile, const std::string& what) {
   auto& pts = profile.points;
   const double tolerance = star_tolerance_mm(profile);
+  const std::string file = profile.source.empty() ? "<memory>" : profile.source;
   auto wrap = [](double a) { return a - 2 * std::numbers::pi * std::floor((a + std::numbers::pi) / (2 * std::numbers::pi)); };
   auto polar = [](Vec2 p) { return std::atan2(p.y, p.x); };
-  auto fail = [&](Vec2 at, double back_mm, const std::string& more) {
-    const Vec2 f = profile.in_file(at);
-    throw GeometryError(fmt::format(
-        "{}: the {} outline turns back about its axis by {:.4g} mm (tangentially) near ({:.6g}, {:.6g}) in the "
-        "file's coordinates, more than the {:.3g} mm tolerated: gerosim needs rotor outlines that are star-shaped "
-        "about the rotor axis. {}",
-        profile.source.empty() ? "<memory>" : profile.source, what, back_mm, f.x, f.y, tolerance, more));
-  };
-  const std::string hint =
-      "If 'axis' is not the rotor centre, set it (axis = \"auto\" finds it from the outline's symmetry); an "
-      "outline that really folds back (e.g. pins in a ring) is not supported yet";
-  // One forward pass against the last kept vertex: a back-step within the tolerance is a
-  // wiggle of the export and the vertex goes, anything larger is a real fold of the outline.
+  // Wiggles of the export, each within the tolerance: a vertex next to the previous one (a
+  // repeated knot), or one that steps back in polar angle while the next steps forward again.
+  // A fold of the outline itself (pins in a ring bore) steps back over several vertices and stays.
   std::vector<Vec2> kept;
   kept.reserve(pts.size());
-  for (Vec2 p : pts) {
-    if (!(norm(p) > tolerance)) fail(p, 0, "A point lies on the axis.");
-    if (kept.empty()) {
-      kept.push_back(p);
-      continue;
+  const std::size_t n = pts.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 p = pts[i];
+    if (!(norm(p) > tolerance)) {
+      const Vec2 f = profile.in_file(p);
+      throw GeometryError(fmt::format("{}: the {} outline passes through its axis at ({:.6g}, {:.6g}) in the file's "
+                                      "coordinates: 'axis' must lie inside the outline",
+                                      file, what, f.x, f.y));
     }
-    const double step = wrap(polar(p) - polar(kept.back()));
-    if (step > 0) {
-      kept.push_back(p);
-      continue;
+    if (!kept.empty()) {
+      if (norm(p - kept.back()) <= tolerance) continue;
+      const double back = -wrap(polar(p) - polar(kept.back())) * norm(p);
+      const Vec2 next = pts[(i + 1) % n];
+      if (back > 0 && back <= tolerance && wrap(polar(next) - polar(kept.back())) > 0) continue;
     }
-    const double back = -step * norm(p);
-    if (back > tolerance) fail(p, back, hint);
+    kept.push_back(p);
   }
-  // The closing step, from the last kept vertex back to the first.
-  while (kept.size() > 3 && !(wrap(polar(kept.front()) - polar(kept.back())) > 0)) {
-    const double back = -wrap(polar(kept.front()) - polar(kept.back())) * norm(kept.back());
-    if (back > tolerance) fail(kept.back(), back, hint);
-    kept.pop_back();
-  }
+  while (kept.size() > 3 && norm(kept.front() - kept.back()) <= tolerance) kept.pop_back();
+  // The axis must lie inside: the outline turns once about it.
   double turned = 0;
   for (std::size_t i = 0; i < kept.size(); ++i) turned += wrap(polar(kept[(i + 1) % kept.size()]) - polar(kept[i]));
-  if (kept.size() < 3 || std::abs(turned - 2 * std::numbers::pi) > 1e-6)
+  if (kept.size() < 3 || std::abs(turned - 2 * std::numbers::pi) > 1e-6) {
+    const Vec2 c = profile.in_file(area_centroid(pts));
     throw GeometryError(fmt::format("{}: the {} outline does not go round its axis once (it turns {:.1f} deg about "
-                                    "it): 'axis' must lie inside the outline",
-                                    profile.source.empty() ? "<memory>" : profile.source, what,
-                                    turned * 180 / std::numbers::pi));
+                                    "it): 'axis' must lie inside the outline; its area centroid is at ({:.6g}, "
+                                    "{:.6g}) in the file's coordinates (axis = \"auto\" uses it)",
+                                    file, what, turned * 180 / std::numbers::pi, c.x, c.y));
+  }
   pts = std::move(kept);
   return profile;
 }

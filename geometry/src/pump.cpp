@@ -474,8 +474,8 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
 
   // Both outlines must be star-shaped about their axes (the tooth windows are polar-angle
   // ranges); sub-micrometre back-steps of spline exports are smoothed away.
-  m.design.inner = star_shaped(std::move(m.design.inner), "inner rotor");
-  m.design.outer = star_shaped(std::move(m.design.outer), "outer rotor");
+  m.design.inner = tidy_rotor_outline(std::move(m.design.inner), "inner rotor");
+  m.design.outer = tidy_rotor_outline(std::move(m.design.outer), "outer rotor");
 
   const std::size_t no = m.outer->size();
   auto pseudo_normals = [](const std::vector<Vec2>& pts) {

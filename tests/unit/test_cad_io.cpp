@@ -259,3 +259,50 @@ TEST(CadIo, GarbageFilesGiveErrorsNotCrashes) {
     }
   }
 }
+
+TEST(CadIo, DxfRationalSplineCircleIsExact) {
+  // A circle as a closed rational quadratic NURBS: 9 control points on a square, weights 1 and
+  // sqrt(2)/2, knots 0 0 0 1 1 2 2 3 3 4 4 4. Every point of it lies on the circle exactly.
+  const double radius = 12.5, w = std::sqrt(0.5);
+  const double cp[9][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}, {1, 0}};
+  std::string dxf = "0\nSECTION\n2\nENTITIES\n0\nSPLINE\n8\n0\n70\n11\n71\n2\n72\n12\n73\n9\n74\n0\n";
+  for (double k : {0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4, 4}) dxf += fmt::format("40\n{}\n", k);
+  for (int i = 0; i < 9; ++i)
+    dxf += fmt::format("10\n{}\n20\n{}\n30\n0.0\n41\n{}\n", radius * cp[i][0], radius * cp[i][1], i % 2 ? w : 1.0);
+  dxf += "0\nENDSEC\n0\nEOF\n";
+  const auto loops = read_cad_loops(write_text("nurbs_circle.dxf", dxf), {std::nullopt, 0.05});
+  ASSERT_EQ(loops.size(), 1u);
+  ASSERT_GT(loops[0].points.size(), 100u);
+  for (Vec2 p : loops[0].points) EXPECT_NEAR(norm(p), radius, 1e-9);
+  const double chord = 2 * M_PI * radius / static_cast<double>(loops[0].points.size());
+  EXPECT_NEAR(std::abs(signed_area(loops[0].points)), M_PI * radius * radius, 2 * M_PI * radius * chord * chord / (8 * radius));
+}
+
+TEST(CadIo, DxfSplineFitPointsAndBadSplinesAreNamed) {
+  // Fit points on a circle: the cubic through them stays within a micrometre of it.
+  std::string dxf = "0\nSECTION\n2\nENTITIES\n0\nSPLINE\n8\n0\n70\n9\n71\n3\n72\n0\n73\n0\n74\n121\n";
+  for (int i = 0; i <= 120; ++i)
+    dxf += fmt::format("11\n{}\n21\n{}\n31\n0\n", 10 * std::cos(2 * M_PI * i / 120), 10 * std::sin(2 * M_PI * i / 120));
+  dxf += "0\nENDSEC\n0\nEOF\n";
+  const auto loops = read_cad_loops(write_text("fit_circle.dxf", dxf), {std::nullopt, 0.05});
+  ASSERT_EQ(loops.size(), 1u);
+  for (std::size_t i = 40; i < loops[0].points.size() - 40; ++i) EXPECT_NEAR(norm(loops[0].points[i]), 10.0, 1e-3);
+  // Too few knots for its control points.
+  const std::string bad = "0\nSECTION\n2\nENTITIES\n0\nSPLINE\n8\n0\n70\n8\n71\n3\n72\n3\n73\n4\n74\n0\n40\n0\n40\n1\n40\n2\n"
+                          "10\n0\n20\n0\n30\n0\n10\n1\n20\n0\n30\n0\n10\n1\n20\n1\n30\n0\n10\n0\n20\n1\n30\n0\n0\nENDSEC\n0\nEOF\n";
+  EXPECT_NE(error_of([&] { read_cad_loops(write_text("bad_spline.dxf", bad)); }).find("needs 8 knots, it has 3"),
+            std::string::npos);
+}
+
+TEST(CadIo, HugeDxfCountsAndTessellationsAreRefusedBeforeAnyAllocation) {
+  // dxflib would allocate 4 n doubles in int arithmetic and overflow the heap (reliability D1).
+  const std::string count = "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\n0\n90\n1073741825\n70\n1\n0\nENDSEC\n0\nEOF\n";
+  EXPECT_NE(error_of([&] { read_cad_loops(write_text("count.dxf", count)); }).find("declares 1073741825 entries"),
+            std::string::npos);
+  // A 64-byte circle of radius 1e5 would be 31 M points (reliability D7).
+  const std::string circle = "0\nSECTION\n2\nENTITIES\n0\nCIRCLE\n8\n0\n10\n0\n20\n0\n40\n100000\n0\nENDSEC\n0\nEOF\n";
+  EXPECT_NE(error_of([&] { read_cad_loops(write_text("circle.dxf", circle), {std::nullopt, 0.02}); }).find("budget"),
+            std::string::npos);
+  const std::string nan = "0\nSECTION\n2\nENTITIES\n0\nLINE\n8\n0\n10\nnan\n20\n0\n11\n1\n21\n0\n0\nENDSEC\n0\nEOF\n";
+  EXPECT_NE(error_of([&] { read_cad_loops(write_text("nan.dxf", nan)); }).find("finite"), std::string::npos);
+}

@@ -133,7 +133,7 @@ TEST(Contact, AnOuterRotorDriveClosesTheOtherFlankByMirrorSymmetry) {
   EXPECT_NEAR(outer_drive, -inner_drive, 1e-7);
 }
 
-TEST(StarShape, SubMicrometreBackStepsAreDroppedAndRealFoldsNamedInFileCoordinates) {
+TEST(RotorOutline, SubMicrometreBackStepsAreDroppedRealFoldsKeptAndAMissedAxisNamedInFileCoordinates) {
   Profile circle;
   circle.source = "circle.txt";
   circle.file_frame = {{100.0, 50.0}, 0.0, 1.0};
@@ -144,18 +144,41 @@ TEST(StarShape, SubMicrometreBackStepsAreDroppedAndRealFoldsNamedInFileCoordinat
   // A repeated knot 0.5 um behind vertex 100 (tangentially).
   const Vec2 p = wiggly.points[100], tangent = perp(p) * (1.0 / norm(p));
   wiggly.points.insert(wiggly.points.begin() + 101, p - 0.0005 * tangent);
-  EXPECT_EQ(star_shaped(wiggly, "inner rotor").points.size(), static_cast<std::size_t>(n));
+  EXPECT_EQ(tidy_rotor_outline(wiggly, "inner rotor").points.size(), static_cast<std::size_t>(n));
 
+  // A real fold (20 um back over several vertices) is geometry, not noise: it stays.
   Profile folded = circle;
-  folded.points.insert(folded.points.begin() + 101, p - 0.02 * tangent);
+  for (int j = 1; j <= 3; ++j) folded.points.insert(folded.points.begin() + 100 + j, p - (0.007 * j) * tangent);
+  EXPECT_EQ(tidy_rotor_outline(folded, "inner rotor").points.size(), static_cast<std::size_t>(n + 3));
+  // An axis outside the outline is named, with the outline's centroid in file coordinates.
+  Profile off_axis = circle;
+  for (Vec2& q : off_axis.points) q = q + Vec2{30.0, 0.0};
   try {
-    star_shaped(folded, "inner rotor");
-    ADD_FAILURE() << "a 20 um fold was accepted";
+    tidy_rotor_outline(off_axis, "inner rotor");
+    ADD_FAILURE() << "an outline beside its axis was accepted";
   } catch (const gerosim::GeometryError& e) {
     const std::string what = e.what();
-    const Vec2 in_file = folded.in_file(p - 0.02 * tangent);
     EXPECT_NE(what.find("circle.txt"), std::string::npos) << what;
-    EXPECT_NE(what.find(fmt::format("({:.6g}, {:.6g})", in_file.x, in_file.y)), std::string::npos) << what;
-    EXPECT_NE(what.find("0.02 mm"), std::string::npos) << what;
+    EXPECT_NE(what.find("does not go round its axis"), std::string::npos) << what;
+    EXPECT_NE(what.find("(130, 50)"), std::string::npos) << what;
+  }
+}
+
+TEST(ThirdPartyCad, CycloidalDiscFromDxfLinesOrSplinesInAPinRingMatchesTheClosedForm) {
+  // make_pinring89.py: 8-lobe disc, 9 pins r = 3 mm on R = 20 mm in a 20.5 mm bore (not
+  // star-shaped: the bore lies beyond the pins' tangent circle), e = 1.5 mm, zero clearance run
+  // at 20 um. The closed form treats the pins as the outer rotor's tooth arcs and the bore as its
+  // pocket circle.
+  GerotorParameters p;
+  p.inner_teeth = 8, p.eccentricity_mm = 1.5, p.arc_radius_mm = 3.0, p.arc_centre_radius_mm = 20.0;
+  p.root_radius_mm = 20.5, p.width_mm = 8.0, p.tip_clearance_mm = 0.02;
+  const double exact_cm3 = gerosim::test::exact_displacement_cm3(p);
+  for (const char* variant : {"lines", "spline", "fit"}) {
+    const Case c = load_case(fmt::format("{}/pinring89/pinring89_{}.toml", gerosim::test::meshes_dir, variant));
+    const Pump pump(c.design);
+    const Audit audit = audit_table(build_table(pump, {c.angle_steps, 0, {}}));
+    EXPECT_NEAR(audit.displacement_cm3_per_rev, exact_cm3, 1e-3 * exact_cm3) << variant;
+    EXPECT_NEAR(audit.gap_height_min_mm, 0.02, 0.002) << variant;
+    EXPECT_LT(audit.volume_sum_variation_mm3, 1e-6) << variant;
   }
 }

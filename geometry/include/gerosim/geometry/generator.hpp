@@ -31,6 +31,15 @@ struct GerotorProfiles {
 
 GerotorProfiles generate_rotors(const GerotorParameters& parameters);
 
+/// Working outline of a ring of `count` cylindrical pins of radius `pin_radius_mm` on the circle
+/// `circle_radius_mm`, seated in a bore of radius `bore_radius_mm` (the fluid sees the pin arcs
+/// and the bore between them; the generator's outer rotor is this with the bore = R_root). With
+/// the bore beyond the pins' tangent points, sqrt(R^2 - r^2), the outline folds back about the
+/// axis: not star-shaped, which gerosim handles. Pin 0 on +x, CCW, point spacing about
+/// `resolution_mm`. Throws InputError naming the parameter when the pins cannot make a ring.
+Profile pin_ring_outline(int count, double pin_radius_mm, double circle_radius_mm, double bore_radius_mm,
+                         double resolution_mm);
+
 struct PortParameters {
   double inner_margin_mm = 0.5;   ///< kidney inner circle = (R - e - r) + margin around inner centre
   double outer_margin_mm = 0.5;   ///< kidney outer circle = R_root - margin around the origin

@@ -40,18 +40,17 @@ std::string describe_crossing(const std::vector<Vec2>& polygon);
 /// ("inner rotor") in the message.
 Profile validated(Profile profile, const std::string& what);
 
-/// Back-steps of the polar angle that a rotor outline may have and still count as star-shaped
-/// about its axis (spline exports wiggle where the outline runs nearly radially): a vertex that
-/// turns back by at most this tangential distance (mm) is dropped. 1 um, or 2e-5 of the
-/// outline's largest radius if that is larger.
+/// Size of the wiggles that CAD exports leave on an outline and that a rotor outline sheds
+/// (mm): 1 um, or 2e-5 of the outline's largest radius if that is larger.
 double star_tolerance_mm(const Profile& profile);
 
-/// The profile (in its rotor frame, axis at the origin, CCW) with the vertices that step back in
-/// polar angle by less than star_tolerance_mm() removed, so that the polar angle increases
-/// strictly along it. Throws GeometryError naming the file, the point in file coordinates, the
-/// size of the back-step and what to change if it steps back further, or does not go round the
-/// axis exactly once. `what` names the role ("inner rotor").
-Profile star_shaped(Profile profile, const std::string& what);
+/// The rotor outline (in its rotor frame, axis at the origin, CCW) without the wiggles of spline
+/// exports: vertices within star_tolerance_mm() of the previous one (repeated knots) and
+/// isolated back-steps of the polar angle within it. Real folds (pins in a ring bore, whose
+/// outline turns back about the axis) stay: outlines need not be star-shaped. Throws
+/// GeometryError naming the file and a point in file coordinates if the outline does not go
+/// round the axis exactly once. `what` names the role ("inner rotor").
+Profile tidy_rotor_outline(Profile profile, const std::string& what);
 
 /// Centroid of the enclosed area. For an outline with z-fold rotational symmetry (any rotor)
 /// it is exactly the symmetry centre, whatever the sampling: what `axis = "auto"` uses.

@@ -331,12 +331,24 @@ struct Pump::Impl {
 
   // Contact on the smooth profiles where the polylines then stay clear (the chambers must remain
   // simple polygons), else on the polylines.
+  // The answer is checked with seals searched afresh (cold): the warm-started descents can stop
+  // in a neighbouring local minimum and miss a tighter spot, and the root search only follows the
+  // teeth that could be tightest. If the check finds an overlap, the polyline contact is solved
+  // again from there with the fresh seals.
   double contact_rotation(double shaft_rad) const {
     std::vector<Seal> seals;
-    const double smooth = contact_rotation(shaft_rad, true, seals);
-    if (min_gap(shaft_rad, smooth, false, seals) > 0) return smooth;
+    const double sense = design.placement.outer_drives ? -1.0 : 1.0;
+    double x = contact_rotation(shaft_rad, true, seals, 0.0);
+    std::vector<Seal> fresh;
+    if (min_gap(shaft_rad, x, false, fresh) > 0) return x;
     seals.clear();
-    return contact_rotation(shaft_rad, false, seals);
+    x = contact_rotation(shaft_rad, false, seals, 0.0);
+    for (int attempt = 0; attempt < 4; ++attempt) {
+      fresh.clear();
+      if (min_gap(shaft_rad, x, false, fresh) > 0) return x;
+      x = contact_rotation(shaft_rad, false, fresh, sense * x);
+    }
+    return x;  // the interference check reports what is left
   }
 
   // Drive-rotor rotation that leaves exactly contact_gap at the tightest seal of the driving
@@ -348,15 +360,15 @@ struct Pump::Impl {
   // the trailing flank, e.g. a centring error larger than the clearance).
   // Every evaluation starts from the seals of the previous one (`seals`): the rotation changes
   // little between them, so each seal is found by a short descent instead of a scan.
-  double contact_rotation(double shaft_rad, bool smooth, std::vector<Seal>& seals) const {
+  double contact_rotation(double shaft_rad, bool smooth, std::vector<Seal>& seals, double start) const {
     const double target = design.placement.contact_gap_mm;
     const double sense = design.placement.outer_drives ? -1.0 : 1.0;
     auto f = [&](double x) { return min_gap(shaft_rad, sense * x, smooth, seals) - target; };
     constexpr double limit = 10 * deg;
-    double a = 0, fa = f(0);
+    double a = start, fa = f(start);
     const double gap_at_nominal_phase = fa + target;
-    if (std::abs(fa) < 1e-9) return 0;
-    double tried_lo = 0, tried_hi = 0;
+    if (std::abs(fa) < 1e-9) return sense * start;
+    double tried_lo = start, tried_hi = start;
     auto tried = [&](double x) { tried_lo = std::min(tried_lo, x), tried_hi = std::max(tried_hi, x); };
     auto no_contact = [&](const std::string& why) {
       return GeometryError(fmt::format(
@@ -371,11 +383,11 @@ struct Pump::Impl {
       // Overlap at the start: secant steps towards the side where the gap opens, aiming a little
       // inside the feasible interval (gap = 2 x contact gap).
       const double h = std::max(1e-9, std::abs(fa) / (20 * std::max(inner_radius_max, 1.0)));
-      double slope = (f(h) - f(-h)) / (2 * h);
-      tried(h), tried(-h);
+      double slope = (f(start + h) - f(start - h)) / (2 * h);
+      tried(start + h), tried(start - h);
       if (!(slope != 0)) throw no_contact("the tightest seal does not move when the drive rotor turns");
       const double direction = slope > 0 ? 1 : -1;
-      double x = 0, fx = fa;
+      double x = start, fx = fa;
       for (int i = 0;; ++i) {
         const double xn = x + (target - fx) / slope;
         tried(xn);
@@ -385,10 +397,31 @@ struct Pump::Impl {
           a = xn, fa = fxn, seals_at_a = seals;
           break;
         }
-        slope = (fxn - fx) / (xn - x);
-        if (!(slope * direction > 0))
-          throw no_contact("the rotors interfere on both flanks at once (the overlap at one flank grows as the "
-                           "other closes)");
+        const double new_slope = (fxn - fx) / (xn - x);
+        if (!(new_slope * direction > 0)) {
+          // The step crossed the gap's crest: the play, if there is any, lies between x and xn.
+          // Golden-section search for the crest, stopping as soon as it clears.
+          const double g = (std::sqrt(5.0) - 1) / 2;
+          double lo = x, hi = xn;
+          bool found = false;
+          for (int it = 0; it < 60 && !found; ++it) {
+            const double c = hi - g * (hi - lo), d = lo + g * (hi - lo);
+            const double fc = f(c), fd = f(d);
+            tried(c), tried(d);
+            if (fc > 0 || fd > 0) {
+              a = fc > fd ? c : d, fa = std::max(fc, fd), found = true;
+              f(a), seals_at_a = seals;
+            } else if (fc > fd) {
+              hi = d;
+            } else {
+              lo = c;
+            }
+          }
+          if (!found)
+            throw no_contact("the rotors interfere on both flanks at once (no rotation clears both)");
+          break;
+        }
+        slope = new_slope;
         x = xn, fx = fxn;
       }
       if (direction < 0) b = x, fb = fx, bracketed = true;  // just beyond the driving-flank contact

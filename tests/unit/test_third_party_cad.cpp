@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 
 #include "analytic_gerotor.hpp"
 #include "gerosim/core/error.hpp"
@@ -181,4 +182,78 @@ TEST(ThirdPartyCad, CycloidalDiscFromDxfLinesOrSplinesInAPinRingMatchesTheClosed
     EXPECT_NEAR(audit.gap_height_min_mm, 0.02, 0.002) << variant;
     EXPECT_LT(audit.volume_sum_variation_mm3, 1e-6) << variant;
   }
+}
+
+// Random admissible gerotors: tooth counts 4-12, clearances 1-100 um, centring errors up to twice
+// the clearance (with the drive rotor turned into contact), vertex noise below the outline
+// tolerance, a random start phase, random angle grids from 180 to 2880 steps. Every one must
+// build; the chambers must partition the free area at every angle, and at nominal placement the
+// displacement must match the closed form within 1e-3.
+TEST(Property, RandomAdmissibleGerotorsBuildOnRandomGrids) {
+  std::mt19937_64 random(20261215);
+  auto uniform = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(random); };
+  int built = 0;
+  for (int sample = 0; sample < 16; ++sample) {
+    GerotorParameters p;
+    p.inner_teeth = std::uniform_int_distribution<int>(4, 12)(random);
+    const int zo = p.inner_teeth + 1;
+    p.eccentricity_mm = uniform(1.0, 2.5);
+    p.arc_centre_radius_mm = zo * p.eccentricity_mm * uniform(1.25, 1.8);
+    const double R = p.arc_centre_radius_mm, e = p.eccentricity_mm;
+    const double tip_curvature_radius = std::pow(R + zo * e, 2) / (R + zo * zo * e);
+    p.arc_radius_mm = uniform(0.3, 0.8) * std::min(R * std::sin(pi / zo), tip_curvature_radius);
+    const double r = p.arc_radius_mm;
+    // The pocket (or pin bore) clears the inner lobe tips by at least 0.3 mm.
+    const double root_lo = std::max(R - r, R + 2 * e - r) + 0.3, root_hi = R + 0.9 * r;
+    if (!(root_hi > root_lo)) continue;
+    p.root_radius_mm = uniform(root_lo, root_hi);
+    p.tip_clearance_mm = std::exp(uniform(std::log(0.001), std::log(0.1)));
+    p.width_mm = 10;
+    p.resolution_mm = std::min(0.1, r / 20);
+    const bool nominal = sample % 2 == 0;
+    PumpDesign d = generated(p);
+    const double tolerance = star_tolerance_mm(d.inner);
+    for (Profile* outline : {&d.inner, &d.outer})
+      for (Vec2& q : outline->points) q = q + perp(q) * (uniform(-0.4, 0.4) * tolerance / norm(q));
+    if (!nominal) {
+      const double c = p.tip_clearance_mm;
+      // A start phase up to three times the play (about 2 c / R rad) either way: the contact
+      // search starts inside the play or from overlap on either flank.
+      d.placement.relative_rotation_deg = uniform(-3, 3) * 2 * c / R * 180 / pi;
+      // Centring errors of both rotors up to 2 c; their difference across the line of centres up
+      // to 2 c (turning the drive rotor absorbs it), along it below c (else the tips meet the
+      // valleys at top dead centre whatever the rotation: a real interference).
+      const Vec2 outer{uniform(-2, 2) * c, uniform(-2, 2) * c};
+      d.placement.outer_offset_mm = outer;
+      d.placement.inner_offset_mm = outer + Vec2{uniform(-0.5, 0.5) * c, uniform(-2, 2) * c};
+      d.placement.contact_rotation = true;
+    }
+    const int steps = std::uniform_int_distribution<int>(180, 2880)(random);
+    const std::string label = fmt::format("sample {}: z_i {}, e {:.3f}, R {:.3f}, r {:.3f}, R_root {:.3f}, c {:.4f} mm, "
+                                          "{} steps{}",
+                                          sample, p.inner_teeth, e, R, r, p.root_radius_mm, p.tip_clearance_mm, steps,
+                                          nominal ? "" : ", centring errors and contact");
+    try {
+      const Pump pump(d);
+      const auto table = build_table(pump, {steps, 0, {}});
+      const Audit audit = audit_table(table);
+      const double free_area = signed_area(pump.design().outer.points) - signed_area(pump.design().inner.points);
+      const auto& volume = table.column("volume").data;
+      double worst = 0;
+      for (std::size_t j = 0; j < table.angle.values.size(); ++j) {
+        double sum = 0;
+        for (int k = 0; k < table.chambers; ++k) sum += volume[table.index(0, j, k)];
+        worst = std::max(worst, std::abs(sum - free_area * p.width_mm));
+      }
+      EXPECT_LT(worst, 1e-6 * free_area * p.width_mm) << label;
+      if (nominal) {
+        const double exact_cm3 = gerosim::test::exact_displacement_cm3(p);
+        EXPECT_NEAR(audit.displacement_cm3_per_rev, exact_cm3, 1e-3 * exact_cm3) << label;
+      }
+      ++built;
+    } catch (const gerosim::Error& e) {
+      ADD_FAILURE() << label << ": " << e.what();
+    }
+  }
+  EXPECT_GE(built, 10);
 }

@@ -32,6 +32,32 @@ if(GEROSIM_WITH_MPI)
   endif()
 endif()
 
+# STEP (OpenCASCADE) is optional: without it, .step/.stp files are refused with a clear message.
+# The libraries are found one by one: Debian's OpenCASCADEConfig.cmake insists on the
+# visualisation and OCAF libraries, which reading STEP does not need.
+option(GEROSIM_WITH_STEP "Read STEP files through OpenCASCADE if it is found" ON)
+set(GEROSIM_STEP_FOUND OFF)
+if(GEROSIM_WITH_STEP)
+  find_path(OpenCASCADE_INCLUDE_DIR NAMES STEPControl_Reader.hxx PATH_SUFFIXES opencascade)
+  set(GEROSIM_OCCT_LIBRARIES)
+  set(GEROSIM_STEP_FOUND ${OpenCASCADE_INCLUDE_DIR})
+  foreach(lib TKSTEP TKSTEPBase TKSTEPAttr TKSTEP209 TKXSBase TKBO TKBool TKTopAlgo TKPrim TKGeomAlgo TKShHealing
+              TKBRep TKGeomBase TKG3d TKG2d TKMath TKernel)
+    find_library(GEROSIM_OCCT_${lib} NAMES ${lib})
+    if(NOT GEROSIM_OCCT_${lib})
+      set(GEROSIM_STEP_FOUND OFF)
+    endif()
+    list(APPEND GEROSIM_OCCT_LIBRARIES ${GEROSIM_OCCT_${lib}})
+  endforeach()
+  if(GEROSIM_STEP_FOUND)
+    set(GEROSIM_STEP_FOUND ON)
+    message(STATUS "gerosim: STEP support on (OpenCASCADE in ${OpenCASCADE_INCLUDE_DIR})")
+  else()
+    set(GEROSIM_STEP_FOUND OFF)
+    message(STATUS "gerosim: OpenCASCADE not found (Debian: libocct-data-exchange-dev): STEP files are refused")
+  endif()
+endif()
+
 # dxflib ships a static library and a pkg-config file, no CMake package.
 find_library(DXFLIB_LIBRARY NAMES dxflib)
 find_path(DXFLIB_INCLUDE_DIR NAMES dl_dxf.h PATH_SUFFIXES dxflib)

@@ -23,3 +23,11 @@ target_link_libraries(gerosim_geometry
 gerosim_warnings(gerosim_geometry)
 # Boost.Graph inside CGAL's slicer trips GCC 12's flow analysis; not our code.
 set_source_files_properties(src/cad_stl.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+
+# STEP through OpenCASCADE, optional like MPI (scripts/install-deps.sh installs it, CI builds it).
+if(GEROSIM_STEP_FOUND)
+  target_sources(gerosim_geometry PRIVATE src/cad_step.cpp)
+  target_compile_definitions(gerosim_geometry PUBLIC GEROSIM_WITH_STEP)
+  target_include_directories(gerosim_geometry SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_link_libraries(gerosim_geometry PRIVATE ${GEROSIM_OCCT_LIBRARIES})
+endif()

@@ -6,6 +6,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev libsundials-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libdxflib-dev libssl-dev
   libsqlite3-dev libopenmpi-dev openmpi-bin
+  libocct-data-exchange-dev libocct-modeling-algorithms-dev libocct-modeling-data-dev libocct-foundation-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 missing=()

@@ -23,6 +23,13 @@ target_link_libraries(test_geometry PRIVATE gerosim::geometry gerosim::table)
 gerosim_test(test_third_party_cad unit/test_third_party_cad.cpp unit/analytic_gerotor.cpp)
 target_link_libraries(test_third_party_cad PRIVATE gerosim::geometry gerosim::table)
 
+if(GEROSIM_STEP_FOUND)
+  # The program that wrote meshes/step78/g78_pair.step (kept so that the file can be remade).
+  add_executable(write_step78 ${PROJECT_SOURCE_DIR}/meshes/step78/write_step78.cpp)
+  target_include_directories(write_step78 SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_link_libraries(write_step78 PRIVATE gerosim::geometry ${GEROSIM_OCCT_LIBRARIES})
+endif()
+
 gerosim_test(test_cad_io unit/test_cad_io.cpp)
 target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 

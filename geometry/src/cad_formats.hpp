@@ -8,6 +8,10 @@
 
 namespace gerosim::geometry {
 std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::optional<double> slice_z);
+/// STEP through OpenCASCADE (only when built with GEROSIM_WITH_STEP): the solids sectioned at
+/// z = slice_z (default mid-height), edges tessellated at `resolution` mm, chained into loops.
+std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::optional<double> slice_z,
+                                     double resolution);
 std::vector<Profile> read_dxf_loops(const std::filesystem::path& path, double arc_resolution);
 /// Joins segments whose end points coincide within tolerance into closed loops.
 std::vector<Profile> chain_segments(const std::vector<std::pair<Vec2, Vec2>>& segments,

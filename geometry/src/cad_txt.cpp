@@ -1,6 +1,9 @@
 // TXT point lists and loop selection.
 #include <fmt/format.h>
 
+#include <cmath>
+#include <mutex>
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -66,7 +69,32 @@ std::vector<Profile> read_cad_loops(const std::filesystem::path& path, const Cad
   if (ext == ".txt" || ext == ".dat" || ext == ".csv" || ext == ".xy") return read_txt(path);
   if (ext == ".stl") return read_stl_slice(path, options.slice_z);
   if (ext == ".dxf") return read_dxf_loops(path, options.arc_resolution);
-  throw InputError(fmt::format("{}: unknown CAD file type '{}'; expected .txt, .stl or .dxf",
+  if (ext == ".step" || ext == ".stp") {
+#ifdef GEROSIM_WITH_STEP
+    // Sectioning a STEP file costs about a second, and both rotors often come from one file:
+    // the last result is kept, keyed by the file's identity and the options.
+    static std::mutex mutex;
+    static std::string last_key;
+    static std::vector<Profile> last_loops;
+    const std::string key = fmt::format("{}|{}|{}|{}|{}", std::filesystem::absolute(path).string(),
+                                        std::filesystem::file_size(path),
+                                        std::filesystem::last_write_time(path).time_since_epoch().count(),
+                                        options.slice_z.value_or(std::nan("")), options.step_resolution_mm);
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (key == last_key) return last_loops;
+    }
+    std::vector<Profile> loops = read_step_slice(path, options.slice_z, options.step_resolution_mm);
+    const std::lock_guard<std::mutex> lock(mutex);
+    last_key = key, last_loops = loops;
+    return loops;
+#else
+    throw InputError(fmt::format("{}: this gerosim was built without STEP support: install Debian's "
+                                 "libocct-data-exchange-dev and reconfigure (GEROSIM_WITH_STEP=ON), or export "
+                                 "the part as STL or DXF", path.string()));
+#endif
+  }
+  throw InputError(fmt::format("{}: unknown CAD file type '{}'; expected .txt, .stl, .dxf or .step",
                                path.string(), ext));
 }
 

@@ -6,6 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <numbers>
 #include <random>
 
@@ -257,3 +260,34 @@ TEST(Property, RandomAdmissibleGerotorsBuildOnRandomGrids) {
   }
   EXPECT_GE(built, 10);
 }
+
+#ifdef GEROSIM_WITH_STEP
+TEST(ThirdPartyCad, StepWithTwoBsplineSolidsMatchesTheClosedForm) {
+  // meshes/step78/g78_pair.step (write_step78.cpp): the G78 rotors as B-spline solids, the inner
+  // one 70 mm along +x turned by 10 deg.
+  const Case c = load_case(std::string(gerosim::test::meshes_dir) + "/step78/step78.toml");
+  EXPECT_NEAR(c.design.inner.file_frame.axis.x, 70.0, 1e-4);
+  EXPECT_NEAR(wrap_to_pitch(c.design.inner.file_frame.rotation_rad * 180 / pi + 10.0, 360.0 / 7), 0.0, 0.01);
+  const Pump pump(c.design);
+  const Audit audit = audit_table(build_table(pump, {c.angle_steps, 0, {}}));
+  const double exact_cm3 = gerosim::test::exact_displacement_cm3(GerotorParameters{});
+  EXPECT_NEAR(audit.displacement_cm3_per_rev, exact_cm3, 1e-3 * exact_cm3);
+  EXPECT_NEAR(audit.gap_height_min_mm, 0.03, 0.003);
+}
+
+TEST(ThirdPartyCad, BrokenStepFilesAreNamed) {
+  const auto dir = std::filesystem::temp_directory_path() / ("gerosim_step_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "garbage.step") << "ISO-10303-21;\nHEADER;\nthis is not step\n";
+  std::ofstream(dir / "empty.stp");
+  for (const char* name : {"garbage.step", "empty.stp"}) {
+    try {
+      read_cad_loops(dir / name);
+      ADD_FAILURE() << name << " was accepted";
+    } catch (const gerosim::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+#endif

@@ -14,11 +14,15 @@ namespace gerosim::geometry {
 ///      lines, closing point optional.
 /// STL (ASCII or binary): the mesh sliced by the plane z = slice_z (default: half-way between
 ///      the lowest and highest vertex, i.e. mid-width of an extruded rotor).
-/// DXF: LINE, ARC, CIRCLE, LWPOLYLINE and POLYLINE (with bulges) chained into closed loops.
+/// DXF: LINE, ARC, CIRCLE, LWPOLYLINE, POLYLINE (with bulges) and SPLINE chained into loops.
+/// STEP (when built with OpenCASCADE): the solids sectioned by z = slice_z (default mid-height),
+///      coordinates in mm whatever the file's unit.
 /// Throws InputError naming the file (and line for TXT) on anything malformed.
 struct CadReadOptions {
   std::optional<double> slice_z;  ///< STL only, file units
   double arc_resolution = 0.05;   ///< DXF arcs: chord length in file units
+  /// STEP section curves: point spacing in mm (OpenCASCADE converts the file's units to mm).
+  double step_resolution_mm = 0.05;
 };
 std::vector<Profile> read_cad_loops(const std::filesystem::path& path, const CadReadOptions& options = {});
 

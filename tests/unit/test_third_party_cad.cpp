@@ -291,3 +291,51 @@ TEST(ThirdPartyCad, BrokenStepFilesAreNamed) {
   std::filesystem::remove_all(dir);
 }
 #endif
+
+TEST(ThirdPartyCad, PinRingForceAndTorqueCoefficientsObeyUniformPressureAndVirtualWork) {
+  // The pins and the bore between them are the outer rotor's walls: a uniform pressure gives no
+  // net force on either rotor, and the torque coefficients do the work of the volume change.
+  const Case c = load_case(std::string(gerosim::test::meshes_dir) + "/pinring89/pinring89_lines.toml");
+  const Pump pump(c.design);
+  const int zi = 8, zo = 9;
+  for (double angle : {0.0, 13.7, 96.0}) {
+    const Snapshot s = pump.evaluate(angle);
+    Vec2 inner{}, outer{};
+    double scale = 0;
+    for (const ChamberFeatures& f : s.chambers)
+      inner = inner + f.force_inner_mm2, outer = outer + f.force_outer_mm2, scale = std::max(scale, norm(f.force_outer_mm2));
+    EXPECT_LT(norm(inner), 1e-9 * scale) << angle;
+    EXPECT_LT(norm(outer), 1e-9 * scale) << angle;
+  }
+  const auto t = build_table(pump, {c.angle_steps, 0, {}});
+  auto at = [&](const char* column, std::size_t j, int k) { return t.column(column).data[t.index(0, j, k)]; };
+  double worst = 0, swing = 0;
+  for (std::size_t j = 0; j < t.angle.values.size(); j += 5)
+    for (int k = 0; k < zo; ++k) {
+      const double work = at("torque_inner", j, k) + at("torque_outer", j, k) * zi / zo;
+      const int behind = (k + zo - 1) % zo;
+      const double seals = 8.0 * (at("gap_height", j, k) * at("gap_seal_speed", j, k) -
+                                  at("gap_height", j, behind) * at("gap_seal_speed", j, behind));
+      const double dv = at("dvolume_dangle", j, k) * 180 / pi - seals;
+      worst = std::max(worst, std::abs(work - dv));
+      swing = std::max(swing, std::abs(dv));
+    }
+  EXPECT_LT(worst, 2e-3 * swing);
+}
+
+TEST(ThirdPartyCad, NearConformalContactAtOneMicrometreBuildsOnEveryGrid) {
+  // The ARC67 pair offset to 1 um of clearance: long stretches of almost constant gap.
+  GerotorParameters p = arc67();
+  p.resolution_mm = 0.05;
+  PumpDesign d = generated(p);
+  d.inner = with_material_offset(d.inner, 0.02 - 0.001, false, "inner rotor");
+  const Pump pump(d);
+  for (int steps : {180, 240, 480, 600, 720, 1440, 2880}) {
+    try {
+      const Audit audit = audit_table(build_table(pump, {steps, 0, {}}));
+      EXPECT_NEAR(audit.gap_height_min_mm, 0.001, 0.0005) << steps;
+    } catch (const gerosim::Error& e) {
+      ADD_FAILURE() << steps << " steps: " << e.what();
+    }
+  }
+}

@@ -156,7 +156,9 @@ public:
       options.progress = [](int done, int total) { print_progress("audit", done, total); };
       table = build_table(pump, options);
     } else {
-      table = table::nominal_position(table::read_table(table_));
+      table = table::read_table(table_);
+      check_table_belongs_to(table, c, table_);
+      table = table::nominal_position(table);
     }
     const Audit audit = audit_table(table);
     if (json_) std::cout << audit_json(audit, &pump, c.found_placements) << '\n';
@@ -214,11 +216,20 @@ public:
     const Pump pump(c.design);
     if (dc_ < 0 || dc_ >= pump.chambers())
       throw InputError(fmt::format("--dc {} must be between 0 and {}", dc_, pump.chambers() - 1));
-    const table::Table table = table_.empty() ? build_table(pump, {c.angle_steps, 0, {}}) : table::nominal_position(table::read_table(table_));
+    table::Table table;
+    if (table_.empty()) {
+      table = build_table(pump, {c.angle_steps, 0, {}});
+    } else {
+      table = table::read_table(table_);
+      check_table_belongs_to(table, c, table_);
+      table = table::nominal_position(table);
+    }
     const fs::path f = folder_;
+    ResultSet set(f, "gerosim-geom plot");
     write_feature_plots(f / "features.svg", table, dc_);
     write_rotor_pictures(f / "rotors.svg", pump);
     if (vtk_frames_ > 0) write_vtk_series(f / "vtk", pump, vtk_frames_);
+    set.commit({"features.svg", "rotors.svg", "vtk"});
     std::cerr << fmt::format("wrote {}/features.svg, {}/rotors.svg{}\n", folder_, folder_,
                              vtk_frames_ > 0 ? fmt::format(" and {} VTK frames in {}/vtk", vtk_frames_, folder_) : "");
   }

@@ -20,6 +20,11 @@ namespace {
 namespace fs = std::filesystem;
 using namespace gerosim::solver;
 
+// Every file a run may write: what an earlier run left and this one does not write goes, so
+// that a folder never mixes two runs (a run without a bearing writes no orbit.svg).
+const std::vector<std::string> run_outputs{"summary.json", "time_series.csv", "ripple.svg", "pv_loop.svg",
+                                           "loads.svg",    "orbit.svg",       "ripple_sensor.svg"};
+
 // Options shared by run and sweep: the table, the operating file, the output folder.
 struct Common {
   std::string table, case_file, output;
@@ -132,9 +137,11 @@ public:
     }
     if (!common_.output.empty()) {
       const fs::path out = common_.output;
+      ResultSet set(out, "gerosim-solve run");
       write_file_atomically(out / "summary.json", result_json(r, geometry, 2, compare) + "\n");
       write_time_series_csv(out / "time_series.csv", r);
       write_result_plots(out, r, c.model.fluid);
+      set.commit(run_outputs);
       std::cerr << fmt::format("wrote summary.json, time_series.csv, ripple.svg, pv_loop.svg{}{}{} to {}\n", r.forces ? ", loads.svg" : "",
                                r.bearing ? ", orbit.svg" : "", r.line ? ", ripple_sensor.svg" : "", common_.output);
     }
@@ -203,7 +210,9 @@ public:
                                r.volumetric_efficiency, r.ripple_pp_bar, r.revolutions);
     }
     if (!common_.output.empty()) {
+      ResultSet set(common_.output, "gerosim-solve sweep");
       write_sweep_outputs(common_.output, results, geometry);
+      set.commit({"sweep.csv", "sweep.json", "pq_curves.svg"});
       std::cerr << fmt::format("wrote sweep.csv, sweep.json and pq_curves.svg to {}\n", common_.output);
     }
     if (failed)
@@ -257,7 +266,9 @@ public:
                                r.delivery_flow_lpm);
     }
     if (!common_.output.empty()) {
+      ResultSet set(common_.output, "gerosim-solve ripple");
       write_sensor_ripple(common_.output, results);
+      set.commit({"ripple_sensor.svg", "ripple_sensor.csv", "ripple_sensor.json"});
       std::cerr << fmt::format("wrote ripple_sensor.svg, ripple_sensor.csv and ripple_sensor.json to {}\n", common_.output);
     }
     if (failed) throw NumericalError(fmt::format("{} of {} speeds could not be solved", failed, results.size()));

@@ -10,6 +10,7 @@
 #include "cluster.hpp"
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/folder_lock.hpp"
 #include "gerosim/stackup/report.hpp"
 #include "gerosim/stackup/run.hpp"
 #include "gerosim/stackup/store.hpp"
@@ -25,6 +26,12 @@ using json = nlohmann::json;
 
 fs::path output_folder(const std::string& option, const fs::path& study) {
   return option.empty() ? fs::path("out") / study.stem() : fs::path(option);
+}
+
+// Everything a run writes besides its database: what --fresh removes and a new set replaces.
+std::vector<std::string> study_output_files() {
+  return {"results.csv", "results.json", "summary.json", "histograms.svg", "tornado.svg", "scatter.svg", "run.json",
+          "manifest.json"};
 }
 
 std::string duration(double seconds) {
@@ -64,12 +71,19 @@ public:
     const Study study = load_study(study_);
     const fs::path folder = output_folder(output_, study_);
     std::unique_ptr<ResultStore> store;
+    std::unique_ptr<FolderLock> lock;
     std::vector<int> remaining;
     std::size_t done_before = 0;
     if (cluster_.rank() == 0) {
+      // One run per folder for the whole run: a second one fails at once, naming this one.
+      lock = std::make_unique<FolderLock>(folder, fmt::format("gerosim-stackup run {}", study_));
       const fs::path db = folder / "results.sqlite";
-      if (fresh_)
+      if (fresh_) {
+        // The old study's outputs go before the new database exists, so that they can never
+        // sit beside it looking valid.
+        for (const auto& name : study_output_files()) fs::remove_all(folder / name);
         for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
+      }
       store = std::make_unique<ResultStore>(db, study, resume_ ? ResultStore::Mode::resume : ResultStore::Mode::create);
       const std::set<int> done = store->finished();
       done_before = done.size();
@@ -95,7 +109,8 @@ public:
     if (cluster_.rank() != 0) return;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::vector<SampleOutcome> outcomes = store->outcomes();
-    write_study_outputs(folder, study, outcomes);
+    const FolderLock writing(folder, "gerosim-stackup run (writing outputs)", FolderLock::Wait::yes, ".gerosim-outputs.lock");
+    ResultSet set(folder, "gerosim-stackup");
     // Timings live apart from the results: a resumed or parallel run has other timings but
     // the same results.
     const json run = {{"samples_run", finished},
@@ -106,7 +121,9 @@ public:
                       {"solve_s_per_sample", finished ? solve_s / finished : 0.0},
                       {"ranks", cluster_.size()},
                       {"threads_per_rank", threads_}};
+    write_study_outputs(folder, study, outcomes);
     write_file_atomically(folder / "run.json", run.dump(2) + "\n");
+    set.commit(study_output_files());
     print_summary(study, outcomes);
     std::cerr << fmt::format("ran {} samples in {} ({:.2f} samples/s; per sample: geometry {:.2f} s, solve {:.2f} s of one thread); wrote {}\n",
                              finished, duration(wall), finished / std::max(wall, 1e-9),
@@ -133,7 +150,14 @@ public:
     const fs::path folder = output_folder(output_, study_);
     const ResultStore store(folder / "results.sqlite", study, ResultStore::Mode::resume);
     const std::vector<SampleOutcome> outcomes = store.outcomes();
+    // Export may run beside a run (it reads the database); the two never write the outputs at once.
+    const FolderLock writing(folder, "gerosim-stackup export", FolderLock::Wait::yes, ".gerosim-outputs.lock");
+    ResultSet set(folder, "gerosim-stackup export");
     write_study_outputs(folder, study, outcomes);
+    if (fs::exists(folder / "run.json")) set.add_existing("run.json");
+    std::vector<std::string> others = study_output_files();
+    std::erase(others, std::string("run.json"));
+    set.commit(others);
     print_summary(study, outcomes);
   }
 

@@ -39,6 +39,7 @@ Soup parse_stl(const std::filesystem::path& path) {
   if (!in) throw IoError(fmt::format("{}: cannot open", path.string()));
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const std::string where = path.string();
+  require_input_file(path, "STL file");
   Soup soup;
   std::uint32_t count = 0;
   if (bytes.size() >= 84) std::memcpy(&count, bytes.data() + 80, 4);
@@ -86,7 +87,13 @@ Soup parse_stl(const std::filesystem::path& path) {
       }
     }
   }
-  if (soup.triangles.empty()) throw InputError(fmt::format("{}: the STL holds no facets", where));
+  // A facet with a repeated vertex has no area and no orientation: CGAL's repair skips it for
+  // array-typed soups and its orientation pass then never ends (reliability D2). Drop them.
+  std::erase_if(soup.triangles, [&](const std::array<std::size_t, 3>& t) {
+    return soup.points[t[0]] == soup.points[t[1]] || soup.points[t[1]] == soup.points[t[2]] ||
+           soup.points[t[0]] == soup.points[t[2]] || CGAL::collinear(soup.points[t[0]], soup.points[t[1]], soup.points[t[2]]);
+  });
+  if (soup.triangles.empty()) throw InputError(fmt::format("{}: the STL holds no facets with an area", where));
   return soup;
 }
 // The slicer also cuts the diagonals of the wall quads of an extruded solid, adding a point
@@ -140,9 +147,12 @@ std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::opti
     loops.push_back(std::move(loop));
   }
   if (loops.empty())
-    throw InputError(fmt::format("{}: the slice at z = {} gives no closed loop ({} open polylines): "
-                                 "the mesh is not closed (watertight)",
-                                 path.string(), z, open));
+    throw InputError(open > 0 ? fmt::format("{}: the slice at z = {} gives no closed loop ({} open polylines): "
+                                            "the mesh is not closed (watertight)",
+                                            path.string(), z, open)
+                              : fmt::format("{}: the plane z = {} cuts no facet of the mesh (z from {} to {}): "
+                                            "set slice_z to a height through the parts",
+                                            path.string(), z, z_lo, z_hi));
   return loops;
 }
 

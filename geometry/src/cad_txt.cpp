@@ -63,8 +63,7 @@ std::string lowercase_extension(const std::filesystem::path& path) {
 }  // namespace
 
 std::vector<Profile> read_cad_loops(const std::filesystem::path& path, const CadReadOptions& options) {
-  if (!std::filesystem::exists(path))
-    throw InputError(fmt::format("{}: file not found", path.string()));
+  require_input_file(path, "CAD file");
   const std::string ext = lowercase_extension(path);
   if (ext == ".txt" || ext == ".dat" || ext == ".csv" || ext == ".xy") return read_txt(path);
   if (ext == ".stl") return read_stl_slice(path, options.slice_z);

@@ -185,4 +185,28 @@ void add_provenance(table::Table& table, const Case& c, const std::string& tool)
   table.header_json = info.dump();
 }
 
+void check_table_belongs_to(const table::Table& table, const Case& c, const std::string& table_path) {
+  const json info = json::parse(table.header_json, nullptr, false);
+  const int zi = c.design.inner_teeth;
+  const int table_zi = info.is_object() ? info.value("pump", json::object()).value("inner_teeth", -1) : -1;
+  if (table.chambers != zi + 1 || table_zi != zi)
+    throw InputError(fmt::format("{}: the table is of a {}/{} pump with {} chambers, the case {} of a {}/{} pump: use the "
+                                 "case's own table (gerosim-geom build {})",
+                                 table_path, table_zi, table_zi + 1, table.chambers, c.path.string(), zi, zi + 1,
+                                 c.path.string()));
+  if (!info.is_object() || !info.contains("case") || info["case"] != json::parse(c.case_json))
+    throw InputError(fmt::format("{}: the table was built from another case ({}, '{}'), not from {}: rebuild it "
+                                 "(gerosim-geom build {})",
+                                 table_path, info.value("provenance", json::object()).value("case_file", "?"),
+                                 info.value("provenance", json::object()).value("case_name", "?"), c.path.string(),
+                                 c.path.string()));
+  for (const auto& f : info.value("provenance", json::object()).value("cad_files", json::array())) {
+    const std::string path = f.value("path", "");
+    if (!path.empty() && std::filesystem::exists(path) && sha256_file(path) != f.value("sha256", ""))
+      throw InputError(fmt::format("{}: the CAD file {} has changed since the table was built: rebuild it "
+                                   "(gerosim-geom build {})",
+                                   table_path, path, c.path.string()));
+  }
+}
+
 }  // namespace gerosim::geometry

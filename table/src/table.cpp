@@ -163,6 +163,7 @@ void write_table(const std::filesystem::path& path, const Table& table) {
 
 Table read_table(const std::filesystem::path& path) {
   const std::string where = path.string();
+  require_input_file(path, "table");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(fmt::format("{}: cannot open table file", where));
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -204,28 +205,60 @@ Table read_table(const std::filesystem::path& path) {
   Table table;
   std::size_t offset = fixed_header_bytes + header_size;
   std::size_t value_count = 0;
+  // Every size is checked against what the file can hold before anything is allocated: a
+  // 220-byte file must not make the reader allocate gigabytes, and sizes whose product wraps
+  // around must not pass as small.
+  const std::size_t capacity = (bytes.size() - offset) / 8;  // values the file can hold at most
+  auto size_of = [&](const json& j, const std::string& what) -> std::size_t {
+    if (!j.is_number_unsigned() || j.get<std::uint64_t>() > capacity)
+      throw std::length_error(fmt::format("{} = {} is not a count from 0 to {} (what a file of {} bytes can hold)", what,
+                                          j.dump(), capacity, bytes.size()));
+    return j.get<std::size_t>();
+  };
   try {
     const json& layout = header.at("layout");
-    table.chambers = layout.at("chambers").get<int>();
-    auto read_axis_meta = [](const json& j) {
+    const json& chambers = layout.at("chambers");
+    if (!chambers.is_number_integer() || chambers.get<long long>() < 1 || chambers.get<long long>() > 1000)
+      throw std::length_error(fmt::format("layout.chambers = {} is not a chamber count from 1 to 1000", chambers.dump()));
+    table.chambers = chambers.get<int>();
+    auto read_axis_meta = [&](const json& j) {
       Axis axis;
       axis.name = j.at("name").get<std::string>();
       axis.unit = j.at("unit").get<std::string>();
-      axis.values.resize(j.at("size").get<std::size_t>());
+      axis.values.resize(size_of(j.at("size"), fmt::format("size of axis '{}'", axis.name)));
       axis.period = j.value("period", 0.0);
       return axis;
     };
     table.angle = read_axis_meta(layout.at("angle_axis"));
+    if (layout.at("position_axes").size() > 8)
+      throw std::length_error(fmt::format("{} position axes: at most 8 are readable", layout.at("position_axes").size()));
     for (const json& j : layout.at("position_axes")) table.position_axes.push_back(read_axis_meta(j));
     value_count += table.angle.values.size();
     for (const Axis& axis : table.position_axes) value_count += axis.values.size();
+    // Values per column, multiplied with a check at every factor.
+    std::size_t per_column = static_cast<std::size_t>(table.chambers);
+    auto multiply = [&](std::size_t factor) {
+      if (factor != 0 && per_column > capacity / factor)
+        throw std::length_error(fmt::format("the axes and chambers describe more values than a file of {} bytes holds",
+                                            bytes.size()));
+      per_column *= factor;
+    };
+    multiply(table.angle.values.size());
+    for (const Axis& axis : table.position_axes) multiply(axis.values.size());
+    if (layout.at("columns").size() > capacity)
+      throw std::length_error(fmt::format("{} columns are more than the file holds", layout.at("columns").size()));
     for (const json& j : layout.at("columns")) {
       table.columns.push_back({j.at("name").get<std::string>(), j.at("unit").get<std::string>(), {}});
-      value_count += table.values_per_column();
+      if (value_count + per_column > capacity)
+        throw std::length_error(fmt::format("the columns describe more values than a file of {} bytes holds", bytes.size()));
+      value_count += per_column;
     }
     table.header_json = header.value("info", json::object()).dump();
   } catch (const json::exception& e) {
-    problems.push_back(fmt::format("header is missing a required key: {}", e.what()));
+    problems.push_back(fmt::format("header is missing a required key or has a wrong type: {}", e.what()));
+    fail(problems);
+  } catch (const std::length_error& e) {
+    problems.push_back(e.what());
     fail(problems);
   }
   const std::size_t expected = offset + 8 * value_count + 4;

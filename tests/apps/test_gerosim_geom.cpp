@@ -84,7 +84,7 @@ TEST(GerosimGeom, PlotWritesPicturesAndVtk) {
 
 TEST(GerosimGeom, BadInputGivesAClearErrorAndExitCode) {
   const RunResult missing = run("audit /nonexistent/case.toml");
-  EXPECT_EQ(missing.exit_code, 3);
+  EXPECT_EQ(missing.exit_code, 5);  // a file that cannot be read, like a missing table
   EXPECT_NE(missing.err.find("/nonexistent/case.toml"), std::string::npos) << missing.err;
   const fs::path bad_table = out_dir() / "bad.gtb";
   std::ofstream(bad_table) << "GEROTBL\nnot really";

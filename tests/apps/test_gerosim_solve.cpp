@@ -81,7 +81,7 @@ TEST(GerosimSolve, BadInputIsReported) {
   EXPECT_EQ(r.exit_code, 3);
   EXPECT_NE(r.err.find("truncated"), std::string::npos) << r.err;
   r = run(gerosim::test::gerosim_solve, fmt::format("run {} -c /nonexistent.toml", table().string()));
-  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(r.exit_code, 5);  // missing files are I/O errors, whatever their kind
   EXPECT_NE(r.err.find("/nonexistent.toml"), std::string::npos) << r.err;
 }
 

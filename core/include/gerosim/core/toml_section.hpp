@@ -12,6 +12,7 @@
 #include <toml++/toml.h>
 #include <utility>
 
+#include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 
 namespace gerosim {
@@ -131,6 +132,7 @@ private:
 
 /// Parses a TOML file; syntax errors become InputError at file:line:column.
 inline toml::table parse_toml_file(const fs::path& path) {
+  require_input_file(path, "TOML file");
   try {
     return toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {

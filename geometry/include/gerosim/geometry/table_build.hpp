@@ -34,4 +34,9 @@ table::Table build_table(const Pump& pump, const BuildOptions& options);
 /// a table built from a case.
 void add_provenance(table::Table& table, const Case& c, const std::string& tool);
 
+/// Throws InputError unless `table` (read from `table_path`) was built from this case: the same
+/// tooth counts, the same case content (comments and formatting aside) and CAD files with the
+/// SHA-256 they had then. Names what differs and says to rebuild.
+void check_table_belongs_to(const table::Table& table, const Case& c, const std::string& table_path);
+
 }  // namespace gerosim::geometry

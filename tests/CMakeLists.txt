@@ -30,6 +30,9 @@ if(GEROSIM_STEP_FOUND)
   target_link_libraries(write_step78 PRIVATE gerosim::geometry ${GEROSIM_OCCT_LIBRARIES})
 endif()
 
+gerosim_test(test_reliability unit/test_reliability.cpp)
+target_link_libraries(test_reliability PRIVATE gerosim::geometry gerosim::table gerosim::core)
+
 gerosim_test(test_cad_io unit/test_cad_io.cpp)
 target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 

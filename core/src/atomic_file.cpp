@@ -105,12 +105,11 @@ std::vector<ResultSet*> active_sets;
 // Fault injection for the tests (docs/output-integrity.md): GEROSIM_TEST_KILL_AT_RENAME=N kills
 // the process with SIGKILL just before its N-th rename into place.
 void maybe_killed_at_rename() {
-  static const long kill_at = [] {
-    const char* v = std::getenv("GEROSIM_TEST_KILL_AT_RENAME");
-    return v ? std::strtol(v, nullptr, 10) : 0L;
-  }();
+  // Read at every rename (not once): a test sets it in a forked child.
+  const char* v = std::getenv("GEROSIM_TEST_KILL_AT_RENAME");
+  if (!v) return;
   static std::atomic<long> renames{0};
-  if (kill_at > 0 && ++renames == kill_at) ::raise(SIGKILL);
+  if (++renames == std::strtol(v, nullptr, 10)) ::raise(SIGKILL);
 }
 
 }  // namespace

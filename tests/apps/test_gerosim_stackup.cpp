@@ -186,3 +186,31 @@ TEST(GerosimStackup, ExportRewritesTheSameResultsFromTheDatabase) {
   EXPECT_EQ(slurp(out / "results.csv"), slurp(reference() / "results.csv"));
   EXPECT_NE(r.out.find("10 samples: 10 ok"), std::string::npos) << r.out;
 }
+
+TEST(GerosimStackup, TwoRunsOnOneFolderCannotMixAndFreshLeavesNoOldOutputs) {
+  // Two different studies started together on one folder: the second fails at once naming the
+  // first, and the folder ends up holding one study, labelled as that study.
+  const fs::path out = folder() / "contended";
+  const fs::path other = study("other");  // another study file: another study hash
+  const fs::path log = folder() / "contended.log";
+  const std::string script = fmt::format(
+      "{0} run {1} -j 1 -o {2} >/dev/null 2>{3} & pid=$!; for i in $(seq 3000); do grep -q 'samples:' {3} && break; "
+      "sleep 0.02; done; {0} run {4} -j 1 -o {2} > {5}.out 2> {5}.err; echo $? > {5}.rc; wait $pid",
+      gerosim::test::gerosim_stackup, study().string(), out.string(), log.string(), other.string(),
+      (folder() / "second").string());
+  std::system(script.c_str());
+  EXPECT_EQ(slurp(folder() / "second.rc"), "5\n");
+  EXPECT_NE(slurp(folder() / "second.err").find("in use by another gerosim process"), std::string::npos)
+      << slurp(folder() / "second.err");
+  EXPECT_EQ(slurp(out / "results.csv"), slurp(reference() / "results.csv"));
+  EXPECT_TRUE(fs::exists(out / "manifest.json"));
+  // --fresh of another study removes the old outputs before its database exists: killed early,
+  // it leaves no results.csv, summary.json or plots of the first study.
+  const std::string fresh = fmt::format(
+      "{} run {} --fresh -j 1 -o {} >/dev/null 2>{}.fresh & pid=$!; for i in $(seq 3000); do grep -q 'samples:' {}.fresh "
+      "&& break; sleep 0.02; done; kill -9 $pid; wait $pid",
+      gerosim::test::gerosim_stackup, other.string(), out.string(), log.string(), log.string());
+  std::system(fresh.c_str());
+  for (const char* name : {"results.csv", "summary.json", "histograms.svg", "manifest.json"})
+    EXPECT_FALSE(fs::exists(out / name)) << name;
+}

@@ -12,6 +12,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(GEROSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GEROSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(GEROSIM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 
 include(cmake/Dependencies.cmake)
 
@@ -26,4 +27,10 @@ add_subdirectory(apps)
 if(GEROSIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GEROSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "GEROSIM_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  add_subdirectory(tests/fuzz)
 endif()

@@ -56,6 +56,10 @@ gerosim_test(test_apps_solve apps/test_gerosim_solve.cpp)
 target_link_libraries(test_apps_solve PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_apps_solve gerosim-geom gerosim-solve)
 
+gerosim_test(test_bad_inputs apps/test_bad_inputs.cpp)
+target_link_libraries(test_bad_inputs PRIVATE tomlplusplus::tomlplusplus)
+add_dependencies(test_bad_inputs gerosim-geom gerosim-solve gerosim-stackup)
+
 gerosim_test(test_apps_stackup apps/test_gerosim_stackup.cpp)
 target_link_libraries(test_apps_stackup PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(test_apps_stackup gerosim-stackup)

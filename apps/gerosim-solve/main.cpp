@@ -2,6 +2,8 @@
 // docs/cli-gerosim-solve.md, docs/exit-codes.md. Never links CGAL: tables are all it reads.
 #include <fmt/format.h>
 
+#include <cmath>
+
 #include <iostream>
 #include <mutex>
 
@@ -77,8 +79,17 @@ std::vector<Result> solve_all(const GeometryModel& geometry, const SolverCase& c
   return results;
 }
 
+// Command-line values obey the same ranges as the operating file (docs/operating-file.md).
+void check_range(const char* option, double value, double lo, double hi, bool exclusive_lo = false) {
+  if (!std::isfinite(value) || value < lo || value > hi || (exclusive_lo && value == lo))
+    throw InputError(fmt::format("{} {} is out of range: expected {} {} and <= {}", option, value, exclusive_lo ? ">" : ">=",
+                                 lo, hi));
+}
+
 void apply_delivery(OperatingPoint& p, std::optional<double> pressure_bar, std::optional<double> orifice_mm2) {
   if (pressure_bar && orifice_mm2) throw InputError("give --delivery-pressure-bar or --load-orifice-mm2, not both");
+  if (pressure_bar) check_range("--delivery-pressure-bar", *pressure_bar, -0.99, 10000);
+  if (orifice_mm2) check_range("--load-orifice-mm2", *orifice_mm2, 0, 1e6, true);
   if (pressure_bar) p.delivery_pressure_Pa = (1 + *pressure_bar) * 1e5, p.load_orifice_area_m2.reset();
   if (orifice_mm2) p.load_orifice_area_m2 = *orifice_mm2 * 1e-6, p.delivery_pressure_Pa.reset();
 }
@@ -97,9 +108,10 @@ public:
   }
   void execute() override {
     SolverCase c = common_.load();
-    if (speed_rpm_) c.point.speed_rpm = *speed_rpm_;
+    if (speed_rpm_) check_range("--speed-rpm", *speed_rpm_, 0, 30000, true), c.point.speed_rpm = *speed_rpm_;
     apply_delivery(c.point, pressure_bar_, orifice_mm2_);
     const GeometryModel geometry(table::read_table(*c.table));
+    require_working_ports(geometry, c.table->string());
     const Result r = solve(geometry, c.model, c.point, c.options);
     // Micro-motion: the same point with the rotor held at its nominal position, for comparison.
     std::optional<Result> fixed;
@@ -169,6 +181,9 @@ public:
   void execute() override {
     SolverCase c = common_.load();
     Sweep s = c.sweep;
+    if (!pressures_.empty() && !orifices_.empty())
+      throw InputError("give --delivery-pressures-bar or --load-orifices-mm2, not both (a sweep has one kind of load)");
+    for (double v : speeds_) check_range("--speeds-rpm", v, 0, 30000, true);
     if (!speeds_.empty()) s.speeds_rpm = speeds_;
     if (!pressures_.empty()) s.delivery_pressures_bar = pressures_, s.load_orifices_mm2.clear();
     if (!orifices_.empty()) s.load_orifices_mm2 = orifices_, s.delivery_pressures_bar.clear();
@@ -192,6 +207,7 @@ public:
     }
     for (const auto& p : points) p.check();
     const GeometryModel geometry(table::read_table(*c.table));
+    require_working_ports(geometry, c.table->string());
     const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "sweep");
     if (json_) {
       std::cout << "[";
@@ -248,6 +264,7 @@ public:
     const std::vector<double> speeds = speeds_.empty() ? c.sweep.speeds_rpm : speeds_;
     if (speeds.empty()) throw InputError("ripple: no speeds: give --speeds-rpm or [sweep] speeds_rpm");
     const GeometryModel geometry(table::read_table(*c.table));
+    require_working_ports(geometry, c.table->string());
     std::vector<OperatingPoint> points;
     for (double speed : speeds) {
       points.push_back(c.point);

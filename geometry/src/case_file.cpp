@@ -57,7 +57,13 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
   const double scale = unit_scale(s);
   const bool auto_axis = rotor && is_auto(s, "axis"), auto_rotation = rotor && is_auto(s, "rotation_deg");
   CadReadOptions options;
-  if (s.has("slice_z")) options.slice_z = s.number("slice_z", std::nullopt);
+  if (s.has("slice_z")) {
+    const std::string ext = file.extension().string();
+    if (ext != ".stl" && ext != ".STL" && ext != ".step" && ext != ".stp" && ext != ".STEP" && ext != ".STP")
+      s.fail(s.table().get("slice_z"), fmt::format("'{}' applies to STL and STEP files only; {} is not one (remove it)",
+                                                   s.key("slice_z"), file.filename().string()));
+    options.slice_z = s.number("slice_z", std::nullopt);
+  }
   options.arc_resolution = 0.02 / scale;
   files.push_back(file);
   const std::vector<Profile> loops = read_cad_loops(file, options);
@@ -167,8 +173,16 @@ Case load_case(const fs::path& path) {
     p.arc_centre_radius_mm = g.number("arc_centre_radius_mm", std::nullopt, 0, 1e4, true);
     p.root_radius_mm = g.number("root_radius_mm", std::nullopt, 0, 1e4, true);
     p.width_mm = g.number("width_mm", std::nullopt, 0, 1e4, true);
-    p.tip_clearance_mm = g.number("tip_clearance_mm", 0.0, 0, 10);
+    // The same default as `gerosim-geom generate` (zero clearance makes rotors that touch).
+    p.tip_clearance_mm = g.number("tip_clearance_mm", GerotorParameters{}.tip_clearance_mm, 0, 10);
     p.resolution_mm = g.number("resolution_mm", 0.1, 0, 10, true);
+    // A point budget: the outer outline has about 2 pi R_root / resolution points.
+    const double points = 2 * 3.14159265358979 * (p.arc_centre_radius_mm + p.arc_radius_mm) / p.resolution_mm;
+    if (points > 200000)
+      g.fail(g.table().get("resolution_mm"),
+             fmt::format("'{}' = {} mm makes about {:.3g} points per outline, more than the 200000 allowed: expected "
+                         "a spacing of at least {:.3g} mm",
+                         g.key("resolution_mm"), p.resolution_mm, points, p.resolution_mm * points / 200000));
     const GerotorProfiles rotors = generate_rotors(p);
     GerotorParameters port_params = p;
     port_params.resolution_mm = g.number("port_resolution_mm", 2 * p.resolution_mm, 0, 10, true);

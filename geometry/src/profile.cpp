@@ -122,6 +122,33 @@ double deepest_point_rotation_rad(const std::vector<Vec2>& polygon, int z) {
   return rotation;
 }
 
+int rotational_symmetry(const std::vector<Vec2>& polygon, int max_order) {
+  // Fan triangles from the origin, each taken at its centroid: accurate enough to tell the
+  // moments that vanish by symmetry from those that do not.
+  std::vector<double> moment(static_cast<std::size_t>(max_order) + 1, 0.0);
+  double radius = 0;
+  for (Vec2 p : polygon) radius = std::max(radius, norm(p));
+  if (!(radius > 0)) return 0;
+  std::vector<std::complex<double>> sum(moment.size(), 0.0);
+  const std::size_t n = polygon.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 a = polygon[i], b = polygon[(i + 1) % n];
+    const double area = 0.5 * cross(a, b);
+    const std::complex<double> c{(a.x + b.x) / (3 * radius), (a.y + b.y) / (3 * radius)};
+    std::complex<double> power = 1;
+    for (int k = 1; k <= max_order; ++k) {
+      power *= c;
+      sum[static_cast<std::size_t>(k)] += area * power;
+    }
+  }
+  for (int k = 2; k <= max_order; ++k) moment[static_cast<std::size_t>(k)] = std::abs(sum[static_cast<std::size_t>(k)]);
+  const int best = static_cast<int>(std::max_element(moment.begin() + 2, moment.end()) - moment.begin());
+  double others = 0;
+  for (int k = 2; k <= max_order; ++k)
+    if (k % best != 0) others = std::max(others, moment[static_cast<std::size_t>(k)]);
+  return moment[static_cast<std::size_t>(best)] > 20 * others ? best : 0;
+}
+
 Profile offset(const Profile& profile, double distance_mm) {
   Profile out{{}, fmt::format("{} offset by {} mm", profile.source, distance_mm), profile.file_frame};
   const std::size_t n = profile.points.size();

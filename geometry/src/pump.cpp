@@ -9,6 +9,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <tuple>
 
 #include "exact.hpp"
 #include "gerosim/core/error.hpp"
@@ -509,6 +510,15 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
   // ranges); sub-micrometre back-steps of spline exports are smoothed away.
   m.design.inner = tidy_rotor_outline(std::move(m.design.inner), "inner rotor");
   m.design.outer = tidy_rotor_outline(std::move(m.design.outer), "outer rotor");
+  // A wrong tooth count would show up later as interference: name it here instead.
+  for (const auto& [profile, teeth, what] : {std::tuple{&m.design.inner, m.zi, "inner"}, std::tuple{&m.design.outer, m.zo, "outer"}}) {
+    const int found = rotational_symmetry(profile->points);
+    if (found >= 3 && found != teeth)
+      throw InputError(fmt::format("{}: the {} rotor outline has {} teeth (it repeats every {:.2f} deg), but inner_teeth = "
+                                   "{} means {} {} teeth: set inner_teeth = {}",
+                                   profile->source.empty() ? "<memory>" : profile->source, what, found, 360.0 / found, m.zi,
+                                   teeth, what, std::string(what) == "inner" ? found : found - 1));
+  }
 
   const std::size_t no = m.outer->size();
   auto pseudo_normals = [](const std::vector<Vec2>& pts) {

@@ -34,6 +34,7 @@ struct GeometryModel::Impl {
   std::size_t angles = 0;
   double period = 0, step = 0, width_m = 0, displacement = 0;
   bool forces = false;
+  double max_port_area_m2[2] = {0, 0};  // [suction, delivery], over chambers, angles, positions
   std::vector<double> dx, dy;  // position axes (m); empty: one position
   enum Feature { volume, area_s, area_d, dh_s, dh_d, gap_h, gap_l, wall, fox, foy, fix, fiy, ti, to, count };
   // value and slope (per degree) for [position][chamber][feature][angle]
@@ -73,6 +74,22 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   }
   m.zo = t.chambers;
   if (m.zo != m.zi + 1) throw InputError(fmt::format("table has {} chambers for {} inner teeth", m.zo, m.zi));
+  if (!(m.width_m > 0 && m.width_m < 10))
+    throw InputError(fmt::format("table header: pump.width_mm = {} is not a rotor width (expected > 0 mm)", m.width_m * 1e3));
+  // Lengths, areas and heights cannot be negative: a table that says so was not written by a
+  // gerosim-geom, or was edited, and would give a leakage-free "result".
+  for (const char* name : {"area_suction", "area_delivery", "dh_suction", "dh_delivery", "gap_height", "gap_length"}) {
+    const auto& data = t.column(name).data;
+    for (std::size_t i = 0; i < data.size(); ++i)
+      if (!(data[i] >= 0))
+        throw InputError(fmt::format("table column '{}' holds {} at angle {} deg, chamber {}: it must be >= 0", name,
+                                     data[i], angles[(i / static_cast<std::size_t>(m.zo)) % n],
+                                     i % static_cast<std::size_t>(m.zo)));
+  }
+  for (int port = 0; port < 2; ++port) {
+    const auto& data = t.column(port == 0 ? "area_suction" : "area_delivery").data;
+    m.max_port_area_m2[port] = data.empty() ? 0.0 : *std::max_element(data.begin(), data.end()) * 1e-6;
+  }
   m.forces = t.find_column("force_inner_x") != nullptr;
   struct Source {
     const char* column;
@@ -135,6 +152,16 @@ double GeometryModel::period_deg() const { return impl_->period; }
 double GeometryModel::width_m() const { return impl_->width_m; }
 double GeometryModel::displacement_m3_per_rev() const { return impl_->displacement; }
 bool GeometryModel::has_forces() const { return impl_->forces; }
+double GeometryModel::max_port_area_m2(int port) const { return impl_->max_port_area_m2[port]; }
+
+void require_working_ports(const GeometryModel& geometry, const std::string& table_path) {
+  for (int port = 0; port < 2; ++port)
+    if (!(geometry.max_port_area_m2(port) > 0))
+      throw InputError(fmt::format("{}: the {} port never opens to any chamber (its area is 0 at every angle): a pump "
+                                   "without it cannot run; check the port outline's position against the rotors "
+                                   "(gerosim-geom audit)",
+                                   table_path, port == 0 ? "suction" : "delivery"));
+}
 bool GeometryModel::has_positions() const { return !impl_->dx.empty(); }
 std::array<double, 4> GeometryModel::position_range_m() const {
   const Impl& m = *impl_;

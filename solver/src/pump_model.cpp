@@ -583,6 +583,24 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     if (!std::isfinite(v))
       throw NumericalError(fmt::format("non-finite result at {} rpm after {} cycles: refusing to report it",
                                        point.speed_rpm, r.cycles));
+  // Results outside physical bounds are failures, not outputs (docs/theory-solver.md): the
+  // likely cause is named so that the user looks at the geometry, not at the solver.
+  const double q_th = r.theoretical_flow_lpm;
+  if (std::abs(r.mass_balance_error) > 1e-3)
+    throw NumericalError(fmt::format("at {} rpm the mass balance is off by {:.3g} of the theoretical flow (suction "
+                                     "{:.4g}, delivery {:.4g} L/min): not a physical solution; tighten the solver "
+                                     "tolerances or check the table's gaps and ports",
+                                     point.speed_rpm, r.mass_balance_error, r.suction_flow_lpm, r.delivery_flow_lpm));
+  if (r.delivery_flow_lpm > 1.02 * q_th || r.delivery_flow_lpm < -q_th)
+    throw NumericalError(fmt::format(
+        "at {} rpm the delivery flow {:.4g} L/min is {:.3g} times the kinematic flow {:.4g} L/min: no pump does that; "
+        "the ports probably connect to the same chambers (suction and delivery overlapping or swapped against the "
+        "rotation) or a port lies outside the rotors: run gerosim-geom audit on the case",
+        point.speed_rpm, r.delivery_flow_lpm, r.delivery_flow_lpm / q_th, q_th));
+  if (r.min_chamber_pressure_bar < -1.0)
+    throw NumericalError(fmt::format("at {} rpm a chamber pressure reaches {:.4g} bar gauge, below absolute zero: "
+                                     "the fluid model left its range",
+                                     point.speed_rpm, r.min_chamber_pressure_bar));
   r.last_cycle = std::move(samples);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;

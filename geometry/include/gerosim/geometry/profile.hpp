@@ -61,6 +61,11 @@ Vec2 area_centroid(const std::vector<Vec2>& polygon);
 /// out): what `rotation_deg = "auto"` uses.
 double deepest_point_rotation_rad(const std::vector<Vec2>& polygon, int z);
 
+/// The order z of an outline's rotational symmetry about the origin (its tooth count), from the
+/// area moments int w^k dA, k = 2..max_order, which vanish unless k is a multiple of z; 0 when no
+/// order stands out by a factor of 20 over all non-multiples (no clear symmetry).
+int rotational_symmetry(const std::vector<Vec2>& polygon, int max_order = 48);
+
 /// True if p is strictly inside the polygon (even-odd rule).
 bool contains(const std::vector<Vec2>& polygon, Vec2 p);
 

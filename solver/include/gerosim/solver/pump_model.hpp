@@ -129,7 +129,9 @@ public:
   double period_deg() const;
   double width_m() const;
   double displacement_m3_per_rev() const;  ///< sum over DCs of swing x z_i / z_o (at the nominal position)
-  bool has_forces() const;     ///< the table has force and torque coefficients (format 1.1)
+  bool has_forces() const;
+  /// Largest connection area of port 0 (suction) or 1 (delivery) over chambers and angles (m2).
+  double max_port_area_m2(int port) const;     ///< the table has force and torque coefficients (format 1.1)
   bool has_positions() const;  ///< the table has outer_dx / outer_dy axes
   /// Range of the position grid (m): {dx_min, dx_max, dy_min, dy_max}; zeros without positions.
   std::array<double, 4> position_range_m() const;
@@ -158,6 +160,11 @@ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Throws InputError naming the table when a port never opens to any chamber (a port outside the
+/// rotors): the apps call it before solving, so that such a table is never "solved". (A model
+/// with closed chambers is still legal for tests of the compression law.)
+void require_working_ports(const GeometryModel& geometry, const std::string& table_path);
 
 /// Runs one operating point to its periodic steady state. Throws InputError for impossible
 /// operating points, NumericalError (time, angle, state, CVODE flag) if integration fails.

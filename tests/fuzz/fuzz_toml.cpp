@@ -1,0 +1,22 @@
+// libFuzzer: one TOML file kind (GEROSIM_FUZZ_KIND: 0 case, 1 operating, 2 study), with the
+// G78 files beside it; a case that loads is also placed (Pump) and its seals found.
+#include "fuzz_common.hpp"
+#include "gerosim/geometry/case_file.hpp"
+#include "gerosim/solver/solver_case.hpp"
+#include "gerosim/stackup/study.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const auto path = gerosim::fuzz::write_input(data, size, "fuzz.toml");
+  gerosim::fuzz::expect_clean([&] {
+    if constexpr (GEROSIM_FUZZ_KIND == 0) {
+      const auto c = gerosim::geometry::load_case(path);
+      const gerosim::geometry::Pump pump(c.design);
+      (void)pump.seals(0.0);
+    } else if constexpr (GEROSIM_FUZZ_KIND == 1) {
+      (void)gerosim::solver::load_solver_case(path);
+    } else {
+      (void)gerosim::stackup::load_study(path);
+    }
+  });
+  return 0;
+}

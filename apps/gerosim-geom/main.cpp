@@ -120,6 +120,15 @@ public:
     options.outer_dx_mm = c.outer_dx_mm, options.outer_dy_mm = c.outer_dy_mm;
     if (!quiet_) options.progress = [](int done, int total) { print_progress("build", done, total); };
     table::Table table = build_table(pump, options);
+    // What the audit calls an error makes no table; warnings are said.
+    const Audit audit = audit_table(table::nominal_position(table));
+    std::string errors;
+    for (const Finding& f : audit.findings) {
+      if (f.severity == "error") errors += fmt::format("\n  - {} ({})", f.message, f.rule);
+      else if (!quiet_) std::cerr << fmt::format("gerosim-geom: warning: {} ({})\n", f.message, f.rule);
+    }
+    if (!errors.empty())
+      throw GeometryError(fmt::format("{}: no table written, the pump cannot work:{}", case_, errors));
     add_provenance(table, c, "gerosim-geom build");
     table::write_table(output_, table);
     if (!quiet_) std::cerr << fmt::format("wrote {} ({} angles x {} chambers x {} positions, {} columns)\n", output_,
@@ -142,6 +151,7 @@ public:
     c->add_option("--angle-steps", steps_, "override the case's angle steps");
     c->add_option("--plots", plots_, "folder for features.svg and rotors.svg");
     c->add_flag("--json", json_, "print the audit as JSON on stdout");
+    c->add_flag("--strict", strict_, "exit non-zero on warnings too (timing faults, volume jumps, unequal chambers, ...)");
     c->add_option("-j,--threads", threads_, "worker threads (0: all cores)");
     return c;
   }
@@ -163,6 +173,13 @@ public:
     const Audit audit = audit_table(table);
     if (json_) std::cout << audit_json(audit, &pump, c.found_placements) << '\n';
     else std::cout << audit_text(audit, c.found_placements);
+    std::cout.flush();
+    const auto count = [&](const char* severity) {
+      return std::count_if(audit.findings.begin(), audit.findings.end(), [&](const Finding& f) { return f.severity == severity; });
+    };
+    if (audit.has_errors() || (strict_ && audit.has_warnings()))
+      throw GeometryError(fmt::format("{}: the audit found {} error(s) and {} warning(s){}; see its findings", case_,
+                                      count("error"), count("warning"), audit.has_errors() ? "" : " (--strict)"));
     if (!plots_.empty()) {
       write_feature_plots(fs::path(plots_) / "features.svg", table);
       write_rotor_pictures(fs::path(plots_) / "rotors.svg", pump);
@@ -172,6 +189,7 @@ public:
 
 private:
   std::string case_, table_, plots_;
+  bool strict_ = false;
   std::optional<int> steps_;
   bool json_ = false;
   int threads_ = 0;

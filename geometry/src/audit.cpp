@@ -12,6 +12,76 @@ namespace gerosim::geometry {
 
 using nlohmann::json;
 
+namespace {
+
+// Design rules on the table (docs/cli-gerosim-geom.md): errors make a pump that cannot work,
+// warnings one that works badly.
+void add_design_rule_findings(Audit& a, const table::Table& t) {
+  const auto& volume = t.column("volume").data;
+  const auto& dvolume = t.column("dvolume_dangle").data;
+  const auto& area_s = t.column("area_suction").data;
+  const auto& area_d = t.column("area_delivery").data;
+  const std::size_t n = t.angle.values.size();
+  const int zo = t.chambers;
+  const double period = t.angle.period;
+  auto add = [&](const char* severity, const char* rule, std::string message) {
+    a.findings.push_back({severity, rule, std::move(message)});
+  };
+  const char* names[2] = {"suction", "delivery"};
+  for (int port = 0; port < 2; ++port)
+    if (!(a.port_area_max_mm2[port] > 0))
+      add("error", "port_never_opens",
+          fmt::format("the {} port never opens to any chamber: it lies outside the rotors' swept region or is too small; "
+                      "check its outline and the housing origin ('axis' of the port file)",
+                      names[port]));
+  // Ports that connect one chamber to both over more than half the cycle are one port drawn twice
+  // or overlapping kidneys, not a timing choice.
+  for (const TimingFault& f : a.faults)
+    if (f.kind == "open_to_both_ports" && f.to_deg - f.from_deg > 0.5 * period)
+      add("error", "ports_cross_connect",
+          fmt::format("DC {} is open to both ports from {:.2f} to {:.2f} deg, more than half the cycle: the suction and "
+                      "delivery kidneys overlap",
+                      f.dc, f.from_deg, f.to_deg));
+  // Which way the pump pumps: the suction port should be open while chambers grow.
+  double suction_work = 0, delivery_work = 0;
+  for (std::size_t i = 0; i < volume.size() && i < n * static_cast<std::size_t>(zo); ++i)
+    suction_work += area_s[i] * dvolume[i], delivery_work += area_d[i] * dvolume[i];
+  if (suction_work < 0 && delivery_work > 0)
+    add("warning", "ports_swapped",
+        "the suction port is open while chambers shrink and the delivery port while they grow: suction and delivery are "
+        "swapped against the rotation sense (counter-clockwise drive, docs/conventions.md); swap the port files");
+  for (const TimingFault& f : a.faults)
+    if (!(f.kind == "open_to_both_ports" && f.to_deg - f.from_deg > 0.5 * period))
+      add("warning", f.kind == "trapped" ? "trapped_chamber" : "cross_porting",
+          f.kind == "trapped"
+              ? fmt::format("DC {} is trapped (no port) from {:.2f} to {:.2f} deg while its volume changes by {:.4g} mm3: "
+                            "pressure peaks or cavitation; shorten the land or add a relief groove",
+                            f.dc, f.from_deg, f.to_deg, f.worst)
+              : fmt::format("DC {} connects both ports from {:.2f} to {:.2f} deg (up to {:.4g} mm2): a short circuit "
+                            "from delivery to suction; widen the land between the kidneys",
+                            f.dc, f.from_deg, f.to_deg, f.worst));
+  if (a.volume_continuity_residual > 1e-2)
+    add("warning", "volume_jump",
+        fmt::format("the chamber volumes jump between angles ({:.3g} of the swing beyond what dV/dangle explains): a seal "
+                    "moves abruptly; refine the profiles or check for rotors that touch",
+                    a.volume_continuity_residual));
+  double swing_lo = 1e300, swing_hi = 0;
+  for (const ChamberAudit& c : a.chambers)
+    swing_lo = std::min(swing_lo, c.volume_max_mm3 - c.volume_min_mm3), swing_hi = std::max(swing_hi, c.volume_max_mm3 - c.volume_min_mm3);
+  if (swing_hi > 0 && (swing_hi - swing_lo) > 0.01 * swing_hi)
+    add("warning", "unequal_chambers",
+        fmt::format("the chambers' volume swings differ by {:.2f} % ({:.4g} to {:.4g} mm3): the rotors are not alike "
+                    "tooth to tooth (profile errors, or centring errors if intended)",
+                    100 * (swing_hi - swing_lo) / swing_hi, swing_lo, swing_hi));
+  if (a.kinematic_flow_irregularity > 0.5)
+    add("warning", "irregular_flow",
+        fmt::format("the kinematic flow irregularity is {:.3g} (a gerotor gives about 0.05-0.2): the volume curves have "
+                    "spikes; check for rotors that touch or chambers that collapse",
+                    a.kinematic_flow_irregularity));
+}
+
+}  // namespace
+
 Audit audit_table(const table::Table& t) {
   Audit a;
   const auto& volume = t.column("volume").data;
@@ -95,7 +165,15 @@ Audit audit_table(const table::Table& t) {
       }
     }
   }
+  add_design_rule_findings(a, t);
   return a;
+}
+
+bool Audit::has_errors() const {
+  return std::any_of(findings.begin(), findings.end(), [](const Finding& f) { return f.severity == "error"; });
+}
+bool Audit::has_warnings() const {
+  return std::any_of(findings.begin(), findings.end(), [](const Finding& f) { return f.severity == "warning"; });
 }
 
 std::string audit_json(const Audit& a, const Pump* pump, const std::vector<std::string>& found_placements) {
@@ -115,6 +193,9 @@ std::string audit_json(const Audit& a, const Pump* pump, const std::vector<std::
                              {"angle_at_min_deg", c.angle_at_min_deg},
                              {"angle_at_max_deg", c.angle_at_max_deg}});
   j["found_placements"] = found_placements;
+  j["findings"] = json::array();
+  for (const Finding& f : a.findings)
+    j["findings"].push_back({{"severity", f.severity}, {"rule", f.rule}, {"message", f.message}});
   j["contact_rotation"] = {{"angle_deg", a.angle_deg}, {"rotation_deg", a.contact_rotation_deg}};
   j["timing_faults"] = json::array();
   for (const auto& f : a.faults)
@@ -168,13 +249,8 @@ std::string audit_text(const Audit& a, const std::vector<std::string>& found_pla
     s += fmt::format("contact rotation        {:.5f} .. {:.5f} deg (at {:.2f} and {:.2f} deg shaft angle)\n", *lo, *hi,
                      a.angle_deg[lo - a.contact_rotation_deg.begin()], a.angle_deg[hi - a.contact_rotation_deg.begin()]);
   }
+  for (const Finding& f : a.findings) s += fmt::format("{}: {} ({})\n", f.severity, f.message, f.rule);
   if (a.faults.empty()) s += "port timing: no DC is open to both ports or trapped\n";
-  for (const auto& f : a.faults)
-    s += f.kind == "trapped"
-             ? fmt::format("port timing: DC {} trapped (no port) from {:.2f} to {:.2f} deg, its volume changing by {:.4g} mm3\n",
-                           f.dc, f.from_deg, f.to_deg, f.worst)
-             : fmt::format("port timing: DC {} open to both ports from {:.2f} to {:.2f} deg, the smaller side up to {:.4g} mm2\n",
-                           f.dc, f.from_deg, f.to_deg, f.worst);
   return s;
 }
 

@@ -60,6 +60,29 @@ void GerotorParameters::check() const {
   // Neighbouring tooth circles must not overlap inside the pocket circle.
   require(2 * arc_centre_radius_mm * std::sin(pi / zo) > 2 * arc_radius_mm,
           "arc_radius_mm is too large: neighbouring outer teeth overlap");
+  // Design rules (docs/case-file.md): parameter sets that make no working pump.
+  const double R = arc_centre_radius_mm, e = eccentricity_mm, offset = arc_radius_mm + tip_clearance_mm;
+  // Undercut: the inner profile is the arc-centre locus offset inward by r + c; at the lobe tips
+  // the locus curves with radius (R + z_o e)^2 / (R + z_o^2 e), and a larger offset folds the
+  // profile onto itself.
+  const double tip_curvature_radius = (R + zo * e) * (R + zo * e) / (R + zo * zo * e);
+  require(offset < tip_curvature_radius,
+          fmt::format("undercut: arc_radius_mm + tip_clearance_mm = {} mm exceeds the {:.4g} mm radius of curvature of "
+                      "the arc-centre locus at the inner lobe tips, so the inner profile folds onto itself; lower "
+                      "arc_radius_mm or eccentricity_mm, or raise arc_centre_radius_mm",
+                      offset, tip_curvature_radius));
+  // The inner lobe tips sweep a circle of radius R + 2e - r - c about the outer centre: the pocket
+  // must clear it by at least the tip clearance, or the tips seal (or rub) on the pockets.
+  const double lobe_tip_sweep = R + 2 * e - offset;
+  require(root_radius_mm >= lobe_tip_sweep + tip_clearance_mm,
+          fmt::format("the inner lobe tips reach {:.4g} mm from the outer centre, so root_radius_mm = {} leaves them {:.4g} "
+                      "mm from the pockets, less than the tip clearance {}: raise root_radius_mm to at least {:.4g} mm or "
+                      "lower eccentricity_mm",
+                      lobe_tip_sweep, root_radius_mm, root_radius_mm - lobe_tip_sweep, tip_clearance_mm,
+                      lobe_tip_sweep + tip_clearance_mm));
+  require(tip_clearance_mm > 0,
+          "tip_clearance_mm = 0 makes rotors that touch along their whole contact line: no chambers between them can "
+          "be sealed apart, and no real pump is made so; give the clearance (e.g. 0.03)");
 }
 
 Vec2 arc_centre_locus(const GerotorParameters& p, double t) {

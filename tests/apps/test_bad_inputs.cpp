@@ -23,6 +23,8 @@ struct Entry {
   int exit = 0;
 };
 
+void PrintTo(const Entry& e, std::ostream* os) { *os << e.name; }
+
 std::vector<Entry> entries() {
   std::vector<Entry> out;
   const toml::table spec = toml::parse_file(std::string(gerosim::test::source_dir) + "/tests/bad-inputs/expected.toml");

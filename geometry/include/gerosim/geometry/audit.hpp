@@ -26,6 +26,13 @@ struct TimingFault {
   double worst = 0;          ///< both: min of the two areas (mm2); trapped: |volume change| (mm3)
 };
 
+/// A design-rule finding of the audit (docs/cli-gerosim-geom.md lists the rules).
+struct Finding {
+  std::string severity;  ///< "error": the pump cannot work (build refuses it); "warning": it works badly
+  std::string rule;      ///< e.g. "port_never_opens", "ports_cross_connect", "volume_jump"
+  std::string message;   ///< what, where (DC, angles) and what to change
+};
+
 struct Audit {
   std::vector<ChamberAudit> chambers;
   /// Theoretical displacement per shaft revolution: sum over DCs of (V_max - V_min) * z_i / z_o
@@ -45,6 +52,9 @@ struct Audit {
   /// The drive rotor's contact rotation at each table angle (deg; empty when the table has no
   /// contact_rotation column, all zero without contact_rotation).
   std::vector<double> angle_deg, contact_rotation_deg;
+  std::vector<Finding> findings;
+  bool has_errors() const;
+  bool has_warnings() const;
 };
 
 Audit audit_table(const table::Table& table);

@@ -23,7 +23,6 @@ void add_design_rule_findings(Audit& a, const table::Table& t) {
   const auto& area_d = t.column("area_delivery").data;
   const std::size_t n = t.angle.values.size();
   const int zo = t.chambers;
-  const double period = t.angle.period;
   auto add = [&](const char* severity, const char* rule, std::string message) {
     a.findings.push_back({severity, rule, std::move(message)});
   };
@@ -34,14 +33,24 @@ void add_design_rule_findings(Audit& a, const table::Table& t) {
           fmt::format("the {} port never opens to any chamber: it lies outside the rotors' swept region or is too small; "
                       "check its outline and the housing origin ('axis' of the port file)",
                       names[port]));
-  // Ports that connect one chamber to both over more than half the cycle are one port drawn twice
-  // or overlapping kidneys, not a timing choice.
-  for (const TimingFault& f : a.faults)
-    if (f.kind == "open_to_both_ports" && f.to_deg - f.from_deg > 0.5 * period)
+  // A chamber open to both ports for most of the time it is open at all: one port drawn twice or
+  // overlapping kidneys, not a timing choice.
+  std::vector<bool> cross_connected(static_cast<std::size_t>(zo), false);
+  for (int k = 0; k < zo; ++k) {
+    std::size_t both = 0, any = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t i = t.index(0, j, k);
+      both += area_s[i] > 0 && area_d[i] > 0;
+      any += area_s[i] > 0 || area_d[i] > 0;
+    }
+    if (any > 0 && both > any / 2) {
+      cross_connected[static_cast<std::size_t>(k)] = true;
       add("error", "ports_cross_connect",
-          fmt::format("DC {} is open to both ports from {:.2f} to {:.2f} deg, more than half the cycle: the suction and "
-                      "delivery kidneys overlap",
-                      f.dc, f.from_deg, f.to_deg));
+          fmt::format("DC {} is open to both ports at {:.0f} % of the angles at which it is open at all: the suction and "
+                      "delivery kidneys overlap (or are one kidney twice)",
+                      k, 100.0 * static_cast<double>(both) / static_cast<double>(any)));
+    }
+  }
   // Which way the pump pumps: the suction port should be open while chambers grow.
   double suction_work = 0, delivery_work = 0;
   for (std::size_t i = 0; i < volume.size() && i < n * static_cast<std::size_t>(zo); ++i)
@@ -51,7 +60,7 @@ void add_design_rule_findings(Audit& a, const table::Table& t) {
         "the suction port is open while chambers shrink and the delivery port while they grow: suction and delivery are "
         "swapped against the rotation sense (counter-clockwise drive, docs/conventions.md); swap the port files");
   for (const TimingFault& f : a.faults)
-    if (!(f.kind == "open_to_both_ports" && f.to_deg - f.from_deg > 0.5 * period))
+    if (!cross_connected[static_cast<std::size_t>(f.dc)])
       add("warning", f.kind == "trapped" ? "trapped_chamber" : "cross_porting",
           f.kind == "trapped"
               ? fmt::format("DC {} is trapped (no port) from {:.2f} to {:.2f} deg while its volume changes by {:.4g} mm3: "

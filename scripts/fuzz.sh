@@ -13,7 +13,8 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DG
   -DGEROSIM_BUILD_TESTS=OFF -DGEROSIM_BUILD_BENCHMARKS=OFF -DGEROSIM_WITH_MPI=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
 harnesses=(fuzz_table fuzz_txt fuzz_stl fuzz_dxf fuzz_case fuzz_operating fuzz_study)
-if cmake --build "$build" --target help | grep -q fuzz_step; then  # built with OpenCASCADE
+targets="$(cmake --build "$build" --target help)"
+if [[ "$targets" == *fuzz_step* ]]; then  # built with OpenCASCADE
   harnesses+=(fuzz_step)
 fi
 cmake --build "$build" --parallel "$(nproc)" --target "${harnesses[@]}"

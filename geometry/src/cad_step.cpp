@@ -19,8 +19,16 @@
 #include <fmt/format.h>
 #include <gp_Pln.hxx>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 
 #include "cad_formats.hpp"
 #include "gerosim/core/error.hpp"
@@ -30,10 +38,9 @@ namespace gerosim::geometry {
 namespace {
 /// Points that tessellating the section of one STEP file may make.
 constexpr std::size_t max_step_points = 2'000'000;
-}  // namespace
 
-std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::optional<double> slice_z,
-                                     double resolution) {
+std::vector<Profile> section_in_this_process(const std::filesystem::path& path, std::optional<double> slice_z,
+                                             double resolution) {
   const std::string where = path.string();
   // OpenCASCADE reports to stdout, which carries gerosim's JSON: silence it once.
   static const bool silenced = [] {
@@ -92,6 +99,114 @@ std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::opt
   } catch (const Standard_Failure& failure) {
     throw InputError(fmt::format("{}: OpenCASCADE failed on the STEP file: {}", where, failure.GetMessageString()));
   }
+}
+
+// Writes everything to a pipe, whole or not at all.
+bool write_all(int fd, const void* data, std::size_t size) {
+  const char* p = static_cast<const char*>(data);
+  while (size > 0) {
+    const ssize_t n = ::write(fd, p, size);
+    if (n <= 0) return false;
+    p += n, size -= static_cast<std::size_t>(n);
+  }
+  return true;
+}
+
+}  // namespace
+
+// OpenCASCADE is not hardened against malformed STEP files: a fuzzed file dereferences a null
+// entity inside its parser (StepGeom_CartesianPoint::NbCoordinates, found by tests/fuzz). The
+// file is therefore read in a child process with a time limit: a crash, hang or memory blow-up
+// there becomes a clear error here. The child sends the loops, or the error text, through a
+// pipe: tag 'L' + count + per loop (source, points), or tag 'E' + exit code + message.
+std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::optional<double> slice_z,
+                                     double resolution) {
+  const std::string where = path.string();
+  int fds[2];
+  if (::pipe(fds) != 0) throw IoError(fmt::format("{}: cannot create a pipe to read it: {}", where, std::strerror(errno)));
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child < 0) throw IoError(fmt::format("{}: cannot fork to read it: {}", where, std::strerror(errno)));
+  if (child == 0) {
+    ::close(fds[0]);
+    ::alarm(120);
+    std::string bytes;
+    auto put = [&](const void* data, std::size_t size) { bytes.append(static_cast<const char*>(data), size); };
+    try {
+      const std::vector<Profile> loops = section_in_this_process(path, slice_z, resolution);
+      bytes.assign(1, 'L');
+      const std::uint64_t count = loops.size();
+      put(&count, sizeof count);
+      for (const Profile& loop : loops) {
+        const std::uint64_t chars = loop.source.size(), points = loop.points.size();
+        put(&chars, sizeof chars), put(loop.source.data(), chars);
+        put(&points, sizeof points), put(loop.points.data(), points * sizeof(Vec2));
+      }
+    } catch (const Error& e) {
+      bytes.assign(1, 'E');
+      const std::int32_t code = static_cast<std::int32_t>(e.code());
+      put(&code, sizeof code);
+      bytes += e.what();
+    } catch (const std::exception& e) {
+      bytes.assign(1, 'E');
+      const std::int32_t code = static_cast<std::int32_t>(ExitCode::input);
+      put(&code, sizeof code);
+      bytes += fmt::format("{}: OpenCASCADE failed on the STEP file: {}", where, e.what());
+    }
+    ::_exit(write_all(fds[1], bytes.data(), bytes.size()) ? 0 : 1);
+  }
+  ::close(fds[1]);
+  std::string bytes;
+  char buffer[65536];
+  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    bytes.append(buffer, static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(child, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status))
+    throw InputError(fmt::format("{}: OpenCASCADE {} while reading this STEP file (signal {}): the file is malformed or "
+                                 "not supported; re-export it, or export the parts as STL or DXF",
+                                 where, WTERMSIG(status) == SIGALRM ? "took more than 120 s" : "crashed",
+                                 WTERMSIG(status)));
+  std::size_t at = 1;
+  auto take = [&](void* data, std::size_t size) {
+    if (at + size > bytes.size()) throw InputError(fmt::format("{}: reading the STEP file failed (incomplete answer)", where));
+    std::memcpy(data, bytes.data() + at, size);
+    at += size;
+  };
+  if (bytes.empty() || (bytes[0] != 'L' && bytes[0] != 'E'))
+    throw InputError(fmt::format("{}: reading the STEP file failed (the reader exited with status {})", where,
+                                 WIFEXITED(status) ? WEXITSTATUS(status) : -1));
+  if (bytes[0] == 'E') {
+    std::int32_t code = 0;
+    take(&code, sizeof code);
+    const std::string message = bytes.substr(at);
+    if (code == static_cast<std::int32_t>(ExitCode::io)) throw IoError(message);
+    throw InputError(message);
+  }
+  std::uint64_t count = 0;
+  take(&count, sizeof count);
+  std::vector<Profile> loops;
+  for (std::uint64_t l = 0; l < count; ++l) {
+    std::uint64_t chars = 0, points = 0;
+    take(&chars, sizeof chars);
+    if (chars > bytes.size()) throw InputError(fmt::format("{}: reading the STEP file failed (bad answer)", where));
+    Profile loop;
+    loop.source.resize(chars);
+    take(loop.source.data(), chars);
+    take(&points, sizeof points);
+    if (points > bytes.size() / sizeof(Vec2)) throw InputError(fmt::format("{}: reading the STEP file failed (bad answer)", where));
+    loop.points.resize(points);
+    take(loop.points.data(), points * sizeof(Vec2));
+    loops.push_back(std::move(loop));
+  }
+  return loops;
 }
 
 }  // namespace gerosim::geometry

@@ -53,7 +53,7 @@ target_link_libraries(test_apps PRIVATE gerosim::table nlohmann_json::nlohmann_j
 add_dependencies(test_apps gerosim-geom)
 
 gerosim_test(test_apps_solve apps/test_gerosim_solve.cpp)
-target_link_libraries(test_apps_solve PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(test_apps_solve PRIVATE gerosim::core nlohmann_json::nlohmann_json)
 add_dependencies(test_apps_solve gerosim-geom gerosim-solve)
 
 gerosim_test(test_bad_inputs apps/test_bad_inputs.cpp)

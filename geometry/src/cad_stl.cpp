@@ -74,8 +74,9 @@ Soup parse_stl(const std::filesystem::path& path) {
       fields >> keyword;
       if (keyword == "vertex") {
         double x, y, z;
-        if (!(fields >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z))
-          throw InputError(where, line_number, 0, "malformed 'vertex x y z' line");
+        std::string rest;
+        if (!(fields >> x >> y >> z) || !std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (fields >> rest))
+          throw InputError(where, line_number, 0, "malformed 'vertex x y z' line: expected three finite numbers and nothing else");
         pending.push_back(soup.points.size());
         soup.points.emplace_back(x, y, z);
       } else if (keyword == "endloop") {

@@ -86,6 +86,24 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
                                      data[i], angles[(i / static_cast<std::size_t>(m.zo)) % n],
                                      i % static_cast<std::size_t>(m.zo)));
   }
+  // A chamber's port opening is the overlap of the chamber and the kidney: never larger than the
+  // chamber itself.
+  {
+    const auto& volume_mm3 = t.column("volume").data;
+    for (const char* name : {"area_suction", "area_delivery"}) {
+      const auto& data = t.column(name).data;
+      for (std::size_t i = 0; i < data.size() && i < volume_mm3.size(); ++i)
+        if (!(volume_mm3[i] > 0))
+          throw InputError(fmt::format("table: chamber {} has a non-positive volume ({} mm3 at angle {} deg)",
+                                       i % static_cast<std::size_t>(m.zo), volume_mm3[i],
+                                       angles[(i / static_cast<std::size_t>(m.zo)) % n]));
+        else if (data[i] > 1.01 * volume_mm3[i] / (m.width_m * 1e3) + 1e-9)
+          throw InputError(fmt::format("table column '{}' holds {:.6g} mm2 at angle {} deg, chamber {}: more than the "
+                                       "chamber's own area {:.6g} mm2",
+                                       name, data[i], angles[(i / static_cast<std::size_t>(m.zo)) % n],
+                                       i % static_cast<std::size_t>(m.zo), volume_mm3[i] / (m.width_m * 1e3)));
+    }
+  }
   for (int port = 0; port < 2; ++port) {
     const auto& data = t.column(port == 0 ? "area_suction" : "area_delivery").data;
     m.max_port_area_m2[port] = data.empty() ? 0.0 : *std::max_element(data.begin(), data.end()) * 1e-6;

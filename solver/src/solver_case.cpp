@@ -30,7 +30,8 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
     }
   } else {
     f.density_kg_m3 = fluid.number("density_kg_m3", std::nullopt, 100, 3000);
-    f.viscosity_Pa_s = fluid.number("viscosity_Pa_s", std::nullopt, 0, 100, true);
+    // 1e-5 Pa s is a gas; below it the film models of the bearing carry nothing.
+    f.viscosity_Pa_s = fluid.number("viscosity_Pa_s", std::nullopt, 1e-5, 100);
     f.bulk_modulus_Pa = fluid.number("bulk_modulus_GPa", std::nullopt, 0.001, 100) * 1e9;
     f.temperature_C = fluid.number("temperature_C", 40.0, -50, 300);
   }

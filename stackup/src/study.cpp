@@ -195,7 +195,12 @@ Study load_study(const fs::path& path) {
 
   const Section fluid = top.sub("fluid", false);
   fluid.allow({"iso_vg"});
-  if (fluid.has("iso_vg")) s.iso_vg_grade = fluid.integer("iso_vg", std::nullopt, 32, 68);
+  if (fluid.has("iso_vg")) {
+    s.iso_vg_grade = fluid.integer("iso_vg", std::nullopt, 32, 68);
+    if (*s.iso_vg_grade != 32 && *s.iso_vg_grade != 46 && *s.iso_vg_grade != 68)
+      fluid.fail(fluid.table().get("iso_vg"),
+                 fmt::format("'{}' = {} is not a grade gerosim knows: expected 32, 46 or 68", fluid.key("iso_vg"), *s.iso_vg_grade));
+  }
 
   const Section sampling = top.sub("sampling", true);
   sampling.allow({"method", "samples", "seed", "angle_steps", "write_tables"});

@@ -49,6 +49,9 @@ const fs::path& scratch() {
     const std::string build = fmt::format("cd {} && {} build base.toml -o ref.gtb -j 2 2>/dev/null", d.string(),
                                           gerosim::test::gerosim_geom);
     EXPECT_EQ(std::system(build.c_str()), 0) << "the reference table";
+    // The damaged tables, made from it by the campaign's script.
+    const std::string tables = fmt::format("cd {} && mkdir -p tables && python3 mk_tables.py ref.gtb tables > /dev/null", d.string());
+    EXPECT_EQ(std::system(tables.c_str()), 0) << "mk_tables.py";
     return d;
   }();
   return dir;

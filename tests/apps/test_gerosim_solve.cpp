@@ -8,6 +8,8 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/error.hpp"
 #include "gerosim_test_paths.hpp"
 #include "run_binary.hpp"
 
@@ -179,4 +181,29 @@ TEST(GerosimSolve, RippleCommandGivesTheSensorRippleForEachSpeed) {
   const auto bad = run(gerosim::test::gerosim_solve, fmt::format("run {} -c {} --line", table().string(), operating));
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_NE(bad.err.find("[line]"), std::string::npos) << bad.err;
+}
+
+TEST(GerosimSolve, AKilledRunLeavesASetThatIsRefusedAndTheNextRunAWholeOne) {
+  // A complete run at 1000 rpm, then runs at 2000 rpm killed just before their k-th rename: the
+  // folder then holds files of both runs, and its missing manifest says so.
+  const fs::path out = fs::temp_directory_path() / ("gerosim_solve_killed_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string args = fmt::format("run {} -c {} -o {}", table().string(), operating, out.string());
+  ASSERT_EQ(run(gerosim::test::gerosim_solve, args + " --speed-rpm 1000").exit_code, 0);
+  EXPECT_NO_THROW(gerosim::verify_result_set(out));
+  for (int k : {1, 2, 4}) {
+    const auto killed = run("env", fmt::format("GEROSIM_TEST_KILL_AT_RENAME={} {} {} --speed-rpm 2000", k,
+                                              gerosim::test::gerosim_solve, args));
+    EXPECT_NE(killed.exit_code, 0) << k;
+    EXPECT_THROW(gerosim::verify_result_set(out), gerosim::IoError) << "killed before rename " << k;
+  }
+  ASSERT_EQ(run(gerosim::test::gerosim_solve, args + " --speed-rpm 1500").exit_code, 0);
+  EXPECT_NO_THROW(gerosim::verify_result_set(out));
+  std::size_t temporaries = 0;
+  for (const auto& e : fs::directory_iterator(out)) temporaries += e.path().filename().string().find(".gerosim-tmp.") != std::string::npos;
+  EXPECT_EQ(temporaries, 0u);
+  // An output onto the table itself is refused and the table kept.
+  const auto self = run(gerosim::test::gerosim_geom, fmt::format("export {0} --csv -o {0}", table().string()));
+  EXPECT_EQ(self.exit_code, 5);
+  EXPECT_NO_THROW(gerosim::verify_result_set(out));
 }

@@ -25,6 +25,16 @@ run_case() {
 run_case "$root/meshes/g78/g78.toml" "$root/out/g78"
 run_case "$root/meshes/g78/g78_centring_errors.toml" "$root/out/g78-centring-errors"
 
+# Third-party CAD as other tools write it (meshes/arc67: one OpenSCAD-style STL with both parts and
+# zero clearance, run at 20 um; meshes/pinring89: a cycloidal disc from DXF SPLINEs in a ring of
+# pins; meshes/step78: G78 as two B-spline solids in one STEP file).
+for example in arc67/arc67 pinring89/pinring89_spline step78/step78; do
+  out="$root/out/third-party/$(basename "$example")"
+  mkdir -p "$out"
+  "$geom" audit "$root/meshes/$example.toml" --json > "$out/audit.json.tmp" && mv "$out/audit.json.tmp" "$out/audit.json"
+  "$geom" plot "$root/meshes/$example.toml" -o "$out" --vtk-frames 0
+done
+
 # Fluid model on the G78 table: 1000 rpm against 10 bar, the orifice-load ripple, the P-Q sweep.
 operating="$root/meshes/g78/g78_operating.toml"
 "$solve" run "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/solve-1000rpm-10bar"
@@ -44,4 +54,5 @@ operating="$root/meshes/g78/g78_operating.toml"
 echo "geometry: $root/out/g78 and $root/out/g78-centring-errors (table.gtb, table.csv, audit.json, audit.txt, features.svg, rotors.svg, vtk/)"
 echo "solver:   $root/out/g78/solve-*/ (summary.json, time_series.csv, ripple.svg, pv_loop.svg) and $root/out/g78/sweep/ (sweep.csv, sweep.json, pq_curves.svg)"
 echo "mechanics: $root/out/g78-micro-motion/ (table.gtb, solve-1000rpm-10bar/orbit.svg, loads.svg) and $root/out/g78/ripple/ (ripple_sensor.svg)"
+echo "third-party CAD: $root/out/third-party/{arc67,pinring89_spline,step78}/ (audit.json, features.svg, rotors.svg)"
 echo "stack-up: $root/out/g78/stackup/ (results.sqlite, results.csv, summary.json, histograms.svg, tornado.svg, scatter.svg)"

@@ -67,7 +67,12 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
   options.arc_resolution = 0.02 / scale;
   files.push_back(file);
   const std::vector<Profile> loops = read_cad_loops(file, options);
-  Profile profile = pick_loop(loops, role, point_of(s, "pick_point"), file.string());
+  // Checked in the file's own coordinates, so that a self-intersection is named where the user
+  // can find it in the CAD file.
+  const std::string role_name = role == LoopRole::rotor_outline ? "inner rotor"
+                                : role == LoopRole::rotor_working ? "outer rotor"
+                                                                  : "port";
+  Profile profile = validated(pick_loop(loops, role, point_of(s, "pick_point"), file.string()), role_name);
   const Vec2 axis = auto_axis ? area_centroid(profile.points) : point_of(s, "axis").value_or(Vec2{});
   for (Vec2& p : profile.points) p = (p - axis) * scale;
   double rotation = 0;

@@ -14,6 +14,7 @@ option(GEROSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(GEROSIM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(GEROSIM_FUZZ "Build the libFuzzer harnesses of tests/fuzz (clang only; scripts/fuzz.sh)" OFF)
 
+include(GNUInstallDirs)
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(core)

@@ -25,9 +25,19 @@ gerosim_warnings(gerosim_geometry)
 set_source_files_properties(src/cad_stl.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 
 # STEP through OpenCASCADE, optional like MPI (scripts/install-deps.sh installs it, CI builds it).
+# The OpenCASCADE code is a module loaded with dlopen in a child process (src/cad_step.cpp):
+# nothing links OpenCASCADE, so no process pays for loading it unless it reads a STEP file.
 if(GEROSIM_STEP_FOUND)
+  add_library(gerosim_step MODULE src/step_module.cpp)
+  set_target_properties(gerosim_step PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib
+                        CXX_VISIBILITY_PRESET hidden)
+  target_include_directories(gerosim_step SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_link_libraries(gerosim_step PRIVATE ${GEROSIM_OCCT_LIBRARIES})
+  install(TARGETS gerosim_step LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/gerosim)
   target_sources(gerosim_geometry PRIVATE src/cad_step.cpp)
-  target_compile_definitions(gerosim_geometry PUBLIC GEROSIM_WITH_STEP)
-  target_include_directories(gerosim_geometry SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
-  target_link_libraries(gerosim_geometry PRIVATE ${GEROSIM_OCCT_LIBRARIES})
+  target_compile_definitions(gerosim_geometry PUBLIC GEROSIM_WITH_STEP
+    PRIVATE GEROSIM_STEP_MODULE_BUILD="${PROJECT_BINARY_DIR}/lib/gerosim_step.so"
+            GEROSIM_STEP_MODULE_INSTALLED="${CMAKE_INSTALL_FULL_LIBDIR}/gerosim/gerosim_step.so")
+  target_link_libraries(gerosim_geometry PRIVATE ${CMAKE_DL_LIBS})
+  add_dependencies(gerosim_geometry gerosim_step)
 endif()

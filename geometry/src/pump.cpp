@@ -97,8 +97,9 @@ struct Pump::Impl {
   }
   // Distance from a point (outer-rotor frame) to the outer working outline, negative inside the
   // outer rotor's material (outside the CCW outline).
-  double outer_signed_distance(Vec2 q) const {
-    return -signed_distance_to(*outer, outer_normals, *outer_index, q, nullptr, nullptr);
+  double outer_signed_distance(Vec2 q, exact::ClosestPoint::Hit* out = nullptr,
+                               const exact::ClosestPoint::Hit* hint = nullptr) const {
+    return -signed_distance_to(*outer, outer_normals, *outer_index, q, out, hint);
   }
 
   Vec2 outer_vertex(int tooth, std::size_t offset) const {
@@ -266,11 +267,33 @@ struct Pump::Impl {
   // their extended lines put it on the wrong side).
   double inner_vertex_clearance(const Seal& seal, const Pose& ip, const Pose& op) const {
     constexpr long reach = 6;
-    const auto ni = static_cast<long>(inner->size());
+    const auto ni = static_cast<long>(inner->size()), no = static_cast<long>(outer->size());
     double best = std::numeric_limits<double>::infinity();
+    exact::ClosestPoint::Hit hit{};
+    bool has_hit = false;
     for (long dj = -reach; dj <= reach + 1; ++dj) {
       const long j = ((static_cast<long>(seal.inner_segment) + dj) % ni + ni) % ni;
-      best = std::min(best, outer_signed_distance(op.inverse(ip.apply((*inner)[j]))));
+      const Vec2 p = op.inverse(ip.apply((*inner)[j]));  // inner vertex in the outer frame
+      // The outer segments next to the seal answer for most vertices: the vertex projects into
+      // one of them. When the nearest point is a segment end, the true nearest may lie beyond
+      // the range (unevenly spaced outlines put far vertices on the wrong side of an extended
+      // chord), and the whole outline's AABB tree decides.
+      double nearest = std::numeric_limits<double>::infinity(), sign = 1, nearest_t = 0;
+      for (long di = -reach; di <= reach; ++di) {
+        const long i = ((static_cast<long>(seal.outer_segment) + di) % no + no) % no;
+        const Vec2 a = (*outer)[i], b = (*outer)[(i + 1) % no];
+        const Vec2 ab = b - a;
+        const double t = std::clamp(dot(p - a, ab) / norm2(ab), 0.0, 1.0);
+        const double d = norm(p - (a + t * ab));
+        if (d < nearest) nearest = d, sign = cross(ab, p - a) >= 0 ? 1.0 : -1.0, nearest_t = t;
+      }
+      // At a vertex the segment's side is ambiguous too: the pseudo-normal of the tree decides.
+      if (nearest_t > 0.0 && nearest_t < 1.0) {
+        best = std::min(best, sign * nearest);
+        continue;
+      }
+      best = std::min(best, outer_signed_distance(p, &hit, has_hit ? &hit : nullptr));
+      has_hit = true;
     }
     return best;
   }

@@ -33,6 +33,20 @@ inline int run_app(int argc, char** argv, const std::string& name, const std::st
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, Command*>> registered;
   for (const auto& c : commands) registered.emplace_back(c->declare(app), c.get());
+  // An unknown command word is named (CLI11 would only say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string known;
+    bool found = false;
+    for (const auto& [sub, command] : registered) {
+      found = found || sub->get_name() == argv[1];
+      known += (known.empty() ? "" : ", ") + sub->get_name();
+    }
+    if (!found) {
+      std::cerr << fmt::format("{}: error: '{}' is not a command: expected one of {} (see {} --help)\n", name,
+                               std::string(argv[1]).substr(0, 60), known, name);
+      return static_cast<int>(ExitCode::usage);
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

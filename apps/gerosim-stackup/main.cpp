@@ -58,7 +58,7 @@ public:
   CLI::App* declare(CLI::App& app) override {
     auto* c = app.add_subcommand("run", "run a study (all cores; under mpirun, all ranks share the samples)");
     c->add_option("study", study_, "study file (TOML, docs/study-file.md)")->required();
-    c->add_option("-j,--threads", threads_, "worker threads per process (0: all cores)")->check(CLI::NonNegativeNumber);
+    c->add_option("-j,--threads", threads_, "worker threads per process (0: all cores)")->check(CLI::Range(0, 4096));
     c->add_option("-o,--output", output_, "folder for the database, CSV, JSON and SVG (default out/<study name>)");
     c->add_flag("--resume", resume_, "finish a study that was interrupted (the study files must be unchanged)");
     c->add_flag("--fresh", fresh_, "discard an earlier run's results and start over");
@@ -170,7 +170,7 @@ public:
   CLI::App* declare(CLI::App& app) override {
     auto* c = app.add_subcommand("sample", "rebuild and solve one sample alone (from the study seed and its index)");
     c->add_option("study", study_, "study file")->required();
-    c->add_option("index", index_, "sample index (0-based)")->required()->check(CLI::NonNegativeNumber);
+    c->add_option("index", index_, "sample index (0-based)")->required()->check(CLI::Range(0, 100000000));
     c->add_option("--table", table_, "also write the sample's geometry table here");
     return c;
   }

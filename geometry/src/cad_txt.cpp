@@ -19,6 +19,15 @@ namespace gerosim::geometry {
 
 namespace {
 
+// Text for a message: what cannot be printed becomes '?', and at most 40 characters of it, so
+// that a binary file is not echoed to the terminal.
+std::string printable(const std::string& text) {
+  std::string out;
+  for (unsigned char c : text.substr(0, 40)) out += (c >= 0x20 && c < 0x7f) ? static_cast<char>(c) : '?';
+  return text.size() > 40 ? out + "..." : out;
+}
+
+
 std::vector<Profile> read_txt(const std::filesystem::path& path) {
   std::ifstream in(path);
   if (!in) throw IoError(fmt::format("{}: cannot open", path.string()));
@@ -40,7 +49,7 @@ std::vector<Profile> read_txt(const std::filesystem::path& path) {
       const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
       if (ec != std::errc() || end != token.data() + token.size() || !std::isfinite(v))
         throw InputError(path.string(), line_number, 0,
-                         fmt::format("'{}' is not a number; expected 'x y' or 'x y z'", token));
+                         fmt::format("'{}' is not a number; expected 'x y' or 'x y z'", printable(token)));
       values.push_back(v);
     }
     if (values.empty()) continue;

@@ -190,8 +190,13 @@ Study load_study(const fs::path& path) {
   const fs::path dir = path.parent_path();
   const fs::path case_path = dir / top.text("case", std::nullopt);
   const fs::path operating_path = dir / top.text("operating", std::nullopt);
-  s.base_case = geometry::load_case(case_path);
-  s.base_operating = solver::load_solver_case(operating_path);
+  // Missing or broken files are named as the study's, so the user knows which key to fix.
+  try {
+    s.base_case = geometry::load_case(case_path);
+    s.base_operating = solver::load_solver_case(operating_path);
+  } catch (const IoError& e) {
+    throw IoError(fmt::format("{}: the study's 'case' or 'operating' file: {}", path.string(), e.what()));
+  }
 
   const Section fluid = top.sub("fluid", false);
   fluid.allow({"iso_vg"});

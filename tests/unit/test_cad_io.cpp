@@ -299,6 +299,11 @@ TEST(CadIo, HugeDxfCountsAndTessellationsAreRefusedBeforeAnyAllocation) {
   const std::string count = "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\n0\n90\n1073741825\n70\n1\n0\nENDSEC\n0\nEOF\n";
   EXPECT_NE(error_of([&] { read_cad_loops(write_text("count.dxf", count)); }).find("declares 1073741825 entries"),
             std::string::npos);
+  for (const char* entity : {"0\nSPLINE\n8\n0\n70\n8\n71\n3\n73\n1431655766\n", "0\nLEADER\n8\n0\n76\n1431655766\n"}) {
+    const std::string dxf = std::string("0\nSECTION\n2\nENTITIES\n") + entity + "0\nENDSEC\n0\nEOF\n";
+    EXPECT_NE(error_of([&] { read_cad_loops(write_text("count2.dxf", dxf)); }).find("declares 1431655766 entries"),
+              std::string::npos) << entity;
+  }
   // A 64-byte circle of radius 1e5 would be 31 M points (reliability D7).
   const std::string circle = "0\nSECTION\n2\nENTITIES\n0\nCIRCLE\n8\n0\n10\n0\n20\n0\n40\n100000\n0\nENDSEC\n0\nEOF\n";
   EXPECT_NE(error_of([&] { read_cad_loops(write_text("circle.dxf", circle), {std::nullopt, 0.02}); }).find("budget"),

@@ -108,7 +108,8 @@ public:
     return c;
   }
   void validate() override {
-    if (steps_ && *steps_ < 16) throw InputError(fmt::format("--angle-steps {} must be >= 16", *steps_));
+    if (steps_ && (*steps_ < 16 || *steps_ > 100000))
+      throw InputError(fmt::format("--angle-steps {} is out of range: expected 16 to 100000", *steps_));
     if (threads_ < 0) throw InputError(fmt::format("--threads {} must be >= 0", threads_));
   }
   void execute() override {
@@ -154,6 +155,11 @@ public:
     c->add_flag("--strict", strict_, "exit non-zero on warnings too (timing faults, volume jumps, unequal chambers, ...)");
     c->add_option("-j,--threads", threads_, "worker threads (0: all cores)");
     return c;
+  }
+  void validate() override {
+    if (steps_ && (*steps_ < 16 || *steps_ > 100000))
+      throw InputError(fmt::format("--angle-steps {} is out of range: expected 16 to 100000", *steps_));
+    if (threads_ < 0) throw InputError(fmt::format("--threads {} must be >= 0", threads_));
   }
   void execute() override {
     const Case c = load_case_noting(case_);

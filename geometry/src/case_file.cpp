@@ -118,6 +118,10 @@ Profile pin_ring(const Section& s, int outer_teeth) {
   const double circle = pins.number("circle_radius_mm", std::nullopt, 0, 2e3, true);
   const double bore = pins.number("bore_radius_mm", circle, 0, 2e3, true);
   const double resolution = pins.number("resolution_mm", std::min(0.05, r / 20), 0, r, true);
+  if (2 * 3.14159265358979 * (circle + r) / resolution > 200000)
+    pins.fail(pins.table().get("resolution_mm"),
+              fmt::format("'{}' = {} mm makes more than the 200000 points allowed per outline", pins.key("resolution_mm"),
+                          resolution));
   Profile ring = pin_ring_outline(count, r, circle, bore, resolution);
   ring.source = fmt::format("[{}] ({} pins of radius {} mm on a {} mm circle, bore {} mm)", pins.name(), count, r,
                             circle, bore);
@@ -149,7 +153,7 @@ Case load_case(const fs::path& path) {
                    "contact_rotation", "contact_gap_mm", "driving_rotor"});
   const Section grid = top.sub("grid", false);
   grid.allow({"angle_steps"});
-  c.angle_steps = grid.integer("angle_steps", 1440, 16, 1000000);
+  c.angle_steps = grid.integer("angle_steps", 1440, 16, 100000);  // 100 000: about 0.13 GB of table
   const Section positions = top.sub("positions", false);
   positions.allow({"outer_dx_mm", "outer_dy_mm"});
   if (top.has("positions")) {

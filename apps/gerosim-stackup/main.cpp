@@ -34,6 +34,18 @@ std::vector<std::string> study_output_files() {
           "manifest.json"};
 }
 
+// The outputs beside the database are derived from it: a set whose manifest does not match (a
+// run killed while writing them, or files changed by hand) is not trusted, said so, and written
+// anew from the database.
+void distrust_mismatched_outputs(const fs::path& folder) {
+  if (!fs::exists(folder / "results.csv") && !fs::exists(folder / "manifest.json")) return;
+  try {
+    verify_result_set(folder);
+  } catch (const IoError& e) {
+    std::cerr << fmt::format("gerosim-stackup: warning: {}; the outputs are written anew from the database\n", e.what());
+  }
+}
+
 std::string duration(double seconds) {
   if (!std::isfinite(seconds)) return "?";
   const int s = static_cast<int>(std::lround(seconds));
@@ -85,6 +97,7 @@ public:
         for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
       }
       store = std::make_unique<ResultStore>(db, study, resume_ ? ResultStore::Mode::resume : ResultStore::Mode::create);
+      if (resume_) distrust_mismatched_outputs(folder);
       const std::set<int> done = store->finished();
       done_before = done.size();
       for (int i = 0; i < study.samples; ++i)
@@ -149,6 +162,7 @@ public:
     const Study study = load_study(study_);
     const fs::path folder = output_folder(output_, study_);
     const ResultStore store(folder / "results.sqlite", study, ResultStore::Mode::resume);
+    distrust_mismatched_outputs(folder);
     const std::vector<SampleOutcome> outcomes = store.outcomes();
     // Export may run beside a run (it reads the database); the two never write the outputs at once.
     const FolderLock writing(folder, "gerosim-stackup export", FolderLock::Wait::yes, ".gerosim-outputs.lock");

@@ -214,3 +214,15 @@ TEST(GerosimStackup, TwoRunsOnOneFolderCannotMixAndFreshLeavesNoOldOutputs) {
   for (const char* name : {"results.csv", "summary.json", "histograms.svg", "manifest.json"})
     EXPECT_FALSE(fs::exists(out / name)) << name;
 }
+
+TEST(GerosimStackup, ExportDistrustsOutputsThatDoNotMatchTheirManifest) {
+  // Outputs changed after the run: export says so and writes them anew from the database.
+  const fs::path out = folder() / "tampered";
+  fs::create_directories(out);
+  for (const auto& e : fs::directory_iterator(reference())) fs::copy(e.path(), out / e.path().filename(), fs::copy_options::recursive);
+  std::ofstream(out / "results.csv") << "not the study's results\n";
+  const RunResult r = stackup(fmt::format("export {} -o {}", study().string(), out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("does not match"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out / "results.csv"), slurp(reference() / "results.csv"));
+}

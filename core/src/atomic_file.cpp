@@ -236,12 +236,6 @@ void ResultSet::record(const fs::path& written) {
   if (std::find(files_.begin(), files_.end(), name) == files_.end()) files_.push_back(name);
 }
 
-void ResultSet::write(const std::string& name, const std::function<void(std::ostream&)>& writer, bool binary) {
-  write_file_atomically(folder_ / name, writer, binary);  // records it
-}
-void ResultSet::write(const std::string& name, std::string_view contents) {
-  write(name, [&](std::ostream& out) { out << contents; }, true);
-}
 void ResultSet::add_existing(const std::string& name) {
   if (!fs::is_regular_file(folder_ / name))
     throw IoError(fmt::format("{}: missing from the result set", (folder_ / name).string()));

@@ -1,7 +1,6 @@
 // TXT point lists and loop selection.
 #include <fmt/format.h>
 
-#include <cmath>
 #include <mutex>
 
 #include <algorithm>

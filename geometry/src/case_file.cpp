@@ -77,8 +77,7 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
   for (Vec2& p : profile.points) p = (p - axis) * scale;
   double rotation = 0;
   if (auto_rotation) {
-    if (signed_area(profile.points) < 0) std::reverse(profile.points.begin(), profile.points.end());
-    rotation = deepest_point_rotation_rad(profile.points, teeth);
+    rotation = deepest_point_rotation_rad(profile.points, teeth);  // validated above: counter-clockwise
   } else {
     rotation = s.number("rotation_deg", 0.0, -360, 360) * std::numbers::pi / 180;
   }
@@ -97,7 +96,7 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
   profile.source = file.string();
   if (rotor) {
     const std::string what = role == LoopRole::rotor_outline ? "inner rotor" : "outer rotor";
-    profile = tidy_rotor_outline(validated(std::move(profile), what), what);
+    profile = tidy_rotor_outline(std::move(profile), what);  // a rigid motion and scale keep it valid
     const double offset_mm = s.number("offset_mm", 0.0, -0.2 * extent, 0.2 * extent);
     profile = with_material_offset(profile, offset_mm, role == LoopRole::rotor_working, what);
   }

@@ -53,9 +53,6 @@ public:
   ~ResultSet();
   ResultSet(const ResultSet&) = delete;
   ResultSet& operator=(const ResultSet&) = delete;
-  /// Writes `name` (relative to the folder) atomically and records it.
-  void write(const std::string& name, const std::function<void(std::ostream&)>& writer, bool binary = false);
-  void write(const std::string& name, std::string_view contents);
   /// Records a file written by other means (it must exist).
   void add_existing(const std::string& name);
   /// Writes manifest.json last. Files of an earlier set that this one did not write are removed

@@ -12,14 +12,15 @@ add_library(gerosim_geometry
   src/case_file.cpp
   src/table_build.cpp
   src/audit.cpp
-  src/render.cpp)
+  src/render.cpp
+  src/face_film.cpp)
 add_library(gerosim::geometry ALIAS gerosim_geometry)
 target_include_directories(gerosim_geometry PUBLIC include PRIVATE src)
 target_link_libraries(gerosim_geometry
   PUBLIC gerosim::core gerosim::table
   PRIVATE gerosim::plot
   PRIVATE CGAL::CGAL Boost::boost fmt::fmt nlohmann_json::nlohmann_json tomlplusplus::tomlplusplus
-          gerosim_dxflib Threads::Threads)
+          gerosim_dxflib Threads::Threads Eigen3::Eigen)
 gerosim_warnings(gerosim_geometry)
 # Boost.Graph inside CGAL's slicer trips GCC 12's flow analysis; not our code.
 set_source_files_properties(src/cad_stl.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")

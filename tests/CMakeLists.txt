@@ -20,6 +20,8 @@ target_link_libraries(test_table PRIVATE gerosim::table)
 gerosim_test(test_geometry unit/test_geometry.cpp unit/analytic_gerotor.cpp)
 target_link_libraries(test_geometry PRIVATE gerosim::geometry gerosim::table)
 
+gerosim_test(test_films unit/test_films.cpp)
+target_link_libraries(test_films PRIVATE gerosim::geometry gerosim::solver gerosim::table)
 gerosim_test(test_third_party_cad unit/test_third_party_cad.cpp unit/analytic_gerotor.cpp)
 target_link_libraries(test_third_party_cad PRIVATE gerosim::geometry gerosim::table)
 

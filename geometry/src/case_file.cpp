@@ -47,7 +47,7 @@ bool is_auto(const Section& s, const char* key) {
 // their axis within its tolerance and then offset by `offset_mm`. What "auto" found goes to
 // `found`, so that the audit can print it for the user to pin.
 Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, std::vector<fs::path>& files,
-                     int teeth, std::vector<std::string>& found) {
+                     int teeth, std::vector<std::string>& found, std::optional<double>* face_radius_mm = nullptr) {
   const bool rotor = teeth > 0;
   if (rotor)
     s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z", "offset_mm"});
@@ -74,6 +74,24 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
                                                                   : "port";
   Profile profile = validated(pick_loop(loops, role, point_of(s, "pick_point"), file.string()), role_name);
   const Vec2 axis = auto_axis ? area_centroid(profile.points) : point_of(s, "axis").value_or(Vec2{});
+  // The face's other boundary from the same file: the inner rotor's bore (the largest loop inside
+  // its outline) or the outer rotor's outside (the smallest loop around its working outline).
+  if (face_radius_mm) {
+    const Profile* other = nullptr;
+    auto area = [](const Profile& p) { return std::abs(signed_area(p.points)); };
+    for (const Profile& loop : loops) {
+      if (loop.points.size() < 3 || loop.points == profile.points) continue;
+      const bool fits = role == LoopRole::rotor_outline ? contains(profile.points, loop.points[0])
+                                                        : contains(loop.points, profile.points[0]);
+      if (fits && (!other || (role == LoopRole::rotor_outline ? area(loop) > area(*other) : area(loop) < area(*other))))
+        other = &loop;
+    }
+    if (other) {
+      double lo = 1e300, hi = 0;
+      for (Vec2 p : other->points) lo = std::min(lo, norm(p - axis) * scale), hi = std::max(hi, norm(p - axis) * scale);
+      *face_radius_mm = role == LoopRole::rotor_outline ? hi : lo;  // the film lies outside the bore, inside the rim
+    }
+  }
   for (Vec2& p : profile.points) p = (p - axis) * scale;
   double rotation = 0;
   if (auto_rotation) {
@@ -142,7 +160,8 @@ Case load_case(const fs::path& path) {
   c.case_json = to_json(root);
   const fs::path dir = path.parent_path();
   const Section top(root, "", path);
-  top.allow({"name", "description", "rotors", "ports", "generator", "placement", "grid", "gaps", "positions"});
+  top.allow({"name", "description", "rotors", "ports", "generator", "placement", "grid", "gaps", "positions", "faces"});
+  std::optional<double> found_bore_mm, found_rim_mm;
   c.name = top.text("name", path.stem().string());
   c.description = top.text("description", "");
   PumpDesign& d = c.design;
@@ -209,12 +228,13 @@ Case load_case(const fs::path& path) {
     d.inner_teeth = rotors.integer("inner_teeth", std::nullopt, 3, 40);
     d.width_mm = rotors.number("width_mm", std::nullopt, 0, 1e4, true);
     d.inner = load_profile(rotors.sub("inner", true), LoopRole::rotor_outline, dir, c.cad_files, d.inner_teeth,
-                           c.found_placements);
+                           c.found_placements, &found_bore_mm);
     const Section outer = rotors.sub("outer", true);
     if (outer.has("pins"))
       d.outer = pin_ring(outer, d.inner_teeth + 1);
     else
-      d.outer = load_profile(outer, LoopRole::rotor_working, dir, c.cad_files, d.inner_teeth + 1, c.found_placements);
+      d.outer = load_profile(outer, LoopRole::rotor_working, dir, c.cad_files, d.inner_teeth + 1, c.found_placements,
+                             &found_rim_mm);
     const Section ports = top.sub("ports", true);
     ports.allow({"suction", "delivery", "exact_booleans"});
     d.exact_port_booleans = ports.boolean("exact_booleans", false);
@@ -234,6 +254,28 @@ Case load_case(const fs::path& path) {
     placement.fail(placement.table().get("driving_rotor"),
                    fmt::format("'placement.driving_rotor' = '{}': expected \"inner\" or \"outer\"", driving));
   d.placement.outer_drives = driving == "outer";
+
+  // [faces]: bore and rim of the lateral films; by default the CAD files' own bore and outside loops.
+  const Section faces = top.sub("faces", false);
+  faces.allow({"bore_radius_mm", "rim_radius_mm", "cover", "cells_across", "angle_steps"});
+  std::optional<double> bore = faces.has("bore_radius_mm") ? std::optional(faces.number("bore_radius_mm", std::nullopt, 0, 1e4))
+                                                           : found_bore_mm;
+  std::optional<double> rim = faces.has("rim_radius_mm") ? std::optional(faces.number("rim_radius_mm", std::nullopt, 0, 1e4, true))
+                                                         : found_rim_mm;
+  if (bore && rim) {
+    FaceDesign f;
+    f.bore_radius_mm = *bore, f.rim_radius_mm = *rim;
+    const std::string cover = faces.text("cover", "flat");
+    if (cover != "flat" && cover != "kidneys")
+      faces.fail(faces.table().get("cover"), fmt::format("'{}' = '{}': expected \"flat\" or \"kidneys\"", faces.key("cover"), cover));
+    f.cover_kidneys = cover == "kidneys";
+    f.cells_across = faces.integer("cells_across", 160, 16, 2000);
+    f.angle_steps = faces.integer("angle_steps", 8 * (d.inner_teeth + 1), 4, 100000);
+    d.faces = f;
+  } else if (top.has("faces")) {
+    faces.fail(nullptr, fmt::format("[faces] needs {} (the CAD files hold no {} loop to take it from)",
+                                    bore ? "rim_radius_mm" : "bore_radius_mm", bore ? "outside" : "bore"));
+  }
   return c;
 }
 

@@ -509,7 +509,56 @@ struct Pump::Impl {
     };
     return norm(crossing(+1) - crossing(-1));
   }
+  // Lubrication integrals of the tip gap at seal k (docs/theory-solver.md, "Tip gaps"): along
+  // the outer window from the seal outwards on both sides, I3 = int ds / h^3 and I2 = int ds / h^2
+  // over the thin film, h < film_cutoff h_t. A steady 1-D Reynolds film passes
+  //   q = (p_k - p_k+1) / (12 mu I3) + U h_m / 2,  h_m = I2 / I3,  U the sum of the wall speeds,
+  // so the table stores the conductance 1 / I3 (mm2) and h_m (mm). The polyline distances are
+  // shifted by the seal's smooth-minus-polyline gap, so that the film's minimum is h_t.
+  // The integrands fall off as s^-6 and s^-4 beyond the contact half-width: the cut-off moves
+  // 1/I3 by < 0.1 % and h_m by < 2 % between 10 h_t and 40 h_t (tests/unit/test_films.cpp).
+  static constexpr double film_cutoff = 20;
+  std::tuple<double, double, double> gap_film(int k, const Seal& s, const Pose& ip, const Pose& op) const {
+    const double ht = std::max(s.smooth_gap_mm, 0.0);
+    if (!(ht > 0) || s.gap_mm <= 0) return {0.0, 0.0, 0.0};
+    const double shift = ht - s.gap_mm;
+    ToothSearch search{*this, k, ip, op, std::vector<double>(window_size[k], nan)};
+    const auto& ws = window_s[k];
+    const std::size_t n = window_size[k];
+    const std::size_t offset = (s.outer_segment + outer->size() - window_start[k]) % outer->size();
+    const double s0 = ws[offset] + s.outer_t * (ws[offset + 1] - ws[offset]);
+    double i3 = 0, i2 = 0, i1 = 0;
+    auto add = [&](double sa, double ha, double sb, double hb) {  // trapezoid on both integrands
+      ha = std::max(ha, ht), hb = std::max(hb, ht);
+      const double ds = std::abs(sb - sa);
+      i3 += 0.5 * ds * (1 / (ha * ha * ha) + 1 / (hb * hb * hb));
+      i2 += 0.5 * ds * (1 / (ha * ha) + 1 / (hb * hb));
+      i1 += 0.5 * ds * (1 / ha + 1 / hb);
+    };
+    for (long dir : {+1L, -1L}) {
+      double s_prev = s0, h_prev = ht;
+      for (long i = dir > 0 ? static_cast<long>(offset) + 1 : static_cast<long>(offset); i >= 0 && i < static_cast<long>(n);
+           i += dir) {
+        const double si = ws[static_cast<std::size_t>(i)];
+        if ((si - s0) * static_cast<double>(dir) <= 0) continue;
+        const double hi = search.distance_at(static_cast<std::size_t>(i)) + shift;
+        // Near the seal the film's curvature needs more than the outline's vertices.
+        const int parts = std::min(h_prev, hi) < 4 * ht ? 8 : 1;
+        double sa = s_prev, ha = h_prev;
+        for (int q = 1; q <= parts; ++q) {
+          const double sb = s_prev + (si - s_prev) * q / parts;
+          const double hb = q == parts ? hi : search.distance_at_s(sb) + shift;
+          add(sa, ha, sb, hb);
+          sa = sb, ha = hb;
+        }
+        s_prev = si, h_prev = hi;
+        if (hi > film_cutoff * ht) break;
+      }
+    }
+    return {1 / i3, i2 / i3, i1};
+  }
 };
+
 
 Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
@@ -773,6 +822,7 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
     // (the contact is solved on the polylines, which must stay clear): a closed seal, h_t = 0.
     f.gap_height_mm = std::max(b.smooth_gap_mm, 0.0);
     f.gap_length_mm = m.gap_length(lead, b, ip, op);
+    std::tie(f.gap_film_conductance_mm2, f.gap_mean_height_mm, f.gap_shear_integral) = m.gap_film(lead, b, ip, op);
     f.gap_inner_radius_mm = norm(b.inner_point - ip.origin);
     f.gap_outer_radius_mm = norm(b.outer_point - op.origin);
     const Vec2 along = unit(rotate(outer[(b.outer_segment + 1) % no] - outer[b.outer_segment], op.angle_rad));

@@ -15,11 +15,90 @@
 #include "gerosim/core/parallel.hpp"
 #include "gerosim/core/sha256.hpp"
 #include "gerosim/core/version.hpp"
+#include "gerosim/geometry/face_film.hpp"
 
 namespace gerosim::geometry {
 
 namespace {
 using nlohmann::json;
+
+// The lateral-film columns (docs/table-format.md): per side ("port", "cover") and chamber k,
+// film_<side>_g_dc<m> (conductance to chamber k+m), _g_suction, _g_delivery, _g_drain,
+// _couette (mm2), _force (mm2); port-level values sit in the first chamber slots of
+// film_<side>_ports_g (suction-delivery, suction-drain, delivery-drain), _ports_couette and
+// _ports_force (suction, delivery, drain) and film_<side>_motion (couette_force, drag_inner,
+// drag_outer; mm4). Solved at `angle_steps` angles of the nominal pump and interpolated
+// linearly to the table's angles; the same at every grid position (the micrometre displacements
+// of a micro-motion table change lands millimetres wide by parts in a thousand).
+void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces, int threads,
+                      const std::function<void(int, int)>& progress) {
+  const auto& d = pump.design();
+  const int zo = pump.chambers(), n = static_cast<int>(t.angle.values.size());
+  const int steps = faces.angle_steps > 0 ? faces.angle_steps : 8 * zo;
+  const int sides = faces.cover_kidneys ? 1 : 2;  // with kidneys on both, the cover's film is the port plate's
+  std::vector<FaceNetwork> nets(static_cast<std::size_t>(steps * sides));
+  parallel_for(
+      steps * sides, threads,
+      [&](int i) {
+        const int step = i / sides, side = i % sides;
+        const Snapshot snap = pump.evaluate(pump.period_deg() * step / steps);
+        FaceLayout layout;
+        for (Vec2 p : d.inner.points) layout.inner_outline.push_back(snap.inner_pose.apply(p));
+        for (Vec2 p : d.outer.points) layout.outer_outline.push_back(snap.outer_pose.apply(p));
+        layout.inner_centre = snap.inner_pose.origin, layout.outer_centre = snap.outer_pose.origin;
+        layout.bore_radius_mm = faces.bore_radius_mm, layout.rim_radius_mm = faces.rim_radius_mm;
+        layout.chambers = snap.chamber_polygons;
+        if (side == 0) layout.kidneys = {d.suction.points, d.delivery.points};
+        layout.inner_speed = 1, layout.outer_speed = static_cast<double>(d.inner_teeth) / zo;
+        layout.cells_across = faces.cells_across;
+        nets[static_cast<std::size_t>(i)] = solve_face_film(layout);
+      },
+      progress);
+  const int regions = zo + 3, s = zo, dl = zo + 1, dr = zo + 2;
+  for (int side = 0; side < 2; ++side) {
+    const std::string prefix = side == 0 ? "film_port_" : "film_cover_";
+    auto net = [&](int step) -> const FaceNetwork& {
+      return nets[static_cast<std::size_t>(((step % steps + steps) % steps) * sides + std::min(side, sides - 1))];
+    };
+    // value(network, chamber) for each column, interpolated linearly in angle.
+    auto add = [&](const std::string& name, const std::string& unit, auto&& value) {
+      table::Column& c = t.add_column(prefix + name, unit);
+      for (int j = 0; j < n; ++j) {
+        const double x = static_cast<double>(j) * steps / n;
+        const int a = static_cast<int>(std::floor(x));
+        const double w = x - a;
+        for (int k = 0; k < zo; ++k) {
+          const double v = (1 - w) * value(net(a), k) + w * value(net(a + 1), k);
+          for (std::size_t p = 0; p < t.position_count(); ++p) c.data[t.index(p, static_cast<std::size_t>(j), k)] = v;
+        }
+      }
+    };
+    auto g = [&](const FaceNetwork& f, int a, int b) { return f.conductance[static_cast<std::size_t>(a * regions + b)]; };
+    for (int m = 1; m < zo; ++m)
+      add(fmt::format("g_dc{}", m), "1", [&](const FaceNetwork& f, int k) { return g(f, k, (k + m) % zo); });
+    add("g_suction", "1", [&](const FaceNetwork& f, int k) { return g(f, k, s); });
+    add("g_delivery", "1", [&](const FaceNetwork& f, int k) { return g(f, k, dl); });
+    add("g_drain", "1", [&](const FaceNetwork& f, int k) { return g(f, k, dr); });
+    add("couette", "mm2", [&](const FaceNetwork& f, int k) { return f.couette_mm2[static_cast<std::size_t>(k)]; });
+    add("force", "mm2", [&](const FaceNetwork& f, int k) { return f.force_mm2[static_cast<std::size_t>(k)]; });
+    auto slot = [](int k, double a, double b, double c) { return k == 0 ? a : k == 1 ? b : k == 2 ? c : 0.0; };
+    add("ports_g", "1", [&](const FaceNetwork& f, int k) { return slot(k, g(f, s, dl), g(f, s, dr), g(f, dl, dr)); });
+    add("ports_couette", "mm2", [&](const FaceNetwork& f, int k) {
+      return slot(k, f.couette_mm2[static_cast<std::size_t>(s)], f.couette_mm2[static_cast<std::size_t>(dl)],
+                  f.couette_mm2[static_cast<std::size_t>(dr)]);
+    });
+    add("ports_force", "mm2", [&](const FaceNetwork& f, int k) {
+      return slot(k, f.force_mm2[static_cast<std::size_t>(s)], f.force_mm2[static_cast<std::size_t>(dl)],
+                  f.force_mm2[static_cast<std::size_t>(dr)]);
+    });
+    add("motion", "mm4", [&](const FaceNetwork& f, int k) { return slot(k, f.couette_force_mm4, f.drag_inner_mm4, f.drag_outer_mm4); });
+  }
+  json info = json::parse(t.header_json);
+  info["pump"]["faces"] = {{"bore_radius_mm", faces.bore_radius_mm}, {"rim_radius_mm", faces.rim_radius_mm},
+                           {"cover", faces.cover_kidneys ? "kidneys" : "flat"}, {"cells_across", faces.cells_across},
+                           {"angle_steps", steps}, {"cell_mm", nets.front().cell_mm}};
+  t.header_json = info.dump();
+}
 
 }  // namespace
 
@@ -121,6 +200,9 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
       {"dh_delivery", "mm", [](auto& f) { return f.port_dh_mm[1]; }},
       {"gap_height", "mm", [](auto& f) { return f.gap_height_mm; }},
       {"gap_length", "mm", [](auto& f) { return f.gap_length_mm; }},
+      {"gap_film_conductance", "mm2", [](auto& f) { return f.gap_film_conductance_mm2; }},
+      {"gap_mean_height", "mm", [](auto& f) { return f.gap_mean_height_mm; }},
+      {"gap_shear_integral", "1", [](auto& f) { return f.gap_shear_integral; }},
       {"gap_inner_radius", "mm", [](auto& f) { return f.gap_inner_radius_mm; }},
       {"gap_outer_radius", "mm", [](auto& f) { return f.gap_outer_radius_mm; }},
       {"gap_inner_wall_speed", "mm_per_rad", [](auto& f) { return f.gap_inner_wall_speed_mm_per_rad; }},
@@ -164,6 +246,20 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
   for (int p = 0; p < positions; ++p)
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < zo; ++k) contact.data[t.index(p, j, k)] = snap(p, j).contact_rotation_deg;
+  // The drive rotor turns at (1 + d contact / d shaft angle) times the shaft speed: its wall
+  // speeds at the tip gaps scale with it; and the gap's direction, along which a moving outer
+  // rotor's centre velocity adds to its wall speed (micro-motion).
+  table::Column& rate = t.add_column("contact_rotation_rate", "1");
+  table::Column& gx = t.add_column("gap_direction_x", "1");
+  table::Column& gy = t.add_column("gap_direction_y", "1");
+  for (int p = 0; p < positions; ++p)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < zo; ++k) {
+        rate.data[t.index(p, j, k)] = (snap(p, j + 1).contact_rotation_deg - snap(p, j - 1).contact_rotation_deg) / (2 * step_deg);
+        gx.data[t.index(p, j, k)] = snap(p, j).chambers[k].gap_direction.x;
+        gy.data[t.index(p, j, k)] = snap(p, j).chambers[k].gap_direction.y;
+      }
+  if (d.faces) add_face_columns(t, pump, *d.faces, options.threads, options.progress);
   return t;
 }
 

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "gerosim/core/error.hpp"
@@ -84,6 +85,13 @@ double Fluid::specific_volume(double p, double& dv_dp) const {
   v += amount * psat / q;
   dv_dp += -scale * logistic(x) / w * psat / q - amount * psat / (q * q);
   return v;
+}
+
+double Fluid::gas_volume_fraction(double p) const {
+  double dv;
+  const double v = specific_volume(p, dv);
+  const double liquid = (1 - chi_) / p_.density_kg_m3 * std::exp(-(p - p_.reference_pressure_Pa) / p_.bulk_modulus_Pa);
+  return std::clamp(1 - liquid / v, 0.0, 1.0);
 }
 
 double Fluid::density(double p) const {

@@ -36,7 +36,14 @@ struct GeometryModel::Impl {
   bool forces = false;
   double max_port_area_m2[2] = {0, 0};  // [suction, delivery], over chambers, angles, positions
   std::vector<double> dx, dy;  // position axes (m); empty: one position
-  enum Feature { volume, area_s, area_d, dh_s, dh_d, gap_h, gap_l, wall, fox, foy, fix, fiy, ti, to, count };
+  double tip_drag_m3 = 0;
+  table::Table films;          // the lateral-film columns at the nominal position, if any
+  // wall: the paper's Couette speed relative to the seal, wall_printed: the printed eq. (5)'s;
+  // gap_k, lub_rel, lub_printed: the lubrication conductance 1/int h^-3 and Couette flows per
+  // unit width (m2/rad) of the two forms; hm, dirx, diry: what a moving outer rotor needs.
+  enum Feature { volume, area_s, area_d, dh_s, dh_d, gap_h, gap_l, wall, wall_printed, gap_k, lub_rel, lub_printed, hm, dirx,
+                 diry, fox, foy, fix, fiy, ti, to, count };
+  bool lubrication = false;  // the table has the lubrication gap columns (format 1.2)
   // value and slope (per degree) for [position][chamber][feature][angle]
   std::vector<double> value, slope;
   std::size_t offset(std::size_t position, int k, int f) const {
@@ -118,12 +125,30 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   };
   const Source sources[] = {{"volume", 1e-9},      {"area_suction", 1e-6},  {"area_delivery", 1e-6}, {"dh_suction", 1e-3},
                             {"dh_delivery", 1e-3}, {"gap_height", 1e-3},    {"gap_length", 1e-3},    {"", 0},
+                            {"", 0}, {"gap_film_conductance", 1e-6}, {"", 0}, {"", 0}, {"gap_mean_height", 1e-3},
+                            {"gap_direction_x", 1}, {"gap_direction_y", 1},
                             {"force_outer_x", 1e-6}, {"force_outer_y", 1e-6}, {"force_inner_x", 1e-6}, {"force_inner_y", 1e-6},
                             {"torque_inner", 1e-9},  {"torque_outer", 1e-9}};
   const auto& dv = t.column("dvolume_dangle").data;
   const auto& u_inner = t.column("gap_inner_wall_speed").data;
   const auto& u_outer = t.column("gap_outer_wall_speed").data;
   const auto& u_seal = t.column("gap_seal_speed").data;
+  // The printed eq. (5) needs the seal radii (every gerosim-geom table has them).
+  static const std::vector<double> none;
+  const auto& r_inner = t.find_column("gap_inner_radius") ? t.column("gap_inner_radius").data : none;
+  const auto& r_outer = t.find_column("gap_outer_radius") ? t.column("gap_outer_radius").data : none;
+  m.lubrication = t.find_column("gap_film_conductance") && t.find_column("gap_mean_height") &&
+                  t.find_column("contact_rotation_rate") && t.find_column("gap_direction_x") && t.find_column("gap_direction_y");
+  for (const char* name : {"gap_film_conductance", "gap_mean_height"})
+    if (const table::Column* c = t.find_column(name))
+      for (std::size_t i = 0; i < c->data.size(); ++i)
+        if (!(c->data[i] >= 0))
+          throw InputError(fmt::format("table column '{}' holds {} at angle {} deg, chamber {}: it must be >= 0", name,
+                                       c->data[i], angles[(i / static_cast<std::size_t>(m.zo)) % n], i % static_cast<std::size_t>(m.zo)));
+  const std::vector<double>* rate = m.lubrication ? &t.column("contact_rotation_rate").data : nullptr;
+  const std::vector<double>* hm = m.lubrication ? &t.column("gap_mean_height").data : nullptr;
+  const std::vector<double>* ht = &t.column("gap_height").data;
+  const double gear = static_cast<double>(m.zi) / m.zo;
   const std::size_t positions = m.positions();
   m.value.assign(positions * m.zo * Impl::count * n, 0.0);
   m.slope.assign(m.value.size(), 0.0);
@@ -132,17 +157,33 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
     for (int k = 0; k < m.zo; ++k)
       for (int f = 0; f < Impl::count; ++f) {
         if (f >= Impl::fox && !m.forces) continue;
-        const std::vector<double>* data = f == Impl::wall ? nullptr : &t.column(sources[f].column).data;
+        const bool lubrication_feature = f >= Impl::gap_k && f <= Impl::diry;
+        if (lubrication_feature && !m.lubrication) continue;
+        const bool computed = f == Impl::wall || f == Impl::wall_printed || f == Impl::lub_rel || f == Impl::lub_printed;
+        const std::vector<double>* data = computed ? nullptr : &t.column(sources[f].column).data;
         for (std::size_t j = 0; j < n; ++j) {
           const std::size_t i = t.index(p, j, k);
-          // Couette: mean of the two walls' speeds, relative to the moving seal (docs/theory-solver.md).
-          curve[j] = data ? (*data)[i] * sources[f].scale : 1e-3 * (0.5 * (u_inner[i] + u_outer[i]) - u_seal[i]);
+          // Couette (docs/theory-solver.md): relative to the moving seal, the mean of the two walls'
+          // speeds (times h_t, the paper; the lubrication form carries h_m and the drive rotor's
+          // contact-rotation rate), or the paper's printed eq. (5), (h/2)(omega_o r_o - omega_i r_i).
+          const double drive = rate ? 1 + (*rate)[i] : 1.0;
+          switch (f) {
+            case Impl::wall: curve[j] = 1e-3 * (0.5 * (u_inner[i] + u_outer[i]) - u_seal[i]); break;
+            case Impl::wall_printed: curve[j] = r_inner.empty() ? 0.0 : 1e-3 * 0.5 * (gear * r_outer[i] - r_inner[i]); break;
+            case Impl::lub_rel:
+              curve[j] = 1e-6 * ((*hm)[i] * 0.5 * (u_inner[i] * drive + u_outer[i]) - (*ht)[i] * u_seal[i]);
+              break;
+            case Impl::lub_printed:
+              curve[j] = r_inner.empty() ? 0.0 : 1e-6 * (*hm)[i] * 0.5 * (gear * r_outer[i] - drive * r_inner[i]);
+              break;
+            default: curve[j] = (*data)[i] * sources[f].scale;
+          }
         }
         const std::size_t o = m.offset(p, k, f);
         std::copy(curve.begin(), curve.end(), m.value.begin() + static_cast<std::ptrdiff_t>(o));
         if (f == Impl::volume) {
           for (std::size_t j = 0; j < n; ++j) m.slope[o + j] = dv[t.index(p, j, k)] * 1e-9;
-        } else if (f >= Impl::fox) {  // signed and smooth: plain central differences
+        } else if (f >= Impl::fox || computed || f == Impl::dirx || f == Impl::diry) {  // signed and smooth: plain central differences
           for (std::size_t j = 0; j < n; ++j) m.slope[o + j] = (curve[(j + 1) % n] - curve[(j + n - 1) % n]) / (2 * m.step);
         } else {
           const std::vector<double> d = monotone_slopes(curve, m.step);
@@ -153,6 +194,22 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
       }
   // Displacement at the grid point nearest the nominal position (the table's own for a fixed one).
   const table::Table nominal = table::nominal_position(t);
+  if (const table::Column* shear = nominal.find_column("gap_shear_integral"); shear && m.lubrication) {
+    const auto& rate_n = nominal.column("contact_rotation_rate").data;
+    const auto& ui = nominal.column("gap_inner_wall_speed").data;
+    const auto& uo = nominal.column("gap_outer_wall_speed").data;
+    for (std::size_t i = 0; i < shear->data.size(); ++i) {
+      const double slide = 1e-3 * (ui[i] * (1 + rate_n[i]) - uo[i]);  // m per rad of shaft angle
+      m.tip_drag_m3 += m.width_m * shear->data[i] * slide * slide / static_cast<double>(n);
+    }
+  }
+  if (FaceFilms::available(nominal)) {
+    m.films.header_json = nominal.header_json;
+    m.films.angle = nominal.angle;
+    m.films.chambers = nominal.chambers;
+    for (const table::Column& c : nominal.columns)
+      if (c.name.rfind("film_", 0) == 0) m.films.columns.push_back(c);
+  }
   double swing = 0;
   for (int k = 0; k < m.zo; ++k) {
     double lo = 1e300, hi = -1e300;
@@ -173,6 +230,12 @@ double GeometryModel::period_deg() const { return impl_->period; }
 double GeometryModel::width_m() const { return impl_->width_m; }
 double GeometryModel::displacement_m3_per_rev() const { return impl_->displacement; }
 bool GeometryModel::has_forces() const { return impl_->forces; }
+bool GeometryModel::has_lubrication_gaps() const { return impl_->lubrication; }
+double GeometryModel::tip_drag_m3() const { return impl_->tip_drag_m3; }
+bool GeometryModel::has_face_films() const { return FaceFilms::available(impl_->films); }
+FaceFilms GeometryModel::face_films(double port_side_m, double cover_side_m, double viscosity_Pa_s) const {
+  return FaceFilms(impl_->films, port_side_m, cover_side_m, viscosity_Pa_s);
+}
 double GeometryModel::max_port_area_m2(int port) const { return impl_->max_port_area_m2[port]; }
 
 void require_working_ports(const GeometryModel& geometry, const std::string& table_path) {
@@ -190,7 +253,8 @@ std::array<double, 4> GeometryModel::position_range_m() const {
   return {m.dx.front(), m.dx.back(), m.dy.front(), m.dy.back()};
 }
 
-GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients) const {
+GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients,
+                                    GapForm gaps, bool moving) const {
   const Impl& m = *impl_;
   double u = std::fmod(shaft_angle_deg, m.period);
   if (u < 0) u += m.period;
@@ -203,9 +267,26 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
   const double s2 = s * s, s3 = s2 * s, h = m.step;
   const double b[4] = {2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * h, -2 * s3 + 3 * s2, (s3 - s2) * h};
   const double db[4] = {(6 * s2 - 6 * s) / h, 3 * s2 - 4 * s + 1, (-6 * s2 + 6 * s) / h, 3 * s2 - 2 * s};
-  const int last = !m.forces || coefficients == Coefficients::none ? Impl::fox
-                   : coefficients == Coefficients::outer_force     ? Impl::fix
-                                                                   : Impl::count;
+  // Only the features this gap form needs (each costs a Hermite interpolation per grid node).
+  int selected[Impl::count];
+  int count = 0;
+  for (int f : {Impl::area_s, Impl::area_d, Impl::dh_s, Impl::dh_d, Impl::gap_h}) selected[count++] = f;
+  const bool lubrication = gaps == GapForm::lubrication_relative || gaps == GapForm::lubrication_printed;
+  if (lubrication && !m.lubrication)
+    throw InputError("the table has no lubrication gap columns (format 1.1): rebuild it with this gerosim-geom, or set "
+                     "[gaps] model = \"paper\" in the operating file");
+  switch (gaps) {
+    case GapForm::paper_relative: selected[count++] = Impl::gap_l, selected[count++] = Impl::wall; break;
+    case GapForm::paper_printed: selected[count++] = Impl::gap_l, selected[count++] = Impl::wall_printed; break;
+    case GapForm::lubrication_relative: selected[count++] = Impl::gap_k, selected[count++] = Impl::lub_rel; break;
+    case GapForm::lubrication_printed: selected[count++] = Impl::gap_k, selected[count++] = Impl::lub_printed; break;
+  }
+  if (lubrication && moving) selected[count++] = Impl::hm, selected[count++] = Impl::dirx, selected[count++] = Impl::diry;
+  if (m.forces && coefficients != Coefficients::none) {
+    for (int f : {Impl::fox, Impl::foy}) selected[count++] = f;
+    if (coefficients == Coefficients::all)
+      for (int f : {Impl::fix, Impl::fiy, Impl::ti, Impl::to}) selected[count++] = f;
+  }
   double value[Impl::count] = {}, dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
   auto curve = [&](std::size_t position, int f) {
     const std::size_t o = m.offset(position, k, f);
@@ -216,7 +297,8 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
     return db[0] * m.value[o + j] + db[1] * m.slope[o + j] + db[2] * m.value[o + jn] + db[3] * m.slope[o + jn];
   };
   if (m.dx.empty()) {
-    for (int f = 0; f < last; ++f) value[f] = curve(0, f);
+    value[Impl::volume] = curve(0, Impl::volume);
+    for (int i = 0; i < count; ++i) value[selected[i]] = curve(0, selected[i]);
     dvalue_dangle = volume_slope(0);
   } else {
     const int nx = static_cast<int>(m.dx.size()), ny = static_cast<int>(m.dy.size());
@@ -243,7 +325,7 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
         {static_cast<std::size_t>(ix * ny + iy + 1), (1 - sx) * sy}, {static_cast<std::size_t>((ix + 1) * ny + iy + 1), sx * sy}};
     for (const auto& [position, w] : corners)
       if (w != 0)
-        for (int f = 1; f < last; ++f) value[f] += w * curve(position, f);
+        for (int i = 0; i < count; ++i) value[selected[i]] += w * curve(position, selected[i]);
   }
   At a{};
   a.volume_m3 = value[Impl::volume];
@@ -254,7 +336,11 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
   a.dh_m[1] = std::max(0.0, value[Impl::dh_d]);
   a.gap_height_m = std::max(0.0, value[Impl::gap_h]);
   a.gap_length_m = std::max(1e-6, value[Impl::gap_l]);
-  a.wall_speed_m_per_rad = value[Impl::wall];
+  a.wall_speed_m_per_rad = gaps == GapForm::paper_printed ? value[Impl::wall_printed] : value[Impl::wall];
+  a.gap_conductance_m2 = std::max(0.0, value[Impl::gap_k]);
+  a.couette_m2_per_rad = gaps == GapForm::lubrication_printed ? value[Impl::lub_printed] : value[Impl::lub_rel];
+  a.gap_mean_height_m = std::max(0.0, value[Impl::hm]);
+  a.gap_direction[0] = value[Impl::dirx], a.gap_direction[1] = value[Impl::diry];
   a.force_inner_m2[0] = value[Impl::fix], a.force_inner_m2[1] = value[Impl::fiy];
   a.force_outer_m2[0] = value[Impl::fox], a.force_outer_m2[1] = value[Impl::foy];
   a.torque_inner_m3 = value[Impl::ti], a.torque_outer_m3 = value[Impl::to];

@@ -23,9 +23,10 @@ void require(bool ok, const std::string& what) {
 
 // The pump as an ODE system. State: chamber pressures, the suction port pressure, with
 // micro-motion the outer-rotor centre (m, from the bore centre), the delivery port pressure
-// (Pa, absolute), four running integrals for the cycle means: mass from the suction boundary,
-// mass to the delivery boundary, mass through the lateral gap (kg), and the time integral of
-// the delivery port pressure (Pa s); then, with a delivery line, its states (DeliveryLine).
+// (Pa, absolute), five running integrals for the cycle means: mass from the suction boundary,
+// mass to the delivery boundary, mass through the lateral gap (kg; with films: out of the
+// delivery kidney into them), the time integral of the delivery port pressure (Pa s) and the
+// mass to the drain (kg); then, with a delivery line, its states (DeliveryLine).
 // Everything that couples to the chambers sits next to them so that the Newton matrix of a
 // long line can be banded. With a line the integrals are quadratures instead: kept as states
 // outside the band, the Newton iteration left them errors of the order of its tolerance at every
@@ -36,7 +37,11 @@ public:
       : geometry_(g), model_(m), point_(op), fluid_(m.fluid), zo_(g.chambers()) {
     omega_ = 2 * pi * op.speed_rpm / 60;
     degrees_per_s_ = 6 * op.speed_rpm;
-    lateral_conductance_ = m.lateral_leakage
+    lubrication_ = m.radial_leakage && (m.gap_form == GapForm::lubrication_relative || m.gap_form == GapForm::lubrication_printed);
+    gap_form_ = m.radial_leakage ? m.gap_form : GapForm::paper_relative;  // without tip-gap flow any form will do
+    pressures_.resize(static_cast<std::size_t>(zo_));
+    film_into_.resize(static_cast<std::size_t>(zo_));
+    lateral_conductance_ = m.lateral_leakage && m.lateral == ModelParameters::Lateral::slot
                                ? std::pow(m.lateral_gap_height_m, 3) * m.lateral_gap_width_m / (12 * m.lateral_gap_length_m)
                                : 0.0;
     if (op.load_orifice_area_m2) load_dh_ = std::sqrt(4 * *op.load_orifice_area_m2 / pi);
@@ -70,7 +75,7 @@ public:
     delivery_index_ = x_index_ + (motion_ ? 2 : 0);
     const std::size_t after_chambers = static_cast<std::size_t>(zo_) + hubs;
     integral_index_ = line_ ? after_chambers : delivery_index_ + 1;
-    line_index_ = after_chambers + (quadratures_ ? 0 : 4);
+    line_index_ = after_chambers + (quadratures_ ? 0 : integral_count);
     if (line_) {  // the widest coupling: any chamber with a hub or a ring neighbour, the port with the line
       for (int k = 0; k < zo_; ++k) {
         const long c = static_cast<long>(chamber(k)), next = static_cast<long>(chamber((k + 1) % zo_));
@@ -83,7 +88,12 @@ public:
                         static_cast<long>(line_index_ - delivery_index_)});
     }
     range_ = g.position_range_m();
+    if (m.lateral_leakage && m.lateral == ModelParameters::Lateral::reynolds)
+      films_.emplace(g.face_films(m.film_port_side_m, m.film_cover_side_m, m.fluid.viscosity_Pa_s));
   }
+  static constexpr int integral_count = 5;
+  const FaceFilms* films() const { return films_ ? &*films_ : nullptr; }
+  double omega() const { return omega_; }
 
   std::size_t size() const override { return line_index_ + (line_ ? line_->size() : 0); }
   std::size_t chamber(int k) const { return chamber_index_[static_cast<std::size_t>(k)]; }
@@ -100,24 +110,24 @@ public:
   const Fluid& fluid() const { return fluid_; }
   /// Half-bandwidth of the coupled states, 0 for a dense Newton matrix (no line).
   long band() const { return band_; }
-  std::size_t quadrature_size() const override { return quadratures_ ? 4 : 0; }
+  std::size_t quadrature_size() const override { return quadratures_ ? integral_count : 0; }
   int quadrature_rhs(double t, const double* y, double* qdot) override {
     try {
       const Flows f = evaluate(t, y, nullptr);
       qdot[0] = f.from_suction_boundary, qdot[1] = f.to_delivery_boundary, qdot[2] = f.lateral, qdot[3] = y[delivery_index_];
+      qdot[4] = f.to_drain;
     } catch (const NumericalError& e) {
       problem_ = e.what();
       return 1;
     }
     return 0;
   }
-  /// The four running integrals: from the state, or from the integrator's quadratures.
-  std::array<double, 4> integrals(const std::vector<double>& state, const CvodeIntegrator& integrator) const {
-    if (quadratures_) {
-      const auto& q = integrator.quadratures();
-      return {q[0], q[1], q[2], q[3]};
-    }
-    return {state[integral_index_], state[integral_index_ + 1], state[integral_index_ + 2], state[integral_index_ + 3]};
+  /// The running integrals: from the state, or from the integrator's quadratures.
+  std::array<double, integral_count> integrals(const std::vector<double>& state, const CvodeIntegrator& integrator) const {
+    std::array<double, integral_count> out{};
+    for (int i = 0; i < integral_count; ++i)
+      out[static_cast<std::size_t>(i)] = quadratures_ ? integrator.quadratures()[static_cast<std::size_t>(i)] : state[integral_index_ + i];
+    return out;
   }
 
   // Orifice, paper eq. (4), with Cd = cd_max tanh(2 lambda / lambda_crit): the flow number
@@ -133,7 +143,7 @@ public:
   }
 
   struct Flows {
-    double from_suction_boundary, to_delivery_boundary, lateral;
+    double from_suction_boundary, to_delivery_boundary, lateral, to_drain = 0;
     Vec inner_force{0, 0}, outer_force{0, 0};
     double inner_torque = 0, outer_torque = 0;
     Vec centre{0, 0}, centre_velocity{0, 0};
@@ -152,7 +162,17 @@ public:
                                         : GeometryModel::Coefficients::none;
     std::vector<GeometryModel::At>& at = scratch_;
     at.resize(static_cast<std::size_t>(zo_));
-    for (int k = 0; k < zo_; ++k) at[k] = geometry_.at(k, angle, flows.centre[0], flows.centre[1], coefficients);
+    for (int k = 0; k < zo_; ++k) at[k] = geometry_.at(k, angle, flows.centre[0], flows.centre[1], coefficients, gap_form_, motion_);
+    // A moving rotor's centre velocity (the film must balance the pressure force on the outer
+    // rotor; the mobility method gives the velocity at which it does): the pressures are known,
+    // so it comes first, for the tip gaps' wall speeds.
+    if (motion_) {
+      Vec outer_force{0, 0};
+      for (int k = 0; k < zo_; ++k)
+        for (int c = 0; c < 2; ++c) outer_force[c] += y[chamber(k)] * at[k].force_outer_m2[c];
+      flows.centre_velocity = bearing_->velocity(flows.centre, {-outer_force[0], -outer_force[1]}, outer_speed(),
+                                                 fluid_.viscosity(), &beta_hint_);
+    }
     std::vector<double> net(zo_, 0.0);
     for (int k = 0; k < zo_; ++k) {
       const double pk = y[chamber(k)];
@@ -162,15 +182,23 @@ public:
       into_suction_port -= from_s;
       into_delivery_port -= from_d;
       if (model_.radial_leakage) {
-        // Paper eq. (5) towards DC k+1: Poiseuille through the tip gap plus Couette drag at the
-        // mean of the two walls' speeds (docs/theory-solver.md derives it).
+        // Towards DC k+1: Poiseuille through the tip gap plus Couette drag (docs/theory-solver.md):
+        // the paper's eq. (5) on h_t and l_t, or the lubrication integrals of the gap's shape.
         const int next = (k + 1) % zo_;
-        const double h = at[k].gap_height_m;
         const double p_next = y[chamber(next)];
         const double rho = fluid_.density(0.5 * (pk + p_next));
-        const double q = geometry_.width_m() *
-                         (h * h * h / (12 * fluid_.viscosity() * at[k].gap_length_m) * (pk - p_next) +
-                          h * at[k].wall_speed_m_per_rad * omega_);
+        double q;
+        if (lubrication_) {
+          double couette = at[k].couette_m2_per_rad * omega_;
+          if (motion_)  // the outer wall moves with the rotor's centre too: half of it drags the film
+            couette += 0.5 * at[k].gap_mean_height_m *
+                       (at[k].gap_direction[0] * flows.centre_velocity[0] + at[k].gap_direction[1] * flows.centre_velocity[1]);
+          q = geometry_.width_m() * (at[k].gap_conductance_m2 / (12 * fluid_.viscosity()) * (pk - p_next) + couette);
+        } else {
+          const double h = at[k].gap_height_m;
+          q = geometry_.width_m() * (h * h * h / (12 * fluid_.viscosity() * at[k].gap_length_m) * (pk - p_next) +
+                                     h * at[k].wall_speed_m_per_rad * omega_);
+        }
         net[k] -= rho * q;
         net[next] += rho * q;
       }
@@ -183,10 +211,25 @@ public:
         flows.outer_torque += pk * at[k].torque_outer_m3;
       }
     }
-    const double lateral = lateral_conductance_ * fluid_.density(0.5 * (ps + pd)) / fluid_.viscosity() * (pd - ps);
-    into_delivery_port -= lateral;
-    into_suction_port += lateral;
-    flows.lateral = lateral;
+    if (films_) {
+      // The faces' films: every chamber, both kidneys and the drain (at the suction boundary's
+      // pressure) in one linear network; one density for all of it keeps its mass balance exact.
+      double* p = pressures_.data();
+      for (int k = 0; k < zo_; ++k) p[k] = y[chamber(k)];
+      double* into = film_into_.data();
+      const FaceFilms::Flows f = films_->flows(angle, p, ps, pd, point_.suction_pressure_Pa, omega_, into);
+      const double rho = fluid_.density(0.5 * (ps + pd));
+      for (int k = 0; k < zo_; ++k) net[k] += rho * into[k];
+      into_suction_port += rho * f.suction;
+      into_delivery_port += rho * f.delivery;
+      flows.lateral = -rho * f.delivery;
+      flows.to_drain = rho * f.drain;
+    } else {
+      const double lateral = lateral_conductance_ * fluid_.density(0.5 * (ps + pd)) / fluid_.viscosity() * (pd - ps);
+      into_delivery_port -= lateral;
+      into_suction_port += lateral;
+      flows.lateral = lateral;
+    }
     // Boundaries.
     if (point_.inlet_orifice_area_m2) {
       const double inflow = orifice(point_.suction_pressure_Pa, ps, *point_.inlet_orifice_area_m2, inlet_dh_, model_.cd_max);
@@ -214,11 +257,6 @@ public:
       flows.to_delivery_boundary = into_delivery_port;
       into_delivery_port = 0;
     }
-    // Rotor radial movement: the film must balance the pressure force on the outer rotor; the
-    // mobility method gives the centre velocity at which it does.
-    if (motion_)
-      flows.centre_velocity = bearing_->velocity(flows.centre, {-flows.outer_force[0], -flows.outer_force[1]}, outer_speed(),
-                                                 fluid_.viscosity(), &beta_hint_);
     if (ydot) {
       for (int k = 0; k < zo_; ++k) {
         double rho, drho;
@@ -243,6 +281,7 @@ public:
         ydot[integral_index(1)] = flows.to_delivery_boundary;
         ydot[integral_index(2)] = flows.lateral;
         ydot[integral_index(3)] = pd;
+        ydot[integral_index(4)] = flows.to_drain;
       }
     }
     return flows;
@@ -305,7 +344,10 @@ private:
   double omega_ = 0, degrees_per_s_ = 0, lateral_conductance_ = 0, load_dh_ = 0, inlet_dh_ = 0;
   std::optional<JournalBearing> bearing_;
   std::optional<DeliveryLine> line_;
-  bool motion_ = false, quadratures_ = false;
+  std::optional<FaceFilms> films_;
+  bool motion_ = false, quadratures_ = false, lubrication_ = false;
+  GapForm gap_form_ = GapForm::paper_relative;
+  mutable std::vector<double> pressures_, film_into_;
   std::vector<std::size_t> chamber_index_;  // state index of each chamber's pressure
   long band_ = 0;
   std::size_t suction_index_ = 0, x_index_ = 0, delivery_index_ = 0, line_index_ = 0, integral_index_ = 0;
@@ -353,6 +395,10 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
                      "add [positions] to the case and rebuild it with gerosim-geom build");
   if (model.line && !point.load_orifice_area_m2)
     throw InputError("the delivery line ends at the load orifice: give the operating point a load orifice, not a fixed delivery pressure");
+  if (model.radial_leakage && (model.gap_form == GapForm::lubrication_relative || model.gap_form == GapForm::lubrication_printed) &&
+      !geometry.has_lubrication_gaps())
+    throw InputError("the table has no lubrication gap columns (format 1.1): rebuild it with this gerosim-geom, or set "
+                     "[gaps] model = \"paper\" in the operating file");
   PumpOde ode(geometry, model, point);
   const int zo = geometry.chambers();
   const double cycle_s = geometry.period_deg() / (6 * point.speed_rpm);
@@ -390,12 +436,13 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
                                                                 : 1e-3;
     }
   const double mass_per_cycle = std::max(q_theoretical * cycle_s * fluid.density(1e5), 1e-12);
-  const std::array<double, 4> integral_tolerance = {1e-8 * mass_per_cycle, 1e-8 * mass_per_cycle, 1e-8 * mass_per_cycle,
-                                                     1e-6 * cycle_s * 1e5};
+  const std::array<double, PumpOde::integral_count> integral_tolerance = {
+      1e-8 * mass_per_cycle, 1e-8 * mass_per_cycle, 1e-8 * mass_per_cycle, 1e-6 * cycle_s * 1e5, 1e-8 * mass_per_cycle};
   if (ode.quadrature_size() > 0)
     io.quadrature_absolute_tolerance.assign(integral_tolerance.begin(), integral_tolerance.end());
   else
-    for (int i = 0; i < 4; ++i) io.absolute_tolerance[ode.integral_index(i)] = integral_tolerance[static_cast<std::size_t>(i)];
+    for (int i = 0; i < PumpOde::integral_count; ++i)
+      io.absolute_tolerance[ode.integral_index(i)] = integral_tolerance[static_cast<std::size_t>(i)];
   io.max_step = cycle_s / (4.0 * zo);  // never step over a port event
   CvodeIntegrator integrator(ode, 0.0, y, io);
 
@@ -437,11 +484,17 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       s.bearing = bearing->state(s.outer_centre_m, flows.centre_velocity, ode.outer_speed(), fluid.viscosity());
     }
     s.sensor_pressure_Pa = ode.line() ? ode.line()->sensor_pressure(s.delivery_port_pressure_Pa, state.data() + ode.line_index()) : nan;
+    if (const FaceFilms* films = ode.films()) {
+      const FaceFilms::Loads l = films->loads(s.shaft_angle_deg, s.chamber_pressure_Pa.data(), s.suction_port_pressure_Pa,
+                                              s.delivery_port_pressure_Pa, point.suction_pressure_Pa, ode.omega());
+      s.axial_force_N = l.axial_force_N, s.face_drag_inner_Nm = l.drag_inner_Nm, s.face_drag_outer_Nm = l.drag_outer_Nm;
+    }
     return s;
   };
   bool converged = false;
   double mean_mass_in = 0, mean_mass_out = 0, mean_lateral = 0, mean_pd = 0;
-  std::array<double, 4> start = ode.integrals(y, integrator);
+  std::array<double, PumpOde::integral_count> start = ode.integrals(y, integrator);
+  double mean_drain = 0;
   for (int cycle = 0; cycle < options.max_cycles && !converged; ++cycle) {
     samples.clear();
     for (int i = 1; i <= options.samples_per_cycle; ++i) {
@@ -451,7 +504,8 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     }
     t = (cycle + 1) * cycle_s;
     std::vector<double> end = integrator.advance(t);
-    const std::array<double, 4> integral = ode.integrals(end, integrator);
+    const std::array<double, PumpOde::integral_count> integral = ode.integrals(end, integrator);
+    mean_drain = (integral[4] - start[4]) / cycle_s;
     mean_mass_in = (integral[0] - start[0]) / cycle_s;
     mean_mass_out = (integral[1] - start[1]) / cycle_s;
     mean_lateral = (integral[2] - start[2]) / cycle_s;
@@ -511,13 +565,16 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   r.volumetric_efficiency = r.delivery_flow_lpm / r.theoretical_flow_lpm;
   r.delivery_pressure_mean_bar = (mean_pd - 1e5) / 1e5;
   // Relative to the theoretical mass flow, which is never zero (a closed pump delivers nothing).
-  r.mass_balance_error = (mean_mass_in - mean_mass_out) / (q_theoretical * rho_s);
+  r.drain_flow_lpm = mean_drain / fluid.density(point.suction_pressure_Pa) * to_lpm;
+  r.mass_balance_error = (mean_mass_in - mean_mass_out - mean_drain) / (q_theoretical * rho_s);
 
   double pmin = std::numeric_limits<double>::infinity(), pd_lo = pmin, pd_hi = -pmin, q_lo = pmin, q_hi = -pmin;
-  int below = 0;
+  int cavitating = 0;
   for (const Sample& s : samples) {
-    for (double p : s.chamber_pressure_Pa) pmin = std::min(pmin, p);
-    below += s.chamber_pressure_Pa[0] < fluid.properties().saturation_pressure_Pa;
+    double most = 0;
+    for (double p : s.chamber_pressure_Pa) pmin = std::min(pmin, p), most = std::max(most, fluid.gas_volume_fraction(p));
+    r.max_gas_fraction = std::max(r.max_gas_fraction, most);
+    cavitating += most > 0.01;
     pd_lo = std::min(pd_lo, s.delivery_port_pressure_Pa), pd_hi = std::max(pd_hi, s.delivery_port_pressure_Pa);
     q_lo = std::min(q_lo, s.delivery_flow_m3_s), q_hi = std::max(q_hi, s.delivery_flow_m3_s);
   }
@@ -556,7 +613,32 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     }
     r.sensor_ripple_pp_bar = (hi - lo) / 1e5;
   }
-  r.cavitation_fraction = static_cast<double>(below) / static_cast<double>(samples.size());
+  r.cavitating_share = static_cast<double>(cavitating) / static_cast<double>(samples.size());
+  // Shaft torque and efficiencies (docs/theory-solver.md, "Friction and efficiency"): the
+  // hydraulic torque plus every friction torque, each brought to the shaft by power balance.
+  {
+    const double omega = ode.omega(), gear = static_cast<double>(geometry.inner_teeth()) / zo;
+    Friction& f = r.friction;
+    for (const Sample& s : samples) {
+      f.face_drag_inner_Nm += s.face_drag_inner_Nm / samples.size();
+      f.face_drag_outer_Nm += s.face_drag_outer_Nm * gear / samples.size();
+      r.axial_force_mean_N += s.axial_force_N / samples.size();
+      r.axial_force_max_N = std::max(r.axial_force_max_N, std::abs(s.axial_force_N));
+    }
+    f.bearing_Nm = r.bearing ? r.bearing_friction_torque_mean_Nm * gear : 0.0;
+    f.tip_drag_Nm = model.radial_leakage ? fluid.viscosity() * omega * geometry.tip_drag_m3() : 0.0;
+    f.seals_Nm = model.seal_drag_Nm + model.seal_drag_Nm_per_krpm * point.speed_rpm / 1000;
+    r.friction_torque_Nm = f.face_drag_inner_Nm + f.face_drag_outer_Nm + f.bearing_Nm + f.tip_drag_Nm + f.seals_Nm;
+    const double dp = mean_pd - point.suction_pressure_Pa;
+    r.hydraulic_power_W = r.delivery_flow_lpm / to_lpm * dp;
+    if (geometry.has_forces()) {
+      r.shaft_torque_Nm = r.hydraulic_torque_mean_Nm + r.friction_torque_Nm;
+      r.shaft_power_W = r.shaft_torque_Nm * omega;
+      // Against the ideal torque dp V / 2 pi: eta_total = eta_v eta_hm exactly.
+      r.hydromechanical_efficiency = dp * geometry.displacement_m3_per_rev() / (2 * pi) / r.shaft_torque_Nm;
+      r.total_efficiency = r.volumetric_efficiency * r.hydromechanical_efficiency;
+    }
+  }
   r.ripple_pp_bar = (pd_hi - pd_lo) / 1e5;
   r.flow_ripple_pp_lpm = (q_hi - q_lo) * to_lpm;
   // Spectrum over the last cycle (uniform samples): of the delivery pressure with an orifice

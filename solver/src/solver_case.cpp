@@ -10,7 +10,7 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   c.path = path;
   const Section top(root, "", path);
   top.allow({"name", "description", "table", "fluid", "suction", "delivery", "operating", "leakage", "orifices",
-             "solver", "sweep", "bearing", "line"});
+             "solver", "sweep", "bearing", "line", "gaps", "friction", "map"});
   c.name = top.text("name", path.stem().string());
   if (top.has("table")) c.table = path.parent_path() / top.text("table", std::nullopt);
 
@@ -66,9 +66,33 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   c.point.speed_rpm = operating.number("speed_rpm", 1000.0, 0, 30000, true);
 
   const Section leakage = top.sub("leakage", false);
-  leakage.allow({"radial", "lateral", "lateral_gap_height_um", "lateral_gap_width_mm", "lateral_gap_length_mm"});
+  leakage.allow({"radial", "lateral", "lateral_gap_height_um", "lateral_gap_width_mm", "lateral_gap_length_mm",
+                 "film_port_side_um", "film_cover_side_um"});
   c.model.radial_leakage = leakage.boolean("radial", true);
-  c.model.lateral_leakage = leakage.boolean("lateral", true);
+  // lateral = "reynolds" (the faces' films from the table), "slot" (one laminar slot) or false.
+  if (const toml::node* node = leakage.has("lateral") ? leakage.table().get("lateral") : nullptr; node && node->is_boolean()) {
+    c.model.lateral_leakage = leakage.boolean("lateral", true);
+  } else {
+    const std::string lateral = leakage.text("lateral", "reynolds");
+    if (lateral != "reynolds" && lateral != "slot")
+      leakage.fail(node, fmt::format("'{}' = '{}': expected \"reynolds\", \"slot\" or false", leakage.key("lateral"), lateral));
+    c.model.lateral = lateral == "slot" ? ModelParameters::Lateral::slot : ModelParameters::Lateral::reynolds;
+  }
+  c.model.film_port_side_m = leakage.number("film_port_side_um", 20.0, 0, 1e3) * 1e-6;
+  c.model.film_cover_side_m = leakage.number("film_cover_side_um", 20.0, 0, 1e3) * 1e-6;
+  const Section gaps = top.sub("gaps", false);
+  gaps.allow({"model", "couette"});
+  const std::string gap_model = gaps.text("model", "lubrication"), couette = gaps.text("couette", "relative");
+  if (gap_model != "lubrication" && gap_model != "paper")
+    gaps.fail(gaps.table().get("model"), fmt::format("'{}' = '{}': expected \"lubrication\" or \"paper\"", gaps.key("model"), gap_model));
+  if (couette != "relative" && couette != "printed")
+    gaps.fail(gaps.table().get("couette"), fmt::format("'{}' = '{}': expected \"relative\" or \"printed\"", gaps.key("couette"), couette));
+  c.model.gap_form = gap_model == "paper" ? (couette == "printed" ? GapForm::paper_printed : GapForm::paper_relative)
+                                          : (couette == "printed" ? GapForm::lubrication_printed : GapForm::lubrication_relative);
+  const Section friction = top.sub("friction", false);
+  friction.allow({"seals_Nm", "seals_Nm_per_krpm"});
+  c.model.seal_drag_Nm = friction.number("seals_Nm", 0.0, 0, 1e4);
+  c.model.seal_drag_Nm_per_krpm = friction.number("seals_Nm_per_krpm", 0.0, 0, 1e4);
   c.model.lateral_gap_height_m = leakage.number("lateral_gap_height_um", 20.0, 0, 1e4) * 1e-6;
   c.model.lateral_gap_width_m = leakage.number("lateral_gap_width_mm", 2 * 3.141592653589793 * 21, 0, 1e5) * 1e-3;
   c.model.lateral_gap_length_m = leakage.number("lateral_gap_length_mm", 3.0, 0, 1e4, true) * 1e-3;

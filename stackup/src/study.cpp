@@ -41,7 +41,8 @@ const std::vector<std::string> geometric_outputs = {"displacement_cm3", "min_tip
 const std::vector<std::string> point_outputs = {
     "delivery_flow_lpm",  "theoretical_flow_lpm", "leakage_flow_lpm",        "lateral_leakage_lpm",
     "volumetric_efficiency", "ripple_pp_bar",     "flow_ripple_pp_lpm",       "min_chamber_pressure_bar",
-    "cavitation_fraction", "delivery_pressure_mean_bar", "hydraulic_torque_Nm", "shaft_bearing_load_max_N",
+    "max_gas_fraction", "cavitating_share", "shaft_torque_Nm", "hydromechanical_efficiency", "total_efficiency",
+    "delivery_pressure_mean_bar", "hydraulic_torque_Nm", "shaft_bearing_load_max_N",
     "min_film_thickness_um"};
 
 double generator_value(const geometry::GerotorParameters& g, const std::string& field) {

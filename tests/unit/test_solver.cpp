@@ -35,6 +35,7 @@ gerosim::table::Table g78_table(geo::PortParameters ports = {}, int steps = 720)
   const auto kidneys = geo::generate_ports(port_p, ports);
   geo::PumpDesign d{rotors.inner, rotors.outer, kidneys.suction, kidneys.delivery, 7, 10.0, {}, 0.1};
   d.placement.eccentricity_mm = 2.0;
+  d.faces = geo::FaceDesign{5.0, 30.0, false, 120, 32};  // the G78 example's bore and rim, a coarser film grid
   return geo::build_table(geo::Pump(d), {steps, 0, {}});
 }
 
@@ -159,8 +160,11 @@ TEST(Solver, MassBalanceAtSteadyState) {
   for (double bar : {1.0, 10.0}) {
     const Result r = solve(g78(), g78_model(), fixed(1000, bar), {});
     EXPECT_LT(std::abs(r.mass_balance_error), 1e-3) << bar;
-    // Volume flows: suction in = delivery out + compression of the outflow, within 0.1 %.
-    EXPECT_NEAR(r.suction_flow_lpm, r.delivery_flow_lpm, 1e-3 * r.delivery_flow_lpm + r.delivery_flow_lpm * bar * 1e5 / 1.5e9);
+    // Volume flows: suction in = delivery out + the films' drain flow + compression of the
+    // outflow, within 0.1 %.
+    EXPECT_NEAR(r.suction_flow_lpm, r.delivery_flow_lpm + r.drain_flow_lpm,
+                1e-3 * r.delivery_flow_lpm + r.delivery_flow_lpm * bar * 1e5 / 1.5e9);
+    EXPECT_GT(r.drain_flow_lpm, 0.0);
   }
 }
 

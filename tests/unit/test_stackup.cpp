@@ -262,6 +262,11 @@ tip_clearance_mm = 0.03
 resolution_mm = 0.2
 [grid]
 angle_steps = 96
+[faces]
+bore_radius_mm = 5.0
+rim_radius_mm = 30.0
+cells_across = 80
+angle_steps = 16
 )";
   std::ofstream(dir / "study.toml") << fmt::format(R"(case = "case.toml"
 operating = "{}/g78/g78_operating.toml"

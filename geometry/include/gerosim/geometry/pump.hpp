@@ -7,6 +7,7 @@
 // counter-clockwise by the shaft angle; the outer rotor turns by shaft angle * z_i / z_o.
 // DC k lies between outer teeth k and k+1; seal k is the minimum-distance point pair at tooth k.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,15 @@ struct Placement {
   double contact_gap_mm = 1e-4;    ///< gap left at the contact so that chambers stay polygons
 };
 
+/// The rotors' end faces, for the lateral films (face_film.hpp, docs/case-file.md [faces]).
+struct FaceDesign {
+  double bore_radius_mm = 0;   ///< inner-rotor bore (the shaft's clearance, drained)
+  double rim_radius_mm = 0;    ///< outer-rotor outside radius (beyond it: the housing bore, drained)
+  bool cover_kidneys = false;  ///< the cover opposite the port plate has the same kidneys (balance ports)
+  int cells_across = 160;      ///< film grid cells across the rim diameter
+  int angle_steps = 0;         ///< film solutions per outer-rotor revolution; 0: 8 per chamber
+};
+
 struct PumpDesign {
   Profile inner;       ///< inner-rotor outline in its own frame (axis at origin, tooth 0 on +x)
   Profile outer;       ///< outer-rotor working outline in its own frame (tooth 0 on +x)
@@ -42,6 +52,8 @@ struct PumpDesign {
   /// degenerate contact; true runs the Epeck boolean for every overlap (about 6x slower, same
   /// results to round-off).
   bool exact_port_booleans = false;
+  /// The faces' bore and rim: with them the table gets the lateral-film columns.
+  std::optional<FaceDesign> faces;
 };
 
 /// Minimum-distance point pair between the rotors at one outer tooth.
@@ -68,6 +80,12 @@ struct ChamberFeatures {
   double port_perimeter_mm[2] = {0, 0};  ///< perimeter of the intersection polygon
   double port_dh_mm[2] = {0, 0};         ///< hydraulic diameter 4A/P (0 where closed)
   double gap_height_mm = 0, gap_length_mm = 0;
+  /// Lubrication view of the same gap: 1 / int ds / h^3 (mm2) and the Couette mean height
+  /// int h^-2 / int h^-3 (mm), over the thin film (pump.cpp); both 0 at a closed seal.
+  double gap_film_conductance_mm2 = 0, gap_mean_height_mm = 0;
+  /// int ds / h over the same film (dimensionless): the tip gap's Couette shear. It grows with
+  /// the log of the cut-off (a few per cent between 10 and 40 h_t).
+  double gap_shear_integral = 0;
   double gap_inner_radius_mm = 0, gap_outer_radius_mm = 0;  ///< seal points to rotor centres
   /// Wall speeds at the gap per unit shaft angular speed, projected on the direction from DC k
   /// to DC k+1 (mm/rad): the Couette term uses them.

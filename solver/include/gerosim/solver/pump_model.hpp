@@ -9,11 +9,17 @@
 #include <vector>
 
 #include "gerosim/solver/delivery_line.hpp"
+#include "gerosim/solver/face_films.hpp"
 #include "gerosim/solver/fluid.hpp"
 #include "gerosim/solver/journal_bearing.hpp"
 #include "gerosim/table/table.hpp"
 
 namespace gerosim::solver {
+
+/// Tip-gap flow laws (docs/theory-solver.md, "Tip gaps"): the paper's h_t, l_t with the Couette
+/// term relative to the moving seal or as printed in its eq. (5), or the lubrication integrals
+/// of the gap's shape with either Couette form.
+enum class GapForm { paper_relative, paper_printed, lubrication_relative, lubrication_printed };
 
 /// Pump-side model parameters (what does not change between operating points).
 struct ModelParameters {
@@ -31,6 +37,12 @@ struct ModelParameters {
   double lateral_gap_length_m = 3e-3;
   bool radial_leakage = true;   ///< DC-to-DC flow through the tip gaps (eq. 5)
   bool lateral_leakage = true;
+  GapForm gap_form = GapForm::lubrication_relative;
+  /// Lateral leakage: 2-D Reynolds films of both sides from the table (FaceFilms), or the slot above.
+  enum class Lateral { reynolds, slot } lateral = Lateral::reynolds;
+  double film_port_side_m = 20e-6, film_cover_side_m = 20e-6;  ///< axial film heights of the two sides
+  /// Friction of shaft seals and bushings at the shaft: a constant plus a speed-proportional part.
+  double seal_drag_Nm = 0, seal_drag_Nm_per_krpm = 0;
   /// The outer rotor's journal bearing in the housing bore: film figures for every run (at the
   /// quasi-static equilibrium position when the rotor does not move), and the film force of
   /// the micro-motion model.
@@ -81,6 +93,18 @@ struct Sample {
   BearingState bearing;          ///< zeros without a bearing
   double sensor_pressure_Pa = 0;  ///< on the delivery line (NaN without one)
   double mean_gap_height_m = 0;   ///< tip gap h_t averaged over the DCs
+  /// Lateral films (zero without them): axial force on the rotors (N, away from the port plate)
+  /// and the faces' Couette drag on each rotor about its own axis (N m).
+  double axial_force_N = 0, face_drag_inner_Nm = 0, face_drag_outer_Nm = 0;
+};
+
+/// Friction torques at the shaft (N m), each brought there by power balance (the outer rotor's
+/// through z_i / z_o).
+struct Friction {
+  double face_drag_inner_Nm = 0, face_drag_outer_Nm = 0;  ///< Couette shear of the lateral films
+  double bearing_Nm = 0;    ///< the outer rotor's journal bearing (with [bearing])
+  double tip_drag_Nm = 0;   ///< Couette shear in the tip gaps
+  double seals_Nm = 0;      ///< shaft seals and bushings, from the operating file
 };
 
 struct Result {
@@ -96,7 +120,15 @@ struct Result {
   double ripple_frequency_hz = 0;                         ///< strongest non-zero harmonic
   std::vector<std::pair<double, double>> spectrum;        ///< (Hz, amplitude: bar or L/min)
   double min_chamber_pressure_bar = 0;                    ///< gauge, over all DCs and the cycle
-  double cavitation_fraction = 0;  ///< fraction of the cycle DC 0 spends below saturation
+  double max_gas_fraction = 0;   ///< largest air + vapour volume fraction of any chamber over the cycle
+  double cavitating_share = 0;   ///< share of the cycle in which some chamber holds more than 1 % gas
+  double drain_flow_lpm = 0;     ///< film flow to the drain (bore and rim), leaving the pump
+  /// Shaft torque = hydraulic + friction; efficiencies against the table's displacement at the
+  /// nominal position (volumetric) and the ideal torque dp V / 2 pi (hydromechanical).
+  Friction friction;
+  double friction_torque_Nm = 0, shaft_torque_Nm = 0, shaft_power_W = 0, hydraulic_power_W = 0;
+  double hydromechanical_efficiency = 0, total_efficiency = 0;
+  double axial_force_mean_N = 0, axial_force_max_N = 0;  ///< lateral films' force on the rotors
   bool forces = false;                 ///< force outputs below are set (the table has coefficients)
   double hydraulic_torque_mean_Nm = 0, hydraulic_torque_pp_Nm = 0;
   double shaft_bearing_load_mean_N = 0, shaft_bearing_load_max_N = 0;  ///< reaction to the inner-rotor force
@@ -139,9 +171,13 @@ public:
     double volume_m3, dvolume_dangle_m3_per_rad;
     double area_m2[2], dh_m[2];  ///< [suction, delivery]
     double gap_height_m, gap_length_m;
-    /// Mean speed of the two walls at the gap minus the speed of the seal itself along the gap
-    /// (m per rad of shaft angle): the Couette velocity relative to the chamber boundary.
+    /// Paper forms: the Couette velocity (m per rad of shaft angle), times h_t: relative to the
+    /// chamber boundary, the mean speed of the two walls at the gap minus the seal's own speed;
+    /// printed, (r_o z_i / z_o - r_i) / 2.
     double wall_speed_m_per_rad;
+    /// Lubrication forms: 1 / int ds / h^3 (m2) and the Couette flow per unit width per rad of
+    /// shaft angle (m2); with a moving outer rotor its centre velocity adds h_m / 2 (v . direction).
+    double gap_conductance_m2, couette_m2_per_rad, gap_mean_height_m, gap_direction[2];
     /// Force of 1 Pa in this DC on each rotor (m2, housing frame) and torque about each
     /// rotor's axis (m3 = N m per Pa); zero when the table has none.
     double force_inner_m2[2], force_outer_m2[2], torque_inner_m3, torque_outer_m3;
@@ -154,7 +190,15 @@ public:
   /// other features bilinear within the grid cell. Which force and torque coefficients to
   /// interpolate (each costs as much as a fluid feature):
   enum class Coefficients { none, outer_force, all };
-  At at(int k, double shaft_angle_deg, double dx_m = 0, double dy_m = 0, Coefficients coefficients = Coefficients::none) const;
+  At at(int k, double shaft_angle_deg, double dx_m = 0, double dy_m = 0, Coefficients coefficients = Coefficients::none,
+        GapForm gaps = GapForm::paper_relative, bool moving = false) const;
+  bool has_lubrication_gaps() const;  ///< format 1.2 gap columns (the lubrication forms need them)
+  /// Cycle mean over angles of sum_k b int ds/h (u_inner - u_outer)^2 (m3 per rad^2): the tip
+  /// gaps' Couette shear torque at the shaft is mu omega times it. Zero without the columns.
+  double tip_drag_m3() const;
+  bool has_face_films() const;
+  /// The table's lateral films scaled to these film heights (m) and viscosity (Pa s).
+  FaceFilms face_films(double port_side_m, double cover_side_m, double viscosity_Pa_s) const;
 
 private:
   struct Impl;

@@ -12,7 +12,7 @@ namespace gerosim::solver {
 /// One operating point's summary. Keys: speed_rpm, delivery_pressure_bar (gauge, mean),
 /// delivery_flow_lpm, suction_flow_lpm, theoretical_flow_lpm, leakage_flow_lpm,
 /// lateral_leakage_lpm, volumetric_efficiency, ripple_pp_bar, flow_ripple_pp_lpm,
-/// ripple_frequency_hz, shaft_frequency_hz, min_chamber_pressure_bar, cavitation_fraction,
+/// ripple_frequency_hz, shaft_frequency_hz, min_chamber_pressure_bar, max_gas_fraction, cavitating_share, shaft_torque_Nm, friction_torque_Nm, efficiencies,
 /// mass_balance_error, revolutions, cycles, steps_per_revolution, rhs_per_revolution,
 /// wall_time_s, spectrum (first harmonics), mean_tip_gap_um; loads (null without force
 /// columns in the table): hydraulic_torque_Nm (mean shaft torque), hydraulic_torque_pp_Nm,

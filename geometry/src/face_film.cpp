@@ -1,0 +1,272 @@
+// Lateral films as networks: finite volumes on a Cartesian grid (face_film.hpp).
+#include "gerosim/geometry/face_film.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include "gerosim/core/error.hpp"
+
+namespace gerosim::geometry {
+
+namespace {
+
+// Crossings of a closed polygon with the grid lines: along rows (y = const, crossing x values)
+// or columns (x = const, crossing y values), sorted per line. The half-open rule counts a vertex
+// on a line once, so that odd/even parity is the inside test.
+struct Crossings {
+  std::vector<std::vector<double>> lines;
+  Crossings(const std::vector<Vec2>& poly, bool rows, double origin, double cell, int count) : lines(static_cast<std::size_t>(count)) {
+    const std::size_t n = poly.size();
+    for (std::size_t e = 0; e < n; ++e) {
+      Vec2 p = poly[e], q = poly[(e + 1) % n];
+      if (!rows) std::swap(p.x, p.y), std::swap(q.x, q.y);  // columns: the same with x and y swapped
+      const double lo = std::min(p.y, q.y), hi = std::max(p.y, q.y);
+      // Lines j with centre c_j = origin + (j + 0.5) cell in [lo, hi).
+      const int first = std::max(0, static_cast<int>(std::ceil((lo - origin) / cell - 0.5)));
+      const int last = std::min(count - 1, static_cast<int>(std::ceil((hi - origin) / cell - 0.5)) - 1);
+      for (int j = first; j <= last; ++j) {
+        const double c = origin + (j + 0.5) * cell;
+        if ((p.y <= c) == (q.y <= c)) continue;
+        lines[static_cast<std::size_t>(j)].push_back(p.x + (c - p.y) * (q.x - p.x) / (q.y - p.y));
+      }
+    }
+    for (auto& line : lines) std::sort(line.begin(), line.end());
+  }
+  bool inside(int line, double at) const {
+    const auto& l = lines[static_cast<std::size_t>(line)];
+    return (std::lower_bound(l.begin(), l.end(), at) - l.begin()) % 2 == 1;
+  }
+  /// The crossing between a and b on this line nearest to a, if any.
+  std::optional<double> between(int line, double a, double b) const {
+    const auto& l = lines[static_cast<std::size_t>(line)];
+    const double lo = std::min(a, b), hi = std::max(a, b);
+    auto it = std::lower_bound(l.begin(), l.end(), lo);
+    std::optional<double> best;
+    for (; it != l.end() && *it <= hi; ++it)
+      if (!best || std::abs(*it - a) < std::abs(*best - a)) best = *it;
+    return best;
+  }
+};
+
+// Where the segment from a to b crosses the circle |x - c| = r nearest to a (fraction of a->b).
+std::optional<double> circle_crossing(Vec2 a, Vec2 b, Vec2 c, double r) {
+  const Vec2 d = b - a, f = a - c;
+  const double A = dot(d, d), B = 2 * dot(f, d), C = dot(f, f) - r * r;
+  const double disc = B * B - 4 * A * C;
+  if (disc < 0) return std::nullopt;
+  std::optional<double> best;
+  for (double t : {(-B - std::sqrt(disc)) / (2 * A), (-B + std::sqrt(disc)) / (2 * A)})
+    if (t >= 0 && t <= 1 && (!best || t < *best)) best = t;
+  return best;
+}
+
+}  // namespace
+
+FaceNetwork solve_face_film(const FaceLayout& L) {
+  if (L.cells_across < 16) throw InputError(fmt::format("face film cells_across = {} is too few: use at least 16", L.cells_across));
+  if (!(L.rim_radius_mm > 0) || !(L.bore_radius_mm >= 0))
+    throw InputError(fmt::format("face film: rim radius {} mm and bore radius {} mm must be > 0 and >= 0", L.rim_radius_mm,
+                                 L.bore_radius_mm));
+  const int nc = static_cast<int>(L.chambers.size());
+  const int suction = nc, delivery = nc + 1, drain = nc + 2, regions = nc + 3;
+  constexpr int film_inner = -1, film_outer = -2, wall = -3;
+  const int n = L.cells_across + 2;
+  const double cell = 2 * L.rim_radius_mm / L.cells_across;
+  const Vec2 origin = L.outer_centre - Vec2{0.5 * n * cell, 0.5 * n * cell};
+  auto centre = [&](int i, int j) { return origin + Vec2{(i + 0.5) * cell, (j + 0.5) * cell}; };
+
+  const Crossings inner_rows(L.inner_outline, true, origin.y, cell, n), inner_cols(L.inner_outline, false, origin.x, cell, n);
+  const Crossings outer_rows(L.outer_outline, true, origin.y, cell, n), outer_cols(L.outer_outline, false, origin.x, cell, n);
+  std::vector<Crossings> kidney_rows, kidney_cols, chamber_rows;
+  for (std::size_t p = 0; p < 2; ++p) {
+    const std::vector<Vec2> none;
+    const auto& poly = p < L.kidneys.size() ? L.kidneys[p] : none;
+    kidney_rows.emplace_back(poly, true, origin.y, cell, n);
+    kidney_cols.emplace_back(poly, false, origin.x, cell, n);
+  }
+  for (const auto& c : L.chambers) chamber_rows.emplace_back(c, true, origin.y, cell, n);
+
+  // Labels: a region index (Dirichlet), film of either rotor, or wall (no flux: the slivers
+  // between the rotors outside every chamber polygon, at the seals).
+  std::vector<int> label(static_cast<std::size_t>(n * n));
+  auto at = [&](int i, int j) -> int& { return label[static_cast<std::size_t>(j * n + i)]; };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const Vec2 x = centre(i, j);
+      int l = wall;
+      auto kidney = [&]() {
+        for (int p = 0; p < 2; ++p)
+          if (kidney_rows[static_cast<std::size_t>(p)].inside(j, x.x)) return p == 0 ? suction : delivery;
+        return wall;
+      };
+      if (norm(x - L.inner_centre) < L.bore_radius_mm || norm(x - L.outer_centre) > L.rim_radius_mm) {
+        l = drain;
+      } else if (inner_rows.inside(j, x.x)) {
+        l = kidney();
+        if (l == wall) l = film_inner;
+      } else if (!outer_rows.inside(j, x.x)) {
+        l = kidney();
+        if (l == wall) l = film_outer;
+      } else {
+        for (int k = 0; k < nc; ++k)
+          if (chamber_rows[static_cast<std::size_t>(k)].inside(j, x.x)) l = k;
+      }
+      at(i, j) = l;
+    }
+  auto is_film = [](int l) { return l == film_inner || l == film_outer; };
+
+  // Film islands without any boundary value (walled in) carry no flow: drop them.
+  std::vector<int> unknown(label.size(), -1);
+  {
+    std::vector<char> seen(label.size(), 0);
+    std::vector<int> stack, component;
+    for (int start = 0; start < n * n; ++start) {
+      if (!is_film(label[static_cast<std::size_t>(start)]) || seen[static_cast<std::size_t>(start)]) continue;
+      bool bounded = false;
+      component.clear();
+      stack = {start};
+      seen[static_cast<std::size_t>(start)] = 1;
+      while (!stack.empty()) {
+        const int c = stack.back();
+        stack.pop_back();
+        component.push_back(c);
+        const int ci = c % n, cj = c / n;
+        for (auto [di, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+          const int ni = ci + di, nj = cj + dj;
+          if (ni < 0 || nj < 0 || ni >= n || nj >= n) continue;
+          const int m = nj * n + ni, lm = label[static_cast<std::size_t>(m)];
+          if (lm >= 0) bounded = true;
+          if (is_film(lm) && !seen[static_cast<std::size_t>(m)]) seen[static_cast<std::size_t>(m)] = 1, stack.push_back(m);
+        }
+      }
+      if (!bounded)
+        for (int c : component) label[static_cast<std::size_t>(c)] = wall;
+    }
+  }
+  int unknowns = 0;
+  for (std::size_t c = 0; c < label.size(); ++c)
+    if (is_film(label[c])) unknown[c] = unknowns++;
+  if (unknowns == 0)
+    throw GeometryError("face film: no rotor material between the bore and the rim carries a film (check the bore and rim "
+                        "radii against the rotors)");
+
+  auto velocity = [&](int film, Vec2 x) {  // face velocity per unit shaft speed (mm/rad)
+    const Vec2 c = film == film_inner ? L.inner_centre : L.outer_centre;
+    const double w = film == film_inner ? L.inner_speed : L.outer_speed;
+    return w * Vec2{-(x.y - c.y), x.x - c.x};
+  };
+  // Distance fraction from film cell a to the boundary towards Dirichlet cell b (Shortley-Weller),
+  // from the crossing of the outline that separates them.
+  auto fraction = [&](int ia, int ja, int ib, int jb, int film, int region) {
+    const Vec2 a = centre(ia, ja), b = centre(ib, jb);
+    const bool row = ja == jb;
+    std::optional<double> t;
+    if (region == drain) {
+      const bool bore = norm(b - L.inner_centre) < L.bore_radius_mm;
+      t = bore ? circle_crossing(a, b, L.inner_centre, L.bore_radius_mm) : circle_crossing(a, b, L.outer_centre, L.rim_radius_mm);
+    } else {
+      const Crossings* rows = nullptr;
+      const Crossings* cols = nullptr;
+      if (region == suction || region == delivery) {
+        rows = &kidney_rows[static_cast<std::size_t>(region - suction)], cols = &kidney_cols[static_cast<std::size_t>(region - suction)];
+      } else if (film == film_inner) {
+        rows = &inner_rows, cols = &inner_cols;
+      } else {
+        rows = &outer_rows, cols = &outer_cols;
+      }
+      const auto c = row ? rows->between(ja, a.x, b.x) : cols->between(ia, a.y, b.y);
+      if (c) t = std::abs(*c - (row ? a.x : a.y)) / cell;
+    }
+    return std::clamp(t.value_or(1.0), 0.05, 1.0);
+  };
+
+  // Assemble: A phi = rhs, one right-hand side per region plus one for the faces' motion.
+  struct Link {
+    int cell, region;
+    double g;        // conductance h^3/(12 mu) units
+    double couette;  // (U . e) / 2 times the face length (mm2 per rad), housing frame
+    double sweep;    // what a chamber's moving wall takes away: (U . e) times the face length
+  };
+  std::vector<Link> boundary;
+  std::vector<Eigen::Triplet<double>> triplets;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, regions + 1);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int la = at(i, j);
+      if (!is_film(la)) continue;
+      const int a = unknown[static_cast<std::size_t>(j * n + i)];
+      if (a < 0) continue;
+      double diagonal = 0;
+      for (auto [di, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+        const int ib = i + di, jb = j + dj;
+        const int lb = (ib < 0 || jb < 0 || ib >= n || jb >= n) ? drain : at(ib, jb);
+        if (lb == wall) continue;
+        const Vec2 e{static_cast<double>(di), static_cast<double>(dj)};
+        const Vec2 face = centre(i, j) + 0.5 * cell * e;
+        if (is_film(lb)) {
+          const int b = unknown[static_cast<std::size_t>(jb * n + ib)];
+          if (b < 0) continue;
+          const double u = lb == la ? dot(velocity(la, face), e) : 0.5 * (dot(velocity(la, face), e) + dot(velocity(lb, face), e));
+          diagonal += 1;
+          triplets.emplace_back(a, b, -1.0);
+          rhs(a, regions) -= 0.5 * u * cell;
+          continue;
+        }
+        const double g = 1 / fraction(i, j, ib, jb, la, lb);
+        const double u = dot(velocity(la, face), e);  // U_x is constant along a row, U_y along a column
+        diagonal += g;
+        rhs(a, lb) += g;
+        rhs(a, regions) -= 0.5 * u * cell;
+        boundary.push_back({a, lb, g, 0.5 * u * cell, lb < nc ? u * cell : 0.0});
+      }
+      triplets.emplace_back(a, a, diagonal);
+    }
+  Eigen::SparseMatrix<double> A(unknowns, unknowns);
+  A.setFromTriplets(triplets.begin(), triplets.end());
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+  if (solver.info() != Eigen::Success) throw GeometryError("face film: the finite-volume matrix could not be factorised");
+  const Eigen::MatrixXd phi = solver.solve(rhs);
+
+  FaceNetwork net;
+  net.regions = regions;
+  net.cell_mm = cell;
+  net.film_cells = unknowns;
+  net.conductance.assign(static_cast<std::size_t>(regions * regions), 0.0);
+  net.couette_mm2.assign(static_cast<std::size_t>(regions), 0.0);
+  net.force_mm2.assign(static_cast<std::size_t>(regions), 0.0);
+  // Flow into region r for unit pressure on region m: sum over r's links of g (phi_m(a) - [r == m]).
+  std::vector<double> flux(static_cast<std::size_t>(regions * regions), 0.0);
+  for (const Link& l : boundary) {
+    for (int m = 0; m < regions; ++m) flux[static_cast<std::size_t>(l.region * regions + m)] += l.g * phi(l.cell, m);
+    net.couette_mm2[static_cast<std::size_t>(l.region)] += l.g * phi(l.cell, regions) + l.couette - l.sweep;
+  }
+  for (int r = 0; r < regions; ++r)
+    for (int m = 0; m < regions; ++m)
+      if (r != m)
+        net.conductance[static_cast<std::size_t>(r * regions + m)] =
+            0.5 * (flux[static_cast<std::size_t>(r * regions + m)] + flux[static_cast<std::size_t>(m * regions + r)]);
+  const double area = cell * cell;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int l = at(i, j);
+      const Vec2 x = centre(i, j);
+      const bool on_rotor = norm(x - L.inner_centre) >= L.bore_radius_mm && norm(x - L.outer_centre) <= L.rim_radius_mm &&
+                            (inner_rows.inside(j, x.x) || !outer_rows.inside(j, x.x));
+      if ((l == suction || l == delivery) && on_rotor) net.force_mm2[static_cast<std::size_t>(l)] += area;
+      if (!is_film(l)) continue;
+      const int a = unknown[static_cast<std::size_t>(j * n + i)];
+      if (a < 0) continue;
+      for (int m = 0; m < regions; ++m) net.force_mm2[static_cast<std::size_t>(m)] += phi(a, m) * area;
+      net.couette_force_mm4 += phi(a, regions) * area;
+      net.film_area_mm2 += area;
+      (l == film_inner ? net.drag_inner_mm4 : net.drag_outer_mm4) +=
+          norm2(x - (l == film_inner ? L.inner_centre : L.outer_centre)) * area;
+    }
+  return net;
+}
+
+}  // namespace gerosim::geometry

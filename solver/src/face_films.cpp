@@ -1,0 +1,124 @@
+#include "gerosim/solver/face_films.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "gerosim/core/error.hpp"
+
+namespace gerosim::solver {
+
+bool FaceFilms::available(const table::Table& t) {
+  return t.find_column("film_port_g_suction") != nullptr && t.find_column("film_cover_g_suction") != nullptr;
+}
+
+FaceFilms::FaceFilms(const table::Table& t, double hp, double hc, double mu) {
+  if (!available(t))
+    throw InputError("the table has no lateral-film columns (format 1.2 with [faces] in the case): add [faces] "
+                     "bore_radius_mm and rim_radius_mm to the case (or give CAD files with the bore and outside loops) "
+                     "and rebuild it, or set [leakage] lateral = \"slot\" in the operating file");
+  if (!(hp >= 0 && hc >= 0 && mu > 0))
+    throw InputError(fmt::format("lateral films: heights {} and {} um must be >= 0, viscosity > 0", hp * 1e6, hc * 1e6));
+  zo_ = t.chambers;
+  zi_ = zo_ - 1;
+  angles_ = t.angle.values.size();
+  period_ = t.angle.period;
+  step_ = period_ / static_cast<double>(angles_);
+  const double to_m2 = 1e-6, to_m4 = 1e-12;
+  const double side_h[2] = {hp, hc};
+  flow_stride_ = static_cast<std::size_t>(zo_ * (zo_ + 3) + 6);
+  load_stride_ = static_cast<std::size_t>(zo_ + 6);
+  flow_.assign(angles_ * flow_stride_, 0.0);
+  load_.assign(angles_ * load_stride_, 0.0);
+  const double ratio = static_cast<double>(zi_) / zo_;
+  for (int side = 0; side < 2; ++side) {
+    const std::string prefix = side == 0 ? "film_port_" : "film_cover_";
+    const double h = side_h[side];
+    const double poiseuille = h * h * h / (12 * mu);
+    const double sign = side == 0 ? 1.0 : -1.0;  // the cover side pushes the rotors back
+    auto column = [&](const std::string& name) -> const std::vector<double>& { return t.column(prefix + name).data; };
+    std::vector<const std::vector<double>*> g_dc;
+    for (int m = 1; m < zo_; ++m) g_dc.push_back(&column(fmt::format("g_dc{}", m)));
+    const auto &gs = column("g_suction"), &gd = column("g_delivery"), &gr = column("g_drain"), &c = column("couette"),
+               &f = column("force"), &pg = column("ports_g"), &pc = column("ports_couette"), &pf = column("ports_force"),
+               &motion = column("motion");
+    for (std::size_t j = 0; j < angles_; ++j) {
+      double* row = flow_.data() + j * flow_stride_;
+      double* load = load_.data() + j * load_stride_;
+      auto at = [&](const std::vector<double>& col, int k) { return col[t.index(0, j, k)]; };
+      for (int k = 0; k < zo_; ++k) {
+        double* r = row + k * (zo_ + 3);
+        for (int m = 1; m < zo_; ++m) r[m - 1] += poiseuille * at(*g_dc[static_cast<std::size_t>(m - 1)], k);
+        r[zo_ - 1] += poiseuille * at(gs, k);
+        r[zo_] += poiseuille * at(gd, k);
+        r[zo_ + 1] += poiseuille * at(gr, k);
+        r[zo_ + 2] += h * at(c, k) * to_m2;  // times omega: m3/s
+        load[k] += sign * at(f, k) * to_m2;
+      }
+      double* ports = row + zo_ * (zo_ + 3);
+      for (int q = 0; q < 3; ++q) {
+        ports[q] += poiseuille * at(pg, q);
+        ports[3 + q] += h * at(pc, q) * to_m2;
+        load[zo_ + q] += sign * at(pf, q) * to_m2;
+      }
+      if (h > 0) {
+        load[zo_ + 3] += sign * 12 * mu / (h * h) * at(motion, 0) * to_m4;
+        load[zo_ + 4] += mu / h * at(motion, 1) * to_m4;
+        load[zo_ + 5] += mu / h * at(motion, 2) * to_m4 * ratio;
+      }
+    }
+  }
+}
+
+void FaceFilms::weights(double angle, std::size_t& a, std::size_t& b, double& w) const {
+  double u = std::fmod(angle, period_);
+  if (u < 0) u += period_;
+  const double x = u / step_;
+  a = static_cast<std::size_t>(std::floor(x)) % angles_;
+  b = (a + 1) % angles_;
+  w = x - std::floor(x);
+}
+
+FaceFilms::Flows FaceFilms::flows(double angle, const double* p, double ps, double pd, double pr, double omega,
+                                  double* into) const {
+  std::size_t a, b;
+  double w;
+  weights(angle, a, b, w);
+  const double* ra = flow_.data() + a * flow_stride_;
+  const double* rb = flow_.data() + b * flow_stride_;
+  auto lerp = [&](std::size_t i) { return (1 - w) * ra[i] + w * rb[i]; };
+  Flows out;
+  for (int k = 0; k < zo_; ++k) {
+    const std::size_t o = static_cast<std::size_t>(k * (zo_ + 3));
+    double q = 0;
+    for (int m = 1; m < zo_; ++m) q += lerp(o + m - 1) * (p[(k + m) % zo_] - p[k]);
+    const double to_s = lerp(o + zo_ - 1) * (p[k] - ps), to_d = lerp(o + zo_) * (p[k] - pd), to_r = lerp(o + zo_ + 1) * (p[k] - pr);
+    into[k] = q - to_s - to_d - to_r + lerp(o + zo_ + 2) * omega;
+    out.suction += to_s, out.delivery += to_d, out.drain += to_r;
+  }
+  const std::size_t o = static_cast<std::size_t>(zo_ * (zo_ + 3));
+  const double sd = lerp(o) * (ps - pd), sr = lerp(o + 1) * (ps - pr), dr = lerp(o + 2) * (pd - pr);
+  out.suction += -sd - sr + lerp(o + 3) * omega;
+  out.delivery += sd - dr + lerp(o + 4) * omega;
+  out.drain += sr + dr + lerp(o + 5) * omega;
+  return out;
+}
+
+FaceFilms::Loads FaceFilms::loads(double angle, const double* p, double ps, double pd, double pr, double omega) const {
+  std::size_t a, b;
+  double w;
+  weights(angle, a, b, w);
+  const double* ra = load_.data() + a * load_stride_;
+  const double* rb = load_.data() + b * load_stride_;
+  auto lerp = [&](std::size_t i) { return (1 - w) * ra[i] + w * rb[i]; };
+  Loads l;
+  for (int k = 0; k < zo_; ++k) l.axial_force_N += lerp(static_cast<std::size_t>(k)) * p[k];
+  const std::size_t o = static_cast<std::size_t>(zo_);
+  l.axial_force_N += lerp(o) * ps + lerp(o + 1) * pd + lerp(o + 2) * pr + lerp(o + 3) * omega;
+  l.drag_inner_Nm = lerp(o + 4) * omega;
+  l.drag_outer_Nm = lerp(o + 5) * omega;
+  return l;
+}
+
+}  // namespace gerosim::solver

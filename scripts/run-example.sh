@@ -41,6 +41,7 @@ operating="$root/meshes/g78/g78_operating.toml"
 "$solve" run "$root/out/g78/table.gtb" -c "$operating" --speed-rpm 1000 --load-orifice-mm2 1.8 \
   -o "$root/out/g78/solve-1000rpm-orifice"
 "$solve" sweep "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/sweep"
+"$solve" map "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/map"
 
 # Mechanics: the table over outer-rotor positions, the micro-motion run (with the fixed rotor for
 # comparison), and the paper's ripple set-up (delivery line + one orifice at 300, 400, 500 rpm).
@@ -52,7 +53,7 @@ operating="$root/meshes/g78/g78_operating.toml"
 # lateral clearance and oil temperature, each built and solved in-process.
 "$stackup" run "$root/meshes/g78/g78_stackup.toml" -o "$root/out/g78/stackup" --fresh
 echo "geometry: $root/out/g78 and $root/out/g78-centring-errors (table.gtb, table.csv, audit.json, audit.txt, features.svg, rotors.svg, vtk/)"
-echo "solver:   $root/out/g78/solve-*/ (summary.json, time_series.csv, ripple.svg, pv_loop.svg) and $root/out/g78/sweep/ (sweep.csv, sweep.json, pq_curves.svg)"
+echo "solver:   $root/out/g78/solve-*/ (summary.json, time_series.csv, ripple.svg, pv_loop.svg) and $root/out/g78/sweep/ (sweep.csv, sweep.json, pq_curves.svg), $root/out/g78/map/ (map.csv, map.json, efficiency_map.svg)"
 echo "mechanics: $root/out/g78-micro-motion/ (table.gtb, solve-1000rpm-10bar/orbit.svg, loads.svg) and $root/out/g78/ripple/ (ripple_sensor.svg)"
 echo "third-party CAD: $root/out/third-party/{arc67,pinring89_spline,step78}/ (audit.json, features.svg, rotors.svg)"
 echo "stack-up: $root/out/g78/stackup/ (results.sqlite, results.csv, summary.json, histograms.svg, tornado.svg, scatter.svg)"

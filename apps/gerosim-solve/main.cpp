@@ -4,12 +4,18 @@
 
 #include <cmath>
 
+#include <cstdio>
+#include <fstream>
 #include <iostream>
 #include <mutex>
+#include <set>
+#include <unistd.h>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/parallel.hpp"
+#include "gerosim/core/sha256.hpp"
+#include "gerosim/solver/efficiency_map.hpp"
 #include "gerosim/solver/pump_model.hpp"
 #include "gerosim/solver/report.hpp"
 #include "gerosim/solver/solver_case.hpp"
@@ -134,6 +140,18 @@ public:
       if (r.forces)
         std::cout << fmt::format("loads: hydraulic torque {:.4f} N m (mean), shaft bearings {:.1f} N (max), outer rotor {:.1f} N (max)\n",
                                  r.hydraulic_torque_mean_Nm, r.shaft_bearing_load_max_N, r.outer_rotor_load_max_N);
+      if (r.forces)
+        std::cout << fmt::format("friction {:.4f} N m at the shaft (face drag {:.4f} inner + {:.4f} outer, journal bearing {:.4f}, "
+                                 "tip gaps {:.2g}, seals {:.4f}): shaft torque {:.4f} N m, shaft power {:.1f} W, hydraulic "
+                                 "power {:.1f} W; efficiency volumetric {:.4f}, hydromechanical {:.4f}, total {:.4f}\n",
+                                 r.friction_torque_Nm, r.friction.face_drag_inner_Nm, r.friction.face_drag_outer_Nm,
+                                 r.friction.bearing_Nm, r.friction.tip_drag_Nm, r.friction.seals_Nm, r.shaft_torque_Nm,
+                                 r.shaft_power_W, r.hydraulic_power_W, r.volumetric_efficiency, r.hydromechanical_efficiency,
+                                 r.total_efficiency);
+      std::cout << fmt::format("films: {:.4f} L/min out of the delivery kidney, {:.4f} L/min to the drain, axial force {:.1f} N "
+                               "(mean); gas up to {:.2f} % of a chamber, some chamber above 1 % for {:.1f} % of the cycle\n",
+                               r.lateral_leakage_lpm, r.drain_flow_lpm, r.axial_force_mean_N, 100 * r.max_gas_fraction,
+                               100 * r.cavitating_share);
       if (r.bearing)
         std::cout << fmt::format("journal bearing{}: min film {:.2f} um, eccentricity ratio up to {:.3f}, friction torque {:.4f} N m\n",
                                  fixed ? " (micro-motion)" : " (quasi-static)", r.min_film_thickness_um, r.max_eccentricity_ratio,
@@ -163,6 +181,127 @@ private:
   Common common_;
   std::optional<double> speed_rpm_, pressure_bar_, orifice_mm2_;
   bool json_ = false;
+};
+
+// The efficiency map: speeds x delivery pressures on all cores. Every finished point is
+// appended (and flushed to disk) to DIR/.map-journal.jsonl, headed by the SHA-256 of the table
+// and the operating file, so that --resume after a kill solves only what is missing; the
+// outputs are written as a result set at the end and the journal removed.
+class MapCommand : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("map", "efficiency map over speed x delivery pressure: volumetric, hydromechanical, total");
+    common_.declare(c);
+    c->add_option("--speeds-rpm", speeds_, "speeds (overrides the file's [map])")->delimiter(',');
+    c->add_option("--delivery-pressures-bar", pressures_, "delivery pressures, gauge (overrides the file's [map])")->delimiter(',');
+    c->add_option("-j,--threads", common_.threads, "worker threads (0: all cores)");
+    c->add_flag("--resume", resume_, "keep the points an interrupted run of the same table and operating file finished");
+    return c;
+  }
+  void execute() override {
+    SolverCase c = common_.load();
+    if (common_.output.empty()) throw InputError("map: give an output folder (-o DIR)");
+    std::vector<double> speeds = speeds_.empty() ? c.map.speeds_rpm : speeds_;
+    std::vector<double> pressures = pressures_.empty() ? c.map.delivery_pressures_bar : pressures_;
+    for (double v : speeds) check_range("--speeds-rpm", v, 0, 30000, true);
+    for (double v : pressures) check_range("--delivery-pressures-bar", v, -0.99, 10000);
+    if (speeds.size() < 2 || pressures.size() < 2)
+      throw InputError(fmt::format("map: {} speeds and {} pressures: a map needs at least two of each (give [map] speeds_rpm "
+                                   "and delivery_pressures_bar in {}, or --speeds-rpm and --delivery-pressures-bar)",
+                                   speeds.size(), pressures.size(), common_.case_file));
+    for (const auto* axis : {&speeds, &pressures})
+      for (std::size_t i = 1; i < axis->size(); ++i)
+        if (!((*axis)[i] > (*axis)[i - 1]))
+          throw InputError(fmt::format("map: {} must increase strictly ({} follows {})", axis == &speeds ? "speeds" : "pressures",
+                                       (*axis)[i], (*axis)[i - 1]));
+    const GeometryModel geometry(table::read_table(*c.table));
+    require_working_ports(geometry, c.table->string());
+    fs::create_directories(common_.output);
+    const fs::path journal = fs::path(common_.output) / ".map-journal.jsonl";
+    const std::string header = nlohmann_header(*c.table, common_.case_file);
+    std::vector<MapRow> rows(speeds.size() * pressures.size());
+    std::vector<char> done(rows.size(), 0);
+    if (resume_ && fs::exists(journal)) {
+      std::ifstream in(journal);
+      std::string line;
+      if (std::getline(in, line) && line == header) {
+        int kept = 0;
+        while (std::getline(in, line)) {
+          MapRow row;
+          try {
+            row = map_row_from_json(line);
+          } catch (const InputError&) {
+            continue;  // a line cut short by the kill
+          }
+          for (std::size_t i = 0; i < speeds.size(); ++i)
+            for (std::size_t j = 0; j < pressures.size(); ++j)
+              if (row.speed_rpm == speeds[i] && row.delivery_pressure_bar == pressures[j] && !done[i * pressures.size() + j])
+                rows[i * pressures.size() + j] = row, done[i * pressures.size() + j] = 1, ++kept;
+        }
+        std::cerr << fmt::format("map: resuming with {} of {} points done\n", kept, rows.size());
+      } else {
+        std::cerr << "map: the journal is of another table or operating file: starting afresh\n";
+      }
+    }
+    // A fresh journal with what is kept, then every new point appended as it finishes.
+    {
+      std::string text = header + "\n";
+      for (std::size_t i = 0; i < rows.size(); ++i)
+        if (done[i]) text += map_row_json(rows[i]) + "\n";
+      write_file_atomically(journal, text);
+    }
+    std::FILE* log = std::fopen(journal.c_str(), "a");
+    if (!log) throw IoError(fmt::format("{}: cannot append to the map journal", journal.string()));
+    std::vector<std::size_t> todo;
+    for (std::size_t i = 0; i < rows.size(); ++i)
+      if (!done[i]) todo.push_back(i);
+    std::mutex mutex;
+    parallel_for(
+        static_cast<int>(todo.size()), common_.threads,
+        [&](int t) {
+          const std::size_t i = todo[static_cast<std::size_t>(t)];
+          OperatingPoint op = c.point;
+          op.speed_rpm = speeds[i / pressures.size()];
+          apply_delivery(op, pressures[i % pressures.size()], std::nullopt);
+          Result r;
+          try {
+            r = solve(geometry, c.model, op, c.options);
+          } catch (const NumericalError& e) {
+            r.point = op;
+            r.failure = e.what();
+          }
+          const MapRow row = map_row(r, pressures[i % pressures.size()]);
+          const std::lock_guard lock(mutex);
+          rows[i] = row;
+          const std::string line = map_row_json(row) + "\n";
+          std::fwrite(line.data(), 1, line.size(), log);
+          std::fflush(log);
+          ::fsync(fileno(log));
+        },
+        [](int finished, int total) { print_progress("map", finished, total); });
+    std::fclose(log);
+    int failed = 0;
+    for (const MapRow& r : rows) failed += !r.failure.empty();
+    {
+      ResultSet set(common_.output, "gerosim-solve map");
+      write_map_outputs(common_.output, speeds, pressures, rows);
+      set.commit({"map.csv", "map.json", "efficiency_map.svg"});
+    }
+    fs::remove(journal);
+    std::cerr << fmt::format("wrote map.csv, map.json and efficiency_map.svg ({} x {} points) to {}\n", speeds.size(),
+                             pressures.size(), common_.output);
+    if (failed)
+      throw NumericalError(fmt::format("{} of {} map points could not be solved (their rows say why)", failed, rows.size()));
+  }
+
+private:
+  static std::string nlohmann_header(const fs::path& table, const std::string& operating) {
+    return fmt::format(R"({{"gerosim_map_journal":1,"table_sha256":"{}","operating_sha256":"{}"}})", sha256_file(table),
+                       sha256_file(operating));
+  }
+  Common common_;
+  std::vector<double> speeds_, pressures_;
+  bool resume_ = false;
 };
 
 class SweepCommand : public Command {
@@ -304,6 +443,7 @@ int main(int argc, char** argv) {
   std::vector<std::unique_ptr<Command>> commands;
   commands.push_back(std::make_unique<Run>());
   commands.push_back(std::make_unique<SweepCommand>());
+  commands.push_back(std::make_unique<MapCommand>());
   commands.push_back(std::make_unique<RippleCommand>());
   return run_app(argc, argv, "gerosim-solve", "Gerotor fluid model on a precomputed geometry table", commands);
 }

@@ -269,8 +269,8 @@ Case load_case(const fs::path& path) {
     if (cover != "flat" && cover != "kidneys")
       faces.fail(faces.table().get("cover"), fmt::format("'{}' = '{}': expected \"flat\" or \"kidneys\"", faces.key("cover"), cover));
     f.cover_kidneys = cover == "kidneys";
-    f.cells_across = faces.integer("cells_across", 160, 16, 2000);
-    f.angle_steps = faces.integer("angle_steps", 8 * (d.inner_teeth + 1), 4, 100000);
+    f.cells_across = faces.integer("cells_across", 100, 16, 600);  // 600: 360 000 cells, seconds per angle
+    f.angle_steps = faces.integer("angle_steps", 4 * (d.inner_teeth + 1), 4, 4096);
     d.faces = f;
   } else if (top.has("faces")) {
     faces.fail(nullptr, fmt::format("[faces] needs {} (the CAD files hold no {} loop to take it from)",

@@ -542,12 +542,15 @@ struct Pump::Impl {
         const double si = ws[static_cast<std::size_t>(i)];
         if ((si - s0) * static_cast<double>(dir) <= 0) continue;
         const double hi = search.distance_at(static_cast<std::size_t>(i)) + shift;
-        // Near the seal the film's curvature needs more than the outline's vertices.
-        const int parts = std::min(h_prev, hi) < 4 * ht ? 8 : 1;
+        // Near the seal the film's curvature needs more than the outline's vertices (the
+        // queries walk along the outline: each starts from the last one's hit).
+        const int parts = std::min(h_prev, hi) < 4 * ht ? 6 : 1;
         double sa = s_prev, ha = h_prev;
         for (int q = 1; q <= parts; ++q) {
           const double sb = s_prev + (si - s_prev) * q / parts;
-          const double hb = q == parts ? hi : search.distance_at_s(sb) + shift;
+          const double hb = q == parts ? hi
+                                       : signed_distance(ip.inverse(op.apply(search.point_at(sb))), &search.last,
+                                                         search.has_last ? &search.last : nullptr) + shift;
           add(sa, ha, sb, hb);
           sa = sb, ha = hb;
         }

@@ -34,7 +34,7 @@ void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces
                       const std::function<void(int, int)>& progress) {
   const auto& d = pump.design();
   const int zo = pump.chambers(), n = static_cast<int>(t.angle.values.size());
-  const int steps = faces.angle_steps > 0 ? faces.angle_steps : 8 * zo;
+  const int steps = faces.angle_steps > 0 ? faces.angle_steps : 4 * zo;
   const int sides = faces.cover_kidneys ? 1 : 2;  // with kidneys on both, the cover's film is the port plate's
   std::vector<FaceNetwork> nets(static_cast<std::size_t>(steps * sides));
   parallel_for(

@@ -116,6 +116,11 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
     svg += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>)" "\n", path,
                        colour, s.dashed ? R"( stroke-dasharray="5,3")" : "");
   }
+  for (const Note& n : chart.notes)
+    if (std::isfinite(n.x) && std::isfinite(n.y))
+      svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="11" fill="{}" stroke="white" )"
+                         R"(stroke-width="3" paint-order="stroke">{}</text>)" "\n",
+                         px(n.x), py(n.y) + 4, n.colour, escape(n.text));
   // Legend on a translucent white box, so that it stays readable over the curves.
   std::size_t labelled = 0;
   for (const Series& s : chart.series) labelled += !s.label.empty();
@@ -242,6 +247,46 @@ std::string render_svg(const std::vector<Drawing>& drawings, int columns, int ce
     }
   }
   return svg + "</svg>\n";
+}
+
+IsoLine iso_line(const std::vector<double>& xs, const std::vector<double>& ys, const std::vector<double>& z, double level) {
+  IsoLine out;
+  const std::size_t nx = xs.size(), ny = ys.size();
+  if (nx < 2 || ny < 2 || z.size() != nx * ny) return out;
+  auto v = [&](std::size_t i, std::size_t j) { return z[i * ny + j]; };
+  std::vector<std::pair<std::pair<double, double>, std::pair<double, double>>> segments;
+  for (std::size_t i = 0; i + 1 < nx; ++i)
+    for (std::size_t j = 0; j + 1 < ny; ++j) {
+      // Corners counter-clockwise; a crossing on each edge whose ends straddle the level.
+      const double cx[4] = {xs[i], xs[i + 1], xs[i + 1], xs[i]}, cy[4] = {ys[j], ys[j], ys[j + 1], ys[j + 1]};
+      const double cz[4] = {v(i, j), v(i + 1, j), v(i + 1, j + 1), v(i, j + 1)};
+      bool finite = true;
+      for (double c : cz) finite = finite && std::isfinite(c);
+      if (!finite) continue;
+      std::vector<std::pair<double, double>> hits;
+      for (int e = 0; e < 4; ++e) {
+        const int f = (e + 1) % 4;
+        if ((cz[e] < level) == (cz[f] < level)) continue;
+        const double t = (level - cz[e]) / (cz[f] - cz[e]);
+        hits.emplace_back(cx[e] + t * (cx[f] - cx[e]), cy[e] + t * (cy[f] - cy[e]));
+      }
+      if (hits.size() == 2) segments.push_back({hits[0], hits[1]});
+      if (hits.size() == 4) {  // a saddle: pair by the cell's mean
+        const double mean = 0.25 * (cz[0] + cz[1] + cz[2] + cz[3]);
+        if ((mean < level) == (cz[0] < level)) segments.push_back({hits[0], hits[3]}), segments.push_back({hits[1], hits[2]});
+        else segments.push_back({hits[0], hits[1]}), segments.push_back({hits[2], hits[3]});
+      }
+    }
+  if (segments.empty()) return out;
+  out.found = true;
+  const double nan = std::nan("");
+  for (const auto& [a, b] : segments) {
+    out.series.x.insert(out.series.x.end(), {a.first, b.first, nan});
+    out.series.y.insert(out.series.y.end(), {a.second, b.second, nan});
+  }
+  const auto& mid = segments[segments.size() / 2];
+  out.label_x = 0.5 * (mid.first.first + mid.second.first), out.label_y = 0.5 * (mid.first.second + mid.second.second);
+  return out;
 }
 
 }  // namespace gerosim::plot

@@ -116,6 +116,10 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   c.sweep.load_orifices_mm2 = sweep.numbers("load_orifices_mm2", 1e-9, 1e6).value_or(std::vector<double>{});
   if (!c.sweep.delivery_pressures_bar.empty() && !c.sweep.load_orifices_mm2.empty())
     sweep.fail(sweep.table().get("load_orifices_mm2"), "give delivery_pressures_bar or load_orifices_mm2, not both");
+  const Section map = top.sub("map", false);
+  map.allow({"speeds_rpm", "delivery_pressures_bar"});
+  c.map.speeds_rpm = map.numbers("speeds_rpm", 1e-3, 30000).value_or(std::vector<double>{});
+  c.map.delivery_pressures_bar = map.numbers("delivery_pressures_bar", -0.99, 1e4).value_or(std::vector<double>{});
   if (top.has("bearing")) {
     const Section bearing = top.sub("bearing", true);
     bearing.allow({"diameter_mm", "width_mm", "radial_clearance_um", "micro_motion"});

@@ -90,7 +90,14 @@ solver::ModelParameters perturbed_model(const Study& study, const std::vector<do
     const Parameter& p = study.parameters[j];
     if (p.kind == ParameterKind::lateral_gap_um) {
       if (values.at(j) < 0) throw InputError(fmt::format("lateral_gap_um = {} is negative", values[j]));
-      model.lateral_gap_height_m = values[j] * 1e-6;
+      if (model.lateral == solver::ModelParameters::Lateral::slot) {
+        model.lateral_gap_height_m = values[j] * 1e-6;
+      } else {  // the films' mean height: both sides scaled together (their sum is the axial play)
+        const double mean = 0.5 * (model.film_port_side_m + model.film_cover_side_m);
+        const double scale = mean > 0 ? values[j] * 1e-6 / mean : 0.0;
+        model.film_port_side_m = mean > 0 ? model.film_port_side_m * scale : values[j] * 1e-6;
+        model.film_cover_side_m = mean > 0 ? model.film_cover_side_m * scale : values[j] * 1e-6;
+      }
     } else if (p.kind == ParameterKind::temperature_C) {
       const solver::FluidProperties base = model.fluid;
       model.fluid = solver::iso_vg_oil(*study.iso_vg_grade, values.at(j));

@@ -65,7 +65,10 @@ double nominal_value(const Parameter& p, const Study& s) {
     case ParameterKind::inner_dx_mm: return placement.inner_offset_mm.x;
     case ParameterKind::inner_dy_mm: return placement.inner_offset_mm.y;
     case ParameterKind::relative_rotation_deg: return placement.relative_rotation_deg;
-    case ParameterKind::lateral_gap_um: return s.base_operating.model.lateral_gap_height_m * 1e6;
+    case ParameterKind::lateral_gap_um:
+      return s.base_operating.model.lateral == solver::ModelParameters::Lateral::slot
+                 ? s.base_operating.model.lateral_gap_height_m * 1e6
+                 : 0.5 * (s.base_operating.model.film_port_side_m + s.base_operating.model.film_cover_side_m) * 1e6;
     case ParameterKind::temperature_C: return s.base_operating.model.fluid.temperature_C;
     case ParameterKind::generator: return generator_value(*s.base_case.generator, p.generator_field);
   }

@@ -10,6 +10,7 @@
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/sha256.hpp"
 #include "gerosim_test_paths.hpp"
 #include "run_binary.hpp"
 
@@ -206,4 +207,44 @@ TEST(GerosimSolve, AKilledRunLeavesASetThatIsRefusedAndTheNextRunAWholeOne) {
   const auto self = run(gerosim::test::gerosim_geom, fmt::format("export {0} --csv -o {0}", table().string()));
   EXPECT_EQ(self.exit_code, 5);
   EXPECT_NO_THROW(gerosim::verify_result_set(out));
+}
+
+TEST(GerosimSolve, MapWritesTheEfficiencyMapAndResumesFromItsJournal) {
+  const fs::path out = fs::temp_directory_path() / ("gerosim_map_out_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const std::string grid = "--speeds-rpm 800,1600 --delivery-pressures-bar 2,8";
+  auto r = run(gerosim::test::gerosim_solve, fmt::format("map {} -c {} -o {} {}", table().string(), operating, out.string(), grid));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"map.csv", "map.json", "efficiency_map.svg", "manifest.json"}) EXPECT_TRUE(fs::exists(out / f)) << f;
+  EXPECT_FALSE(fs::exists(out / ".map-journal.jsonl"));
+  const auto rows = nlohmann::json::parse(std::ifstream(out / "map.json"));
+  ASSERT_EQ(rows.size(), 4u);
+  for (const auto& row : rows) {
+    EXPECT_EQ(row.at("status"), "ok");
+    EXPECT_GT(row.at("hydromechanical_efficiency").get<double>(), 0.0);
+    EXPECT_LT(row.at("total_efficiency").get<double>(), row.at("volumetric_efficiency").get<double>());
+  }
+  // An interrupted run's journal: its finished point is kept by --resume (a marker value no
+  // solve gives), the others are solved; without --resume, or for another table, all are solved.
+  auto journal = [&](const std::string& table_sha) {
+    std::ofstream j(out / ".map-journal.jsonl");
+    j << fmt::format(R"({{"gerosim_map_journal":1,"table_sha256":"{}","operating_sha256":"{}"}})", table_sha,
+                     gerosim::sha256_file(operating))
+      << "\n"
+      << R"({"speed_rpm":800.0,"delivery_pressure_bar":2.0,"status":"ok","delivery_flow_lpm":1.0,"volumetric_efficiency":0.123,)"
+      << R"("hydromechanical_efficiency":0.5,"total_efficiency":0.0615,"shaft_torque_Nm":1.0,"friction_torque_Nm":0.5,"shaft_power_W":80.0})"
+      << "\n{\"speed_rpm\":16";  // a line cut short by the kill
+  };
+  journal(gerosim::sha256_file(table()));
+  r = run(gerosim::test::gerosim_solve, fmt::format("map {} -c {} -o {} {} --resume", table().string(), operating, out.string(), grid));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("resuming with 1 of 4 points done"), std::string::npos) << r.err;
+  auto resumed = nlohmann::json::parse(std::ifstream(out / "map.json"));
+  EXPECT_EQ(resumed[0].at("volumetric_efficiency").get<double>(), 0.123);
+  EXPECT_EQ(resumed[3], rows[3]);
+  journal("0000");
+  r = run(gerosim::test::gerosim_solve, fmt::format("map {} -c {} -o {} {} --resume", table().string(), operating, out.string(), grid));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("another table or operating file"), std::string::npos) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(std::ifstream(out / "map.json"))[0], rows[0]);
 }

@@ -42,6 +42,23 @@ void OnePoint(benchmark::State& state) {
 }
 BENCHMARK(OnePoint)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The gaps issue's target: one G78 point with the Reynolds lateral films within 2x the time of
+// the slot model (arg 0: films and lubrication tip gaps, the defaults; 1: slot, lubrication
+// tip gaps; 2: slot and the paper's tip gaps, the earlier model).
+void LateralModel(benchmark::State& state) {
+  OperatingPoint p = operating().point;
+  p.speed_rpm = 1000;
+  p.delivery_pressure_Pa = 11e5;
+  ModelParameters m = operating().model;
+  if (state.range(0) >= 1) m.lateral = ModelParameters::Lateral::slot;
+  if (state.range(0) == 2) m.gap_form = GapForm::paper_relative;
+  Result r;
+  for (auto _ : state) r = solve(g78(), m, p, operating().options);
+  state.counters["rhs_per_rev"] = r.rhs_per_revolution;
+  state.counters["eta_v"] = r.volumetric_efficiency;
+}
+BENCHMARK(LateralModel)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void Sweep4x6(benchmark::State& state) {
   std::vector<OperatingPoint> points;
   for (double rpm : {500.0, 1000.0, 1500.0, 2000.0})

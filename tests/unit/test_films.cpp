@@ -338,3 +338,32 @@ TEST(GapModels, LubricationFilmsConserveMassAndFrictionMakesTheShaftTorqueExceed
   EXPECT_GT(t.delivery_flow_lpm, r.delivery_flow_lpm);
   EXPECT_NEAR(t.friction.face_drag_outer_Nm / r.friction.face_drag_outer_Nm, 2.0, 1e-9);
 }
+
+TEST(EfficiencyMap, SmoothAndTheHydromechanicalEfficiencyRisesWithPressureAsInMeasuredPumps) {
+  // Friction barely depends on pressure while the ideal torque grows with it: at fixed speed
+  // eta_hm rises with pressure, eta_v falls; at fixed pressure eta_hm falls with speed (drag ~ omega).
+  const solver::GeometryModel model(small_g78());
+  const solver::ModelParameters m;
+  const std::vector<double> speeds = {500, 1000, 2000}, pressures = {2, 5, 10, 20};
+  std::vector<std::vector<solver::Result>> grid;
+  for (double rpm : speeds) {
+    grid.emplace_back();
+    for (double bar : pressures) grid.back().push_back(solver::solve(model, m, point(rpm, bar)));
+  }
+  for (std::size_t i = 0; i < speeds.size(); ++i)
+    for (std::size_t j = 1; j < pressures.size(); ++j) {
+      EXPECT_GT(grid[i][j].hydromechanical_efficiency, grid[i][j - 1].hydromechanical_efficiency) << speeds[i];
+      EXPECT_LT(grid[i][j].volumetric_efficiency, grid[i][j - 1].volumetric_efficiency) << speeds[i];
+      EXPECT_NEAR(grid[i][j].total_efficiency, grid[i][j].volumetric_efficiency * grid[i][j].hydromechanical_efficiency, 1e-12);
+    }
+  for (std::size_t j = 0; j < pressures.size(); ++j)
+    for (std::size_t i = 1; i < speeds.size(); ++i)
+      EXPECT_LT(grid[i][j].hydromechanical_efficiency, grid[i - 1][j].hydromechanical_efficiency) << pressures[j];
+  // Smooth: the shaft torque is nearly affine in pressure at fixed speed (T = T_friction + dp V / 2 pi
+  // / eta): second differences small against the first.
+  for (std::size_t i = 0; i < speeds.size(); ++i) {
+    const auto& row = grid[i];
+    const double slope_a = (row[2].shaft_torque_Nm - row[1].shaft_torque_Nm) / 5, slope_b = (row[3].shaft_torque_Nm - row[2].shaft_torque_Nm) / 10;
+    EXPECT_NEAR(slope_b / slope_a, 1.0, 0.1) << speeds[i];
+  }
+}

@@ -257,7 +257,11 @@ TEST(Solver, OrificeLoadSettlesWhereTheOrificePassesTheDeliveredFlow) {
 TEST(Solver, InletRestrictionLowersTheSuctionPortPressure) {
   OperatingPoint free = fixed(1500, 5), restricted = free;
   restricted.inlet_orifice_area_m2 = 3e-6;
-  const Result a = solve(g78(), g78_model(), free, {}), b = solve(g78(), g78_model(), restricted, {});
+  // The restricted pump cavitates deeply (about 70 % vapour in the filling chambers), where the
+  // mass balance needs a tighter integration than the default to stay within 1e-3.
+  SolveOptions tight;
+  tight.relative_tolerance = 1e-8;
+  const Result a = solve(g78(), g78_model(), free, {}), b = solve(g78(), g78_model(), restricted, tight);
   double suction_port_mean = 0;
   for (const Sample& s : b.last_cycle) suction_port_mean += s.suction_port_pressure_Pa / static_cast<double>(b.last_cycle.size());
   EXPECT_LT(suction_port_mean, 0.97e5) << "the inlet orifice needs a pressure drop to pass the flow";

@@ -39,6 +39,8 @@ fs::path write_study(const fs::path& folder, const std::string& body, const std:
   std::string operating((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   const auto at = operating.find("[leakage]");
   operating.insert(at + 9, "\n" + leakage_extra);
+  if (leakage_extra.find("lateral =") != std::string::npos)  // the extra replaces the file's own choice
+    operating.erase(operating.find("lateral = \"reynolds\""), std::string("lateral = \"reynolds\"").size());
   std::ofstream(folder / "operating.toml") << operating;
   const fs::path study = folder / "study.toml";
   std::ofstream(study) << fmt::format("case = \"{}/g78/g78.toml\"\noperating = \"operating.toml\"\n{}", gerosim::test::meshes_dir, body);

@@ -34,8 +34,8 @@ struct FaceDesign {
   double bore_radius_mm = 0;   ///< inner-rotor bore (the shaft's clearance, drained)
   double rim_radius_mm = 0;    ///< outer-rotor outside radius (beyond it: the housing bore, drained)
   bool cover_kidneys = false;  ///< the cover opposite the port plate has the same kidneys (balance ports)
-  int cells_across = 160;      ///< film grid cells across the rim diameter
-  int angle_steps = 0;         ///< film solutions per outer-rotor revolution; 0: 8 per chamber
+  int cells_across = 100;      ///< film grid cells across the rim diameter (0.07 % on G78's flow against 160)
+  int angle_steps = 0;         ///< film solutions per outer-rotor revolution; 0: 4 per chamber
 };
 
 struct PumpDesign {

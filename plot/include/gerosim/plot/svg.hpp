@@ -16,10 +16,27 @@ struct Series {
   bool markers = false;       ///< dots at the points instead of a line (scatter plots)
 };
 
+/// A text label at a data point (iso-line values of contour plots), on a white halo.
+struct Note {
+  double x = 0, y = 0;
+  std::string text, colour = "#333";
+};
+
 struct LineChart {
   std::string title, x_label, y_label;  ///< labels should carry units, e.g. "angle [deg]"
   std::vector<Series> series;
+  std::vector<Note> notes;
 };
+
+/// Iso-lines of z over a rectangular grid (marching squares; z[i * ys.size() + j] at (xs[i],
+/// ys[j]), NaN cells skipped) as one polyline series with NaN breaks between segments, and the
+/// point where to write its label (the middle of its longest run), if the level occurs at all.
+struct IsoLine {
+  Series series;
+  bool found = false;
+  double label_x = 0, label_y = 0;
+};
+IsoLine iso_line(const std::vector<double>& xs, const std::vector<double>& ys, const std::vector<double>& z, double level);
 
 struct Shape {
   std::vector<std::pair<double, double>> points;  ///< closed polygon, or polyline if !closed

@@ -25,6 +25,7 @@ struct SolverCase {
   OperatingPoint point;  ///< the default operating point
   SolveOptions options;
   Sweep sweep;
+  Sweep map;  ///< [map]: the efficiency map's speeds and delivery pressures (gerosim-solve map)
   /// The [line] as given, also when `enabled = false` (command-line flags can switch it on).
   std::optional<LineParameters> line;
 };

@@ -1,0 +1,130 @@
+#include "gerosim/solver/efficiency_map.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/error.hpp"
+#include "gerosim/plot/svg.hpp"
+
+namespace gerosim::solver {
+
+namespace {
+using nlohmann::json;
+
+json to_json(const MapRow& r) {
+  json j = {{"speed_rpm", r.speed_rpm}, {"delivery_pressure_bar", r.delivery_pressure_bar},
+            {"status", r.failure.empty() ? "ok" : "failed"}};
+  if (!r.failure.empty()) {
+    j["failure"] = r.failure;
+    return j;
+  }
+  j.update({{"delivery_flow_lpm", r.delivery_flow_lpm}, {"volumetric_efficiency", r.volumetric_efficiency},
+            {"hydromechanical_efficiency", r.hydromechanical_efficiency}, {"total_efficiency", r.total_efficiency},
+            {"shaft_torque_Nm", r.shaft_torque_Nm}, {"friction_torque_Nm", r.friction_torque_Nm},
+            {"shaft_power_W", r.shaft_power_W}});
+  return j;
+}
+
+}  // namespace
+
+MapRow map_row(const Result& r, double asked_pressure_bar) {
+  MapRow row;
+  row.speed_rpm = r.point.speed_rpm, row.delivery_pressure_bar = asked_pressure_bar, row.failure = r.failure;
+  if (!r.failure.empty()) return row;
+  if (!r.forces) row.failure = "the table has no force columns: no torque, so no hydromechanical efficiency (rebuild it)";
+  row.delivery_flow_lpm = r.delivery_flow_lpm, row.volumetric_efficiency = r.volumetric_efficiency;
+  row.hydromechanical_efficiency = r.hydromechanical_efficiency, row.total_efficiency = r.total_efficiency;
+  row.shaft_torque_Nm = r.shaft_torque_Nm, row.friction_torque_Nm = r.friction_torque_Nm, row.shaft_power_W = r.shaft_power_W;
+  return row;
+}
+
+std::string map_row_json(const MapRow& row) { return to_json(row).dump(); }
+
+MapRow map_row_from_json(const std::string& line) {
+  const json j = json::parse(line, nullptr, false);
+  if (!j.is_object() || !j.contains("speed_rpm") || !j.contains("delivery_pressure_bar") || !j.contains("status"))
+    throw InputError(fmt::format("not a map point: '{}'", line.substr(0, 80)));
+  MapRow r;
+  try {
+    r.speed_rpm = j.at("speed_rpm").get<double>(), r.delivery_pressure_bar = j.at("delivery_pressure_bar").get<double>();
+    if (j.at("status") != "ok") {
+      r.failure = j.value("failure", "failed");
+      return r;
+    }
+    r.delivery_flow_lpm = j.at("delivery_flow_lpm").get<double>();
+    r.volumetric_efficiency = j.at("volumetric_efficiency").get<double>();
+    r.hydromechanical_efficiency = j.at("hydromechanical_efficiency").get<double>();
+    r.total_efficiency = j.at("total_efficiency").get<double>();
+    r.shaft_torque_Nm = j.at("shaft_torque_Nm").get<double>();
+    r.friction_torque_Nm = j.at("friction_torque_Nm").get<double>();
+    r.shaft_power_W = j.at("shaft_power_W").get<double>();
+  } catch (const json::exception& e) {
+    throw InputError(fmt::format("map point '{}': {}", line.substr(0, 80), e.what()));
+  }
+  return r;
+}
+
+void write_map_outputs(const std::filesystem::path& folder, const std::vector<double>& speeds,
+                       const std::vector<double>& pressures, const std::vector<MapRow>& rows) {
+  write_file_atomically(folder / "map.csv", [&](std::ostream& out) {
+    out << "speed_rpm,delivery_pressure_bar,status,delivery_flow_lpm,volumetric_efficiency,hydromechanical_efficiency,"
+           "total_efficiency,shaft_torque_Nm,friction_torque_Nm,shaft_power_W\n";
+    for (const MapRow& r : rows)
+      out << fmt::format("{},{},{},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g},{:.8g}\n", r.speed_rpm, r.delivery_pressure_bar,
+                         r.failure.empty() ? "ok" : "failed", r.delivery_flow_lpm, r.volumetric_efficiency,
+                         r.hydromechanical_efficiency, r.total_efficiency, r.shaft_torque_Nm, r.friction_torque_Nm,
+                         r.shaft_power_W);
+  });
+  json all = json::array();
+  for (const MapRow& r : rows) all.push_back(to_json(r));
+  write_file_atomically(folder / "map.json", all.dump(2) + "\n");
+
+  // Contours over the grid: rows come speed-major, pressure-minor.
+  const std::size_t ns = speeds.size(), np = pressures.size();
+  struct Field {
+    const char* title;
+    double MapRow::*member;
+    double scale;
+    const char* unit;
+  };
+  const Field fields[] = {{"volumetric efficiency", &MapRow::volumetric_efficiency, 100, "%"},
+                          {"hydromechanical efficiency", &MapRow::hydromechanical_efficiency, 100, "%"},
+                          {"total efficiency", &MapRow::total_efficiency, 100, "%"},
+                          {"shaft torque", &MapRow::shaft_torque_Nm, 1, "N m"}};
+  std::vector<plot::LineChart> charts;
+  for (const Field& f : fields) {
+    std::vector<double> z(ns * np, std::nan(""));
+    double lo = 1e300, hi = -1e300;
+    for (std::size_t i = 0; i < ns; ++i)
+      for (std::size_t j = 0; j < np; ++j) {
+        const MapRow& r = rows[i * np + j];
+        if (!r.failure.empty()) continue;
+        const double v = r.*f.member * f.scale;
+        z[i * np + j] = v, lo = std::min(lo, v), hi = std::max(hi, v);
+      }
+    plot::LineChart c{fmt::format("{} [{}]", f.title, f.unit), "speed [rpm]", "delivery pressure [bar]", {}, {}};
+    if (hi > lo) {
+      // About eight iso-lines at round values.
+      const double raw = (hi - lo) / 8, mag = std::pow(10, std::floor(std::log10(raw)));
+      const double step = raw / mag < 2 ? 2 * mag : raw / mag < 5 ? 5 * mag : 10 * mag;
+      for (double level = std::ceil(lo / step) * step; level <= hi; level += step) {
+        plot::IsoLine line = plot::iso_line(speeds, pressures, z, level);
+        if (!line.found) continue;
+        line.series.colour = "#1f5fa6";
+        c.series.push_back(line.series);
+        c.notes.push_back({line.label_x, line.label_y, fmt::format("{:g}", level), "#1f5fa6"});
+      }
+    }
+    plot::Series marks{"", {}, {}, "#555", false, false, true};
+    for (const MapRow& r : rows)
+      if (r.failure.empty()) marks.x.push_back(r.speed_rpm), marks.y.push_back(r.delivery_pressure_bar);
+    c.series.push_back(marks);
+    charts.push_back(std::move(c));
+  }
+  write_file_atomically(folder / "efficiency_map.svg", plot::render_svg(charts, 2, 560, 400));
+}
+
+}  // namespace gerosim::solver

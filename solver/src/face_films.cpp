@@ -22,6 +22,8 @@ FaceFilms::FaceFilms(const table::Table& t, double hp, double hc, double mu) {
     throw InputError(fmt::format("lateral films: heights {} and {} um must be >= 0, viscosity > 0", hp * 1e6, hc * 1e6));
   zo_ = t.chambers;
   zi_ = zo_ - 1;
+  // The port-level values sit in the first three chamber slots (table_build.cpp).
+  if (zo_ < 4) throw InputError(fmt::format("lateral films: the table has {} chambers; a gerotor has at least 4", zo_));
   angles_ = t.angle.values.size();
   period_ = t.angle.period;
   step_ = period_ / static_cast<double>(angles_);

@@ -4,11 +4,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <vector>
 
+#include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/sha256.hpp"
 #include "gerosim/core/roots.hpp"
 #include "interpolation.hpp"
 
@@ -111,6 +117,61 @@ struct JournalBearing::Table {
 
 namespace {
 
+// The squeeze tables outlive the process in a cache folder: $GEROSIM_CACHE_DIR, else
+// $XDG_CACHE_HOME/gerosim, else ~/.cache/gerosim (none: no file cache). A file holds one L/D's
+// table after a text header naming the method and grids, and ends with the SHA-256 of all that
+// precedes it: a file of another version, grid or L/D, a truncated or altered one, is not used
+// (it is computed afresh and the file rewritten, atomically). GEROSIM_CACHE_DIR="" turns it off.
+// Change the method text whenever squeeze_integral's numerics change: old files are then ignored.
+const std::string squeeze_method = fmt::format("gerosim squeeze table 1: FD Reynolds {} x {} half-width, PSOR 1e-8, Swift-Stieber",
+                                               theta_nodes, zeta_nodes);
+
+std::filesystem::path cache_folder() {
+  if (const char* dir = std::getenv("GEROSIM_CACHE_DIR")) return dir;
+  if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return std::filesystem::path(xdg) / "gerosim";
+  if (const char* home = std::getenv("HOME"); home && *home) return std::filesystem::path(home) / ".cache" / "gerosim";
+  return {};
+}
+
+std::string table_header(const JournalBearing::Table& t) {
+  std::string eps;
+  for (double e : t.eps) eps += fmt::format(" {:.17g}", e);
+  return fmt::format("{}\nL/D {:.17g}\nbetas {}\neps{}\n", squeeze_method, t.length_over_diameter, t.betas, eps);
+}
+
+std::string table_body(const JournalBearing::Table& t) {
+  std::string body = table_header(t);
+  for (const Vec& v : t.f) body += fmt::format("{:.17g} {:.17g}\n", v[0], v[1]);
+  return body;
+}
+
+// The cached values if `path` holds exactly this table's header and an intact digest.
+bool read_cached(const std::filesystem::path& path, JournalBearing::Table& t) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return false;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  const std::size_t expected_max = table_header(t).size() + t.f.size() * 60 + 80;
+  if (ec || size > expected_max) return false;  // never read more than such a table can be
+  std::ifstream in(path, std::ios::binary);
+  std::string text(static_cast<std::size_t>(size), '\0');
+  if (!in.read(text.data(), static_cast<std::streamsize>(size))) return false;
+  const std::size_t digest_at = text.rfind("sha256 ");
+  if (digest_at == std::string::npos) return false;
+  const std::string body = text.substr(0, digest_at);
+  if (text.substr(digest_at) != "sha256 " + sha256_text(body) + "\n") return false;
+  const std::string header = table_header(t);
+  if (body.compare(0, header.size(), header) != 0) return false;
+  std::size_t at = header.size();
+  for (Vec& v : t.f) {
+    char* end = nullptr;
+    v[0] = std::strtod(body.c_str() + at, &end);
+    v[1] = std::strtod(end, &end);
+    if (!end || *end != '\n' || !std::isfinite(v[0]) || !std::isfinite(v[1])) return false;
+    at = static_cast<std::size_t>(end - body.c_str()) + 1;
+  }
+  return at == body.size();
+}
+
 std::shared_ptr<const JournalBearing::Table> table_for(double length_over_diameter) {
   static std::mutex mutex;
   static std::map<double, std::shared_ptr<const JournalBearing::Table>> cache;
@@ -122,6 +183,13 @@ std::shared_ptr<const JournalBearing::Table> table_for(double length_over_diamet
   for (int i = 0; i <= 16; ++i) t->eps.push_back(0.05 * i);
   for (double e : {0.84, 0.87, 0.9, 0.92, 0.94, 0.95}) t->eps.push_back(e);
   t->f.resize(t->eps.size() * static_cast<std::size_t>(t->betas));
+  const std::filesystem::path folder = cache_folder();
+  const std::filesystem::path file =
+      folder.empty() ? folder : folder / fmt::format("bearing-squeeze-{}.txt", sha256_text(table_header(*t)).substr(0, 16));
+  if (!file.empty() && read_cached(file, *t)) {
+    slot = t;
+    return slot;
+  }
   std::vector<double> p;
   const std::size_t columns = static_cast<std::size_t>(t->betas);
   for (std::size_t r = 0; r < t->eps.size(); ++r) {
@@ -133,6 +201,14 @@ std::shared_ptr<const JournalBearing::Table> table_for(double length_over_diamet
     for (std::size_t c = columns / 2 + 1; c < columns; ++c) {
       const Vec& mirror = t->f[r * columns + (columns - c)];
       t->f[r * columns + c] = {mirror[0], -mirror[1]};
+    }
+  }
+  if (!file.empty()) {
+    try {  // a cache that cannot be written costs time, never a result
+      std::filesystem::create_directories(folder);
+      const std::string body = table_body(*t);
+      write_file_atomically(file, body + "sha256 " + sha256_text(body) + "\n");
+    } catch (const std::exception&) {
     }
   }
   slot = t;

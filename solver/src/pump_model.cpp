@@ -473,10 +473,10 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       s.inner_force_N = flows.inner_force, s.outer_force_N = flows.outer_force;
       s.inner_torque_Nm = flows.inner_torque, s.outer_torque_Nm = flows.outer_torque;
       // Power balance of rigid rotors: omega_i T_shaft + omega_i T_inner + omega_o T_outer = 0.
-      s.shaft_torque_Nm = -(flows.inner_torque + flows.outer_torque * geometry.inner_teeth() / zo);
+      s.hydraulic_torque_Nm = -(flows.inner_torque + flows.outer_torque * geometry.inner_teeth() / zo);
     } else {
       s.inner_force_N = s.outer_force_N = {nan, nan};
-      s.inner_torque_Nm = s.outer_torque_Nm = s.shaft_torque_Nm = nan;
+      s.inner_torque_Nm = s.outer_torque_Nm = s.hydraulic_torque_Nm = nan;
     }
     if (const JournalBearing* bearing = ode.bearing(); bearing && geometry.has_forces()) {
       const Vec film{-flows.outer_force[0], -flows.outer_force[1]};
@@ -585,12 +585,12 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     double t_lo = std::numeric_limits<double>::infinity(), t_hi = -t_lo;
     for (const Sample& s : samples) {
       const double shaft = std::hypot(s.inner_force_N[0], s.inner_force_N[1]), outer = std::hypot(s.outer_force_N[0], s.outer_force_N[1]);
-      r.hydraulic_torque_mean_Nm += s.shaft_torque_Nm / samples.size();
+      r.hydraulic_torque_mean_Nm += s.hydraulic_torque_Nm / samples.size();
       r.shaft_bearing_load_mean_N += shaft / samples.size();
       r.outer_rotor_load_mean_N += outer / samples.size();
       r.shaft_bearing_load_max_N = std::max(r.shaft_bearing_load_max_N, shaft);
       r.outer_rotor_load_max_N = std::max(r.outer_rotor_load_max_N, outer);
-      t_lo = std::min(t_lo, s.shaft_torque_Nm), t_hi = std::max(t_hi, s.shaft_torque_Nm);
+      t_lo = std::min(t_lo, s.hydraulic_torque_Nm), t_hi = std::max(t_hi, s.hydraulic_torque_Nm);
     }
     r.hydraulic_torque_pp_Nm = t_hi - t_lo;
   }

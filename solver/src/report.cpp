@@ -112,7 +112,7 @@ void write_time_series_csv(const std::filesystem::path& path, const Result& r) {
     for (std::size_t k = 0; k < zo; ++k) out << ",p_dc" << k << "_bar";
     for (std::size_t k = 0; k < zo; ++k) out << ",V_dc" << k << "_mm3";
     out << ",p_suction_port_bar,p_delivery_port_bar,delivery_flow_lpm,suction_flow_lpm,inner_force_x_N,inner_force_y_N,"
-           "outer_force_x_N,outer_force_y_N,shaft_torque_Nm,outer_centre_x_um,outer_centre_y_um,min_film_um,"
+           "outer_force_x_N,outer_force_y_N,hydraulic_torque_Nm,outer_centre_x_um,outer_centre_y_um,min_film_um,"
            "mean_tip_gap_um,p_sensor_bar\n";
     for (const Sample& s : r.last_cycle) {
       out << fmt::format("{:.9g},{:.6f}", s.time_s, s.shaft_angle_deg);
@@ -122,7 +122,7 @@ void write_time_series_csv(const std::filesystem::path& path, const Result& r) {
                          gauge_bar(s.delivery_port_pressure_Pa), s.delivery_flow_m3_s * to_lpm, s.suction_flow_m3_s * to_lpm);
       auto cell = [](double v) { return std::isfinite(v) ? fmt::format(",{:.6g}", v) : std::string(","); };
       out << cell(s.inner_force_N[0]) << cell(s.inner_force_N[1]) << cell(s.outer_force_N[0]) << cell(s.outer_force_N[1])
-          << cell(s.shaft_torque_Nm) << cell(s.outer_centre_m[0] * 1e6) << cell(s.outer_centre_m[1] * 1e6)
+          << cell(s.hydraulic_torque_Nm) << cell(s.outer_centre_m[0] * 1e6) << cell(s.outer_centre_m[1] * 1e6)
           << cell(s.bearing.min_film_m > 0 ? s.bearing.min_film_m * 1e6 : std::nan("")) << cell(s.mean_gap_height_m * 1e6)
           << cell(gauge_bar(s.sensor_pressure_Pa)) << "\n";
     }
@@ -172,11 +172,11 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
 
   if (r.forces) {
     Series inner{"on the inner rotor (shaft bearings)", angle, {}}, outer{"on the outer rotor (journal bearing)", angle, {}};
-    Series torque{"shaft torque", angle, {}};
+    Series torque{"hydraulic torque (without friction)", angle, {}};
     for (const Sample& x : r.last_cycle) {
       inner.y.push_back(std::hypot(x.inner_force_N[0], x.inner_force_N[1]));
       outer.y.push_back(std::hypot(x.outer_force_N[0], x.outer_force_N[1]));
-      torque.y.push_back(x.shaft_torque_Nm);
+      torque.y.push_back(x.hydraulic_torque_Nm);
     }
     const std::vector<LineChart> loads = {
         {"pressure force on the rotors (" + tag + ")", "shaft angle [deg]", "force [N]", {inner, outer}},

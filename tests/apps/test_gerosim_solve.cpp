@@ -248,3 +248,48 @@ TEST(GerosimSolve, MapWritesTheEfficiencyMapAndResumesFromItsJournal) {
   EXPECT_NE(r.err.find("another table or operating file"), std::string::npos) << r.err;
   EXPECT_EQ(nlohmann::json::parse(std::ifstream(out / "map.json"))[0], rows[0]);
 }
+
+TEST(GerosimSolve, TheBearingTableCacheGivesIdenticalResultsAndIsRebuiltWhenDamaged) {
+  // The squeeze table of the journal bearing is kept between processes (journal_bearing.cpp):
+  // a second process reads it and gives the same numbers; a damaged file is not used but
+  // computed afresh and rewritten; an empty GEROSIM_CACHE_DIR writes none.
+  const fs::path cache = fs::temp_directory_path() / ("gerosim_cache_" + std::to_string(::getpid()));
+  fs::remove_all(cache);
+  auto solve_with = [&](const std::string& dir) {
+    const auto r = run(("env GEROSIM_CACHE_DIR=" + dir + " " + std::string(gerosim::test::gerosim_solve)).c_str(),
+                       fmt::format("run {} -c {} --json", table().string(), operating));
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    auto j = nlohmann::json::parse(r.out);
+    j.erase("wall_time_s");
+    return j;
+  };
+  const auto first = solve_with(cache.string());
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(cache)) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 1u);
+  const auto written = fs::last_write_time(files[0]);
+  EXPECT_EQ(solve_with(cache.string()), first);
+  EXPECT_EQ(fs::last_write_time(files[0]), written) << "a good cache file is read, not rewritten";
+  {  // change one digit of the table
+    std::string text;
+    {
+      std::ifstream in(files[0]);
+      text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    const std::size_t at = text.find_first_of("123456789", text.find("\n", text.find("eps")) + 1);
+    text[at] = text[at] == '9' ? '8' : static_cast<char>(text[at] + 1);
+    std::ofstream(files[0]) << text;
+  }
+  EXPECT_EQ(solve_with(cache.string()), first);
+  std::ifstream in(files[0]);
+  const std::string repaired((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(repaired.substr(repaired.rfind("sha256 ") + 7, 64),
+            gerosim::sha256_text(repaired.substr(0, repaired.rfind("sha256 "))));
+  const fs::path none = fs::temp_directory_path() / ("gerosim_nocache_" + std::to_string(::getpid()));
+  fs::remove_all(none);
+  fs::create_directories(none);
+  EXPECT_EQ(solve_with("'' HOME=" + none.string() + " XDG_CACHE_HOME=" + none.string()), first);
+  EXPECT_TRUE(fs::is_empty(none)) << "GEROSIM_CACHE_DIR= turns the file cache off";
+  fs::remove_all(none);
+  fs::remove_all(cache);
+}

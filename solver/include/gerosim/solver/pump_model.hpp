@@ -86,7 +86,7 @@ struct Sample {
   /// counter-clockwise positive); the hydraulic torque the shaft must supply,
   /// -(T_inner + T_outer z_i / z_o). NaN when the table has no force coefficients.
   std::array<double, 2> inner_force_N{}, outer_force_N{};
-  double inner_torque_Nm = 0, outer_torque_Nm = 0, shaft_torque_Nm = 0;
+  double inner_torque_Nm = 0, outer_torque_Nm = 0, hydraulic_torque_Nm = 0;
   /// Outer-rotor centre from the bore centre (m): the state with micro-motion, the
   /// quasi-static equilibrium of a fixed rotor otherwise (zero without a bearing).
   std::array<double, 2> outer_centre_m{};

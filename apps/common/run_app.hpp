@@ -29,7 +29,9 @@ public:
 inline int run_app(int argc, char** argv, const std::string& name, const std::string& description,
                    const std::vector<std::unique_ptr<Command>>& commands) {
   CLI::App app{description, name};
-  app.set_version_flag("--version", fmt::format("{} {} (git {})", name, version(), git_commit()));
+  app.set_version_flag("--version", fmt::format("{} {} (git {})\nLicence: GPL-3.0-or-later (LICENSE; the dependencies' licences: "
+                                                 "docs/licences.md). There is no warranty.",
+                                                 name, version(), git_commit()));
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, Command*>> registered;
   for (const auto& c : commands) registered.emplace_back(c->declare(app), c.get());

@@ -25,6 +25,19 @@ add_subdirectory(solver)
 add_subdirectory(stackup)
 add_subdirectory(apps)
 
+# The installed CMake package: find_package(gerosim) gives gerosim::geometry, gerosim::table,
+# gerosim::solver, gerosim::stackup (and gerosim::core, gerosim::plot), static libraries whose
+# dependencies the config finds again for the consumer (docs/api.md).
+include(CMakePackageConfigHelpers)
+set(GEROSIM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/gerosim)
+install(EXPORT gerosimTargets NAMESPACE gerosim:: DESTINATION ${GEROSIM_CMAKE_DIR})
+configure_package_config_file(cmake/gerosimConfig.cmake.in ${PROJECT_BINARY_DIR}/gerosimConfig.cmake
+                              INSTALL_DESTINATION ${GEROSIM_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/gerosimConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/gerosimConfig.cmake ${PROJECT_BINARY_DIR}/gerosimConfigVersion.cmake
+        DESTINATION ${GEROSIM_CMAKE_DIR})
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gerosim)
+
 if(GEROSIM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -67,6 +67,9 @@ endif()
 add_library(gerosim_dxflib INTERFACE)
 target_include_directories(gerosim_dxflib SYSTEM INTERFACE ${DXFLIB_INCLUDE_DIR})
 target_link_libraries(gerosim_dxflib INTERFACE ${DXFLIB_LIBRARY})
+# The static geometry library needs it at the consumer's link too: exported with it.
+set_target_properties(gerosim_dxflib PROPERTIES EXPORT_NAME dxflib)
+install(TARGETS gerosim_dxflib EXPORT gerosimTargets)
 
 if(GEROSIM_BUILD_TESTS)
   gerosim_require(GTest "libgtest-dev")

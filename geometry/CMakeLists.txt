@@ -15,7 +15,7 @@ add_library(gerosim_geometry
   src/render.cpp
   src/face_film.cpp)
 add_library(gerosim::geometry ALIAS gerosim_geometry)
-target_include_directories(gerosim_geometry PUBLIC include PRIVATE src)
+target_include_directories(gerosim_geometry PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
 target_link_libraries(gerosim_geometry
   PUBLIC gerosim::core gerosim::table
   PRIVATE gerosim::plot
@@ -42,3 +42,8 @@ if(GEROSIM_STEP_FOUND)
   target_link_libraries(gerosim_geometry PRIVATE ${CMAKE_DL_LIBS})
   add_dependencies(gerosim_geometry gerosim_step)
 endif()
+
+# Installed with its public headers as gerosim::geometry (cmake/gerosimConfig.cmake.in, docs/api.md).
+set_target_properties(gerosim_geometry PROPERTIES EXPORT_NAME geometry POSITION_INDEPENDENT_CODE ON)
+install(TARGETS gerosim_geometry EXPORT gerosimTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,11 +1,20 @@
 #!/usr/bin/env bash
 # Installs dependencies, builds everything (library, apps, tests, benchmarks) and runs the whole
-# test suite under CTest, then fuzzes every reader (scripts/fuzz.sh, about 10 minutes).
+# test suite under CTest, builds a downstream program against the installed package, then fuzzes
+# every reader (scripts/fuzz.sh, about 10 minutes).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install-deps.sh"
 "$root/scripts/build.sh"
 cd "$root/build"
 ctest --output-on-failure --parallel "$(nproc)" --timeout 900
+# The installed CMake package: a downstream program (examples/cpp) configured and built against
+# the install prefix alone, then run on the G78 case.
+prefix="$root/build/install-check"
+rm -rf "$prefix" "$root/build/example-cpp"
+cmake --install "$root/build" --prefix "$prefix" > /dev/null
+cmake -S "$root/examples/cpp" -B "$root/build/example-cpp" -DCMAKE_PREFIX_PATH="$prefix" > /dev/null
+cmake --build "$root/build/example-cpp" --parallel "$(nproc)" > /dev/null
+"$root/build/example-cpp/solve_one" "$root/meshes/g78/g78.toml"
 # Every reader fuzzed for a fixed time (clang + libFuzzer, ASan, UBSan); fails on any finding.
 "$root/scripts/fuzz.sh"

@@ -451,6 +451,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   r.theoretical_flow_lpm = q_theoretical * to_lpm;
   std::vector<double> flow_history, pressure_history;
   std::vector<Sample> samples;
+  std::vector<std::pair<double, std::vector<double>>> states;
   double t = 0;
   auto sample_at = [&](double time, const std::vector<double>& state) {
     Sample s;
@@ -496,11 +497,12 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   std::array<double, PumpOde::integral_count> start = ode.integrals(y, integrator);
   double mean_drain = 0;
   for (int cycle = 0; cycle < options.max_cycles && !converged; ++cycle) {
-    samples.clear();
+    // The states of this cycle's output times; only the last cycle's become samples (with
+    // loads and the bearing's quasi-static position each), once it is known to be the last.
+    states.clear();
     for (int i = 1; i <= options.samples_per_cycle; ++i) {
       const double time = (cycle + static_cast<double>(i) / options.samples_per_cycle) * cycle_s;
-      const auto& state = integrator.advance(time);
-      samples.push_back(sample_at(time, state));
+      states.emplace_back(time, integrator.advance(time));
     }
     t = (cycle + 1) * cycle_s;
     std::vector<double> end = integrator.advance(t);
@@ -550,6 +552,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     throw NumericalError(fmt::format("no periodic steady state after {} outer-rotor revolutions at {} rpm "
                                      "(raise max_cycles or loosen steady_tolerance)",
                                      options.max_cycles, point.speed_rpm));
+  for (const auto& [time, state] : states) samples.push_back(sample_at(time, state));
   const auto stats = integrator.statistics();
   r.revolutions = r.cycles * geometry.period_deg() / 360.0;
   r.steps_per_revolution = stats.steps / r.revolutions;

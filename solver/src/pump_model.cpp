@@ -420,6 +420,12 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     line->steady_state(q_theoretical, p_end, y.data() + ode.line_index());
     y[ode.delivery_index()] = p_end + line->poiseuille_drop_Pa(q_theoretical);
   }
+  // A chamber open to the delivery at the start begins at its pressure (the periodic state is
+  // near it), the others at the suction's: the first cycle is then almost periodic already.
+  for (int k = 0; k < zo; ++k) {
+    const GeometryModel::At at = geometry.at(k, 0.0);
+    if (at.area_m2[1] > at.area_m2[0]) y[ode.chamber(k)] = y[ode.delivery_index()];
+  }
   IntegratorOptions io;
   io.relative_tolerance = options.relative_tolerance;
   io.absolute_tolerance.assign(ode.size(), 1.0);  // 1 Pa on pressures

@@ -89,13 +89,14 @@ TEST(GerosimSolve, BadInputIsReported) {
 }
 
 TEST(GerosimSolve, SweepRecordsFailedPointsAndStillWritesTheRest) {
-  // max_cycles = 2 is too few for a steady state at any point: every point fails, is recorded
-  // with its error, the outputs are still written, and the exit code says so.
+  // Two cycles at a 1e-10 steady tolerance are too few for a steady state at any point: every
+  // point fails, is recorded with its error, the outputs are still written, and the exit code
+  // says so.
   const fs::path dir = fs::temp_directory_path() / ("gerosim_sweep_fail_" + std::to_string(::getpid()));
   fs::create_directories(dir);
   std::ifstream in(operating);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  text.replace(text.find("[sweep]"), 7, "[solver]\nmax_cycles = 2\n\n[sweep]");
+  text.replace(text.find("[sweep]"), 7, "[solver]\nmax_cycles = 2\nsteady_tolerance = 1e-10\n\n[sweep]");
   std::ofstream(dir / "op.toml") << text;
   const auto r = run(gerosim::test::gerosim_solve, fmt::format("sweep {} -c {} --speeds-rpm 700 --delivery-pressures-bar 2 -o {} --json",
                                                                table().string(), (dir / "op.toml").string(), dir.string()));

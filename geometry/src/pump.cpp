@@ -544,7 +544,7 @@ struct Pump::Impl {
         const double hi = search.distance_at(static_cast<std::size_t>(i)) + shift;
         // Near the seal the film's curvature needs more than the outline's vertices (the
         // queries walk along the outline: each starts from the last one's hit).
-        const int parts = std::min(h_prev, hi) < 4 * ht ? 6 : 1;
+        const int parts = std::min(h_prev, hi) < 4 * ht ? 4 : 1;
         double sa = s_prev, ha = h_prev;
         for (int q = 1; q <= parts; ++q) {
           const double sb = s_prev + (si - s_prev) * q / parts;

@@ -146,8 +146,11 @@ TEST(TipGap, LubricationIntegralsMatchADenseIntegrationOnTheExactArcGerotor) {
   // sample that curve densely from its closed form, take the gap at a point X of the outer tooth
   // arc as the distance to it, and integrate 1/h^3 and 1/h^2 along the arc (independent of the
   // polylines and of the seal search).
+  // Within 2 % at 0.05 mm profiles, 3.5 % at the examples' 0.1 mm (the chords' sagitta shifts
+  // the film's shape, not only its minimum).
+  for (const auto& [resolution, tolerance] : {std::pair{0.05, 0.02}, std::pair{0.1, 0.035}}) {
   GerotorParameters p;
-  p.resolution_mm = 0.05;
+  p.resolution_mm = resolution;
   const GerotorProfiles rotors = generate_rotors(p);
   const PortProfiles ports = generate_ports(p, {});
   PumpDesign d{rotors.inner, rotors.outer, ports.suction, ports.delivery, 7, 10.0, {}, 0.1};
@@ -205,8 +208,8 @@ TEST(TipGap, LubricationIntegralsMatchADenseIntegrationOnTheExactArcGerotor) {
         i3 += w * ds / std::pow(h[static_cast<std::size_t>(i)], 3), i2 += w * ds / std::pow(h[static_cast<std::size_t>(i)], 2);
       }
       const ChamberFeatures& f = snap.chambers[static_cast<std::size_t>(k)];
-      EXPECT_NEAR(f.gap_film_conductance_mm2 * i3, 1.0, 0.02) << shaft_deg << " deg, DC " << k;
-      EXPECT_NEAR(f.gap_mean_height_mm / (i2 / i3), 1.0, 0.02) << shaft_deg << " deg, DC " << k;
+      EXPECT_NEAR(f.gap_film_conductance_mm2 * i3, 1.0, tolerance) << resolution << " mm, " << shaft_deg << " deg, DC " << k;
+      EXPECT_NEAR(f.gap_mean_height_mm / (i2 / i3), 1.0, tolerance) << resolution << " mm, " << shaft_deg << " deg, DC " << k;
       // Two cylinders at small clearance: h_m -> 4/3 h_t, and the equivalent length h_t^3 I3
       // exceeds the paper's l_t (the span where h < 1.1 h_t).
       EXPECT_GT(f.gap_mean_height_mm / f.gap_height_mm, 1.0);
@@ -214,6 +217,7 @@ TEST(TipGap, LubricationIntegralsMatchADenseIntegrationOnTheExactArcGerotor) {
       EXPECT_GT(std::pow(f.gap_height_mm, 3) / f.gap_film_conductance_mm2, f.gap_length_mm);
     }
   }
+}
 }
 
 TEST(TipGap, TheCutOffBarelyMovesTheIntegralsOfTwoCylinders) {

@@ -216,7 +216,11 @@ public:
                                        (*axis)[i], (*axis)[i - 1]));
     const GeometryModel geometry(table::read_table(*c.table));
     require_working_ports(geometry, c.table->string());
-    fs::create_directories(common_.output);
+    {
+      std::error_code ec;
+      fs::create_directories(common_.output, ec);
+      if (ec) throw IoError(fmt::format("{}: cannot create folder: {}", common_.output, ec.message()));
+    }
     const fs::path journal = fs::path(common_.output) / ".map-journal.jsonl";
     const std::string header = nlohmann_header(*c.table, common_.case_file);
     std::vector<MapRow> rows(speeds.size() * pressures.size());

@@ -80,7 +80,8 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
     const Profile* other = nullptr;
     auto area = [](const Profile& p) { return std::abs(signed_area(p.points)); };
     for (const Profile& loop : loops) {
-      if (loop.points.size() < 3 || loop.points == profile.points) continue;
+      // The picked loop itself (validated, so perhaps reordered) is not its own bore or rim.
+      if (loop.points.size() < 3 || std::abs(area(loop) - area(profile)) <= 1e-9 * area(profile)) continue;
       const bool fits = role == LoopRole::rotor_outline ? contains(profile.points, loop.points[0])
                                                         : contains(loop.points, profile.points[0]);
       if (fits && (!other || (role == LoopRole::rotor_outline ? area(loop) > area(*other) : area(loop) < area(*other))))

@@ -611,6 +611,21 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
   m.outer_index = std::make_unique<exact::ClosestPoint>(*m.outer);
   m.outer_spacing = perimeter(*m.outer) / static_cast<double>(no);
   for (const Vec2& p : *m.inner) m.inner_radius_max = std::max(m.inner_radius_max, norm(p));
+  // The faces' films need rotor material: the bore inside the inner rotor, the rim outside the
+  // outer rotor's working outline (and not so far out that the film grid loses the rotors).
+  if (const auto& f = m.design.faces) {
+    double inner_min = 1e300, outer_max = 0;
+    for (const Vec2& p : *m.inner) inner_min = std::min(inner_min, norm(p));
+    for (const Vec2& p : *m.outer) outer_max = std::max(outer_max, norm(p));
+    if (!(f->bore_radius_mm >= 0 && f->bore_radius_mm < inner_min))
+      throw InputError(fmt::format("[faces] bore_radius_mm = {} must be below the inner rotor's smallest radius {:.4f} mm "
+                                   "(the root of its teeth): the face needs material around the bore",
+                                   f->bore_radius_mm, inner_min));
+    if (!(f->rim_radius_mm > outer_max && f->rim_radius_mm < 4 * outer_max))
+      throw InputError(fmt::format("[faces] rim_radius_mm = {} must lie between the outer rotor's working outline ({:.4f} mm "
+                                   "from its axis) and 4 times that: the outer rotor's outside radius",
+                                   f->rim_radius_mm, outer_max));
+  }
 
   // Outer teeth: the tip of tooth k is the vertex nearest the axis within +-half a pitch of
   // its nominal direction 360 k / z_o (tooth 0 on +x).

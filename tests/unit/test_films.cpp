@@ -7,12 +7,14 @@
 #include <numbers>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/geometry/case_file.hpp"
 #include "gerosim/geometry/face_film.hpp"
 #include "gerosim/geometry/generator.hpp"
 #include "gerosim/geometry/pump.hpp"
 #include "gerosim/geometry/table_build.hpp"
 #include "gerosim/solver/face_films.hpp"
 #include "gerosim/solver/pump_model.hpp"
+#include "gerosim_test_paths.hpp"
 
 using namespace gerosim::geometry;
 namespace solver = gerosim::solver;
@@ -369,5 +371,16 @@ TEST(EfficiencyMap, SmoothAndTheHydromechanicalEfficiencyRisesWithPressureAsInMe
     const auto& row = grid[i];
     const double slope_a = (row[2].shaft_torque_Nm - row[1].shaft_torque_Nm) / 5, slope_b = (row[3].shaft_torque_Nm - row[2].shaft_torque_Nm) / 10;
     EXPECT_NEAR(slope_b / slope_a, 1.0, 0.1) << speeds[i];
+  }
+}
+
+TEST(Faces, BoreAndRimComeFromTheCadFilesOwnLoops) {
+  // G78: a 10 mm bore in the inner STL, a 60 mm ring; ARC67: both parts in one STL, bore 5 mm and
+  // rim 30 mm (make_arc67.py), the outer rotor's working outline picked by a point.
+  for (const char* name : {"g78/g78.toml", "arc67/arc67.toml"}) {
+    const Case c = load_case(std::string(gerosim::test::meshes_dir) + "/" + name);
+    ASSERT_TRUE(c.design.faces.has_value()) << name;
+    EXPECT_NEAR(c.design.faces->bore_radius_mm, 5.0, 1e-3) << name;
+    EXPECT_NEAR(c.design.faces->rim_radius_mm, 30.0, 1e-3) << name;
   }
 }

@@ -288,7 +288,13 @@ public:
     for (const MapRow& r : rows) failed += !r.failure.empty();
     {
       ResultSet set(common_.output, "gerosim-solve map");
-      write_map_outputs(common_.output, speeds, pressures, rows);
+      std::optional<std::pair<double, double>> marked;
+      if (c.point.delivery_pressure_Pa) {
+        const double rpm = c.point.speed_rpm, bar = *c.point.delivery_pressure_Pa / 1e5 - 1;
+        if (rpm >= speeds.front() && rpm <= speeds.back() && bar >= pressures.front() && bar <= pressures.back())
+          marked = std::pair{rpm, bar};
+      }
+      write_map_outputs(common_.output, speeds, pressures, rows, marked);
       set.commit({"map.csv", "map.json", "efficiency_map.svg"});
     }
     fs::remove(journal);

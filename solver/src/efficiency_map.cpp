@@ -68,7 +68,8 @@ MapRow map_row_from_json(const std::string& line) {
 }
 
 void write_map_outputs(const std::filesystem::path& folder, const std::vector<double>& speeds,
-                       const std::vector<double>& pressures, const std::vector<MapRow>& rows) {
+                       const std::vector<double>& pressures, const std::vector<MapRow>& rows,
+                       std::optional<std::pair<double, double>> operating) {
   write_file_atomically(folder / "map.csv", [&](std::ostream& out) {
     out << "speed_rpm,delivery_pressure_bar,status,delivery_flow_lpm,volumetric_efficiency,hydromechanical_efficiency,"
            "total_efficiency,shaft_torque_Nm,friction_torque_Nm,shaft_power_W\n";
@@ -122,6 +123,11 @@ void write_map_outputs(const std::filesystem::path& folder, const std::vector<do
     for (const MapRow& r : rows)
       if (r.failure.empty()) marks.x.push_back(r.speed_rpm), marks.y.push_back(r.delivery_pressure_bar);
     c.series.push_back(marks);
+    if (operating) {  // the operating file's own point, when it lies in the map
+      c.series.push_back(plot::Series{"", {operating->first}, {operating->second}, "#c0392b", false, false, true});
+      c.notes.push_back({operating->first, operating->second + 0.04 * (pressures.back() - pressures.front()), "operating point",
+                         "#c0392b"});
+    }
     charts.push_back(std::move(c));
   }
   write_file_atomically(folder / "efficiency_map.svg", plot::render_svg(charts, 2, 560, 400));

@@ -2,6 +2,8 @@
 // Efficiency maps: volumetric, hydromechanical and total efficiency and the shaft torque over a
 // speed x delivery-pressure grid, the form of pump data sheets (gerosim-solve map).
 #include <filesystem>
+#include <optional>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -24,7 +26,9 @@ MapRow map_row_from_json(const std::string& line);
 
 /// map.csv, map.json and efficiency_map.svg (contours of the three efficiencies and of the shaft
 /// torque over speed and pressure, iso-lines labelled, the computed points marked).
+/// `operating` (speed rpm, delivery pressure bar gauge), if given, is marked as the design point.
 void write_map_outputs(const std::filesystem::path& folder, const std::vector<double>& speeds_rpm,
-                       const std::vector<double>& pressures_bar, const std::vector<MapRow>& rows);
+                       const std::vector<double>& pressures_bar, const std::vector<MapRow>& rows,
+                       std::optional<std::pair<double, double>> operating = std::nullopt);
 
 }  // namespace gerosim::solver

@@ -256,14 +256,14 @@ public:
     }
     std::FILE* log = std::fopen(journal.c_str(), "a");
     if (!log) throw IoError(fmt::format("{}: cannot append to the map journal", journal.string()));
-    std::vector<std::size_t> todo;
+    std::vector<std::size_t> missing;  // grid indices still to solve
     for (std::size_t i = 0; i < rows.size(); ++i)
-      if (!done[i]) todo.push_back(i);
+      if (!done[i]) missing.push_back(i);
     std::mutex mutex;
     parallel_for(
-        static_cast<int>(todo.size()), common_.threads,
+        static_cast<int>(missing.size()), common_.threads,
         [&](int t) {
-          const std::size_t i = todo[static_cast<std::size_t>(t)];
+          const std::size_t i = missing[static_cast<std::size_t>(t)];
           OperatingPoint op = c.point;
           op.speed_rpm = speeds[i / pressures.size()];
           apply_delivery(op, pressures[i % pressures.size()], std::nullopt);

@@ -73,23 +73,17 @@ FaceFilms::FaceFilms(const table::Table& t, double hp, double hc, double mu) {
   }
 }
 
-void FaceFilms::weights(double angle, std::size_t& a, std::size_t& b, double& w) const {
+FaceFilms::Row FaceFilms::row(const std::vector<double>& data, std::size_t stride, double angle) const {
   double u = std::fmod(angle, period_);
   if (u < 0) u += period_;
   const double x = u / step_;
-  a = static_cast<std::size_t>(std::floor(x)) % angles_;
-  b = (a + 1) % angles_;
-  w = x - std::floor(x);
+  const std::size_t a = static_cast<std::size_t>(std::floor(x)) % angles_;
+  return {data.data() + a * stride, data.data() + ((a + 1) % angles_) * stride, x - std::floor(x)};
 }
 
 FaceFilms::Flows FaceFilms::flows(double angle, const double* p, double ps, double pd, double pr, double omega,
                                   double* into) const {
-  std::size_t a, b;
-  double w;
-  weights(angle, a, b, w);
-  const double* ra = flow_.data() + a * flow_stride_;
-  const double* rb = flow_.data() + b * flow_stride_;
-  auto lerp = [&](std::size_t i) { return (1 - w) * ra[i] + w * rb[i]; };
+  const Row lerp = row(flow_, flow_stride_, angle);
   Flows out;
   for (int k = 0; k < zo_; ++k) {
     const std::size_t o = static_cast<std::size_t>(k * (zo_ + 3));
@@ -108,12 +102,7 @@ FaceFilms::Flows FaceFilms::flows(double angle, const double* p, double ps, doub
 }
 
 FaceFilms::Loads FaceFilms::loads(double angle, const double* p, double ps, double pd, double pr, double omega) const {
-  std::size_t a, b;
-  double w;
-  weights(angle, a, b, w);
-  const double* ra = load_.data() + a * load_stride_;
-  const double* rb = load_.data() + b * load_stride_;
-  auto lerp = [&](std::size_t i) { return (1 - w) * ra[i] + w * rb[i]; };
+  const Row lerp = row(load_, load_stride_, angle);
   Loads l;
   for (int k = 0; k < zo_; ++k) l.axial_force_N += lerp(static_cast<std::size_t>(k)) * p[k];
   const std::size_t o = static_cast<std::size_t>(zo_);

@@ -44,7 +44,13 @@ private:
   // (N per rad/s), drag inner, drag outer (N m per rad/s of the rotor)].
   std::size_t load_stride_ = 0;
   std::vector<double> load_;
-  void weights(double shaft_angle_deg, std::size_t& a, std::size_t& b, double& w) const;
+  // One angle's coefficients, linearly between the two stored angles around it.
+  struct Row {
+    const double *a, *b;
+    double w;
+    double operator()(std::size_t i) const { return (1 - w) * a[i] + w * b[i]; }
+  };
+  Row row(const std::vector<double>& data, std::size_t stride, double shaft_angle_deg) const;
 };
 
 }  // namespace gerosim::solver

@@ -271,7 +271,7 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
   int selected[Impl::count];
   int count = 0;
   for (int f : {Impl::area_s, Impl::area_d, Impl::dh_s, Impl::dh_d, Impl::gap_h}) selected[count++] = f;
-  const bool lubrication = gaps == GapForm::lubrication_relative || gaps == GapForm::lubrication_printed;
+  const bool lubrication = uses_lubrication_columns(gaps);
   if (lubrication && !m.lubrication)
     throw InputError("the table has no lubrication gap columns (format 1.1): rebuild it with this gerosim-geom, or set "
                      "[gaps] model = \"paper\" in the operating file");

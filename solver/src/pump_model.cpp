@@ -37,7 +37,7 @@ public:
       : geometry_(g), model_(m), point_(op), fluid_(m.fluid), zo_(g.chambers()) {
     omega_ = 2 * pi * op.speed_rpm / 60;
     degrees_per_s_ = 6 * op.speed_rpm;
-    lubrication_ = m.radial_leakage && (m.gap_form == GapForm::lubrication_relative || m.gap_form == GapForm::lubrication_printed);
+    lubrication_ = m.radial_leakage && uses_lubrication_columns(m.gap_form);
     gap_form_ = m.radial_leakage ? m.gap_form : GapForm::paper_relative;  // without tip-gap flow any form will do
     pressures_.resize(static_cast<std::size_t>(zo_));
     film_into_.resize(static_cast<std::size_t>(zo_));
@@ -395,7 +395,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
                      "add [positions] to the case and rebuild it with gerosim-geom build");
   if (model.line && !point.load_orifice_area_m2)
     throw InputError("the delivery line ends at the load orifice: give the operating point a load orifice, not a fixed delivery pressure");
-  if (model.radial_leakage && (model.gap_form == GapForm::lubrication_relative || model.gap_form == GapForm::lubrication_printed) &&
+  if (model.radial_leakage && uses_lubrication_columns(model.gap_form) &&
       !geometry.has_lubrication_gaps())
     throw InputError("the table has no lubrication gap columns (format 1.1): rebuild it with this gerosim-geom, or set "
                      "[gaps] model = \"paper\" in the operating file");

@@ -20,6 +20,9 @@ namespace gerosim::solver {
 /// term relative to the moving seal or as printed in its eq. (5), or the lubrication integrals
 /// of the gap's shape with either Couette form.
 enum class GapForm { paper_relative, paper_printed, lubrication_relative, lubrication_printed };
+inline bool uses_lubrication_columns(GapForm form) {
+  return form == GapForm::lubrication_relative || form == GapForm::lubrication_printed;
+}
 
 /// Pump-side model parameters (what does not change between operating points).
 struct ModelParameters {

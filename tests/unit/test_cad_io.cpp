@@ -304,6 +304,22 @@ TEST(CadIo, HugeDxfCountsAndTessellationsAreRefusedBeforeAnyAllocation) {
     EXPECT_NE(error_of([&] { read_cad_loops(write_text("count2.dxf", dxf)); }).find("declares 1431655766 entries"),
               std::string::npos) << entity;
   }
+  // dxflib reads a group code with strtol and lines through a 1024-byte fgets: a code spelt
+  // "90$", "+90" or "090", a line split by its length, a NUL byte must not slip a count past the
+  // check (the fuzzer's crash in CI was "90$$$...").
+  const std::string count_then = "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\n0\n";
+  const std::string count_rest = "\n1073741825\n70\n1\n0\nENDSEC\n0\nEOF\n";
+  for (const std::string code : {"90$$$$", "+90", "090"}) {
+    const std::string message = error_of([&] { read_cad_loops(write_text("disguised.dxf", count_then + code + count_rest)); });
+    EXPECT_TRUE(message.find("declares 1073741825") != std::string::npos || message.find("group code") != std::string::npos)
+        << code << ": " << message;
+  }
+  EXPECT_NE(error_of([&] { read_cad_loops(write_text("long.dxf", count_then + "90" + std::string(2000, ' ') + count_rest)); })
+                .find("a line of 2002 characters"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] { read_cad_loops(write_text("nul.dxf", count_then + std::string("90\0x", 4) + count_rest)); })
+                .find("NUL byte"),
+            std::string::npos);
   // A 64-byte circle of radius 1e5 would be 31 M points (reliability D7).
   const std::string circle = "0\nSECTION\n2\nENTITIES\n0\nCIRCLE\n8\n0\n10\n0\n20\n0\n40\n100000\n0\nENDSEC\n0\nEOF\n";
   EXPECT_NE(error_of([&] { read_cad_loops(write_text("circle.dxf", circle), {std::nullopt, 0.02}); }).find("budget"),

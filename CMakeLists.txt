@@ -24,6 +24,10 @@ add_subdirectory(geometry)
 add_subdirectory(solver)
 add_subdirectory(stackup)
 add_subdirectory(apps)
+option(GEROSIM_BUILD_PYTHON "Build the Python module (pybind11) if pybind11 and Python are found" ON)
+if(GEROSIM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 
 # The installed CMake package: find_package(gerosim) gives gerosim::geometry, gerosim::table,
 # gerosim::solver, gerosim::stackup (and gerosim::core, gerosim::plot), static libraries whose

@@ -8,6 +8,7 @@ packages=(
   libsqlite3-dev libopenmpi-dev openmpi-bin
   libocct-data-exchange-dev libocct-modeling-algorithms-dev libocct-modeling-data-dev libocct-foundation-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib
   clang libclang-rt-14-dev
 )
 missing=()

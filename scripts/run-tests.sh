@@ -16,5 +16,14 @@ cmake --install "$root/build" --prefix "$prefix" > /dev/null
 cmake -S "$root/examples/cpp" -B "$root/build/example-cpp" -DCMAKE_PREFIX_PATH="$prefix" > /dev/null
 cmake --build "$root/build/example-cpp" --parallel "$(nproc)" > /dev/null
 "$root/build/example-cpp/solve_one" "$root/meshes/g78/g78.toml"
+# The installed Python package, imported from the prefix alone (outside the source tree).
+module="$(find "$prefix" -name '_gerosim*.so' | head -1)"
+[[ -n "$module" ]] || { echo "run-tests: cmake --install put no Python module under $prefix" >&2; exit 1; }
+(cd / && PYTHONPATH="$(dirname "$(dirname "$module")")" /usr/bin/python3 -W ignore -c '
+import sys, gerosim
+table = gerosim.build_table(sys.argv[1], angle_steps=180)
+point = gerosim.solve(table, sys.argv[2])
+print("installed Python module", gerosim.__version__, "from", gerosim.__file__, ":", round(point["delivery_flow_lpm"], 4), "L/min")
+' "$root/meshes/g78/g78.toml" "$root/meshes/g78/g78_operating.toml")
 # Every reader fuzzed for a fixed time (clang + libFuzzer, ASan, UBSan); fails on any finding.
 "$root/scripts/fuzz.sh"

@@ -82,3 +82,11 @@ if(GEROSIM_BUILD_BENCHMARKS)
   add_test(NAME bench_geometry_smoke
            COMMAND bench_geometry --benchmark_filter=BuildTable/90 --benchmark_min_time=0.01)
 endif()
+
+# The Python module: pytest on the build tree's package, against the CLIs (tests/python).
+if(GEROSIM_PYTHON_FOUND)
+  add_test(NAME python_module
+           COMMAND ${GEROSIM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 900 ENVIRONMENT
+    "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GEROSIM_GEOM=$<TARGET_FILE:gerosim-geom>;GEROSIM_SOLVE=$<TARGET_FILE:gerosim-solve>;GEROSIM_STACKUP=$<TARGET_FILE:gerosim-stackup>;GEROSIM_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/python-cache")
+endif()

@@ -114,23 +114,13 @@ public:
   }
   void execute() override {
     const Case c = load_case_noting(case_);
-    const Pump pump(c.design);
     BuildOptions options;
     options.angle_steps = steps_.value_or(c.angle_steps);
     options.threads = threads_;
-    options.outer_dx_mm = c.outer_dx_mm, options.outer_dy_mm = c.outer_dy_mm;
     if (!quiet_) options.progress = [](int done, int total) { print_progress("build", done, total); };
-    table::Table table = build_table(pump, options);
-    // What the audit calls an error makes no table; warnings are said.
-    const Audit audit = audit_table(table::nominal_position(table));
-    std::string errors;
-    for (const Finding& f : audit.findings) {
-      if (f.severity == "error") errors += fmt::format("\n  - {} ({})", f.message, f.rule);
-      else if (!quiet_) std::cerr << fmt::format("gerosim-geom: warning: {} ({})\n", f.message, f.rule);
-    }
-    if (!errors.empty())
-      throw GeometryError(fmt::format("{}: no table written, the pump cannot work:{}", case_, errors));
-    add_provenance(table, c, "gerosim-geom build");
+    const table::Table table = build_case_table(c, options, "gerosim-geom build", [this](const std::string& warning) {
+      if (!quiet_) std::cerr << fmt::format("gerosim-geom: warning: {}\n", warning);
+    });
     table::write_table(output_, table);
     if (!quiet_) std::cerr << fmt::format("wrote {} ({} angles x {} chambers x {} positions, {} columns)\n", output_,
                                           table.angle.values.size(), table.chambers, table.position_count(), table.columns.size());

@@ -35,11 +35,13 @@ const std::vector<std::string> run_outputs{"summary.json", "time_series.csv", "r
 
 // Options shared by run and sweep: the table, the operating file, the output folder.
 struct Common {
-  std::string table, case_file, output;
+  std::string table, operating_file, output;
   int threads = 0;
   void declare(CLI::App* c) {
     c->add_option("table", table, "geometry table (gerosim-geom build); optional if the operating file names one");
-    c->add_option("-c,--case", case_file, "operating file (TOML): fluid, boundaries, leakage, solver, sweep")->required();
+    c->add_option("-c,--operating", operating_file, "operating file (TOML): fluid, boundaries, leakage, solver, sweep");
+    // The name before 0.2 (geometry files are the case files): kept, hidden, so scripts still run.
+    c->add_option("--case", operating_file)->group("");
     c->add_option("-o,--output", output, "folder for CSV, JSON and SVG outputs");
   }
   bool micro_motion = false, line = false, no_line = false;
@@ -49,17 +51,18 @@ struct Common {
     c->add_flag("--no-line", no_line, "leave out the delivery line of the file");
   }
   SolverCase load() const {
-    SolverCase c = load_solver_case(case_file);
+    if (operating_file.empty()) throw InputError("give the operating file: -c/--operating FILE.toml");
+    SolverCase c = load_solver_case(operating_file);
     if (!table.empty()) c.table = table;
-    if (!c.table) throw InputError(fmt::format("{}: no table given: name one on the command line or as 'table = ...'", case_file));
+    if (!c.table) throw InputError(fmt::format("{}: no table given: name one on the command line or as 'table = ...'", operating_file));
     if (line && no_line) throw InputError("give --line or --no-line, not both");
     if (line) {
-      if (!c.line) throw InputError(fmt::format("{}: --line needs a [line] table in the operating file", case_file));
+      if (!c.line) throw InputError(fmt::format("{}: --line needs a [line] table in the operating file", operating_file));
       c.model.line = c.line;
     }
     if (no_line) c.model.line.reset();
     if (micro_motion) {
-      if (!c.model.bearing) throw InputError(fmt::format("{}: --micro-motion needs a [bearing] table in the operating file", case_file));
+      if (!c.model.bearing) throw InputError(fmt::format("{}: --micro-motion needs a [bearing] table in the operating file", operating_file));
       c.model.micro_motion = true;
     }
     return c;
@@ -85,21 +88,6 @@ std::vector<Result> solve_all(const GeometryModel& geometry, const SolverCase& c
   return results;
 }
 
-// Command-line values obey the same ranges as the operating file (docs/operating-file.md).
-void check_range(const char* option, double value, double lo, double hi, bool exclusive_lo = false) {
-  if (!std::isfinite(value) || value < lo || value > hi || (exclusive_lo && value == lo))
-    throw InputError(fmt::format("{} {} is out of range: expected {} {} and <= {}", option, value, exclusive_lo ? ">" : ">=",
-                                 lo, hi));
-}
-
-void apply_delivery(OperatingPoint& p, std::optional<double> pressure_bar, std::optional<double> orifice_mm2) {
-  if (pressure_bar && orifice_mm2) throw InputError("give --delivery-pressure-bar or --load-orifice-mm2, not both");
-  if (pressure_bar) check_range("--delivery-pressure-bar", *pressure_bar, -0.99, 10000);
-  if (orifice_mm2) check_range("--load-orifice-mm2", *orifice_mm2, 0, 1e6, true);
-  if (pressure_bar) p.delivery_pressure_Pa = (1 + *pressure_bar) * 1e5, p.load_orifice_area_m2.reset();
-  if (orifice_mm2) p.load_orifice_area_m2 = *orifice_mm2 * 1e-6, p.delivery_pressure_Pa.reset();
-}
-
 class Run : public Command {
 public:
   CLI::App* declare(CLI::App& app) override {
@@ -114,8 +102,8 @@ public:
   }
   void execute() override {
     SolverCase c = common_.load();
-    if (speed_rpm_) check_range("--speed-rpm", *speed_rpm_, 0, 30000, true), c.point.speed_rpm = *speed_rpm_;
-    apply_delivery(c.point, pressure_bar_, orifice_mm2_);
+    if (speed_rpm_) set_speed(c.point, *speed_rpm_);
+    set_delivery(c.point, pressure_bar_, orifice_mm2_);
     const GeometryModel geometry(table::read_table(*c.table));
     require_working_ports(geometry, c.table->string());
     const Result r = solve(geometry, c.model, c.point, c.options);
@@ -203,12 +191,12 @@ public:
     if (common_.output.empty()) throw InputError("map: give an output folder (-o DIR)");
     std::vector<double> speeds = speeds_.empty() ? c.map.speeds_rpm : speeds_;
     std::vector<double> pressures = pressures_.empty() ? c.map.delivery_pressures_bar : pressures_;
-    for (double v : speeds) check_range("--speeds-rpm", v, 0, 30000, true);
-    for (double v : pressures) check_range("--delivery-pressures-bar", v, -0.99, 10000);
+    for (double v : speeds) check_override("--speeds-rpm", v, 0, 30000, true);
+    for (double v : pressures) check_override("--delivery-pressures-bar", v, -0.99, 10000);
     if (speeds.size() < 2 || pressures.size() < 2)
       throw InputError(fmt::format("map: {} speeds and {} pressures: a map needs at least two of each (give [map] speeds_rpm "
                                    "and delivery_pressures_bar in {}, or --speeds-rpm and --delivery-pressures-bar)",
-                                   speeds.size(), pressures.size(), common_.case_file));
+                                   speeds.size(), pressures.size(), common_.operating_file));
     for (const auto* axis : {&speeds, &pressures})
       for (std::size_t i = 1; i < axis->size(); ++i)
         if (!((*axis)[i] > (*axis)[i - 1]))
@@ -222,7 +210,7 @@ public:
       if (ec) throw IoError(fmt::format("{}: cannot create folder: {}", common_.output, ec.message()));
     }
     const fs::path journal = fs::path(common_.output) / ".map-journal.jsonl";
-    const std::string header = nlohmann_header(*c.table, common_.case_file);
+    const std::string header = nlohmann_header(*c.table, common_.operating_file);
     std::vector<MapRow> rows(speeds.size() * pressures.size());
     std::vector<char> done(rows.size(), 0);
     if (resume_ && fs::exists(journal)) {
@@ -266,7 +254,7 @@ public:
           const std::size_t i = missing[static_cast<std::size_t>(t)];
           OperatingPoint op = c.point;
           op.speed_rpm = speeds[i / pressures.size()];
-          apply_delivery(op, pressures[i % pressures.size()], std::nullopt);
+          set_delivery(op, pressures[i % pressures.size()], std::nullopt);
           Result r;
           try {
             r = solve(geometry, c.model, op, c.options);
@@ -332,29 +320,14 @@ public:
     Sweep s = c.sweep;
     if (!pressures_.empty() && !orifices_.empty())
       throw InputError("give --delivery-pressures-bar or --load-orifices-mm2, not both (a sweep has one kind of load)");
-    for (double v : speeds_) check_range("--speeds-rpm", v, 0, 30000, true);
+    for (double v : speeds_) check_override("--speeds-rpm", v, 0, 30000, true);
     if (!speeds_.empty()) s.speeds_rpm = speeds_;
     if (!pressures_.empty()) s.delivery_pressures_bar = pressures_, s.load_orifices_mm2.clear();
     if (!orifices_.empty()) s.load_orifices_mm2 = orifices_, s.delivery_pressures_bar.clear();
     if (s.speeds_rpm.empty()) throw InputError("sweep: no speeds: give --speeds-rpm or [sweep] speeds_rpm");
     if (s.delivery_pressures_bar.empty() == s.load_orifices_mm2.empty())
       throw InputError("sweep: give delivery pressures or load orifice areas (exactly one of them)");
-    std::vector<OperatingPoint> points;
-    for (double speed : s.speeds_rpm) {
-      for (double p : s.delivery_pressures_bar) {
-        OperatingPoint op = c.point;
-        op.speed_rpm = speed;
-        apply_delivery(op, p, std::nullopt);
-        points.push_back(op);
-      }
-      for (double a : s.load_orifices_mm2) {
-        OperatingPoint op = c.point;
-        op.speed_rpm = speed;
-        apply_delivery(op, std::nullopt, a);
-        points.push_back(op);
-      }
-    }
-    for (const auto& p : points) p.check();
+    const std::vector<OperatingPoint> points = sweep_points(c.point, s);
     const GeometryModel geometry(table::read_table(*c.table));
     require_working_ports(geometry, c.table->string());
     const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "sweep");
@@ -406,10 +379,10 @@ public:
   void execute() override {
     Common with_line = common_;
     SolverCase c = with_line.load();
-    if (!c.line) throw InputError(fmt::format("{}: the ripple command needs a [line] table", common_.case_file));
+    if (!c.line) throw InputError(fmt::format("{}: the ripple command needs a [line] table", common_.operating_file));
     c.model.line = c.line;
     if (!c.point.load_orifice_area_m2)
-      throw InputError(fmt::format("{}: the ripple command needs [delivery] load_orifice_mm2 (the line ends at a sharp orifice)", common_.case_file));
+      throw InputError(fmt::format("{}: the ripple command needs [delivery] load_orifice_mm2 (the line ends at a sharp orifice)", common_.operating_file));
     const std::vector<double> speeds = speeds_.empty() ? c.sweep.speeds_rpm : speeds_;
     if (speeds.empty()) throw InputError("ripple: no speeds: give --speeds-rpm or [sweep] speeds_rpm");
     const GeometryModel geometry(table::read_table(*c.table));

@@ -15,6 +15,7 @@
 #include "gerosim/core/parallel.hpp"
 #include "gerosim/core/sha256.hpp"
 #include "gerosim/core/version.hpp"
+#include "gerosim/geometry/audit.hpp"
 #include "gerosim/geometry/face_film.hpp"
 
 namespace gerosim::geometry {
@@ -261,6 +262,25 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
       }
   if (d.faces) add_face_columns(t, pump, *d.faces, options.threads, options.progress);
   return t;
+}
+
+table::Table build_case_table(const Case& c, BuildOptions options, const std::string& tool,
+                              const std::function<void(const std::string&)>& warn) {
+  if (options.outer_dx_mm.empty() && options.outer_dy_mm.empty())
+    options.outer_dx_mm = c.outer_dx_mm, options.outer_dy_mm = c.outer_dy_mm;
+  const Pump pump(c.design);
+  table::Table table = build_table(pump, options);
+  // What the audit calls an error makes no table; warnings are said.
+  const Audit audit = audit_table(table::nominal_position(table));
+  std::string errors;
+  for (const Finding& f : audit.findings) {
+    if (f.severity == "error") errors += fmt::format("\n  - {} ({})", f.message, f.rule);
+    else if (warn) warn(fmt::format("{} ({})", f.message, f.rule));
+  }
+  if (!errors.empty())
+    throw GeometryError(fmt::format("{}: no table written, the pump cannot work:{}", c.path.string(), errors));
+  add_provenance(table, c, tool);
+  return table;
 }
 
 void add_provenance(table::Table& table, const Case& c, const std::string& tool) {

@@ -1,5 +1,10 @@
 #include "gerosim/solver/solver_case.hpp"
 
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "gerosim/core/error.hpp"
 #include "gerosim/core/toml_section.hpp"
 
 namespace gerosim::solver {
@@ -162,6 +167,46 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
     throw InputError(fmt::format("{}: {}", path.string(), e.what()));
   }
   return c;
+}
+
+void check_override(const std::string& name, double value, double lo, double hi, bool exclusive_lo) {
+  if (!std::isfinite(value) || value < lo || value > hi || (exclusive_lo && value == lo))
+    throw InputError(fmt::format("{} {} is out of range: expected {} {} and <= {}", name, value, exclusive_lo ? ">" : ">=",
+                                 lo, hi));
+}
+
+void set_speed(OperatingPoint& point, double speed_rpm, const std::string& name) {
+  check_override(name, speed_rpm, 0, 30000, true);
+  point.speed_rpm = speed_rpm;
+}
+
+void set_delivery(OperatingPoint& point, std::optional<double> pressure_bar, std::optional<double> orifice_mm2,
+                  const std::string& pressure_name, const std::string& orifice_name) {
+  if (pressure_bar && orifice_mm2) throw InputError(fmt::format("give {} or {}, not both", pressure_name, orifice_name));
+  if (pressure_bar) check_override(pressure_name, *pressure_bar, -0.99, 10000);
+  if (orifice_mm2) check_override(orifice_name, *orifice_mm2, 0, 1e6, true);
+  if (pressure_bar) point.delivery_pressure_Pa = (1 + *pressure_bar) * 1e5, point.load_orifice_area_m2.reset();
+  if (orifice_mm2) point.load_orifice_area_m2 = *orifice_mm2 * 1e-6, point.delivery_pressure_Pa.reset();
+}
+
+std::vector<OperatingPoint> sweep_points(const OperatingPoint& base, const Sweep& sweep) {
+  std::vector<OperatingPoint> points;
+  for (double speed : sweep.speeds_rpm) {
+    for (double p : sweep.delivery_pressures_bar) {
+      OperatingPoint op = base;
+      set_speed(op, speed, "speeds_rpm");
+      set_delivery(op, p, std::nullopt, "delivery_pressures_bar");
+      points.push_back(op);
+    }
+    for (double a : sweep.load_orifices_mm2) {
+      OperatingPoint op = base;
+      set_speed(op, speed, "speeds_rpm");
+      set_delivery(op, std::nullopt, a, "delivery_pressures_bar", "load_orifices_mm2");
+      points.push_back(op);
+    }
+  }
+  for (const auto& p : points) p.check();
+  return points;
 }
 
 }  // namespace gerosim::solver

@@ -34,6 +34,13 @@ table::Table build_table(const Pump& pump, const BuildOptions& options);
 /// a table built from a case.
 void add_provenance(table::Table& table, const Case& c, const std::string& tool);
 
+/// What `gerosim-geom build` does, for every front end (CLI, Python): the case's table with the
+/// case's angle steps (unless `angle_steps` is given) and position grid, refused with a
+/// GeometryError listing the audit's errors when the pump cannot work, the audit's warnings
+/// handed to `warn`, provenance added under the name `tool`.
+table::Table build_case_table(const Case& c, BuildOptions options, const std::string& tool,
+                              const std::function<void(const std::string&)>& warn = {});
+
 /// Throws InputError unless `table` (read from `table_path`) was built from this case: the same
 /// tooth counts, the same case content (comments and formatting aside) and CAD files with the
 /// SHA-256 they had then. Names what differs and says to rebuild.

@@ -32,4 +32,16 @@ struct SolverCase {
 
 SolverCase load_solver_case(const std::filesystem::path& path);
 
+/// Values given on the command line or from Python obey the operating file's ranges; the
+/// messages use the caller's spelling of the option (`name`: "--speed-rpm", "speed_rpm").
+void check_override(const std::string& name, double value, double lo, double hi, bool exclusive_lo = false);
+void set_speed(OperatingPoint& point, double speed_rpm, const std::string& name = "--speed-rpm");
+/// The delivery as a fixed gauge pressure or through a load orifice (one of them, or neither:
+/// the point keeps its own).
+void set_delivery(OperatingPoint& point, std::optional<double> pressure_bar, std::optional<double> orifice_mm2,
+                  const std::string& pressure_name = "--delivery-pressure-bar",
+                  const std::string& orifice_name = "--load-orifice-mm2");
+/// Speeds x (delivery pressures, or load orifices) of a sweep or map, in that order (speed slowest).
+std::vector<OperatingPoint> sweep_points(const OperatingPoint& base, const Sweep& sweep);
+
 }  // namespace gerosim::solver

@@ -1,0 +1,347 @@
+// The Python module gerosim._gerosim (pybind11): tables, one operating point, sweeps and maps,
+// through the same library calls as the CLIs, so both give the same numbers. Results cross as
+// the JSON summaries' dicts (same keys) plus numpy arrays of the time series; gerosim's errors
+// become gerosim.InputError / GeometryError / NumericalError / IoError with the CLI's messages.
+// docs/python.md is the user's guide.
+#include <pybind11/functional.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gerosim/core/error.hpp"
+#include "gerosim/core/parallel.hpp"
+#include "gerosim/core/version.hpp"
+#include "gerosim/geometry/case_file.hpp"
+#include "gerosim/geometry/table_build.hpp"
+#include "gerosim/solver/efficiency_map.hpp"
+#include "gerosim/solver/pump_model.hpp"
+#include "gerosim/solver/report.hpp"
+#include "gerosim/solver/solver_case.hpp"
+#include "gerosim/table/table.hpp"
+
+namespace py = pybind11;
+namespace fs = std::filesystem;
+using namespace gerosim;
+
+namespace {
+
+constexpr double gauge_bar(double p_Pa) { return p_Pa / 1e5 - 1.0; }
+
+py::object from_json(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
+
+// A table with the solver's view of it, built once: every solve on it reuses the interpolants.
+struct PyTable {
+  table::Table table;
+  std::string source;  // the file it came from, or the case it was built from (for messages)
+  std::shared_ptr<solver::GeometryModel> model;
+  const solver::GeometryModel& geometry() {
+    if (!model) {
+      py::gil_scoped_release release;
+      model = std::make_shared<solver::GeometryModel>(table);
+    }
+    return *model;
+  }
+};
+
+py::array_t<double> column_array(const table::Table& t, const std::string& name) {
+  const table::Column& c = t.column(name);
+  std::vector<py::ssize_t> shape;
+  if (!t.position_axes.empty()) {
+    for (const auto& axis : t.position_axes) shape.push_back(static_cast<py::ssize_t>(axis.values.size()));
+  }
+  shape.push_back(static_cast<py::ssize_t>(t.angle.values.size()));
+  shape.push_back(t.chambers);
+  py::array_t<double> a(shape);
+  std::copy(c.data.begin(), c.data.end(), a.mutable_data());
+  return a;
+}
+
+py::array_t<double> vector_array(const std::vector<double>& v) {
+  py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
+  std::copy(v.begin(), v.end(), a.mutable_data());
+  return a;
+}
+
+// The last cycle as arrays, one per column of time_series.csv (same names and units; angle from
+// 0 over one period, the chambers as 2-D arrays [sample, chamber]).
+py::dict time_series(const solver::Result& r) {
+  const std::size_t n = r.last_cycle.size();
+  const std::size_t zo = n ? r.last_cycle[0].chamber_pressure_Pa.size() : 0;
+  py::array_t<double> p({n, zo}), v({n, zo});
+  std::vector<double> time, angle, ps, pd, qd, qs, torque, sensor;
+  const double t0 = n ? r.last_cycle[0].time_s : 0, a0 = n ? r.last_cycle[0].shaft_angle_deg : 0;
+  auto pm = p.mutable_unchecked<2>();
+  auto vm = v.mutable_unchecked<2>();
+  for (std::size_t i = 0; i < n; ++i) {
+    const solver::Sample& s = r.last_cycle[i];
+    time.push_back(s.time_s - t0);
+    angle.push_back(s.shaft_angle_deg - a0);
+    for (std::size_t k = 0; k < zo; ++k) {
+      pm(i, k) = gauge_bar(s.chamber_pressure_Pa[k]);
+      vm(i, k) = s.chamber_volume_m3[k] * 1e9;
+    }
+    ps.push_back(gauge_bar(s.suction_port_pressure_Pa));
+    pd.push_back(gauge_bar(s.delivery_port_pressure_Pa));
+    qd.push_back(s.delivery_flow_m3_s * 6e4);
+    qs.push_back(s.suction_flow_m3_s * 6e4);
+    torque.push_back(s.hydraulic_torque_Nm);
+    sensor.push_back(gauge_bar(s.sensor_pressure_Pa));
+  }
+  py::dict d;
+  d["time_s"] = vector_array(time);
+  d["shaft_angle_deg"] = vector_array(angle);
+  d["chamber_pressure_bar"] = p;
+  d["chamber_volume_mm3"] = v;
+  d["p_suction_port_bar"] = vector_array(ps);
+  d["p_delivery_port_bar"] = vector_array(pd);
+  d["delivery_flow_lpm"] = vector_array(qd);
+  d["suction_flow_lpm"] = vector_array(qs);
+  d["hydraulic_torque_Nm"] = vector_array(torque);
+  d["p_sensor_bar"] = vector_array(sensor);
+  return d;
+}
+
+// The operating file with the caller's overrides, as `gerosim-solve run` applies its options.
+solver::SolverCase operating_case(const fs::path& operating, std::optional<double> speed_rpm,
+                                  std::optional<double> delivery_pressure_bar, std::optional<double> load_orifice_mm2,
+                                  std::optional<bool> line, bool micro_motion) {
+  solver::SolverCase c = solver::load_solver_case(operating);
+  if (speed_rpm) solver::set_speed(c.point, *speed_rpm, "speed_rpm");
+  solver::set_delivery(c.point, delivery_pressure_bar, load_orifice_mm2, "delivery_pressure_bar", "load_orifice_mm2");
+  if (line) {
+    if (*line && !c.line) throw InputError(fmt::format("{}: line=True needs a [line] table in the operating file", operating.string()));
+    if (*line) c.model.line = c.line;
+    else c.model.line.reset();
+  }
+  if (micro_motion) {
+    if (!c.model.bearing)
+      throw InputError(fmt::format("{}: micro_motion=True needs a [bearing] table in the operating file", operating.string()));
+    c.model.micro_motion = true;
+  }
+  return c;
+}
+
+py::dict solve_point(PyTable& t, const fs::path& operating, std::optional<double> speed_rpm,
+                     std::optional<double> delivery_pressure_bar, std::optional<double> load_orifice_mm2,
+                     std::optional<bool> line, bool micro_motion) {
+  const solver::SolverCase c = operating_case(operating, speed_rpm, delivery_pressure_bar, load_orifice_mm2, line, micro_motion);
+  const solver::GeometryModel& geometry = t.geometry();
+  solver::require_working_ports(geometry, t.source);
+  std::string json;
+  solver::Result r;
+  {
+    py::gil_scoped_release release;
+    r = solver::solve(geometry, c.model, c.point, c.options);
+    std::optional<solver::Result> fixed;
+    if (c.model.micro_motion) {
+      solver::ModelParameters held = c.model;
+      held.micro_motion = false;
+      fixed = solver::solve(geometry, held, c.point, c.options);
+    }
+    json = solver::result_json(r, geometry, -1, fixed ? &*fixed : nullptr);
+  }
+  py::dict d = from_json(json);
+  d["time_series"] = time_series(r);
+  return d;
+}
+
+// Every point on all cores, as `gerosim-solve sweep`: a point that cannot be solved keeps its
+// failure in its dict ("failure"), the others still run.
+py::list solve_points(PyTable& t, const solver::SolverCase& c, const std::vector<solver::OperatingPoint>& points, int threads) {
+  const solver::GeometryModel& geometry = t.geometry();
+  solver::require_working_ports(geometry, t.source);
+  std::vector<std::string> json(points.size());
+  {
+    py::gil_scoped_release release;
+    parallel_for(static_cast<int>(points.size()), threads, [&](int i) {
+      solver::Result r;
+      try {
+        r = solver::solve(geometry, c.model, points[i], c.options);
+      } catch (const NumericalError& e) {
+        r.point = points[i];
+        r.failure = e.what();
+      }
+      json[i] = solver::result_json(r, geometry, -1);
+    });
+  }
+  py::list out;
+  for (const std::string& j : json) out.append(from_json(j));
+  return out;
+}
+
+py::list sweep(PyTable& t, const fs::path& operating, std::optional<std::vector<double>> speeds_rpm,
+               std::optional<std::vector<double>> delivery_pressures_bar, std::optional<std::vector<double>> load_orifices_mm2,
+               int threads) {
+  solver::SolverCase c = solver::load_solver_case(operating);
+  solver::Sweep s = c.sweep;
+  if (delivery_pressures_bar && load_orifices_mm2)
+    throw InputError("give delivery_pressures_bar or load_orifices_mm2, not both (a sweep has one kind of load)");
+  if (speeds_rpm) s.speeds_rpm = *speeds_rpm;
+  if (delivery_pressures_bar) s.delivery_pressures_bar = *delivery_pressures_bar, s.load_orifices_mm2.clear();
+  if (load_orifices_mm2) s.load_orifices_mm2 = *load_orifices_mm2, s.delivery_pressures_bar.clear();
+  if (s.speeds_rpm.empty()) throw InputError(fmt::format("{}: sweep: no speeds: give speeds_rpm or [sweep] speeds_rpm", operating.string()));
+  if (s.delivery_pressures_bar.empty() == s.load_orifices_mm2.empty())
+    throw InputError("sweep: give delivery pressures or load orifice areas (exactly one of them)");
+  return solve_points(t, c, solver::sweep_points(c.point, s), threads);
+}
+
+// The efficiency map over speeds x delivery pressures: the rows of map.json (speed slowest).
+py::list efficiency_map(PyTable& t, const fs::path& operating, std::optional<std::vector<double>> speeds_rpm,
+                        std::optional<std::vector<double>> delivery_pressures_bar, int threads) {
+  solver::SolverCase c = solver::load_solver_case(operating);
+  solver::Sweep s = c.map;
+  if (speeds_rpm) s.speeds_rpm = *speeds_rpm;
+  if (delivery_pressures_bar) s.delivery_pressures_bar = *delivery_pressures_bar;
+  s.load_orifices_mm2.clear();
+  if (s.speeds_rpm.empty() || s.delivery_pressures_bar.empty())
+    throw InputError(fmt::format("{}: map: give speeds_rpm and delivery_pressures_bar (or [map] in the file)", operating.string()));
+  const std::vector<solver::OperatingPoint> points = solver::sweep_points(c.point, s);
+  const solver::GeometryModel& geometry = t.geometry();
+  solver::require_working_ports(geometry, t.source);
+  std::vector<std::string> json(points.size());
+  {
+    py::gil_scoped_release release;
+    parallel_for(static_cast<int>(points.size()), threads, [&](int i) {
+      solver::Result r;
+      try {
+        r = solver::solve(geometry, c.model, points[i], c.options);
+      } catch (const NumericalError& e) {
+        r.point = points[i];
+        r.failure = e.what();
+      }
+      json[i] = solver::map_row_json(solver::map_row(r, s.delivery_pressures_bar[i % s.delivery_pressures_bar.size()]));
+    });
+  }
+  py::list out;
+  for (const std::string& j : json) out.append(from_json(j));
+  return out;
+}
+
+PyTable build(const fs::path& case_path, std::optional<int> angle_steps, int threads,
+              std::optional<std::function<void(int, int)>> progress) {
+  if (angle_steps && (*angle_steps < 16 || *angle_steps > 100000))
+    throw InputError(fmt::format("angle_steps {} is out of range: expected 16 to 100000", *angle_steps));
+  if (threads < 0) throw InputError(fmt::format("threads {} must be >= 0", threads));
+  const geometry::Case c = geometry::load_case(case_path);
+  geometry::BuildOptions options;
+  options.angle_steps = angle_steps.value_or(c.angle_steps);
+  options.threads = threads;
+  if (progress) {
+    // Called from the calling thread (build_table's contract): take the GIL for it.
+    options.progress = [&](int done, int total) {
+      py::gil_scoped_acquire acquire;
+      (*progress)(done, total);
+    };
+  }
+  std::vector<std::string> warnings;
+  PyTable t;
+  {
+    py::gil_scoped_release release;
+    t.table = geometry::build_case_table(c, options, "gerosim python",
+                                         [&](const std::string& w) { warnings.push_back(w); });
+  }
+  for (const std::string& w : warnings) PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 1);
+  t.source = case_path.string();
+  return t;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_gerosim, m) {
+  m.doc() = "gerosim: gerotor pump simulation from CAD geometry (docs/python.md)";
+  m.attr("__version__") = std::string(gerosim::version());
+
+  // gerosim's errors, each with the CLI's message and exit code (as .exit_code).
+  static py::exception<Error> error(m, "Error");
+  static py::exception<InputError> input_error(m, "InputError", error.ptr());
+  static py::exception<GeometryError> geometry_error(m, "GeometryError", error.ptr());
+  static py::exception<IoError> io_error(m, "IoError", error.ptr());
+  static py::exception<NumericalError> numerical_error(m, "NumericalError", error.ptr());
+  for (const char* name : {"Error", "InputError", "GeometryError", "IoError", "NumericalError"})
+    m.attr(name).attr("__module__") = "gerosim";  // shown as gerosim.InputError, where users catch it
+  py::register_exception_translator([](std::exception_ptr p) {
+    auto raise = [](const py::object& type, const Error& e) {
+      py::object instance = type(e.what());
+      instance.attr("exit_code") = static_cast<int>(e.code());
+      PyErr_SetObject(type.ptr(), instance.ptr());
+    };
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InputError& e) {
+      raise(input_error, e);
+    } catch (const GeometryError& e) {
+      raise(geometry_error, e);
+    } catch (const IoError& e) {
+      raise(io_error, e);
+    } catch (const NumericalError& e) {
+      raise(numerical_error, e);
+    } catch (const Error& e) {
+      raise(error, e);
+    }
+  });
+
+  py::class_<PyTable>(m, "Table", "A geometry table: features per shaft angle and displacement chamber (docs/table-format.md)")
+      .def_property_readonly("chambers", [](const PyTable& t) { return t.table.chambers; })
+      .def_property_readonly("angles_deg", [](const PyTable& t) { return vector_array(t.table.angle.values); },
+                             "the shaft-angle axis (deg, one outer-rotor revolution, end excluded)")
+      .def_property_readonly("period_deg", [](const PyTable& t) { return t.table.angle.period; })
+      .def_property_readonly("position_axes",
+                             [](const PyTable& t) {
+                               py::dict d;
+                               for (const auto& a : t.table.position_axes) d[py::str(a.name + "_" + a.unit)] = vector_array(a.values);
+                               return d;
+                             },
+                             "micro-motion tables: the outer-rotor displacement axes (mm); empty otherwise")
+      .def_property_readonly("columns",
+                             [](const PyTable& t) {
+                               std::vector<std::string> names;
+                               for (const auto& c : t.table.columns) names.push_back(c.name);
+                               return names;
+                             })
+      .def("unit", [](const PyTable& t, const std::string& name) { return t.table.column(name).unit; }, py::arg("name"))
+      .def("column", [](const PyTable& t, const std::string& name) { return column_array(t.table, name); }, py::arg("name"),
+           "the column as an array [angle, chamber] ([dx, dy, angle, chamber] with position axes), in its unit")
+      .def_property_readonly("header", [](const PyTable& t) { return from_json(t.table.header_json); },
+                             "provenance and pump data (tool, version, date, CAD hashes, case, teeth, width)")
+      .def_property_readonly("displacement_cm3_per_rev",
+                             [](PyTable& t) { return t.geometry().displacement_m3_per_rev() * 1e6; })
+      .def("write", [](const PyTable& t, const fs::path& path) { table::write_table(path, t.table); }, py::arg("path"),
+           "writes the table file atomically (the format gerosim-solve reads)")
+      .def("__repr__", [](const PyTable& t) {
+        return fmt::format("<gerosim.Table from {}: {} angles x {} chambers x {} positions, {} columns>", t.source,
+                           t.table.angle.values.size(), t.table.chambers, t.table.position_count(), t.table.columns.size());
+      });
+
+  m.def("read_table",
+        [](const fs::path& path) {
+          PyTable t;
+          t.table = table::read_table(path);
+          t.source = path.string();
+          return t;
+        },
+        py::arg("path"), "reads and checks a table file (gerosim-geom build)");
+  m.def("build_table", &build, py::arg("case"), py::arg("angle_steps") = py::none(), py::arg("threads") = 0,
+        py::arg("progress") = py::none(),
+        "builds the table of a case file in memory, as gerosim-geom build (audit errors raise GeometryError, "
+        "warnings become Python warnings); progress(done, total) is called about every 1 %");
+  m.def("solve", &solve_point, py::arg("table"), py::arg("operating"), py::kw_only(), py::arg("speed_rpm") = py::none(),
+        py::arg("delivery_pressure_bar") = py::none(), py::arg("load_orifice_mm2") = py::none(),
+        py::arg("line") = py::none(), py::arg("micro_motion") = false,
+        "one operating point to its periodic steady state, as gerosim-solve run: the summary.json dict, with "
+        "'time_series' (numpy arrays of the last cycle)");
+  m.def("sweep", &sweep, py::arg("table"), py::arg("operating"), py::kw_only(), py::arg("speeds_rpm") = py::none(),
+        py::arg("delivery_pressures_bar") = py::none(), py::arg("load_orifices_mm2") = py::none(), py::arg("threads") = 0,
+        "speeds x loads on all cores, as gerosim-solve sweep: one summary dict per point (speed slowest); "
+        "a point that cannot be solved has a 'failure'");
+  m.def("efficiency_map", &efficiency_map, py::arg("table"), py::arg("operating"), py::kw_only(),
+        py::arg("speeds_rpm") = py::none(), py::arg("delivery_pressures_bar") = py::none(), py::arg("threads") = 0,
+        "the rows of gerosim-solve map's map.json (speed slowest)");
+}

@@ -1,0 +1,202 @@
+"""The Python module against the CLIs (same numbers), closed forms and invariants.
+
+Run by CTest (tests/CMakeLists.txt) with PYTHONPATH at build/python and the binaries' paths in
+GEROSIM_GEOM, GEROSIM_SOLVE and GEROSIM_STACKUP.
+"""
+
+import json
+import math
+import os
+import pathlib
+import subprocess
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+import gerosim
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MESHES = ROOT / "meshes"
+G78 = MESHES / "g78" / "g78.toml"
+OPERATING = MESHES / "g78" / "g78_operating.toml"
+GEOM = os.environ.get("GEROSIM_GEOM", str(ROOT / "build" / "apps" / "gerosim-geom"))
+SOLVE = os.environ.get("GEROSIM_SOLVE", str(ROOT / "build" / "apps" / "gerosim-solve"))
+STACKUP = os.environ.get("GEROSIM_STACKUP", str(ROOT / "build" / "apps" / "gerosim-stackup"))
+STEPS = 360
+
+# Keys that measure the run, not the pump.
+TIMING = {"wall_time_s"}
+
+
+def run(*args):
+    return subprocess.run([str(a) for a in args], capture_output=True, text=True)
+
+
+@pytest.fixture(scope="module")
+def cli_table(tmp_path_factory):
+    path = tmp_path_factory.mktemp("cli") / "g78.gtb"
+    r = run(GEOM, "build", G78, "-o", path, "--angle-steps", STEPS, "--quiet")
+    assert r.returncode == 0, r.stderr
+    return path
+
+
+@pytest.fixture(scope="module")
+def table():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # G78's plate has timing warnings (trapped chamber)
+        return gerosim.build_table(G78, angle_steps=STEPS)
+
+
+def assert_same(a, b, path=""):
+    """Equal numbers, key by key, in nested dicts and lists (timings aside)."""
+    if isinstance(a, dict):
+        assert set(a) == set(b), f"{path}: keys differ: {set(a) ^ set(b)}"
+        for k in a:
+            if k not in TIMING:
+                assert_same(a[k], b[k], f"{path}.{k}")
+    elif isinstance(a, list):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, f"{path}[{i}]")
+    elif isinstance(a, float) and math.isnan(a):
+        assert isinstance(b, float) and math.isnan(b), path
+    else:
+        assert a == b, f"{path}: {a} != {b}"
+
+
+def test_built_table_is_the_cli_table(table, cli_table):
+    cli = gerosim.read_table(cli_table)
+    assert cli.columns == table.columns
+    assert table.chambers == 8
+    assert table.angles_deg.shape == (STEPS,)
+    for name in table.columns:
+        np.testing.assert_array_equal(table.column(name), cli.column(name), err_msg=name)
+    assert table.header["provenance"]["tool"] == "gerosim python"
+    assert cli.header["provenance"]["tool"] == "gerosim-geom build"
+
+
+def test_columns_are_arrays_with_units(table):
+    volume = table.column("volume")
+    assert volume.shape == (STEPS, table.chambers)
+    assert table.unit("volume") == "mm3"
+    # Every chamber's dV/dangle integrates to zero over the period (its volume is periodic),
+    # and its volume swing matches the integral of the positive part.
+    rate = table.column("dvolume_dangle")
+    step = table.angles_deg[1] - table.angles_deg[0]
+    swing_by_rate = np.sum(np.clip(rate, 0, None), axis=0) * step
+    swing = volume.max(axis=0) - volume.min(axis=0)
+    np.testing.assert_allclose(np.sum(rate, axis=0) * step, 0, atol=1e-6 * swing.max())
+    np.testing.assert_allclose(swing_by_rate, swing, rtol=2e-3)
+    # Displacement = z_i / z_o x the sum of the swings (one outer-rotor revolution per z_o/z_i turns).
+    z_i = table.header["pump"]["inner_teeth"]
+    assert table.displacement_cm3_per_rev == pytest.approx(swing.sum() * z_i / table.chambers * 1e-3, rel=2e-3)
+    with pytest.raises(gerosim.InputError, match="no_such_column"):
+        table.column("no_such_column")
+
+
+def test_solve_gives_the_cli_numbers(table, cli_table):
+    r = run(SOLVE, "run", cli_table, "-c", OPERATING, "--speed-rpm", 1500, "--delivery-pressure-bar", 20, "--json")
+    assert r.returncode == 0, r.stderr
+    cli = json.loads(r.stdout)
+    py = gerosim.solve(gerosim.read_table(cli_table), OPERATING, speed_rpm=1500, delivery_pressure_bar=20)
+    series = py.pop("time_series")
+    assert_same(py, cli)
+    assert py["speed_rpm"] == 1500
+    # The time series: one period from 0, chambers as columns; the flow's mean is the summary's.
+    angle = series["shaft_angle_deg"]
+    assert angle[0] == 0 and angle[-1] < table.period_deg
+    assert series["chamber_pressure_bar"].shape == (len(angle), 8)
+    assert np.mean(series["delivery_flow_lpm"]) == pytest.approx(py["delivery_flow_lpm"], rel=1e-2)
+
+
+def test_the_old_option_name_still_works(cli_table):
+    new = run(SOLVE, "run", cli_table, "--operating", OPERATING, "--json")
+    old = run(SOLVE, "run", cli_table, "--case", OPERATING, "--json")
+    assert new.returncode == 0 and old.returncode == 0, new.stderr + old.stderr
+    assert_same(json.loads(new.stdout), json.loads(old.stdout))
+
+
+def test_sweep_and_map(table):
+    speeds, pressures = [1000.0, 2000.0], [2.0, 10.0]
+    rows = gerosim.sweep(table, OPERATING, speeds_rpm=speeds, delivery_pressures_bar=pressures, threads=2)
+    assert [(r["speed_rpm"], round(r["delivery_pressure_bar"])) for r in rows] == [(s, p) for s in speeds for p in pressures]
+    for i in range(0, 4, 2):  # at a fixed speed, more pressure leaks more
+        assert rows[i]["delivery_flow_lpm"] > rows[i + 1]["delivery_flow_lpm"]
+        assert rows[i]["volumetric_efficiency"] > rows[i + 1]["volumetric_efficiency"]
+    one = gerosim.solve(table, OPERATING, speed_rpm=2000, delivery_pressure_bar=10)
+    assert rows[3]["delivery_flow_lpm"] == one["delivery_flow_lpm"]  # a sweep point is a run
+    grid = gerosim.efficiency_map(table, OPERATING, speeds_rpm=speeds, delivery_pressures_bar=pressures)
+    assert len(grid) == 4
+    assert grid[3]["total_efficiency"] == pytest.approx(grid[3]["volumetric_efficiency"] * grid[3]["hydromechanical_efficiency"])
+    assert grid[3]["delivery_flow_lpm"] == one["delivery_flow_lpm"]
+
+
+def test_errors_carry_the_cli_messages(tmp_path, cli_table):
+    missing = tmp_path / "nothing.toml"
+    with pytest.raises(gerosim.IoError) as e:
+        gerosim.build_table(missing)
+    cli = run(GEOM, "build", missing, "-o", tmp_path / "t.gtb")
+    assert cli.returncode == e.value.exit_code != 0
+    assert str(e.value) in cli.stderr
+    with pytest.raises(gerosim.InputError, match="speed_rpm -5 is out of range"):
+        gerosim.solve(gerosim.read_table(cli_table), OPERATING, speed_rpm=-5)
+    bad = tmp_path / "bad.gtb"
+    bad.write_bytes(b"not a table")
+    with pytest.raises(gerosim.Error, match="bad.gtb"):
+        gerosim.read_table(bad)
+    typo = tmp_path / "op.toml"
+    typo.write_text(OPERATING.read_text().replace("[fluid]", "[fluid]\nviscosty = 1", 1))
+    with pytest.raises(gerosim.InputError, match="viscosty"):
+        gerosim.solve(gerosim.read_table(cli_table), typo)
+
+
+def test_table_write_round_trip(table, tmp_path):
+    path = tmp_path / "t.gtb"
+    table.write(path)
+    again = gerosim.read_table(path)
+    np.testing.assert_array_equal(again.column("volume"), table.column("volume"))
+
+
+def test_stackup_results(tmp_path):
+    study = tmp_path / "study.toml"
+    study.write_text(f'''name = "python test"
+case = "{MESHES}/g78/g78.toml"
+operating = "{MESHES}/g78/g78_operating.toml"
+[sampling]
+method = "latin_hypercube"
+samples = 3
+seed = 5
+angle_steps = 180
+[[parameters]]
+name = "eccentricity_mm"
+tolerance = 0.004
+[[outputs]]
+name = "delivery_flow_lpm"
+''')
+    out = tmp_path / "out"
+    r = run(STACKUP, "run", study, "-j", 2, "-o", out)
+    assert r.returncode == 0, r.stderr
+    results = gerosim.open_stackup(out)
+    assert len(results) == 3 and results.status == ["ok"] * 3
+    csv_rows = [line.split(",") for line in (out / "results.csv").read_text().strip().splitlines()]
+    header, body = csv_rows[0], csv_rows[1:]
+    name = results.outputs[0]
+    assert name.startswith("delivery_flow_lpm@")
+    flows = results.column(name)
+    assert [float(row[header.index(name)]) for row in body] == pytest.approx(flows.tolist(), rel=1e-6)
+    assert results.rows()[0]["eccentricity_mm"] == results.column("eccentricity_mm")[0]
+    with pytest.raises(gerosim.InputError, match="no such results database"):
+        gerosim.open_stackup(tmp_path / "nowhere")
+
+
+def test_figure9_example(tmp_path):
+    script = ROOT / "examples" / "python" / "figure9.py"
+    r = subprocess.run([sys.executable, str(script), "--quick", "-o", str(tmp_path)], capture_output=True, text=True,
+                       env={**os.environ, "MPLBACKEND": "Agg"})
+    assert r.returncode == 0, r.stderr
+    svg = (tmp_path / "figure9.svg").read_text()
+    assert "<svg" in svg and svg.count("<path") > 4
+    rows = json.loads((tmp_path / "figure9.json").read_text())
+    assert len(rows) >= 4

@@ -30,9 +30,9 @@ summary() {  # case -> one CSV line of audit figures
 import json,sys
 a=json.load(sys.stdin)
 print(",".join(str(x) for x in [a["displacement_cm3_per_rev"], a["chambers"][0]["volume_max_mm3"], a["chambers"][0]["volume_min_mm3"],
-  a["port_area_max_mm2"]["suction"], a["gap_height_min_mm"], a["gap_height_max_mm"], a["kinematic_flow_irregularity"], a["volume_continuity_residual"]]))'
+  a["port_area_max_mm2"]["suction"], a["min_tip_gap_um"], a["max_tip_gap_um"], a["kinematic_flow_irregularity"], a["volume_continuity_residual"]]))'
 }
-header="resolution_mm,angle_steps,displacement_cm3_per_rev,volume_max_mm3,volume_min_mm3,port_area_max_mm2,gap_height_min_mm,gap_height_max_mm,kinematic_irregularity,volume_continuity_residual,seconds"
+header="resolution_mm,angle_steps,displacement_cm3_per_rev,volume_max_mm3,volume_min_mm3,port_area_max_mm2,min_tip_gap_um,max_tip_gap_um,kinematic_irregularity,volume_continuity_residual,seconds"
 echo "$header" > "$out/convergence.csv.tmp"
 for r in 0.4 0.2 0.1 0.05; do
   start=$(date +%s.%N); line=$(summary "$(case_for $r 1440)"); end=$(date +%s.%N)

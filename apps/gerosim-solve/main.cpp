@@ -98,6 +98,7 @@ public:
     c->add_option("--delivery-pressure-bar", pressure_bar_, "fixed delivery pressure, gauge");
     c->add_option("--load-orifice-mm2", orifice_mm2_, "delivery volume discharging through this sharp orifice");
     c->add_flag("--json", json_, "print the summary as JSON on stdout");
+    c->add_flag("--all-chambers", all_chambers_, "p-V and pressure plots of every chamber (default: DC 0)");
     return c;
   }
   void execute() override {
@@ -158,7 +159,7 @@ public:
       ResultSet set(out, "gerosim-solve run");
       write_file_atomically(out / "summary.json", result_json(r, geometry, 2, compare) + "\n");
       write_time_series_csv(out / "time_series.csv", r);
-      write_result_plots(out, r, c.model.fluid);
+      write_result_plots(out, r, geometry, c.model.fluid, compare, {all_chambers_});
       set.commit(run_outputs);
       std::cerr << fmt::format("wrote summary.json, time_series.csv, ripple.svg, pv_loop.svg{}{}{} to {}\n", r.forces ? ", loads.svg" : "",
                                r.bearing ? ", orbit.svg" : "", r.line ? ", ripple_sensor.svg" : "", common_.output);
@@ -168,7 +169,7 @@ public:
 private:
   Common common_;
   std::optional<double> speed_rpm_, pressure_bar_, orifice_mm2_;
-  bool json_ = false;
+  bool json_ = false, all_chambers_ = false;
 };
 
 // The efficiency map: speeds x delivery pressures on all cores. Every finished point is

@@ -190,8 +190,8 @@ std::string audit_json(const Audit& a, const Pump* pump, const std::vector<std::
   j["displacement_cm3_per_rev"] = a.displacement_cm3_per_rev;
   j["kinematic_flow_irregularity"] = a.kinematic_flow_irregularity;
   j["port_area_max_mm2"] = {{"suction", a.port_area_max_mm2[0]}, {"delivery", a.port_area_max_mm2[1]}};
-  j["gap_height_min_mm"] = a.gap_height_min_mm;
-  j["gap_height_max_mm"] = a.gap_height_max_mm;
+  j["min_tip_gap_um"] = a.gap_height_min_mm * 1e3;
+  j["max_tip_gap_um"] = a.gap_height_max_mm * 1e3;
   j["volume_continuity_residual"] = a.volume_continuity_residual;
   j["volume_sum_variation_mm3"] = a.volume_sum_variation_mm3;
   j["chambers"] = json::array();
@@ -247,7 +247,7 @@ std::string audit_text(const Audit& a, const std::vector<std::string>& found_pla
   s += fmt::format("kinematic irregularity  {:.4f} (q_max - q_min) / q_mean\n", a.kinematic_flow_irregularity);
   s += fmt::format("max port area           suction {:.3f} mm2, delivery {:.3f} mm2\n", a.port_area_max_mm2[0],
                    a.port_area_max_mm2[1]);
-  s += fmt::format("radial gap h_t          {:.5f} .. {:.5f} mm\n", a.gap_height_min_mm, a.gap_height_max_mm);
+  s += fmt::format("tip gap h_t             {:.2f} .. {:.2f} µm\n", a.gap_height_min_mm * 1e3, a.gap_height_max_mm * 1e3);
   s += fmt::format("volume continuity       {:.2e} (residual / swing)\n", a.volume_continuity_residual);
   s += fmt::format("sum of DC volumes       varies by {:.3e} mm3 over the revolution\n", a.volume_sum_variation_mm3);
   for (const auto& c : a.chambers)

@@ -1,6 +1,7 @@
 // Pictures of the geometry: feature curves (SVG), rotor snapshots (SVG), chambers for ParaView.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -30,11 +31,11 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
   using plot::LineChart, plot::Series;
   std::vector<LineChart> charts;
   const std::string tag = fmt::format("DC {}", dc);
-  charts.push_back({fmt::format("{}: volume (eq. 1 x width)", tag), "shaft angle [deg]", "volume [mm3]",
+  charts.push_back({fmt::format("{}: volume (eq. 1 x width)", tag), "shaft angle [deg]", "volume [mm³]",
                     {{"volume", x, column_of(t, "volume", dc)}}});
-  charts.push_back({fmt::format("{}: dV/d(angle)", tag), "shaft angle [deg]", "dV/dangle [mm3/deg]",
+  charts.push_back({fmt::format("{}: dV/d(angle)", tag), "shaft angle [deg]", "dV/dangle [mm³/deg]",
                     {{"dV/dangle", x, column_of(t, "dvolume_dangle", dc)}}});
-  charts.push_back({fmt::format("{}: port connection area", tag), "shaft angle [deg]", "area [mm2]",
+  charts.push_back({fmt::format("{}: port connection area", tag), "shaft angle [deg]", "area [mm²]",
                     {{"suction", x, column_of(t, "area_suction", dc)},
                      {"delivery", x, column_of(t, "area_delivery", dc)}}});
   charts.push_back({fmt::format("{}: hydraulic diameter (eq. 2)", tag), "shaft angle [deg]", "D_H [mm]",
@@ -44,7 +45,7 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
                     "shaft angle [deg]", "h_t [mm]", {{"h_t", x, column_of(t, "gap_height", dc)}}});
   charts.push_back({fmt::format("{}: equivalent gap length l_t", tag), "shaft angle [deg]", "l_t [mm]",
                     {{"l_t", x, column_of(t, "gap_length", dc)}}});
-  LineChart all{"volume of every DC", "shaft angle [deg]", "volume [mm3]", {}};
+  LineChart all{"volume of every DC", "shaft angle [deg]", "volume [mm³]", {}};
   for (int k = 0; k < t.chambers; ++k) all.series.push_back({fmt::format("DC {}", k), x, column_of(t, "volume", k)});
   charts.push_back(all);
   // Kinematic flow: what an ideal pump would deliver.
@@ -53,7 +54,7 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
     const auto dv = column_of(t, "dvolume_dangle", k);
     for (std::size_t j = 0; j < x.size(); ++j) q[j] += std::max(0.0, -dv[j]) * 360.0 / 1000.0;
   }
-  charts.push_back({"kinematic delivery flow", "shaft angle [deg]", "flow per shaft speed [cm3/rev]",
+  charts.push_back({"kinematic delivery flow", "shaft angle [deg]", "flow per shaft speed [cm³/rev]",
                     {{"sum of -dV/dangle over compressing DCs", x, q}}});
   write_file_atomically(path, plot::render_svg(charts, 2, 640, 360));
 }
@@ -65,18 +66,35 @@ void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, i
     const double angle = pitch * i / count;
     const Snapshot s = pump.evaluate(angle);
     plot::Drawing d;
-    d.title = fmt::format("shaft angle {:.2f} deg", angle);
+    d.title = fmt::format("shaft angle {:.2f} deg (dots: seals, crosses: rotor axes)", angle);
     const PumpDesign& design = pump.design();
     d.shapes.push_back({pairs(design.suction.points), "#9ecae1", "#3182bd", 0.5, 1.0, true, "suction"});
     d.shapes.push_back({pairs(design.delivery.points), "#fcae91", "#de2d26", 0.5, 1.0, true, "delivery"});
+    // The rotors as solid bodies: the outer one a ring from its outline to its outside radius
+    // (the faces' rim, else a little beyond its largest radius), the inner one with its bore.
+    auto circle_about = [](Vec2 centre, double radius) {
+      std::vector<Vec2> c;
+      for (int j = 0; j < 144; ++j) c.push_back(centre + radius * Vec2{std::cos(j * M_PI / 72), std::sin(j * M_PI / 72)});
+      return c;
+    };
+    double outer_max = 0;
+    for (Vec2 p : design.outer.points) outer_max = std::max(outer_max, norm(p));
+    const double rim = design.faces.rim_radius_mm > 0 ? design.faces.rim_radius_mm : 1.12 * outer_max;
+    plot::Shape outer{pairs(circle_about(s.outer_pose.origin, rim)), "#9a9a9a", "#000", 0.55, 1.0, true, ""};
+    outer.holes.push_back(pairs(transformed(design.outer.points, s.outer_pose)));
+    d.shapes.push_back(std::move(outer));
+    plot::Shape inner{pairs(transformed(design.inner.points, s.inner_pose)), "#6f6f6f", "#000", 0.55, 1.0, true, ""};
+    if (design.faces.bore_radius_mm > 0) inner.holes.push_back(pairs(circle_about(s.inner_pose.origin, design.faces.bore_radius_mm)));
+    d.shapes.push_back(std::move(inner));
     for (int k = 0; k < pump.chambers(); ++k)
       d.shapes.push_back({pairs(s.chamber_polygons[k]), plot::palette(k), "#222", 0.35, 0.6, true,
                           fmt::format("DC{}", k)});
-    d.shapes.push_back({pairs(transformed(design.outer.points, s.outer_pose)), "none", "#000", 0, 1.2, true, ""});
-    d.shapes.push_back({pairs(transformed(design.inner.points, s.inner_pose)), "#bbbbbb", "#000", 0.5, 1.2, true, ""});
-    for (const Seal& seal : s.seals)
-      d.shapes.push_back({pairs({seal.outer_point, seal.inner_point, seal.outer_point + Vec2{0.3, 0.3}}),
-                          "#000", "#000", 1.0, 2.0, false, ""});
+    for (const Seal& seal : s.seals) {
+      const Vec2 m = 0.5 * (seal.outer_point + seal.inner_point);
+      d.markers.push_back({m.x, m.y, "#d62728", false, ""});
+    }
+    d.markers.push_back({s.inner_pose.origin.x, s.inner_pose.origin.y, "#000", true, ""});
+    d.markers.push_back({s.outer_pose.origin.x, s.outer_pose.origin.y, "#000", true, ""});
     drawings.push_back(std::move(d));
   }
   write_file_atomically(path, plot::render_svg(drawings, 2, 480));

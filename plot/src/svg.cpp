@@ -57,13 +57,42 @@ std::string tick_label(double v, double step) {
   return fmt::format("{:.{}f}", v, decimals);
 }
 
+// Does the segment (x0,y0)-(x1,y1) meet the rectangle [l,r] x [t,b]? (Liang-Barsky clipping.)
+bool segment_meets_box(double x0, double y0, double x1, double y1, double l, double r, double t, double b) {
+  double lo = 0, hi = 1;
+  const double dx = x1 - x0, dy = y1 - y0;
+  const double p[4] = {-dx, dx, -dy, dy}, q[4] = {x0 - l, r - x0, y0 - t, b - y0};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0) {
+      if (q[i] < 0) return false;
+      continue;
+    }
+    const double u = q[i] / p[i];
+    if (p[i] < 0) lo = std::max(lo, u);
+    else hi = std::min(hi, u);
+    if (lo > hi) return false;
+  }
+  return true;
+}
+
 void render_chart(std::string& svg, const LineChart& chart, double ox, double oy, double w, double h) {
-  const double left = ox + 70, right = ox + w - 20, top = oy + 30, bottom = oy + h - 50;
+  // The legend's size first: where it goes decides the plot's width.
+  std::size_t labelled = 0, longest = 0;
+  for (const Series& s : chart.series) {
+    labelled += !s.label.empty();
+    if (!s.label.empty()) longest = std::max(longest, s.label.size());
+  }
+  const bool legend = labelled > 1;
+  const double legend_w = 6.6 * static_cast<double>(longest) + 34, legend_h = 15.0 * static_cast<double>(labelled) + 8;
+  double left = ox + 70, right = ox + w - 20;
+  const double top = oy + 30, bottom = oy + h - 50;
   Range xr, yr;
   for (const Series& s : chart.series) {
     for (double v : s.x) xr.add(v);
     for (double v : s.y) yr.add(v);
+    if (s.stems) yr.add(0);
   }
+  if (chart.y_from_zero) yr.add(0);
   xr.settle(), yr.settle();
   const double ystep = nice_step(yr.hi - yr.lo, 6);
   yr.lo = std::floor(yr.lo / ystep) * ystep, yr.hi = std::ceil(yr.hi / ystep) * ystep;
@@ -71,8 +100,54 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
   auto px = [&](double x) { return left + (x - xr.lo) / (xr.hi - xr.lo) * (right - left); };
   auto py = [&](double y) { return bottom - (y - yr.lo) / (yr.hi - yr.lo) * (bottom - top); };
 
+  // Legend corner: the first that no line, marker, stem or note touches.
+  double legend_x = 0, legend_y = 0;
+  if (legend) {
+    auto covers_data = [&](double l, double t) {
+      const double r = l + legend_w, b = t + legend_h;
+      for (const Series& s : chart.series) {
+        const std::size_t n = std::min(s.x.size(), s.y.size());
+        for (std::size_t j = 0; j < n; ++j) {
+          if (!std::isfinite(s.x[j]) || !std::isfinite(s.y[j])) continue;
+          const double x = px(s.x[j]), y = py(s.y[j]);
+          if (s.stems && segment_meets_box(x, py(0), x, y, l, r, t, b)) return true;
+          if ((s.markers || s.stems || n == 1) && x >= l - 3 && x <= r + 3 && y >= t - 3 && y <= b + 3) return true;
+          if (!s.markers && j + 1 < n && std::isfinite(s.x[j + 1]) && std::isfinite(s.y[j + 1]) &&
+              segment_meets_box(x, y, px(s.x[j + 1]), py(s.y[j + 1]), l, r, t, b))
+            return true;
+          if (s.filled && y < b && x >= l && x <= r) return true;  // the fill below the outline
+        }
+      }
+      for (const Note& n : chart.notes)
+        if (px(n.x) >= l - 20 && px(n.x) <= r + 20 && py(n.y) >= t - 8 && py(n.y) <= b + 8) return true;
+      return false;
+    };
+    const double inset = 6;
+    const std::pair<double, double> corners[4] = {{right - legend_w - inset, top + inset},
+                                                  {left + inset, top + inset},
+                                                  {right - legend_w - inset, bottom - legend_h - inset},
+                                                  {left + inset, bottom - legend_h - inset}};
+    bool placed = false;
+    for (auto [l, t] : corners)
+      if (!placed && !covers_data(l, t)) legend_x = l, legend_y = t, placed = true;
+    if (!placed) {  // outside, to the right: the plot narrows
+      right = ox + w - 20 - legend_w - 8;
+      legend_x = right + 8, legend_y = top;
+    }
+  }
+
   svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" stroke="#999"/>)"
                      "\n", left, top, right - left, bottom - top);
+  for (const Band& band : chart.bands) {
+    const double x0 = std::clamp(px(std::min(band.x0, band.x1)), left, right);
+    const double x1 = std::clamp(px(std::max(band.x0, band.x1)), left, right);
+    if (x1 <= x0) continue;
+    svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}" fill-opacity="0.12"/>)" "\n",
+                       x0, top, x1 - x0, bottom - top, band.colour);
+    if (!band.label.empty())
+      svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="10" fill="{}">{}</text>)" "\n",
+                         0.5 * (x0 + x1), top - 3, band.colour, escape(band.label));
+  }
   for (double t = std::ceil(xr.lo / xstep) * xstep; t <= xr.hi + 1e-9 * xstep; t += xstep) {
     svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#e5e5e5"/>)"
                        R"(<text x="{0:.1f}" y="{3:.1f}" text-anchor="middle">{4}</text>)" "\n",
@@ -84,7 +159,7 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
                        left, py(t), right, left - 5, py(t) + 4, tick_label(t, ystep));
   }
   svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold">{}</text>)" "\n",
-                     (left + right) / 2, oy + 18, escape(chart.title));
+                     (ox + 70 + ox + w - 20) / 2, oy + 14, escape(chart.title));
   svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{}</text>)" "\n",
                      (left + right) / 2, bottom + 36, escape(chart.x_label));
   svg += fmt::format(R"~(<text transform="translate({:.1f},{:.1f}) rotate(-90)" text-anchor="middle">{}</text>)~" "\n",
@@ -92,6 +167,14 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const Series& s = chart.series[i];
     const std::string colour = s.colour.empty() ? colours[i % std::size(colours)] : s.colour;
+    if (s.stems) {
+      for (std::size_t j = 0; j < std::min(s.x.size(), s.y.size()); ++j)
+        if (std::isfinite(s.x[j]) && std::isfinite(s.y[j]))
+          svg += fmt::format(R"(<line x1="{0:.2f}" y1="{1:.2f}" x2="{0:.2f}" y2="{2:.2f}" stroke="{3}" stroke-width="1.5"/>)"
+                             R"(<circle cx="{0:.2f}" cy="{2:.2f}" r="2.5" fill="{3}"/>)" "\n",
+                             px(s.x[j]), py(std::clamp(0.0, yr.lo, yr.hi)), py(s.y[j]), colour);
+      continue;
+    }
     std::string path;
     bool pen_down = false;
     for (std::size_t j = 0; j < std::min(s.x.size(), s.y.size()); ++j) {
@@ -121,25 +204,21 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
       svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="11" fill="{}" stroke="white" )"
                          R"(stroke-width="3" paint-order="stroke">{}</text>)" "\n",
                          px(n.x), py(n.y) + 4, n.colour, escape(n.text));
-  // Legend on a translucent white box, so that it stays readable over the curves.
-  std::size_t labelled = 0;
-  for (const Series& s : chart.series) labelled += !s.label.empty();
-  if (labelled > 1) {
-    std::size_t longest = 0;
-    for (const Series& s : chart.series) longest = std::max(longest, s.label.size());
-    const double width = std::max(160.0, 6.6 * static_cast<double>(longest) + 34), height = 15.0 * static_cast<double>(labelled) + 8;
+  if (legend) {
     svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" fill-opacity="0.85" stroke="#ccc"/>)" "\n",
-                       right - width - 6, top + 4, width, height);
+                       legend_x, legend_y, legend_w, legend_h);
     std::size_t row = 0;
     for (std::size_t i = 0; i < chart.series.size(); ++i) {
       const Series& s = chart.series[i];
       if (s.label.empty()) continue;
       const std::string colour = s.colour.empty() ? colours[i % std::size(colours)] : s.colour;
-      const double ly = top + 18 + 15 * static_cast<double>(row++);
-      svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="2"{}/>)"
-                         R"(<text x="{:.1f}" y="{:.1f}">{}</text>)" "\n",
-                         right - width, ly - 4, right - width + 20, ly - 4, colour,
-                         s.dashed ? R"( stroke-dasharray="5,3")" : "", right - width + 25, ly, escape(s.label));
+      const double ly = legend_y + 14 + 15 * static_cast<double>(row++);
+      if (s.markers || s.stems)
+        svg += fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="3" fill="{}"/>)", legend_x + 16, ly - 4, colour);
+      else
+        svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="2"{}/>)",
+                           legend_x + 6, ly - 4, legend_x + 26, ly - 4, colour, s.dashed ? R"( stroke-dasharray="5,3")" : "");
+      svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}">{}</text>)" "\n", legend_x + 31, ly, escape(s.label));
     }
   }
 }
@@ -236,15 +315,45 @@ std::string render_svg(const std::vector<Drawing>& drawings, int columns, int ce
         pts += fmt::format("{:.2f},{:.2f} ", px(x), py(y));
         sx += x, sy += y;
       }
-      svg += fmt::format(R"(<{} points="{}" fill="{}" fill-opacity="{}" stroke="{}" stroke-width="{}"/>)" "\n",
-                         s.closed ? "polygon" : "polyline", pts, s.closed ? s.fill : "none",
-                         s.fill_opacity, s.stroke, s.stroke_width_px);
+      if (!s.holes.empty() && s.closed) {  // a ring: one path, the holes cut out by the even-odd rule
+        std::string d_attr = "M" + pts + "Z";
+        for (const auto& hole : s.holes) {
+          std::string h;
+          for (auto [x, y] : hole) h += fmt::format("{:.2f},{:.2f} ", px(x), py(y));
+          if (!h.empty()) d_attr += " M" + h + "Z";
+        }
+        svg += fmt::format(R"(<path d="{}" fill-rule="evenodd" fill="{}" fill-opacity="{}" stroke="{}" stroke-width="{}"/>)" "\n",
+                           d_attr, s.fill, s.fill_opacity, s.stroke, s.stroke_width_px);
+      } else {
+        svg += fmt::format(R"(<{} points="{}" fill="{}" fill-opacity="{}" stroke="{}" stroke-width="{}"/>)" "\n",
+                           s.closed ? "polygon" : "polyline", pts, s.closed ? s.fill : "none",
+                           s.fill_opacity, s.stroke, s.stroke_width_px);
+      }
       if (!s.label.empty() && !s.points.empty()) {
         const double n = static_cast<double>(s.points.size());
         svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="10">{}</text>)" "\n",
                            px(sx / n), py(sy / n) + 3, escape(s.label));
       }
     }
+    for (const Marker& m : d.markers) {
+      const double x = px(m.x), y = py(m.y);
+      if (m.cross)
+        svg += fmt::format(R"(<path d="M{:.1f},{:.1f}h10M{:.1f},{:.1f}v10" stroke="{}" stroke-width="1.2"/>)" "\n", x - 5, y,
+                           x, y - 5, m.colour);
+      else
+        svg += fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="3" fill="{}" stroke="white" stroke-width="0.8"/>)" "\n", x, y,
+                           m.colour);
+      if (!m.label.empty())
+        svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="10" fill="{}" stroke="white" stroke-width="3" )"
+                           R"(paint-order="stroke">{}</text>)" "\n",
+                           x + 6, y - 5, m.colour, escape(m.label));
+    }
+    // Scale bar: a round length of about a fifth of the drawing, bottom left.
+    const double bar = nice_step(span, 5);
+    const double bx = ox + 14, by = oy + cell_size - 12;
+    svg += fmt::format(R"(<path d="M{0:.1f},{1:.1f}v-5M{0:.1f},{1:.1f}H{2:.1f}v-5" stroke="#000" stroke-width="1.5" fill="none"/>)"
+                       R"(<text x="{3:.1f}" y="{4:.1f}" text-anchor="middle" font-size="11">{5} {6}</text>)" "\n",
+                       bx, by, bx + bar * scale, bx + bar * scale / 2, by - 4, tick_label(bar, bar), escape(d.unit));
   }
   return svg + "</svg>\n";
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "gerosim/core/atomic_file.hpp"
@@ -129,45 +130,96 @@ void write_time_series_csv(const std::filesystem::path& path, const Result& r) {
   });
 }
 
-void write_result_plots(const std::filesystem::path& folder, const Result& r, const FluidProperties& fluid) {
+namespace {
+
+// The last cycle's shaft angles from 0 over one period: the cycle starts at a multiple of the
+// period, so these are the table's angles and line up with the port-timing chart.
+std::vector<double> cycle_angles(const Result& r, double period_deg) {
+  std::vector<double> angle;
+  if (r.last_cycle.empty()) return angle;
+  const double start = period_deg * std::floor(r.last_cycle.front().shaft_angle_deg / period_deg + 1e-9);
+  for (const Sample& s : r.last_cycle) angle.push_back(s.shaft_angle_deg - start);
+  return angle;
+}
+
+// When DC 0 is open to the suction and to the delivery port over the cycle: shaded bands.
+std::vector<plot::Band> port_bands(const GeometryModel& g, const std::vector<double>& angle) {
+  std::vector<plot::Band> bands;
+  const char* names[2] = {"DC 0 on suction", "DC 0 on delivery"};
+  const char* colours[2] = {"#1f77b4", "#d62728"};
+  for (int port = 0; port < 2; ++port) {
+    std::optional<double> from;
+    for (std::size_t i = 0; i <= angle.size(); ++i) {
+      const bool open = i < angle.size() && g.at(0, angle[i]).area_m2[port] > 0;
+      if (open && !from) from = angle[i];
+      if (!open && from) {
+        bands.push_back({*from, angle[i - 1], colours[port], names[port]});
+        from.reset();
+      }
+    }
+  }
+  return bands;
+}
+
+}  // namespace
+
+void write_result_plots(const std::filesystem::path& folder, const Result& r, const GeometryModel& g,
+                        const FluidProperties& fluid, const Result* fixed, const PlotOptions& options) {
   using plot::LineChart, plot::Series;
-  std::vector<double> angle, pd, qd, hz, amp;
+  const std::vector<double> angle = cycle_angles(r, g.period_deg());
+  const std::vector<plot::Band> bands = port_bands(g, angle);
+  std::vector<double> pd, qd, hz, amp;
   for (const Sample& s : r.last_cycle) {
-    angle.push_back(s.shaft_angle_deg);
     pd.push_back(gauge_bar(s.delivery_port_pressure_Pa));
     qd.push_back(s.delivery_flow_m3_s * to_lpm);
   }
-  for (auto [f, a] : r.spectrum) hz.push_back(f), amp.push_back(a);
+  for (auto [f, a] : r.spectrum)
+    if (f > 0) hz.push_back(f), amp.push_back(a);
   const std::string tag = fmt::format("{:.0f} rpm, {:.2f} bar", r.point.speed_rpm, r.delivery_pressure_mean_bar);
+  const std::string angle_label = "shaft angle [deg] (DC 0 at the table's angle)";
   std::vector<LineChart> charts;
-  charts.push_back({"delivery port pressure (" + tag + ")", "shaft angle [deg]", "pressure [bar gauge]", {{"p_delivery", angle, pd}}});
-  charts.push_back({"delivery flow (" + tag + ")", "shaft angle [deg]", "flow [L/min]",
-                    {{"delivered", angle, qd}, {"theoretical mean", {angle.front(), angle.back()},
-                                               {r.theoretical_flow_lpm, r.theoretical_flow_lpm}, "#777", true}}});
-  charts.push_back({fmt::format("spectrum of the {} (fundamental {:.1f} Hz)",
-                                r.point.load_orifice_area_m2 ? "delivery pressure" : "delivery flow", r.ripple_frequency_hz),
-                    "frequency [Hz]", r.point.load_orifice_area_m2 ? "amplitude [bar]" : "amplitude [L/min]", {{"amplitude", hz, amp}}});
+  // A fixed delivery pressure is a flat line: only a load (orifice or line) makes a pressure ripple.
+  const bool pressure_moves = r.point.load_orifice_area_m2 || r.line;
+  if (pressure_moves) {
+    LineChart p{"delivery port pressure (" + tag + ")", angle_label, "pressure [bar gauge]", {{"p_delivery", angle, pd}}};
+    p.bands = bands;
+    charts.push_back(p);
+  }
+  LineChart q{fmt::format("delivery flow, {:.3f} L/min peak-to-peak ({})", r.flow_ripple_pp_lpm, tag), angle_label, "flow [L/min]",
+              {{"delivered", angle, qd}, {"theoretical mean", {angle.front(), angle.back()},
+                                         {r.theoretical_flow_lpm, r.theoretical_flow_lpm}, "#777", true}}};
+  q.bands = bands;
+  charts.push_back(q);
+  Series stems{"amplitude", hz, amp};
+  stems.stems = true;
+  charts.push_back({fmt::format("spectrum of the {} (strongest line {:.1f} Hz)", pressure_moves ? "delivery pressure" : "delivery flow",
+                                r.ripple_frequency_hz),
+                    "frequency [Hz]", pressure_moves ? "amplitude [bar]" : "amplitude [L/min]", {stems}});
   write_file_atomically(folder / "ripple.svg", plot::render_svg(charts, 1, 900, 340));
 
-  LineChart pv{"chamber pressure vs volume over one outer-rotor revolution (" + tag + ")", "chamber volume [mm3]",
-               "pressure [bar gauge]", {}};
+  // p-V: the chambers are alike (they differ in phase), so one by default, like the paper's figure 11.
   const std::size_t zo = r.last_cycle.empty() ? 0 : r.last_cycle[0].chamber_pressure_Pa.size();
-  for (std::size_t k = 0; k < zo; ++k) {
-    Series s{fmt::format("DC {}", k), {}, {}};
-    for (const Sample& x : r.last_cycle) s.x.push_back(x.chamber_volume_m3[k] * 1e9), s.y.push_back(gauge_bar(x.chamber_pressure_Pa[k]));
-    pv.series.push_back(std::move(s));
+  const std::size_t shown = options.all_chambers ? zo : std::min<std::size_t>(zo, 1);
+  LineChart pv{"chamber pressure vs volume over one outer-rotor revolution (" + tag + ")", "chamber volume [mm³]",
+               "pressure [bar gauge]", {}};
+  LineChart p_angle{"chamber pressure vs shaft angle (" + tag + ")", angle_label, "pressure [bar gauge]", {}};
+  for (std::size_t k = 0; k < shown; ++k) {
+    Series v{fmt::format("DC {}", k), {}, {}}, a{fmt::format("DC {}", k), angle, {}};
+    for (const Sample& x : r.last_cycle) {
+      v.x.push_back(x.chamber_volume_m3[k] * 1e9), v.y.push_back(gauge_bar(x.chamber_pressure_Pa[k]));
+      a.y.push_back(gauge_bar(x.chamber_pressure_Pa[k]));
+    }
+    pv.series.push_back(std::move(v));
+    p_angle.series.push_back(std::move(a));
   }
   const double psat = gauge_bar(fluid.saturation_pressure_Pa);
   double v_max = 0;
   for (const Sample& x : r.last_cycle)
     for (double v : x.chamber_volume_m3) v_max = std::max(v_max, v * 1e9);
   pv.series.push_back({"saturation pressure", {0, v_max}, {psat, psat}, "#999", true});
-  LineChart p_angle{"chamber pressures vs shaft angle (" + tag + ")", "shaft angle [deg]", "pressure [bar gauge]", {}};
-  for (std::size_t k = 0; k < zo; ++k) {
-    Series s{fmt::format("DC {}", k), angle, {}};
-    for (const Sample& x : r.last_cycle) s.y.push_back(gauge_bar(x.chamber_pressure_Pa[k]));
-    p_angle.series.push_back(std::move(s));
-  }
+  p_angle.series.push_back({"delivery port", angle, pd, "#777", true});
+  p_angle.series.push_back({"saturation pressure", {angle.front(), angle.back()}, {psat, psat}, "#999", true});
+  p_angle.bands = bands;
   write_file_atomically(folder / "pv_loop.svg", plot::render_svg(std::vector<LineChart>{pv, p_angle}, 1, 900, 420));
 
   if (r.forces) {
@@ -178,35 +230,50 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
       outer.y.push_back(std::hypot(x.outer_force_N[0], x.outer_force_N[1]));
       torque.y.push_back(x.hydraulic_torque_Nm);
     }
-    const std::vector<LineChart> loads = {
-        {"pressure force on the rotors (" + tag + ")", "shaft angle [deg]", "force [N]", {inner, outer}},
-        {fmt::format("hydraulic torque on the shaft, mean {:.3f} N m ({})", r.hydraulic_torque_mean_Nm, tag), "shaft angle [deg]",
-         "torque [N m]", {torque}}};
-    write_file_atomically(folder / "loads.svg", plot::render_svg(loads, 1, 900, 340));
+    LineChart forces{"pressure force on the rotors (" + tag + ")", angle_label, "force [N]", {inner, outer}};
+    forces.y_from_zero = true;
+    LineChart torques{fmt::format("shaft torque: hydraulic mean {:.3f} N m + friction {:.3f} N m ({})", r.hydraulic_torque_mean_Nm,
+                                  r.friction_torque_Nm, tag),
+                      angle_label, "torque [N m]",
+                      {torque,
+                       {"shaft torque (mean, with friction)", {angle.front(), angle.back()}, {r.shaft_torque_Nm, r.shaft_torque_Nm},
+                        "#777", true}}};
+    torques.y_from_zero = true;
+    write_file_atomically(folder / "loads.svg", plot::render_svg(std::vector<LineChart>{forces, torques}, 1, 900, 340));
   }
   if (r.bearing) {
-    Series orbit{"outer-rotor centre", {}, {}}, film{"minimum film", angle, {}};
+    // The orbit in its own window (it is a few um across in a bore of tens of um clearance);
+    // with micro-motion, the fixed rotor's quasi-static positions beside it.
+    const bool moving = fixed && fixed->bearing;
+    Series orbit{moving ? "micro-motion orbit" : "quasi-static position", {}, {}}, film{"minimum film", angle, {}};
     for (const Sample& x : r.last_cycle) {
       orbit.x.push_back(x.outer_centre_m[0] * 1e6), orbit.y.push_back(x.outer_centre_m[1] * 1e6);
       film.y.push_back(x.bearing.min_film_m * 1e6);
     }
-    const double c = r.max_eccentricity_ratio > 0 ? r.orbit_max_displacement_um / r.max_eccentricity_ratio : 0;
-    Series circle{"clearance circle", {}, {}, "#999", true};
-    for (int i = 0; i <= 72; ++i) circle.x.push_back(c * std::cos(i * 0.0872664626)), circle.y.push_back(c * std::sin(i * 0.0872664626));
-    const std::vector<LineChart> charts = {
-        {fmt::format("outer-rotor centre in the bore over one revolution ({})", tag), "x [um]", "y [um]", {orbit, circle}},
-        {fmt::format("journal-bearing minimum film thickness, min {:.2f} um", r.min_film_thickness_um), "shaft angle [deg]",
-         "film thickness [um]", {film}}};
-    write_file_atomically(folder / "orbit.svg", plot::render_svg(charts, 2, 560, 520));
+    LineChart centre{fmt::format("outer-rotor centre from the bore centre ({})", tag), "x [µm]", "y [µm]", {orbit}};
+    LineChart films{fmt::format("journal-bearing minimum film, min {:.2f} µm", r.min_film_thickness_um), angle_label,
+                    "film thickness [µm]", {film}};
+    if (moving) {
+      Series held{"fixed rotor (quasi-static)", {}, {}, "#777", true}, held_film{"fixed rotor (quasi-static)", cycle_angles(*fixed, g.period_deg()), {}, "#777", true};
+      for (const Sample& x : fixed->last_cycle) {
+        held.x.push_back(x.outer_centre_m[0] * 1e6), held.y.push_back(x.outer_centre_m[1] * 1e6);
+        held_film.y.push_back(x.bearing.min_film_m * 1e6);
+      }
+      centre.series.push_back(std::move(held));
+      films.series.front().label = "micro-motion";
+      films.series.push_back(std::move(held_film));
+    }
+    films.bands = bands;
+    write_file_atomically(folder / "orbit.svg", plot::render_svg(std::vector<LineChart>{centre, films}, 2, 560, 520));
   }
   if (r.line) {
     Series sensor{"sensor", angle, {}};
     for (const Sample& x : r.last_cycle) sensor.y.push_back(gauge_bar(x.sensor_pressure_Pa));
-    write_file_atomically(folder / "ripple_sensor.svg",
-                          plot::render_svg(std::vector<LineChart>{{fmt::format("pressure at the line's sensor, {:.2f} bar peak-to-peak ({})",
-                                                                               r.sensor_ripple_pp_bar, tag),
-                                                                   "shaft angle [deg]", "pressure [bar gauge]", {sensor}}},
-                                           1, 900, 380));
+    LineChart chart{fmt::format("pressure at the line's sensor, mean {:.2f} bar, {:.2f} bar peak-to-peak ({})", r.sensor_pressure_mean_bar,
+                                r.sensor_ripple_pp_bar, tag),
+                    angle_label, "pressure [bar gauge]", {sensor}};
+    chart.bands = bands;
+    write_file_atomically(folder / "ripple_sensor.svg", plot::render_svg(std::vector<LineChart>{chart}, 1, 900, 380));
   }
 }
 
@@ -220,7 +287,8 @@ void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<
       all.push_back({{"speed_rpm", r.point.speed_rpm}, {"status", "failed"}, {"error", r.failure.empty() ? "no line" : r.failure}});
       continue;
     }
-    plot::Series s{fmt::format("{:.0f} rpm", r.point.speed_rpm), {}, {}};
+    // The curves are drawn about their means (as in the paper's figure 10); the means are in the labels.
+    plot::Series s{fmt::format("{:.0f} rpm (mean {:.2f} bar)", r.point.speed_rpm, r.sensor_pressure_mean_bar), {}, {}};
     for (const Sample& x : r.last_cycle) {
       s.x.push_back(x.shaft_angle_deg - r.last_cycle.front().shaft_angle_deg);
       s.y.push_back(gauge_bar(x.sensor_pressure_Pa) - r.sensor_pressure_mean_bar);

@@ -97,7 +97,9 @@ double rank_correlation(const std::vector<double>& x, const std::vector<double>&
   return pearson(ranks(fx), ranks(fy));
 }
 
-std::vector<double> standardised_regression(const std::vector<std::vector<double>>& x, const std::vector<double>& y) {
+std::vector<double> standardised_regression(const std::vector<std::vector<double>>& x, const std::vector<double>& y,
+                                            double* r_squared) {
+  if (r_squared) *r_squared = nan;
   const std::size_t p = x.size();
   std::vector<double> src(p, nan);
   std::vector<std::size_t> rows;
@@ -128,6 +130,10 @@ std::vector<double> standardised_regression(const std::vector<std::vector<double
   const Eigen::VectorXd beta =
       a.leftCols(static_cast<Eigen::Index>(active.size())).colPivHouseholderQr().solve(ys);
   for (std::size_t k = 0; k < active.size(); ++k) src[active[k]] = beta[static_cast<Eigen::Index>(k)];
+  if (r_squared) {
+    const Eigen::VectorXd residual = ys - a.leftCols(static_cast<Eigen::Index>(active.size())) * beta;
+    *r_squared = 1 - residual.squaredNorm() / ys.squaredNorm();
+  }
   return src;
 }
 

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -48,8 +50,44 @@ std::vector<double> input_values(const std::vector<SampleOutcome>& outcomes, std
   return v;
 }
 
+// What a reader sees instead of a column key: "delivery_flow_lpm@1000rpm_10bar" is
+// "delivery flow [L/min] at 1000 rpm, 10 bar", "inner_profile_offset_mm" "inner profile offset [mm]".
+std::string display_name(const std::string& key) {
+  static const std::pair<const char*, const char*> units[] = {
+      {"_lpm", "L/min"}, {"_bar", "bar"}, {"_cm3", "cm³"}, {"_mm3", "mm³"}, {"_mm2", "mm²"}, {"_um", "µm"},
+      {"_mm", "mm"},     {"_Nm", "N m"},  {"_W", "W"},     {"_N", "N"},     {"_Hz", "Hz"},   {"_hz", "Hz"},
+      {"_deg", "deg"},   {"_C", "°C"},    {"_K", "K"},     {"_rpm", "rpm"}, {"_s", "s"}};
+  const std::size_t at = key.find('@');
+  std::string name = key.substr(0, at), unit;
+  for (auto [suffix, symbol] : units) {
+    const std::string tail = suffix;
+    if (name.size() > tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0) {
+      name.erase(name.size() - tail.size()), unit = symbol;
+      break;
+    }
+  }
+  std::replace(name.begin(), name.end(), '_', ' ');
+  std::string text = unit.empty() ? name : fmt::format("{} [{}]", name, unit);
+  if (at != std::string::npos) {  // the point: "1000rpm_10bar" or "1000rpm_orifice1.8mm2"
+    std::string point = key.substr(at + 1);
+    std::string pretty;
+    for (std::size_t i = 0; i < point.size(); ++i) {
+      const char ch = point[i];
+      if (ch == '_') pretty += ", ";
+      else if (std::isalpha(static_cast<unsigned char>(ch)) && i > 0 && std::isdigit(static_cast<unsigned char>(point[i - 1])))
+        pretty += std::string(" ") + ch;
+      else pretty += ch;
+    }
+    for (auto [from, to] : {std::pair{"mm2", "mm²"}, std::pair{"orifice", "orifice "}})
+      for (std::size_t k = pretty.find(from); k != std::string::npos; k = pretty.find(from, k + std::strlen(to)))
+        pretty.replace(k, std::strlen(from), to);
+    text += " at " + pretty;
+  }
+  return text;
+}
+
 plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& values) {
-  plot::LineChart chart{s.name, s.name, "samples", {}};
+  plot::LineChart chart{display_name(s.name), display_name(s.name), "samples", {}};
   std::vector<double> v;
   for (double x : values)
     if (std::isfinite(x)) v.push_back(x);
@@ -65,6 +103,10 @@ plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& 
     bars.x.insert(bars.x.end(), {x0, x0, x1, x1});
     bars.y.insert(bars.y.end(), {0.0, double(counts[static_cast<std::size_t>(b)]), double(counts[static_cast<std::size_t>(b)]), 0.0});
   }
+  // A bin's width of margin on both sides, so that the outer bars do not sit on the frame.
+  const double margin = (hi - lo) / bins;
+  bars.x.insert(bars.x.begin(), lo - margin), bars.y.insert(bars.y.begin(), 0.0);
+  bars.x.push_back(hi + margin), bars.y.push_back(0.0);
   chart.series.push_back(bars);
   const double top = *std::max_element(counts.begin(), counts.end());
   auto vertical = [&](const char* label, double x, const char* colour) {
@@ -95,6 +137,7 @@ StudySummary summarise(const Study& study, const std::vector<SampleOutcome>& out
   for (std::size_t j = 0; j < study.parameters.size(); ++j) x.push_back(input_values(outcomes, j));
   for (std::size_t c = 0; c < columns.size(); ++c) {
     const std::vector<double> y = output_values(outcomes, c);
+    summary.r_squared.push_back(std::nan(""));
     if (study.method == SamplingMethod::one_at_a_time) {
       for (std::size_t j = 0; j < study.parameters.size(); ++j) {
         Sensitivity s{study.parameters[j].name, columns[c]};
@@ -109,7 +152,7 @@ StudySummary summarise(const Study& study, const std::vector<SampleOutcome>& out
         summary.sensitivities.push_back(s);
       }
     } else {
-      const std::vector<double> src = standardised_regression(x, y);
+      const std::vector<double> src = standardised_regression(x, y, &summary.r_squared.back());
       for (std::size_t j = 0; j < study.parameters.size(); ++j) {
         Sensitivity s{study.parameters[j].name, columns[c]};
         s.rank_correlation = rank_correlation(x[j], y);
@@ -158,12 +201,14 @@ void write_study_outputs(const std::filesystem::path& folder, const Study& study
   write_file_atomically(folder / "results.json", json({{"study", study_json}, {"samples", rows}}).dump(1) + "\n");
 
   json stats = json::array(), sens = json::array();
-  for (const OutputStatistics& s : summary.outputs)
-    stats.push_back({{"output", s.name}, {"count", s.count}, {"mean", number(s.mean)}, {"sd", number(s.sd)},
+  for (std::size_t c = 0; c < summary.outputs.size(); ++c) {
+    const OutputStatistics& s = summary.outputs[c];
+    stats.push_back({{"output", s.name}, {"regression_r_squared", number(summary.r_squared[c])}, {"count", s.count}, {"mean", number(s.mean)}, {"sd", number(s.sd)},
                      {"min", number(s.min)}, {"max", number(s.max)}, {"p01", number(s.p01)}, {"p05", number(s.p05)},
                      {"p50", number(s.p50)}, {"p95", number(s.p95)}, {"p99", number(s.p99)},
                      {"lower_spec", number(s.lower)}, {"upper_spec", number(s.upper)},
                      {"out_of_spec_fraction", number(s.out_of_spec_fraction)}, {"cpk", number(s.cpk)}});
+  }
   for (const Sensitivity& s : summary.sensitivities) {
     json j = {{"parameter", s.parameter}, {"output", s.output}};
     if (study.method == SamplingMethod::one_at_a_time)
@@ -187,7 +232,8 @@ void write_study_outputs(const std::filesystem::path& folder, const Study& study
   for (std::size_t c = 0; c < columns.size(); ++c) {
     const std::vector<double> y = output_values(outcomes, c);
     histograms.push_back(histogram(summary.outputs[c], y));
-    plot::BarChart tornado{columns[c], study.method == SamplingMethod::one_at_a_time
+    const std::string fit = std::isfinite(summary.r_squared[c]) ? fmt::format(" (linear model R² = {:.3f})", summary.r_squared[c]) : "";
+    plot::BarChart tornado{display_name(columns[c]) + fit, study.method == SamplingMethod::one_at_a_time
                                            ? "output at high minus output at low limit"
                                            : "standardised regression coefficient [-]", {}, {}};
     std::vector<std::pair<double, std::size_t>> order;
@@ -199,7 +245,7 @@ void write_study_outputs(const std::filesystem::path& folder, const Study& study
     std::stable_sort(order.begin(), order.end(), [](auto a, auto b) { return a.first > b.first; });
     for (auto [magnitude, j] : order) {
       const Sensitivity& s = summary.sensitivities[c * p + j];
-      tornado.labels.push_back(s.parameter);
+      tornado.labels.push_back(display_name(s.parameter));
       tornado.values.push_back(study.method == SamplingMethod::one_at_a_time ? s.swing : s.src);
     }
     tornados.push_back(tornado);
@@ -207,8 +253,8 @@ void write_study_outputs(const std::filesystem::path& folder, const Study& study
       const std::size_t j = order.front().second;
       plot::Series dots{"", input_values(outcomes, j), y, plot::palette(0)};
       dots.markers = true;
-      scatters.push_back({fmt::format("{} against {}", columns[c], study.parameters[j].name), study.parameters[j].name,
-                          columns[c], {dots}});
+      scatters.push_back({fmt::format("{} against {}", display_name(columns[c]), display_name(study.parameters[j].name)),
+                          display_name(study.parameters[j].name), display_name(columns[c]), {dots}});
     }
   }
   const int grid = columns.size() > 1 ? 2 : 1;

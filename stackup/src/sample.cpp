@@ -139,7 +139,7 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
     table::Table table = geometry::build_table(pump, {study.angle_steps, 1, {}});
     if (!table_path.empty()) table::write_table(table_path, table);
     geometry.emplace(table);
-    if (wants("displacement_cm3")) column("displacement_cm3") = geometry->displacement_m3_per_rev() * 1e6;
+    if (wants("displacement_cm3_per_rev")) column("displacement_cm3_per_rev") = geometry->displacement_m3_per_rev() * 1e6;
     // Tip gaps h_t over the revolution: the smallest is the contact (or the closest approach
     // without contact rotation), the largest the play that the leakage goes through.
     const std::vector<double>& h = table.column("gap_height").data;
@@ -173,7 +173,7 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
           {"shaft_torque_Nm", r.forces ? r.shaft_torque_Nm : std::nan("")},
           {"hydromechanical_efficiency", r.forces ? r.hydromechanical_efficiency : std::nan("")},
           {"total_efficiency", r.forces ? r.total_efficiency : std::nan("")},
-          {"delivery_pressure_mean_bar", r.delivery_pressure_mean_bar},
+          {"delivery_pressure_bar", r.delivery_pressure_mean_bar},
           {"hydraulic_torque_Nm", r.forces ? r.hydraulic_torque_mean_Nm : std::nan("")},
           {"shaft_bearing_load_max_N", r.forces ? r.shaft_bearing_load_max_N : std::nan("")},
           {"min_film_thickness_um", r.bearing ? r.min_film_thickness_um : std::nan("")},

@@ -37,12 +37,12 @@ const std::vector<std::string> generator_fields = {"eccentricity_mm", "arc_radiu
                                                    "root_radius_mm", "width_mm", "tip_clearance_mm"};
 
 // Outputs that describe the geometry alone (one value per sample, not per operating point).
-const std::vector<std::string> geometric_outputs = {"displacement_cm3", "min_tip_gap_um", "max_tip_gap_um"};
+const std::vector<std::string> geometric_outputs = {"displacement_cm3_per_rev", "min_tip_gap_um", "max_tip_gap_um"};
 const std::vector<std::string> point_outputs = {
     "delivery_flow_lpm",  "theoretical_flow_lpm", "leakage_flow_lpm",        "lateral_leakage_lpm",
     "volumetric_efficiency", "ripple_pp_bar",     "flow_ripple_pp_lpm",       "min_chamber_pressure_bar",
     "max_gas_fraction", "cavitating_share", "shaft_torque_Nm", "hydromechanical_efficiency", "total_efficiency",
-    "delivery_pressure_mean_bar", "hydraulic_torque_Nm", "shaft_bearing_load_max_N",
+    "delivery_pressure_bar", "hydraulic_torque_Nm", "shaft_bearing_load_max_N",
     "min_film_thickness_um"};
 
 double generator_value(const geometry::GerotorParameters& g, const std::string& field) {
@@ -288,6 +288,11 @@ Study load_study(const fs::path& path) {
     o.allow({"name", "lower", "upper"});
     OutputSpec spec;
     spec.name = o.text("name", std::nullopt);
+    // Names before 0.2, when they differed from the summaries' keys: read for one more version.
+    static const std::pair<const char*, const char*> renamed[] = {{"displacement_cm3", "displacement_cm3_per_rev"},
+                                                                  {"delivery_pressure_mean_bar", "delivery_pressure_bar"}};
+    for (auto [old_name, new_name] : renamed)
+      if (spec.name == old_name) spec.name = new_name;
     if (std::count(geometric_outputs.begin(), geometric_outputs.end(), spec.name)) spec.per_point = false;
     else if (!std::count(point_outputs.begin(), point_outputs.end(), spec.name))
       o.fail(o.table().get("name"), fmt::format("output '{}' is not known: expected one of {}", spec.name, join(known_output_names())));

@@ -65,7 +65,7 @@ TEST(GerosimGeom, BuildExportAndAuditTheExamplePump) {
   EXPECT_LT(j.at("chambers")[0].at("volume_min_mm3").get<double>(), j.at("chambers")[0].at("volume_max_mm3").get<double>());
   EXPECT_GT(j.at("port_area_max_mm2").at("suction").get<double>(), 10.0);
   EXPECT_GT(j.at("port_area_max_mm2").at("delivery").get<double>(), 10.0);
-  EXPECT_NEAR(j.at("gap_height_min_mm").get<double>(), 0.03, 0.002);
+  EXPECT_NEAR(j.at("min_tip_gap_um").get<double>(), 30, 2);
   EXPECT_TRUE(j.contains("timing_faults"));
   EXPECT_EQ(j.at("seals_at_0_deg").size(), 8u);
 }

@@ -56,7 +56,7 @@ name = "lateral_gap_um"
 distribution = "uniform"
 tolerance = 5.0
 [[outputs]]
-name = "displacement_cm3"
+name = "displacement_cm3_per_rev"
 [[outputs]]
 name = "delivery_flow_lpm"
 [[outputs]]
@@ -98,7 +98,7 @@ TEST(GerosimStackup, WritesDatabaseTablesAndPlotsWithUnitsInTheColumns) {
   double best = 0;
   std::string strongest;
   for (const auto& s : summary["sensitivities"])
-    if (s["output"] == "displacement_cm3" && std::abs(s["src"].get<double>()) > best)
+    if (s["output"] == "displacement_cm3_per_rev" && std::abs(s["src"].get<double>()) > best)
       best = std::abs(s["src"].get<double>()), strongest = s["parameter"];
   EXPECT_EQ(strongest, "eccentricity_mm");
 }

@@ -131,7 +131,7 @@ name = "lateral_gap_um"
 distribution = "uniform"
 tolerance = 5.0
 [[outputs]]
-name = "displacement_cm3"
+name = "displacement_cm3_per_rev"
 )");
   const Study study = load_study(path);
   EXPECT_EQ(study.samples, 50);
@@ -162,7 +162,7 @@ TEST(Study, ErrorsNameTheFileLineAndWhatIsExpected) {
     return std::string("no error");
   };
   const std::string sampling = "[sampling]\nmethod = \"monte_carlo\"\nsamples = 4\n";
-  const std::string output = "[[outputs]]\nname = \"displacement_cm3\"\n";
+  const std::string output = "[[outputs]]\nname = \"displacement_cm3_per_rev\"\n";
   std::string m = message(sampling + "[[parameters]]\nname = \"eccentricty_mm\"\ntolerance = 0.01\n" + output);
   EXPECT_NE(m.find("study.toml:7:"), std::string::npos) << m;
   EXPECT_NE(m.find("'eccentricty_mm' is not known"), std::string::npos) << m;
@@ -176,11 +176,23 @@ TEST(Study, ErrorsNameTheFileLineAndWhatIsExpected) {
   EXPECT_NE(m.find("output 'flow' is not known"), std::string::npos) << m;
 }
 
+TEST(Study, OutputNamesBefore02AreReadAsTheSummariesKeys) {
+  const fs::path dir = temp_folder("renamed");
+  const Study study = load_study(write_study(dir, "[sampling]\nmethod = \"monte_carlo\"\nsamples = 3\n"
+                                                  "[[parameters]]\nname = \"eccentricity_mm\"\ntolerance = 0.01\n"
+                                                  "[[outputs]]\nname = \"displacement_cm3\"\n"
+                                                  "[[outputs]]\nname = \"delivery_pressure_mean_bar\"\n"));
+  const std::vector<std::string> columns = study.output_columns();
+  ASSERT_EQ(columns.size(), 2u);
+  EXPECT_EQ(columns[0], "displacement_cm3_per_rev");
+  EXPECT_EQ(columns[1].substr(0, columns[1].find('@')), "delivery_pressure_bar");
+}
+
 TEST(ResultStore, ResumesOnlyTheSameStudyAndKeepsEverySampleExactly) {
   const fs::path dir = temp_folder("store");
   const fs::path path = write_study(dir, "[sampling]\nmethod = \"monte_carlo\"\nsamples = 3\n"
                                          "[[parameters]]\nname = \"eccentricity_mm\"\ntolerance = 0.01\n"
-                                         "[[outputs]]\nname = \"displacement_cm3\"\n");
+                                         "[[outputs]]\nname = \"displacement_cm3_per_rev\"\n");
   const Study study = load_study(path);
   SampleOutcome o;
   o.index = 1, o.inputs = {2.0 + 1.0 / 3.0}, o.outputs = {std::nan("")}, o.status = SampleStatus::invalid_geometry;
@@ -225,7 +237,7 @@ tolerance = 0.04
 [[outputs]]
 name = "delivery_flow_lpm"
 [[outputs]]
-name = "displacement_cm3"
+name = "displacement_cm3_per_rev"
 )", "lateral = false\n");
   const Study study = load_study(path);
   ASSERT_EQ(study.samples, 5);
@@ -285,7 +297,7 @@ tolerance = 1.0
 [[outputs]]
 name = "min_tip_gap_um"
 [[outputs]]
-name = "displacement_cm3"
+name = "displacement_cm3_per_rev"
 )", gerosim::test::meshes_dir);
   const Study study = load_study(dir / "study.toml");
   ASSERT_EQ(study.samples, 5);
@@ -295,7 +307,7 @@ name = "displacement_cm3"
     o.push_back(evaluate_sample(study, i, sampler.values(i)));
     ASSERT_EQ(o.back().status, SampleStatus::ok) << i << ": " << o.back().reason;
   }
-  // Sample 1/2: clearance 20/40 um; 3/4: width 9/11 mm. Outputs: [min_tip_gap_um, displacement_cm3].
+  // Sample 1/2: clearance 20/40 um; 3/4: width 9/11 mm. Outputs: [min_tip_gap_um, displacement_cm3_per_rev].
   EXPECT_NEAR(o[0].outputs[0], 30.0, 1.0);
   EXPECT_NEAR(o[1].outputs[0], 20.0, 1.0);
   EXPECT_NEAR(o[2].outputs[0], 40.0, 1.0);

@@ -14,6 +14,13 @@ struct Series {
   bool dashed = false;
   bool filled = false;        ///< fill down to y = 0 (histograms as step outlines)
   bool markers = false;       ///< dots at the points instead of a line (scatter plots)
+  bool stems = false;         ///< a vertical line from 0 to each point with a dot (spectra)
+};
+
+/// A shaded interval of x behind the data (port-timing bands on angle axes), labelled at its top.
+struct Band {
+  double x0 = 0, x1 = 0;
+  std::string colour = "#1f77b4", label;
 };
 
 /// A text label at a data point (iso-line values of contour plots), on a white halo.
@@ -22,10 +29,14 @@ struct Note {
   std::string text, colour = "#333";
 };
 
+/// The legend goes into the first inside corner (top right, top left, bottom right, bottom
+/// left) where it covers no data, else outside to the right of the plot.
 struct LineChart {
   std::string title, x_label, y_label;  ///< labels should carry units, e.g. "angle [deg]"
   std::vector<Series> series;
   std::vector<Note> notes;
+  std::vector<Band> bands;
+  bool y_from_zero = false;  ///< the y axis includes 0
 };
 
 /// Iso-lines of z over a rectangular grid (marching squares; z[i * ys.size() + j] at (xs[i],
@@ -44,11 +55,23 @@ struct Shape {
   double fill_opacity = 0.6, stroke_width_px = 1.0;
   bool closed = true;
   std::string label;  ///< drawn at the centroid when not empty
+  std::vector<std::vector<std::pair<double, double>>> holes;  ///< cut out of a closed fill (a ring)
 };
 
+/// A point drawn at a fixed size whatever the scale: a dot (seals) or a cross (rotor centres).
+struct Marker {
+  double x = 0, y = 0;
+  std::string colour = "#000";
+  bool cross = false;
+  std::string label;  ///< beside it, when not empty
+};
+
+/// Equal-aspect drawing in the units of its points (mm), with a scale bar.
 struct Drawing {
   std::string title;
   std::vector<Shape> shapes;
+  std::vector<Marker> markers;
+  std::string unit = "mm";  ///< of the scale bar
 };
 
 /// Horizontal bars from zero, one per label, top to bottom (tornado charts of sensitivities).

@@ -31,7 +31,14 @@ void write_time_series_csv(const std::filesystem::path& path, const Result& resu
 /// with a line, in ripple_sensor.svg), pv_loop.svg (each chamber's pressure against its volume, the paper's figure
 /// 11), loads.svg (forces on both rotors and the shaft torque vs angle) and, with a bearing,
 /// orbit.svg (the outer-rotor centre in its clearance circle, the film thickness vs angle).
-void write_result_plots(const std::filesystem::path& folder, const Result& result, const FluidProperties& fluid);
+/// Angle axes run from 0 over one period (the table's angles, so that they line up with the
+/// port-timing chart) with DC 0's port openings shaded; with micro-motion, `fixed` (the same
+/// point with the rotor held) is drawn beside the orbit.
+struct PlotOptions {
+  bool all_chambers = false;  ///< p-V and p-angle of every DC (default: DC 0, the others differ in phase only)
+};
+void write_result_plots(const std::filesystem::path& folder, const Result& result, const GeometryModel& geometry,
+                        const FluidProperties& fluid, const Result* fixed = nullptr, const PlotOptions& options = {});
 
 /// Sweep outputs: a CSV row and a JSON object per point, and the P-Q curves per speed (paper
 /// figure 9) with the volumetric efficiency.

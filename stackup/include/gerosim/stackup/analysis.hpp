@@ -26,7 +26,9 @@ double rank_correlation(const std::vector<double>& x, const std::vector<double>&
 /// Standardised regression coefficients of y on the columns of x (x[j] is parameter j over the
 /// samples): the least-squares slopes of the standardised variables. NaN for a parameter
 /// without spread; all NaN if there are too few samples (<= parameters + 1).
+/// `r_squared`, if given, receives the linear model's coefficient of determination (NaN when
+/// there is no fit): how much of the output's spread the coefficients explain.
 std::vector<double> standardised_regression(const std::vector<std::vector<double>>& x,
-                                            const std::vector<double>& y);
+                                            const std::vector<double>& y, double* r_squared = nullptr);
 
 }  // namespace gerosim::stackup

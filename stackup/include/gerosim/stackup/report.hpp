@@ -25,6 +25,7 @@ struct Sensitivity {
 struct StudySummary {
   int samples = 0, ok = 0, invalid_geometry = 0, failed = 0;
   std::vector<OutputStatistics> outputs;  ///< Study::output_columns() order
+  std::vector<double> r_squared;           ///< per output: the linear model's R² (NaN for one-at-a-time)
   std::vector<Sensitivity> sensitivities; ///< per output, per parameter
 };
 

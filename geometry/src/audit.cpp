@@ -243,15 +243,15 @@ std::string audit_json(const Audit& a, const Pump* pump, const std::vector<std::
 std::string audit_text(const Audit& a, const std::vector<std::string>& found_placements) {
   std::string s;
   for (const auto& line : found_placements) s += fmt::format("found (pin it in the case file): {}\n", line);
-  s += fmt::format("displacement            {:.4f} cm3/rev\n", a.displacement_cm3_per_rev);
+  s += fmt::format("displacement            {:.4f} cm³/rev\n", a.displacement_cm3_per_rev);
   s += fmt::format("kinematic irregularity  {:.4f} (q_max - q_min) / q_mean\n", a.kinematic_flow_irregularity);
-  s += fmt::format("max port area           suction {:.3f} mm2, delivery {:.3f} mm2\n", a.port_area_max_mm2[0],
+  s += fmt::format("max port area           suction {:.3f} mm², delivery {:.3f} mm²\n", a.port_area_max_mm2[0],
                    a.port_area_max_mm2[1]);
   s += fmt::format("tip gap h_t             {:.2f} .. {:.2f} µm\n", a.gap_height_min_mm * 1e3, a.gap_height_max_mm * 1e3);
   s += fmt::format("volume continuity       {:.2e} (residual / swing)\n", a.volume_continuity_residual);
-  s += fmt::format("sum of DC volumes       varies by {:.3e} mm3 over the revolution\n", a.volume_sum_variation_mm3);
+  s += fmt::format("sum of DC volumes       varies by {:.3e} mm³ over the revolution\n", a.volume_sum_variation_mm3);
   for (const auto& c : a.chambers)
-    s += fmt::format("DC {}: V_min {:9.3f} mm3 at {:7.2f} deg, V_max {:9.3f} mm3 at {:7.2f} deg\n", c.dc,
+    s += fmt::format("DC {}: V_min {:9.3f} mm³ at {:7.2f} deg, V_max {:9.3f} mm³ at {:7.2f} deg\n", c.dc,
                      c.volume_min_mm3, c.angle_at_min_deg, c.volume_max_mm3, c.angle_at_max_deg);
   if (!a.contact_rotation_deg.empty()) {
     const auto [lo, hi] = std::minmax_element(a.contact_rotation_deg.begin(), a.contact_rotation_deg.end());

@@ -41,10 +41,29 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
   charts.push_back({fmt::format("{}: hydraulic diameter (eq. 2)", tag), "shaft angle [deg]", "D_H [mm]",
                     {{"suction", x, column_of(t, "dh_suction", dc)},
                      {"delivery", x, column_of(t, "dh_delivery", dc)}}});
+  std::vector<double> gap_um = column_of(t, "gap_height", dc);
+  for (double& h : gap_um) h *= 1e3;
   charts.push_back({fmt::format("{}: radial gap height h_t to DC {}", tag, (dc + 1) % t.chambers),
-                    "shaft angle [deg]", "h_t [mm]", {{"h_t", x, column_of(t, "gap_height", dc)}}});
+                    "shaft angle [deg]", "h_t [µm]", {{"h_t", x, gap_um}}});
   charts.push_back({fmt::format("{}: equivalent gap length l_t", tag), "shaft angle [deg]", "l_t [mm]",
                     {{"l_t", x, column_of(t, "gap_length", dc)}}});
+  // The port timing of this DC shaded behind its curves.
+  const char* port_names[2] = {"suction", "delivery"};
+  const char* port_colours[2] = {"#1f77b4", "#d62728"};
+  std::vector<plot::Band> bands;
+  for (int port = 0; port < 2; ++port) {
+    const std::vector<double> area = column_of(t, port == 0 ? "area_suction" : "area_delivery", dc);
+    for (std::size_t j = 0; j < x.size();) {
+      if (area[j] <= 0) {
+        ++j;
+        continue;
+      }
+      const std::size_t from = j;
+      while (j < x.size() && area[j] > 0) ++j;
+      bands.push_back({x[from], x[j - 1], port_colours[port], fmt::format("on {}", port_names[port])});
+    }
+  }
+  for (LineChart& chart : charts) chart.bands = bands;
   LineChart all{"volume of every DC", "shaft angle [deg]", "volume [mm³]", {}};
   for (int k = 0; k < t.chambers; ++k) all.series.push_back({fmt::format("DC {}", k), x, column_of(t, "volume", k)});
   charts.push_back(all);
@@ -68,8 +87,6 @@ void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, i
     plot::Drawing d;
     d.title = fmt::format("shaft angle {:.2f} deg (dots: seals, crosses: rotor axes)", angle);
     const PumpDesign& design = pump.design();
-    d.shapes.push_back({pairs(design.suction.points), "#9ecae1", "#3182bd", 0.5, 1.0, true, "suction"});
-    d.shapes.push_back({pairs(design.delivery.points), "#fcae91", "#de2d26", 0.5, 1.0, true, "delivery"});
     // The rotors as solid bodies: the outer one a ring from its outline to its outside radius
     // (the faces' rim, else a little beyond its largest radius), the inner one with its bore.
     auto circle_about = [](Vec2 centre, double radius) {
@@ -79,16 +96,20 @@ void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, i
     };
     double outer_max = 0;
     for (Vec2 p : design.outer.points) outer_max = std::max(outer_max, norm(p));
-    const double rim = design.faces.rim_radius_mm > 0 ? design.faces.rim_radius_mm : 1.12 * outer_max;
-    plot::Shape outer{pairs(circle_about(s.outer_pose.origin, rim)), "#9a9a9a", "#000", 0.55, 1.0, true, ""};
+    const double rim = design.faces && design.faces->rim_radius_mm > 0 ? design.faces->rim_radius_mm : 1.12 * outer_max;
+    plot::Shape outer{pairs(circle_about(s.outer_pose.origin, rim)), "#d9d9d9", "#000", 1.0, 1.0, true, ""};
     outer.holes.push_back(pairs(transformed(design.outer.points, s.outer_pose)));
     d.shapes.push_back(std::move(outer));
-    plot::Shape inner{pairs(transformed(design.inner.points, s.inner_pose)), "#6f6f6f", "#000", 0.55, 1.0, true, ""};
-    if (design.faces.bore_radius_mm > 0) inner.holes.push_back(pairs(circle_about(s.inner_pose.origin, design.faces.bore_radius_mm)));
+    plot::Shape inner{pairs(transformed(design.inner.points, s.inner_pose)), "#969696", "#000", 1.0, 1.0, true, ""};
+    if (design.faces && design.faces->bore_radius_mm > 0)
+      inner.holes.push_back(pairs(circle_about(s.inner_pose.origin, design.faces->bore_radius_mm)));
     d.shapes.push_back(std::move(inner));
     for (int k = 0; k < pump.chambers(); ++k)
-      d.shapes.push_back({pairs(s.chamber_polygons[k]), plot::palette(k), "#222", 0.35, 0.6, true,
+      d.shapes.push_back({pairs(s.chamber_polygons[k]), plot::palette(k), "#222", 0.55, 0.6, true,
                           fmt::format("DC{}", k)});
+    // The kidneys lie in the plate behind the rotors: drawn over them, translucent, to be seen.
+    d.shapes.push_back({pairs(design.suction.points), "#6baed6", "#08519c", 0.3, 1.4, true, "suction"});
+    d.shapes.push_back({pairs(design.delivery.points), "#fb6a4a", "#a50f15", 0.3, 1.4, true, "delivery"});
     for (const Seal& seal : s.seals) {
       const Vec2 m = 0.5 * (seal.outer_point + seal.inner_point);
       d.markers.push_back({m.x, m.y, "#d62728", false, ""});

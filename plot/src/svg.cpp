@@ -83,7 +83,7 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
     if (!s.label.empty()) longest = std::max(longest, s.label.size());
   }
   const bool legend = labelled > 1;
-  const double legend_w = 6.6 * static_cast<double>(longest) + 34, legend_h = 15.0 * static_cast<double>(labelled) + 8;
+  const double legend_w = 7.2 * static_cast<double>(longest) + 36, legend_h = 15.0 * static_cast<double>(labelled) + 8;
   double left = ox + 70, right = ox + w - 20;
   const double top = oy + 30, bottom = oy + h - 50;
   Range xr, yr;
@@ -93,7 +93,15 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
     if (s.stems) yr.add(0);
   }
   if (chart.y_from_zero) yr.add(0);
+  if (chart.x_from_zero) xr.add(0);
   xr.settle(), yr.settle();
+  // Dots on the frame look cut off: scatter plots get a margin on both axes.
+  bool scatter = false;
+  for (const Series& s : chart.series) scatter = scatter || s.markers;
+  if (scatter) {
+    const double mx = 0.03 * (xr.hi - xr.lo), my = 0.03 * (yr.hi - yr.lo);
+    xr.lo -= mx, xr.hi += mx, yr.lo -= my, yr.hi += my;
+  }
   const double ystep = nice_step(yr.hi - yr.lo, 6);
   yr.lo = std::floor(yr.lo / ystep) * ystep, yr.hi = std::ceil(yr.hi / ystep) * ystep;
   const double xstep = nice_step(xr.hi - xr.lo, 8);
@@ -103,50 +111,66 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
   // Legend corner: the first that no line, marker, stem or note touches.
   double legend_x = 0, legend_y = 0;
   if (legend) {
-    auto covers_data = [&](double l, double t) {
+    // How much data a legend box at (l, t) would hide: segments, markers, stems and notes touched.
+    auto covered = [&](double l, double t) {
       const double r = l + legend_w, b = t + legend_h;
+      int hits = 0;
       for (const Series& s : chart.series) {
         const std::size_t n = std::min(s.x.size(), s.y.size());
         for (std::size_t j = 0; j < n; ++j) {
           if (!std::isfinite(s.x[j]) || !std::isfinite(s.y[j])) continue;
           const double x = px(s.x[j]), y = py(s.y[j]);
-          if (s.stems && segment_meets_box(x, py(0), x, y, l, r, t, b)) return true;
-          if ((s.markers || s.stems || n == 1) && x >= l - 3 && x <= r + 3 && y >= t - 3 && y <= b + 3) return true;
-          if (!s.markers && j + 1 < n && std::isfinite(s.x[j + 1]) && std::isfinite(s.y[j + 1]) &&
-              segment_meets_box(x, y, px(s.x[j + 1]), py(s.y[j + 1]), l, r, t, b))
-            return true;
-          if (s.filled && y < b && x >= l && x <= r) return true;  // the fill below the outline
+          if (s.stems && segment_meets_box(x, py(0), x, y, l, r, t, b)) ++hits;
+          else if ((s.markers || s.stems || n == 1) && x >= l - 3 && x <= r + 3 && y >= t - 3 && y <= b + 3) ++hits;
+          else if (!s.markers && !s.stems && j + 1 < n && std::isfinite(s.x[j + 1]) && std::isfinite(s.y[j + 1]) &&
+                   segment_meets_box(x, y, px(s.x[j + 1]), py(s.y[j + 1]), l, r, t, b))
+            ++hits;
+          else if (s.filled && y < b && x >= l && x <= r) ++hits;  // the fill below the outline
         }
       }
       for (const Note& n : chart.notes)
-        if (px(n.x) >= l - 20 && px(n.x) <= r + 20 && py(n.y) >= t - 8 && py(n.y) <= b + 8) return true;
-      return false;
+        hits += px(n.x) >= l - 20 && px(n.x) <= r + 20 && py(n.y) >= t - 8 && py(n.y) <= b + 8;
+      return hits;
     };
     const double inset = 6;
     const std::pair<double, double> corners[4] = {{right - legend_w - inset, top + inset},
                                                   {left + inset, top + inset},
                                                   {right - legend_w - inset, bottom - legend_h - inset},
                                                   {left + inset, bottom - legend_h - inset}};
-    bool placed = false;
-    for (auto [l, t] : corners)
-      if (!placed && !covers_data(l, t)) legend_x = l, legend_y = t, placed = true;
-    if (!placed) {  // outside, to the right: the plot narrows
-      right = ox + w - 20 - legend_w - 8;
+    int best = -1, best_hits = 0;
+    for (int c = 0; c < 4; ++c) {
+      const int hits = covered(corners[c].first, corners[c].second);
+      if (best < 0 || hits < best_hits) best = c, best_hits = hits;
+    }
+    const double outside_right = ox + w - 20 - legend_w - 8;
+    if (best_hits > 0 && outside_right - left > 0.65 * (right - left)) {  // outside, to the right: the plot narrows
+      right = outside_right;
       legend_x = right + 8, legend_y = top;
+    } else {  // free corner, or the least covered one when going outside would squeeze the plot
+      legend_x = corners[best].first, legend_y = corners[best].second;
     }
   }
 
   svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" stroke="#999"/>)"
                      "\n", left, top, right - left, bottom - top);
+  std::vector<std::pair<double, double>> band_labels;  // x extents of the labels drawn
   for (const Band& band : chart.bands) {
     const double x0 = std::clamp(px(std::min(band.x0, band.x1)), left, right);
     const double x1 = std::clamp(px(std::max(band.x0, band.x1)), left, right);
     if (x1 <= x0) continue;
     svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}" fill-opacity="0.12"/>)" "\n",
                        x0, top, x1 - x0, bottom - top, band.colour);
-    if (!band.label.empty())
-      svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="10" fill="{}">{}</text>)" "\n",
-                         0.5 * (x0 + x1), top - 3, band.colour, escape(band.label));
+    if (!band.label.empty()) {  // centred on the band, inside the plot's width, never over another label
+      const double half = 2.8 * static_cast<double>(band.label.size());
+      const double x = std::clamp(0.5 * (x0 + x1), left + half, std::max(left + half, right - half));
+      bool clear = true;
+      for (auto [a, b] : band_labels) clear = clear && (x + half < a || x - half > b);
+      if (clear) {
+        band_labels.emplace_back(x - half - 4, x + half + 4);
+        svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="10" fill="{}">{}</text>)" "\n", x,
+                           top - 3, band.colour, escape(band.label));
+      }
+    }
   }
   for (double t = std::ceil(xr.lo / xstep) * xstep; t <= xr.hi + 1e-9 * xstep; t += xstep) {
     svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#e5e5e5"/>)"
@@ -282,7 +306,7 @@ std::string render_svg(const std::vector<BarChart>& charts, int columns, int cel
                          y + 0.15 * pitch, std::max(x1 - x0, 0.5), 0.7 * pitch, v >= 0 ? colours[0] : colours[1]);
     }
     svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold">{}</text>)" "\n",
-                       (left + right) / 2, oy + 18, escape(chart.title));
+                       ox + cell_width / 2.0, oy + 18, escape(chart.title));
     svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{}</text>)" "\n", (left + right) / 2,
                        bottom + 34, escape(chart.x_label));
   }

@@ -173,21 +173,26 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
     pd.push_back(gauge_bar(s.delivery_port_pressure_Pa));
     qd.push_back(s.delivery_flow_m3_s * to_lpm);
   }
+  // Stems for the lines that carry something (the JSON keeps every bin).
+  double strongest = 0;
   for (auto [f, a] : r.spectrum)
-    if (f > 0) hz.push_back(f), amp.push_back(a);
+    if (f > 0) strongest = std::max(strongest, a);
+  for (auto [f, a] : r.spectrum)
+    if (f > 0 && a > 5e-3 * strongest) hz.push_back(f), amp.push_back(a);
   const std::string tag = fmt::format("{:.0f} rpm, {:.2f} bar", r.point.speed_rpm, r.delivery_pressure_mean_bar);
   const std::string angle_label = "shaft angle [deg] (DC 0 at the table's angle)";
   std::vector<LineChart> charts;
   // A fixed delivery pressure is a flat line: only a load (orifice or line) makes a pressure ripple.
   const bool pressure_moves = r.point.load_orifice_area_m2 || r.line;
   if (pressure_moves) {
-    LineChart p{"delivery port pressure (" + tag + ")", angle_label, "pressure [bar gauge]", {{"p_delivery", angle, pd}}};
+    LineChart p{fmt::format("delivery port pressure, {:.3f} bar peak-to-peak ({})", r.ripple_pp_bar, tag), angle_label,
+                "pressure [bar gauge]", {{"p_delivery", angle, pd}}};
     p.bands = bands;
     charts.push_back(p);
   }
-  LineChart q{fmt::format("delivery flow, {:.3f} L/min peak-to-peak ({})", r.flow_ripple_pp_lpm, tag), angle_label, "flow [L/min]",
-              {{"delivered", angle, qd}, {"theoretical mean", {angle.front(), angle.back()},
-                                         {r.theoretical_flow_lpm, r.theoretical_flow_lpm}, "#777", true}}};
+  LineChart q{fmt::format("delivery flow, {:.3f} L/min peak-to-peak; dashed: theoretical mean ({})", r.flow_ripple_pp_lpm, tag),
+              angle_label, "flow [L/min]",
+              {{"delivered", angle, qd}, {"", {0.0, angle.back()}, {r.theoretical_flow_lpm, r.theoretical_flow_lpm}, "#777", true}}};
   q.bands = bands;
   charts.push_back(q);
   Series stems{"amplitude", hz, amp};
@@ -195,6 +200,7 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
   charts.push_back({fmt::format("spectrum of the {} (strongest line {:.1f} Hz)", pressure_moves ? "delivery pressure" : "delivery flow",
                                 r.ripple_frequency_hz),
                     "frequency [Hz]", pressure_moves ? "amplitude [bar]" : "amplitude [L/min]", {stems}});
+  for (LineChart& chart : charts) chart.x_from_zero = true;
   write_file_atomically(folder / "ripple.svg", plot::render_svg(charts, 1, 900, 340));
 
   // p-V: the chambers are alike (they differ in phase), so one by default, like the paper's figure 11.
@@ -220,6 +226,7 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
   p_angle.series.push_back({"delivery port", angle, pd, "#777", true});
   p_angle.series.push_back({"saturation pressure", {angle.front(), angle.back()}, {psat, psat}, "#999", true});
   p_angle.bands = bands;
+  p_angle.x_from_zero = true;
   write_file_atomically(folder / "pv_loop.svg", plot::render_svg(std::vector<LineChart>{pv, p_angle}, 1, 900, 420));
 
   if (r.forces) {
@@ -231,14 +238,14 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
       torque.y.push_back(x.hydraulic_torque_Nm);
     }
     LineChart forces{"pressure force on the rotors (" + tag + ")", angle_label, "force [N]", {inner, outer}};
-    forces.y_from_zero = true;
+    forces.y_from_zero = forces.x_from_zero = true;
     LineChart torques{fmt::format("shaft torque: hydraulic mean {:.3f} N m + friction {:.3f} N m ({})", r.hydraulic_torque_mean_Nm,
                                   r.friction_torque_Nm, tag),
                       angle_label, "torque [N m]",
                       {torque,
                        {"shaft torque (mean, with friction)", {angle.front(), angle.back()}, {r.shaft_torque_Nm, r.shaft_torque_Nm},
                         "#777", true}}};
-    torques.y_from_zero = true;
+    torques.y_from_zero = torques.x_from_zero = true;
     write_file_atomically(folder / "loads.svg", plot::render_svg(std::vector<LineChart>{forces, torques}, 1, 900, 340));
   }
   if (r.bearing) {
@@ -264,6 +271,7 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
       films.series.push_back(std::move(held_film));
     }
     films.bands = bands;
+    films.x_from_zero = true;
     write_file_atomically(folder / "orbit.svg", plot::render_svg(std::vector<LineChart>{centre, films}, 2, 560, 520));
   }
   if (r.line) {
@@ -273,6 +281,7 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
                                 r.sensor_ripple_pp_bar, tag),
                     angle_label, "pressure [bar gauge]", {sensor}};
     chart.bands = bands;
+    chart.x_from_zero = true;
     write_file_atomically(folder / "ripple_sensor.svg", plot::render_svg(std::vector<LineChart>{chart}, 1, 900, 380));
   }
 }

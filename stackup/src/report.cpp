@@ -54,7 +54,7 @@ std::vector<double> input_values(const std::vector<SampleOutcome>& outcomes, std
 // "delivery flow [L/min] at 1000 rpm, 10 bar", "inner_profile_offset_mm" "inner profile offset [mm]".
 std::string display_name(const std::string& key) {
   static const std::pair<const char*, const char*> units[] = {
-      {"_lpm", "L/min"}, {"_bar", "bar"}, {"_cm3", "cm³"}, {"_mm3", "mm³"}, {"_mm2", "mm²"}, {"_um", "µm"},
+      {"_cm3_per_rev", "cm³/rev"}, {"_lpm", "L/min"}, {"_bar", "bar"}, {"_cm3", "cm³"}, {"_mm3", "mm³"}, {"_mm2", "mm²"}, {"_um", "µm"},
       {"_mm", "mm"},     {"_Nm", "N m"},  {"_W", "W"},     {"_N", "N"},     {"_Hz", "Hz"},   {"_hz", "Hz"},
       {"_deg", "deg"},   {"_C", "°C"},    {"_K", "K"},     {"_rpm", "rpm"}, {"_s", "s"}};
   const std::size_t at = key.find('@');
@@ -87,7 +87,8 @@ std::string display_name(const std::string& key) {
 }
 
 plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& values) {
-  plot::LineChart chart{display_name(s.name), display_name(s.name), "samples", {}};
+  plot::LineChart chart{fmt::format("{}: mean {:.4g}, sd {:.3g} ({} samples)", display_name(s.name), s.mean, s.sd, s.count),
+                        display_name(s.name), "samples", {}};
   std::vector<double> v;
   for (double x : values)
     if (std::isfinite(x)) v.push_back(x);
@@ -97,7 +98,7 @@ plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& 
   if (hi - lo <= 1e-12 * std::max(1.0, std::abs(hi))) lo -= 0.5 * std::max(1e-9, std::abs(lo) * 1e-3), hi = 2 * s.max - lo;
   std::vector<int> counts(static_cast<std::size_t>(bins), 0);
   for (double x : v) ++counts[static_cast<std::size_t>(std::clamp(static_cast<int>((x - lo) / (hi - lo) * bins), 0, bins - 1))];
-  plot::Series bars{"samples", {}, {}, plot::palette(0), false, true};
+  plot::Series bars{"", {}, {}, plot::palette(0), false, true};
   for (int b = 0; b < bins; ++b) {
     const double x0 = lo + (hi - lo) * b / bins, x1 = lo + (hi - lo) * (b + 1) / bins;
     bars.x.insert(bars.x.end(), {x0, x0, x1, x1});
@@ -108,7 +109,7 @@ plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& 
   bars.x.insert(bars.x.begin(), lo - margin), bars.y.insert(bars.y.begin(), 0.0);
   bars.x.push_back(hi + margin), bars.y.push_back(0.0);
   chart.series.push_back(bars);
-  const double top = *std::max_element(counts.begin(), counts.end());
+  const double top = 1.08 * *std::max_element(counts.begin(), counts.end());  // headroom above the tallest bar
   auto vertical = [&](const char* label, double x, const char* colour) {
     chart.series.push_back({fmt::format("{} {:.4g}", label, x), {x, x}, {0, top}, colour, true});
   };

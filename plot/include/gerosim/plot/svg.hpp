@@ -37,6 +37,7 @@ struct LineChart {
   std::vector<Note> notes;
   std::vector<Band> bands;
   bool y_from_zero = false;  ///< the y axis includes 0
+  bool x_from_zero = false;  ///< the x axis includes 0 (angle axes over one period, spectra)
 };
 
 /// Iso-lines of z over a rectangular grid (marching squares; z[i * ys.size() + j] at (xs[i],

@@ -88,7 +88,7 @@ TEST(GerosimStackup, WritesDatabaseTablesAndPlotsWithUnitsInTheColumns) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const std::string csv = slurp(out / "results.csv");
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
-            "sample,status,inner_profile_offset_mm,eccentricity_mm,lateral_gap_um,displacement_cm3,"
+            "sample,status,inner_profile_offset_mm,eccentricity_mm,lateral_gap_um,displacement_cm3_per_rev,"
             "delivery_flow_lpm@1000rpm_10bar,volumetric_efficiency@1000rpm_10bar,reason");
   const nlohmann::json summary = nlohmann::json::parse(slurp(out / "summary.json"));
   EXPECT_EQ(summary["counts"]["samples"], 10);

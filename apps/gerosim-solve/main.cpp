@@ -107,17 +107,14 @@ public:
     set_delivery(c.point, pressure_bar_, orifice_mm2_);
     const GeometryModel geometry(table::read_table(*c.table));
     require_working_ports(geometry, c.table->string());
-    const Result r = solve(geometry, c.model, c.point, c.options);
-    // Micro-motion: the same point with the rotor held at its nominal position, for comparison.
-    std::optional<Result> fixed;
-    if (c.model.micro_motion) {
-      ModelParameters held = c.model;
-      held.micro_motion = false;
-      fixed = solve(geometry, held, c.point, c.options);
-    }
-    const Result* compare = fixed ? &*fixed : nullptr;
+    // Micro-motion: the same point with the rotor held at its nominal and at its settled position.
+    std::optional<MicroMotionRun> motion;
+    if (c.model.micro_motion) motion = solve_micro_motion(geometry, c.model, c.point, c.options);
+    const Result r = motion ? motion->moving : solve(geometry, c.model, c.point, c.options);
+    const Result* compare = motion ? &motion->nominal : nullptr;
+    const Result* settled = motion ? &motion->settled : nullptr;
     if (json_) {
-      std::cout << result_json(r, geometry, 2, compare) << '\n';
+      std::cout << result_json(r, geometry, 2, compare, settled) << '\n';
     } else {
       std::cout << fmt::format(
           "{:.0f} rpm, delivery {:.3f} bar: flow {:.4f} L/min of {:.4f} theoretical (volumetric efficiency {:.4f}), "
@@ -143,13 +140,15 @@ public:
                                100 * r.cavitating_share);
       if (r.bearing)
         std::cout << fmt::format("journal bearing{}: min film {:.2f} um, eccentricity ratio up to {:.3f}, friction torque {:.4f} N m\n",
-                                 fixed ? " (micro-motion)" : " (quasi-static)", r.min_film_thickness_um, r.max_eccentricity_ratio,
+                                 motion ? " (micro-motion)" : " (quasi-static)", r.min_film_thickness_um, r.max_eccentricity_ratio,
                                  r.bearing_friction_torque_mean_Nm);
-      if (fixed)
-        std::cout << fmt::format("fixed nominal position: flow {:.4f} L/min (volumetric efficiency {:.4f}), mean tip gap {:.2f} um; "
-                                 "with micro-motion {:.2f} um: efficiency changes by {:+.4f}\n",
-                                 fixed->delivery_flow_lpm, fixed->volumetric_efficiency, fixed->mean_tip_gap_um, r.mean_tip_gap_um,
-                                 r.volumetric_efficiency - fixed->volumetric_efficiency);
+      if (motion)
+        for (const auto& [what, held] : {std::pair{"nominal", &motion->nominal}, std::pair{"settled", &motion->settled}})
+          std::cout << fmt::format("held at the {} position ({:.2f}, {:.2f}) um: flow {:.4f} L/min (volumetric efficiency {:.4f} "
+                                   "of {:.5f} cm3/rev), mean tip gap {:.2f} um; micro-motion changes the efficiency by {:+.4f}\n",
+                                   what, held->mean_outer_position_um[0], held->mean_outer_position_um[1], held->delivery_flow_lpm,
+                                   held->volumetric_efficiency, held->displacement_cm3_per_rev, held->mean_tip_gap_um,
+                                   r.volumetric_efficiency - held->volumetric_efficiency);
       if (r.line)
         std::cout << fmt::format("delivery line: sensor pressure {:.3f} bar mean, {:.4f} bar peak-to-peak\n", r.sensor_pressure_mean_bar,
                                  r.sensor_ripple_pp_bar);
@@ -157,9 +156,9 @@ public:
     if (!common_.output.empty()) {
       const fs::path out = common_.output;
       ResultSet set(out, "gerosim-solve run");
-      write_file_atomically(out / "summary.json", result_json(r, geometry, 2, compare) + "\n");
+      write_file_atomically(out / "summary.json", result_json(r, geometry, 2, compare, settled) + "\n");
       write_time_series_csv(out / "time_series.csv", r);
-      write_result_plots(out, r, geometry, c.model.fluid, compare, {all_chambers_});
+      write_result_plots(out, r, geometry, c.model.fluid, settled, {all_chambers_});
       set.commit(run_outputs);
       std::cerr << fmt::format("wrote summary.json, time_series.csv, ripple.svg, pv_loop.svg{}{}{} to {}\n", r.forces ? ", loads.svg" : "",
                                r.bearing ? ", orbit.svg" : "", r.line ? ", ripple_sensor.svg" : "", common_.output);

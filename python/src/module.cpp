@@ -139,14 +139,10 @@ py::dict solve_point(PyTable& t, const fs::path& operating, std::optional<double
   solver::Result r;
   {
     py::gil_scoped_release release;
-    r = solver::solve(geometry, c.model, c.point, c.options);
-    std::optional<solver::Result> fixed;
-    if (c.model.micro_motion) {
-      solver::ModelParameters held = c.model;
-      held.micro_motion = false;
-      fixed = solver::solve(geometry, held, c.point, c.options);
-    }
-    json = solver::result_json(r, geometry, -1, fixed ? &*fixed : nullptr);
+    std::optional<solver::MicroMotionRun> motion;
+    if (c.model.micro_motion) motion = solver::solve_micro_motion(geometry, c.model, c.point, c.options);
+    r = motion ? motion->moving : solver::solve(geometry, c.model, c.point, c.options);
+    json = solver::result_json(r, geometry, -1, motion ? &motion->nominal : nullptr, motion ? &motion->settled : nullptr);
   }
   py::dict d = from_json(json);
   d["time_series"] = time_series(r);

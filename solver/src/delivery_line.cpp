@@ -27,18 +27,26 @@ void LineParameters::check() const {
     fail(fmt::format("sensor position {} m is outside the line (0 to {} m)", sensor_position_m, length_m));
 }
 
-DeliveryLine::DeliveryLine(const LineParameters& parameters, const FluidProperties& fluid) : p_(parameters), fluid_(fluid) {
+DeliveryLine::DeliveryLine(const LineParameters& parameters, const FluidProperties& fluid)
+    : p_(parameters), fluid_(fluid), law_(fluid) {
   p_.check();
   area_ = pi * p_.diameter_m * p_.diameter_m / 4;
   dx_ = p_.length_m / p_.segments;
-  // Korteweg: the wall's hoop compliance softens the liquid, 1/K_eff = 1/K + D / (E s).
-  const double wall = p_.wall_modulus_Pa > 0 ? p_.diameter_m / (p_.wall_modulus_Pa * p_.wall_thickness_m) : 0.0;
-  const double k_eff = 1.0 / (1.0 / fluid_.bulk_modulus_Pa + wall);
-  wave_speed_ = std::sqrt(k_eff / fluid_.density_kg_m3);
-  compliance_per_node_ = area_ * dx_ / k_eff;
+  // Korteweg: the wall's hoop compliance softens the fluid, 1/K_eff = 1/K(p) + D / (E s).
+  wall_ = p_.wall_modulus_Pa > 0 ? p_.diameter_m / (p_.wall_modulus_Pa * p_.wall_thickness_m) : 0.0;
+  wave_speed_ = wave_speed_m_s(fluid_.reference_pressure_Pa);
   inertance_ = fluid_.density_kg_m3 * dx_ / area_;
   resistance_ = 128 * fluid_.viscosity_Pa_s * dx_ / (pi * std::pow(p_.diameter_m, 4));
   nu_ = fluid_.viscosity_Pa_s / fluid_.density_kg_m3;
+}
+
+double DeliveryLine::wave_speed_m_s(double pressure) const {
+  const double k_eff = 1.0 / (1.0 / law_.bulk_modulus(pressure) + wall_);
+  return std::sqrt(k_eff / law_.density(pressure));
+}
+
+double DeliveryLine::node_compliance(double pressure) const {
+  return area_ * dx_ * (1.0 / law_.bulk_modulus(pressure) + wall_);
 }
 
 double DeliveryLine::poiseuille_drop_Pa(double q) const {
@@ -66,7 +74,8 @@ double DeliveryLine::rhs(double inlet_pressure, double outlet_flow, const double
     // node: only half a cell at the closed far end (second-order accurate standing waves; a
     // whole cell there would make the line act 1/(2N) longer).
     const double leaving = i == n - 1 ? outlet_flow : y[states_per_segment * (i + 1)];
-    d[4] = (q - leaving) / (i == n - 1 ? 0.5 * compliance_per_node_ : compliance_per_node_);
+    const double compliance = node_compliance(s[4]);
+    d[4] = (q - leaving) / (i == n - 1 ? 0.5 * compliance : compliance);
   }
   return y[0];
 }

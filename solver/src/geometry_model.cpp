@@ -229,6 +229,21 @@ int GeometryModel::inner_teeth() const { return impl_->zi; }
 double GeometryModel::period_deg() const { return impl_->period; }
 double GeometryModel::width_m() const { return impl_->width_m; }
 double GeometryModel::displacement_m3_per_rev() const { return impl_->displacement; }
+double GeometryModel::displacement_m3_per_rev(double dx_m, double dy_m) const {
+  if (!has_positions() || (dx_m == 0 && dy_m == 0)) return impl_->displacement;
+  // The swing of every chamber over the table's angles at that position (bicubic in position).
+  const std::size_t n = static_cast<std::size_t>(std::lround(impl_->period / impl_->step));
+  double swing = 0;
+  for (int k = 0; k < impl_->zo; ++k) {
+    double lo = 1e300, hi = -1e300;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double v = at(k, impl_->step * static_cast<double>(j), dx_m, dy_m).volume_m3;
+      lo = std::min(lo, v), hi = std::max(hi, v);
+    }
+    swing += hi - lo;
+  }
+  return swing * impl_->zi / impl_->zo;
+}
 bool GeometryModel::has_forces() const { return impl_->forces; }
 bool GeometryModel::has_lubrication_gaps() const { return impl_->lubrication; }
 double GeometryModel::tip_drag_m3() const { return impl_->tip_drag_m3; }

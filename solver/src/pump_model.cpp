@@ -49,6 +49,7 @@ public:
     if (m.bearing && g.has_forces()) bearing_.emplace(*m.bearing);  // film figures need the rotor loads
     if (m.line) line_.emplace(*m.line, m.fluid);
     motion_ = m.micro_motion;
+    if (!motion_ && m.held_position_m) m_held_ = m.held_position_m;
     // With a line the cycle-mean integrals are CVODES quadratures (outside the Newton matrix,
     // which is then banded); without one they are states of the dense system.
     quadratures_ = line_.has_value();
@@ -155,6 +156,7 @@ public:
     const double ps = y[suction_index()], pd = y[delivery_index()];
     Flows flows{};
     if (motion_) flows.centre = {y[x_index_], y[x_index_ + 1]};
+    else if (m_held_) flows.centre = *m_held_;
     double into_suction_port = 0, into_delivery_port = 0;
     const bool with_forces = (motion_ || loads) && geometry_.has_forces();
     const auto coefficients = loads ? GeometryModel::Coefficients::all
@@ -346,6 +348,7 @@ private:
   std::optional<DeliveryLine> line_;
   std::optional<FaceFilms> films_;
   bool motion_ = false, quadratures_ = false, lubrication_ = false;
+  std::optional<std::array<double, 2>> m_held_;  // a held (not moving) displaced outer rotor
   GapForm gap_form_ = GapForm::paper_relative;
   mutable std::vector<double> pressures_, film_into_;
   std::vector<std::size_t> chamber_index_;  // state index of each chamber's pressure
@@ -392,6 +395,9 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   point.check();
   if (model.micro_motion && !(geometry.has_positions() && geometry.has_forces()))
     throw InputError("micro-motion needs a table over outer-rotor positions with force coefficients: "
+                     "add [positions] to the case and rebuild it with gerosim-geom build");
+  if (model.held_position_m && !model.micro_motion && !geometry.has_positions())
+    throw InputError("holding the outer rotor at a displaced position needs a table over outer-rotor positions: "
                      "add [positions] to the case and rebuild it with gerosim-geom build");
   if (model.line && !point.load_orifice_area_m2)
     throw InputError("the delivery line ends at the load orifice: give the operating point a load orifice, not a fixed delivery pressure");
@@ -570,6 +576,19 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   r.delivery_flow_lpm = mean_mass_out / rho_d * to_lpm;
   r.suction_flow_lpm = mean_mass_in / rho_s * to_lpm;
   r.lateral_leakage_lpm = mean_lateral / fluid.density(0.5 * (mean_pd + point.suction_pressure_Pa)) * to_lpm;
+  // A displaced outer rotor changes the displacement (-0.3 % at 14 um on G78): the flows are
+  // measured against the displacement at the rotor's cycle-mean position.
+  std::array<double, 2> mean_position{};
+  if (ode.moving()) {
+    for (const Sample& s : samples)
+      for (int i = 0; i < 2; ++i) mean_position[static_cast<std::size_t>(i)] += s.outer_centre_m[static_cast<std::size_t>(i)] / samples.size();
+  } else if (model.held_position_m) {
+    mean_position = *model.held_position_m;
+  }
+  const double displacement = geometry.displacement_m3_per_rev(mean_position[0], mean_position[1]);
+  r.displacement_cm3_per_rev = displacement * 1e6;
+  r.mean_outer_position_um = {mean_position[0] * 1e6, mean_position[1] * 1e6};
+  r.theoretical_flow_lpm = displacement * point.speed_rpm / 60 * to_lpm;
   r.leakage_flow_lpm = r.theoretical_flow_lpm - r.delivery_flow_lpm;
   r.volumetric_efficiency = r.delivery_flow_lpm / r.theoretical_flow_lpm;
   r.delivery_pressure_mean_bar = (mean_pd - 1e5) / 1e5;
@@ -644,7 +663,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       r.shaft_torque_Nm = r.hydraulic_torque_mean_Nm + r.friction_torque_Nm;
       r.shaft_power_W = r.shaft_torque_Nm * omega;
       // Against the ideal torque dp V / 2 pi: eta_total = eta_v eta_hm exactly.
-      r.hydromechanical_efficiency = dp * geometry.displacement_m3_per_rev() / (2 * pi) / r.shaft_torque_Nm;
+      r.hydromechanical_efficiency = dp * r.displacement_cm3_per_rev * 1e-6 / (2 * pi) / r.shaft_torque_Nm;
       r.total_efficiency = r.volumetric_efficiency * r.hydromechanical_efficiency;
     }
   }
@@ -654,8 +673,18 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // load, of the delivery flow at a fixed delivery pressure.
   const std::size_t n = samples.size();
   const bool pressure_signal = point.load_orifice_area_m2.has_value();
+  // Up to the stated frequency: by default 10 pump harmonics (z_i per shaft revolution) or the
+  // line's first four quarter-wave modes, (2k - 1) c / 4 L, whichever is higher.
+  const double shaft_hz = point.speed_rpm / 60;
+  double fmax = options.spectrum_max_hz;
+  if (!(fmax > 0)) {
+    fmax = 10 * geometry.inner_teeth() * shaft_hz;
+    if (ode.line()) fmax = std::max(fmax, 7 * ode.line()->wave_speed_m_s(mean_pd) / (4 * ode.line()->parameters().length_m));
+  }
+  r.spectrum_max_hz = fmax;
+  const std::size_t bins = std::min<std::size_t>(n / 2, static_cast<std::size_t>(std::floor(fmax * cycle_s + 1e-9)));
   double best = 0;
-  for (std::size_t m = 1; m <= std::min<std::size_t>(n / 2, 128); ++m) {
+  for (std::size_t m = 1; m <= bins; ++m) {
     std::complex<double> sum = 0;
     for (std::size_t i = 0; i < n; ++i) {
       const double v = !pressure_signal ? samples[i].delivery_flow_m3_s * to_lpm
@@ -695,6 +724,23 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   r.last_cycle = std::move(samples);
   r.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return r;
+}
+
+MicroMotionRun solve_micro_motion(const GeometryModel& geometry, const ModelParameters& model, const OperatingPoint& point,
+                                  const SolveOptions& options) {
+  if (!model.micro_motion) throw InputError("solve_micro_motion: the model does not move the outer rotor (micro_motion = false)");
+  MicroMotionRun run;
+  run.moving = solve(geometry, model, point, options);
+  ModelParameters held = model;
+  held.micro_motion = false;
+  held.held_position_m.reset();
+  run.nominal = solve(geometry, held, point, options);
+  std::array<double, 2> settled{};
+  for (const Sample& s : run.nominal.last_cycle)
+    for (std::size_t i = 0; i < 2; ++i) settled[i] += s.outer_centre_m[i] / static_cast<double>(run.nominal.last_cycle.size());
+  held.held_position_m = settled;
+  run.settled = solve(geometry, held, point, options);
+  return run;
 }
 
 }  // namespace gerosim::solver

@@ -20,7 +20,7 @@ double gauge_bar(double pa) { return (pa - 1e5) / 1e5; }
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-json summary(const Result& r, const GeometryModel& g, const Result* fixed = nullptr) {
+json summary(const Result& r, const GeometryModel& g, const Result* fixed = nullptr, const Result* settled = nullptr) {
   if (!r.failure.empty())
     return {{"speed_rpm", r.point.speed_rpm},
             {"delivery_condition", r.point.load_orifice_area_m2 ? "load_orifice" : "fixed_pressure"},
@@ -28,9 +28,22 @@ json summary(const Result& r, const GeometryModel& g, const Result* fixed = null
             {"delivery_pressure_bar", r.point.delivery_pressure_Pa ? json(gauge_bar(*r.point.delivery_pressure_Pa)) : json(nullptr)},
             {"status", "failed"},
             {"error", r.failure}};
+  // A micro-motion run against the rotor held still: at the nominal position, and at its settled
+  // position (the cycle mean of the quasi-static equilibrium), which is the fair comparison: the
+  // difference to it is what the motion itself adds.
+  auto baseline = [&](const Result* held) {
+    if (!held) return json(nullptr);
+    return json{{"mean_outer_position_um", {held->mean_outer_position_um[0], held->mean_outer_position_um[1]}},
+                {"displacement_cm3_per_rev", held->displacement_cm3_per_rev},
+                {"delivery_flow_lpm", held->delivery_flow_lpm},
+                {"volumetric_efficiency", held->volumetric_efficiency},
+                {"leakage_flow_lpm", held->leakage_flow_lpm},
+                {"mean_tip_gap_um", held->mean_tip_gap_um},
+                {"ripple_pp_bar", held->ripple_pp_bar},
+                {"volumetric_efficiency_change", r.volumetric_efficiency - held->volumetric_efficiency}};
+  };
   json spectrum = json::array();
-  for (std::size_t i = 0; i < std::min<std::size_t>(r.spectrum.size(), 3 * g.chambers()); ++i)
-    spectrum.push_back({{"frequency_hz", r.spectrum[i].first}, {"amplitude", r.spectrum[i].second}});
+  for (const auto& [hz, amplitude] : r.spectrum) spectrum.push_back({{"frequency_hz", hz}, {"amplitude", amplitude}});
   return {{"speed_rpm", r.point.speed_rpm},
           {"status", "ok"},
           {"shaft_frequency_hz", r.point.speed_rpm / 60},
@@ -49,6 +62,7 @@ json summary(const Result& r, const GeometryModel& g, const Result* fixed = null
           {"ripple_frequency_hz", r.ripple_frequency_hz},
           {"spectrum_of", !r.point.load_orifice_area_m2 ? "delivery_flow_lpm" : r.line ? "sensor_pressure_bar" : "delivery_pressure_bar"},
           {"spectrum", spectrum},
+          {"spectrum_max_hz", r.spectrum_max_hz},
           {"min_chamber_pressure_bar", r.min_chamber_pressure_bar},
           {"max_gas_fraction", r.max_gas_fraction},
           {"cavitating_share", r.cavitating_share},
@@ -87,23 +101,20 @@ json summary(const Result& r, const GeometryModel& g, const Result* fixed = null
                                        {"friction_torque_mean_Nm", r.bearing_friction_torque_mean_Nm},
                                        {"bearing_load_max_N", r.outer_rotor_load_max_N},
                                        {"orbit_max_displacement_um", r.orbit_max_displacement_um},
-                                       {"micro_motion", fixed != nullptr}}
+                                       {"micro_motion", fixed != nullptr || settled != nullptr}}
                                 : json(nullptr)},
           {"line", r.line ? json{{"sensor_pressure_mean_bar", r.sensor_pressure_mean_bar},
                                  {"sensor_ripple_pp_bar", r.sensor_ripple_pp_bar}}
                           : json(nullptr)},
-          {"fixed_nominal_position", fixed ? json{{"delivery_flow_lpm", fixed->delivery_flow_lpm},
-                                                  {"volumetric_efficiency", fixed->volumetric_efficiency},
-                                                  {"leakage_flow_lpm", fixed->leakage_flow_lpm},
-                                                  {"mean_tip_gap_um", fixed->mean_tip_gap_um},
-                                                  {"ripple_pp_bar", fixed->ripple_pp_bar},
-                                                  {"volumetric_efficiency_change", r.volumetric_efficiency - fixed->volumetric_efficiency}}
-                                           : json(nullptr)}};
-}
+          {"displacement_cm3_per_rev", r.displacement_cm3_per_rev},
+          {"mean_outer_position_um", {r.mean_outer_position_um[0], r.mean_outer_position_um[1]}},
+          {"fixed_nominal_position", baseline(fixed)},
+          {"fixed_settled_position", baseline(settled)}};}
 }  // namespace
 
-std::string result_json(const Result& r, const GeometryModel& g, int indent, const Result* fixed_nominal) {
-  return summary(r, g, fixed_nominal).dump(indent);
+std::string result_json(const Result& r, const GeometryModel& g, int indent, const Result* fixed_nominal,
+                        const Result* fixed_settled) {
+  return summary(r, g, fixed_nominal, fixed_settled).dump(indent);
 }
 
 void write_time_series_csv(const std::filesystem::path& path, const Result& r) {

@@ -108,11 +108,12 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   c.model.critical_flow_number = orifices.number("critical_flow_number", 1000.0, 0, 1e6, true);
 
   const Section solver = top.sub("solver", false);
-  solver.allow({"relative_tolerance", "steady_tolerance", "max_cycles", "samples_per_cycle"});
+  solver.allow({"relative_tolerance", "steady_tolerance", "max_cycles", "samples_per_cycle", "spectrum_max_hz"});
   c.options.relative_tolerance = solver.number("relative_tolerance", 1e-7, 1e-12, 1e-2);
   c.options.steady_tolerance = solver.number("steady_tolerance", 1e-5, 1e-10, 1e-1);
   c.options.max_cycles = solver.integer("max_cycles", 400, 2, 100000);
   c.options.samples_per_cycle = solver.integer("samples_per_cycle", 720, 32, 100000);
+  c.options.spectrum_max_hz = solver.number("spectrum_max_hz", 0.0, 0, 1e6);
 
   const Section sweep = top.sub("sweep", false);
   sweep.allow({"speeds_rpm", "delivery_pressures_bar", "load_orifices_mm2"});

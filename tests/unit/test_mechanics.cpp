@@ -95,7 +95,9 @@ FluidProperties oil(double viscosity) {
 TEST(DeliveryLine, SteadyPressureDropIsHagenPoiseuille) {
   const LineParameters p{2.0, 0.008, 0.001, 210e9, 1.0, 40, true};
   const DeliveryLine line(p, oil(2.0));  // very viscous: settles in a fraction of a second
-  const double q = 5e-5, p_in = 20e5;
+  // 20 bar of drop: 40 bar at the inlet keeps the far end well above the vapour pressure (the
+  // line's nodes follow the fluid law, which cavitates there).
+  const double q = 5e-5, p_in = 40e5;
   LineOde ode(line, p_in, q);
   std::vector<double> y(line.size(), 0.0);
   line.steady_state(0.0, p_in, y.data());  // at rest, all at the inlet pressure
@@ -268,6 +270,77 @@ TEST(MicroMotion, TheOuterRotorSettlesOnAnOrbitInsideItsClearanceAndChangesTheLe
   EXPECT_GT(std::abs(moving.delivery_flow_lpm - fixed.delivery_flow_lpm), 0.01);
   // Without a position table there is nothing to move over.
   EXPECT_THROW(solve(g78_table(), m, point, operating().options), gerosim::InputError);
+}
+
+TEST(MicroMotion, TheDynamicPartIsSmallAgainstTheSettledPosition) {
+  // The fair baseline of a micro-motion run is the rotor held at its settled position: most of
+  // the change against the nominal position is that static offset (issue 16).
+  const GeometryModel model(position_table());
+  ModelParameters m = operating().model;
+  m.micro_motion = true;
+  const MicroMotionRun run = solve_micro_motion(model, m, operating().point, operating().options);
+  const double against_nominal = run.moving.volumetric_efficiency - run.nominal.volumetric_efficiency;
+  const double against_settled = run.moving.volumetric_efficiency - run.settled.volumetric_efficiency;
+  EXPECT_GT(std::abs(against_nominal), 5e-3);
+  EXPECT_LT(std::abs(against_settled), 0.25 * std::abs(against_nominal));
+  // The settled position is where the moving rotor spends the cycle on average.
+  const auto& moving = run.moving.mean_outer_position_um;
+  const auto& settled = run.settled.mean_outer_position_um;
+  EXPECT_GT(std::hypot(settled[0], settled[1]), 5.0);
+  EXPECT_LT(std::hypot(moving[0] - settled[0], moving[1] - settled[1]), 0.1 * std::hypot(settled[0], settled[1]));
+  // Efficiencies are against the displacement at the rotor's position, which a pump built with
+  // the outer rotor displaced there gives independently of the table's interpolation.
+  auto c = gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml");
+  c.design.placement.outer_offset_mm = {settled[0] * 1e-3, settled[1] * 1e-3};
+  const GeometryModel displaced(gerosim::geometry::build_table(gerosim::geometry::Pump(c.design), {180, 0, {}, {}, {}}));
+  EXPECT_NEAR(run.settled.displacement_cm3_per_rev, displaced.displacement_m3_per_rev() * 1e6, 2e-4 * run.settled.displacement_cm3_per_rev);
+  EXPECT_LT(run.settled.displacement_cm3_per_rev, run.nominal.displacement_cm3_per_rev);
+  EXPECT_NEAR(run.settled.volumetric_efficiency,
+              run.settled.delivery_flow_lpm / (run.settled.displacement_cm3_per_rev * 1e-3 * operating().point.speed_rpm), 1e-12);
+}
+
+TEST(DeliveryLine, EntrainedAirSlowsTheWaveAsTheFluidLawSays) {
+  // Korteweg with the chambers' fluid law: c = sqrt(K_eff / rho), 1/K_eff = 1/K(p) + D/(E s).
+  // With 1 % air at 1 bar, K(p) of an isothermal air-oil mixture is about 1 / ((1-a)/K_l + a/p)
+  // (the air fraction a at p), far below K_l at low pressure and back towards it at high pressure.
+  LineParameters l;
+  l.length_m = 2, l.diameter_m = 0.01, l.wall_thickness_m = 0.0015, l.wall_modulus_Pa = 210e9;
+  FluidProperties oil;
+  const DeliveryLine clean(l, oil);
+  const double wall = l.diameter_m / (l.wall_modulus_Pa * l.wall_thickness_m);
+  EXPECT_NEAR(clean.wave_speed_m_s(), std::sqrt(1 / (1 / oil.bulk_modulus_Pa + wall) / oil.density_kg_m3), 1e-3 * clean.wave_speed_m_s());
+  oil.air_fraction = 0.01;
+  const DeliveryLine airy(l, oil);
+  for (double p : {1e5, 5e5, 20e5}) {
+    const double a = 0.01 * (1e5 / p) / (0.99 + 0.01 * 1e5 / p);  // air volume fraction at p (isothermal)
+    const double k = 1 / ((1 - a) / oil.bulk_modulus_Pa + a / p);
+    const double expected = std::sqrt(1 / (1 / k + wall) / Fluid(oil).density(p));
+    EXPECT_NEAR(airy.wave_speed_m_s(p), expected, 0.03 * expected) << p;
+  }
+  EXPECT_LT(airy.wave_speed_m_s(1e5), 0.3 * clean.wave_speed_m_s());
+  EXPECT_GT(airy.wave_speed_m_s(20e5), 2 * airy.wave_speed_m_s(1e5));
+}
+
+TEST(Spectrum, ReachesTenPumpHarmonicsOrTheLinesFourthModeAndTheStatedLimit) {
+  SolveOptions o = operating().options;
+  const Result plain = solve(g78_table(), operating().model, operating().point, o);
+  const double pump_hz = 7 * operating().point.speed_rpm / 60;
+  EXPECT_NEAR(plain.spectrum_max_hz, 10 * pump_hz, 1e-9);
+  ASSERT_FALSE(plain.spectrum.empty());
+  EXPECT_LE(plain.spectrum.back().first, plain.spectrum_max_hz + 1e-9);
+  EXPECT_GT(plain.spectrum.back().first, plain.spectrum_max_hz - 20);  // the bins are 8/7 x shaft frequency apart
+  o.spectrum_max_hz = 400;
+  const Result limited = solve(g78_table(), operating().model, operating().point, o);
+  EXPECT_LE(limited.spectrum.back().first, 400 + 1e-9);
+  // With the line: its modes at 300 rpm are far above 10 pump harmonics (350 Hz).
+  const SolverCase c = load_solver_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_ripple.toml");
+  OperatingPoint point = c.point;
+  point.speed_rpm = 300;
+  const Result line = solve(g78_table(), c.model, point, c.options);
+  const DeliveryLine pipe(*c.model.line, c.model.fluid);
+  const double fourth = 7 * pipe.wave_speed_m_s((1 + line.delivery_pressure_mean_bar) * 1e5) / (4 * c.model.line->length_m);
+  EXPECT_NEAR(line.spectrum_max_hz, std::max(10 * 7 * 300 / 60.0, fourth), 0.02 * fourth);
+  EXPECT_GT(line.spectrum_max_hz, 350);
 }
 
 TEST(DeliveryLineOnThePump, MeanPressureFallsAlongTheLineByHagenPoiseuille) {

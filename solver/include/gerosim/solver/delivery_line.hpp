@@ -1,8 +1,8 @@
 #pragma once
 // The delivery pipe from the pump's delivery port to its load (paper section 3: pump, 1-D
 // delivery line, sharp orifice): a distributed-parameter line of N segments on a staggered
-// grid (flow through each segment, pressure at its downstream end), with wall compliance in
-// the wave speed (Korteweg), laminar Hagen-Poiseuille friction and the frequency-dependent
+// grid (flow through each segment, pressure at its downstream end), with the fluid law of the
+// chambers (liquid, entrained air, vapour) and the wall compliance in the wave speed (Korteweg), laminar Hagen-Poiseuille friction and the frequency-dependent
 // part of laminar friction by Trikha's three-exponential fit of Zielke's weighting function
 // (docs/theory-solver.md).
 #include <string>
@@ -39,7 +39,11 @@ public:
   double sensor_pressure(double inlet_pressure_Pa, const double* y) const;
   /// Rest state carrying a steady flow q to an outlet pressure (Hagen-Poiseuille profile).
   void steady_state(double q_m3_s, double outlet_pressure_Pa, double* y) const;
+  /// Wave speed at an absolute pressure (Korteweg with the fluid law of the chambers: entrained
+  /// air and vapour soften the oil at low pressure); without an argument at the reference
+  /// pressure (1 bar abs).
   double wave_speed_m_s() const { return wave_speed_; }
+  double wave_speed_m_s(double pressure_Pa) const;
   /// Laminar steady pressure drop for a flow: 128 mu L q / (pi D^4).
   double poiseuille_drop_Pa(double q_m3_s) const;
   const LineParameters& parameters() const { return p_; }
@@ -48,7 +52,10 @@ public:
 private:
   LineParameters p_;
   FluidProperties fluid_;
-  double area_ = 0, dx_ = 0, wave_speed_ = 0, compliance_per_node_ = 0, inertance_ = 0, resistance_ = 0, nu_ = 0;
+  Fluid law_;  // the chambers' fluid law: the node compliance follows K(p)
+  double wall_ = 0;  // the wall's hoop compliance D / (E s), 1/Pa
+  double area_ = 0, dx_ = 0, wave_speed_ = 0, inertance_ = 0, resistance_ = 0, nu_ = 0;
+  double node_compliance(double pressure_Pa) const;  // A dx / K_eff(p), m3/Pa
 };
 
 }  // namespace gerosim::solver

@@ -54,6 +54,10 @@ struct ModelParameters {
   /// pressure and film forces (mobility method), with the geometry interpolated from the
   /// position axes of the table. Needs `bearing` and a micro-motion table.
   bool micro_motion = false;
+  /// Without micro-motion: hold the outer rotor at this centre displacement (m, from the
+  /// design's placement; needs a table over positions). The fair baseline of a micro-motion run
+  /// is the rotor held at its settled (quasi-static) position, not at the nominal one.
+  std::optional<std::array<double, 2>> held_position_m;
   /// A 1-D delivery line from the delivery port to the load orifice (pressure at its sensor).
   std::optional<LineParameters> line;
   void check() const;
@@ -76,6 +80,9 @@ struct SolveOptions {
   double steady_tolerance = 1e-5;  ///< on cycle means of delivery flow and pressure
   int max_cycles = 400;            ///< outer-rotor revolutions
   int samples_per_cycle = 720;     ///< output resolution of the time series
+  /// Highest frequency of the reported spectrum (Hz); 0: 10 pump harmonics or the line's first
+  /// four modes, whichever is higher. Bounded by half the samples per cycle.
+  double spectrum_max_hz = 0;
 };
 
 /// One sample of the periodic steady state.
@@ -115,6 +122,11 @@ struct Result {
   /// Empty for a solved point; in a sweep, the error of a point that could not be solved (the
   /// other points still are).
   std::string failure;
+  /// Displacement the flows are measured against: at the nominal position, or with a displaced
+  /// outer rotor (micro-motion, held position) at its cycle-mean position.
+  double displacement_cm3_per_rev = 0;
+  std::array<double, 2> mean_outer_position_um{};  ///< that position (zero at the nominal one)
+  double spectrum_max_hz = 0;  ///< the spectrum reaches this frequency
   double theoretical_flow_lpm = 0, delivery_flow_lpm = 0, suction_flow_lpm = 0;
   double lateral_leakage_lpm = 0, leakage_flow_lpm = 0;  ///< leakage: theoretical - delivery
   double volumetric_efficiency = 0;
@@ -164,6 +176,8 @@ public:
   double period_deg() const;
   double width_m() const;
   double displacement_m3_per_rev() const;  ///< sum over DCs of swing x z_i / z_o (at the nominal position)
+  /// The same with the outer rotor displaced by (dx, dy) m (the nominal value without positions).
+  double displacement_m3_per_rev(double dx_m, double dy_m) const;
   bool has_forces() const;
   /// Largest connection area of port 0 (suction) or 1 (delivery) over chambers and angles (m2).
   double max_port_area_m2(int port) const;     ///< the table has force and torque coefficients (format 1.1)
@@ -217,5 +231,15 @@ void require_working_ports(const GeometryModel& geometry, const std::string& tab
 /// operating points, NumericalError (time, angle, state, CVODE flag) if integration fails.
 Result solve(const GeometryModel& geometry, const ModelParameters& model, const OperatingPoint& point,
              const SolveOptions& options = {});
+
+/// A micro-motion run with its two baselines, the outer rotor held at the nominal position and
+/// held at its settled position (the cycle mean of the fixed rotor's quasi-static equilibrium).
+/// The settled baseline is the fair one: a table built at that position gives its flow, so the
+/// difference to it is what the motion itself adds (docs/theory-solver.md, "Micro-motion").
+struct MicroMotionRun {
+  Result moving, nominal, settled;
+};
+MicroMotionRun solve_micro_motion(const GeometryModel& geometry, const ModelParameters& model, const OperatingPoint& point,
+                                  const SolveOptions& options = {});
 
 }  // namespace gerosim::solver

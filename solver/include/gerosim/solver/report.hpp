@@ -18,10 +18,11 @@ namespace gerosim::solver {
 /// columns in the table): hydraulic_torque_Nm (mean shaft torque), hydraulic_torque_pp_Nm,
 /// shaft_bearing_load_mean_N / _max_N, outer_rotor_load_mean_N / _max_N; "bearing" (min film,
 /// eccentricity, friction torque, orbit) and "line" (sensor pressure and ripple) when modelled.
-/// With `fixed_nominal`, the same point at the fixed nominal rotor position, for comparison with
-/// a micro-motion run.
+/// With `fixed_nominal` and `fixed_settled` (a micro-motion run's baselines, MicroMotionRun):
+/// "fixed_nominal_position" and "fixed_settled_position", each with its flow, efficiency and
+/// the change of volumetric efficiency that the motion brings against it.
 std::string result_json(const Result& result, const GeometryModel& geometry, int indent = 2,
-                        const Result* fixed_nominal = nullptr);
+                        const Result* fixed_nominal = nullptr, const Result* fixed_settled = nullptr);
 
 /// Last cycle: time_s, shaft_angle_deg, p_dc0_bar ... (gauge), V_dc0_mm3 ..., port pressures,
 /// delivery_flow_lpm, suction_flow_lpm.

@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 
 #include <atomic>
+#include <cmath>
+#include <numbers>
 #include <chrono>
 #include <memory>
 #include <exception>
@@ -23,6 +25,55 @@ namespace gerosim::geometry {
 namespace {
 using nlohmann::json;
 
+// z-fold symmetry. One inner tooth of shaft rotation (360/z_i deg, a z_o-th of the table's
+// period) turns the inner rotor by one of its teeth and the outer rotor by one of its own: a pump
+// whose two outlines repeat tooth by tooth about their axes then looks the same again,
+// with the chambers renumbered by one. The snapshots of that first pitch then give every chamber
+// at every angle, and the table costs a z_o-th of the snapshots. Checked per design on the
+// outlines (each vertex onto its image a tooth further on, within 10 nm: an STL's 7 significant
+// digits put G78's vertices 1.5 nm off, far below any feature's resolution) and on the features
+// a pitch on (below); anything else - CAD meshes not sampled alike tooth by tooth - is computed
+// in full.
+bool repeats_tooth_by_tooth(const std::vector<Vec2>& outline, int teeth) {
+  const std::size_t n = outline.size();
+  if (teeth < 2 || n % static_cast<std::size_t>(teeth) != 0) return false;
+  const std::size_t per_tooth = n / static_cast<std::size_t>(teeth);
+  for (double direction : {1.0, -1.0}) {
+    const double angle = direction * 2 * std::numbers::pi / teeth;
+    bool all = true;
+    for (std::size_t i = 0; i < n && all; ++i) all = norm(rotate(outline[i], angle) - outline[(i + per_tooth) % n]) < 1e-5;
+    if (all) return true;
+  }
+  return false;
+}
+
+// The label shift s with chamber k at one pitch further = chamber k + s now (0: no symmetry),
+// found on the features of `ahead` (a pitch after `now`) and checked on all of them.
+int chamber_shift(const Snapshot& now, const Snapshot& ahead) {
+  const int zo = static_cast<int>(now.chambers.size());
+  for (int shift : {1, zo - 1}) {
+    bool same = true;
+    for (int k = 0; k < zo && same; ++k) {
+      const ChamberFeatures& a = ahead.chambers[static_cast<std::size_t>(k)];
+      const ChamberFeatures& b = now.chambers[static_cast<std::size_t>((k + shift) % zo)];
+      // Tolerances at the outlines' 10 nm: volumes and areas to parts in 1e-6, the gap to 20 nm,
+      // its h^-3 integral (steep in h) to 0.5 %, force and torque coefficients to 2e-3 mm2 (2 mN
+      // at 10 bar), the seal's midpoint to 1 um along a flat gap.
+      auto close = [](double x, double y, double relative, double absolute) {
+        return std::abs(x - y) <= relative * std::abs(y) + absolute;
+      };
+      same = close(a.volume_mm3, b.volume_mm3, 1e-6, 1e-6) && close(a.port_area_mm2[0], b.port_area_mm2[0], 1e-5, 1e-6) &&
+             close(a.port_area_mm2[1], b.port_area_mm2[1], 1e-5, 1e-6) && close(a.gap_height_mm, b.gap_height_mm, 0, 2e-5) &&
+             close(a.gap_film_conductance_mm2, b.gap_film_conductance_mm2, 5e-3, 0) &&
+             close(a.force_outer_mm2.x, b.force_outer_mm2.x, 1e-4, 2e-3) &&
+             close(a.torque_inner_mm3, b.torque_inner_mm3, 1e-4, 2e-3) && norm(a.gap_midpoint - b.gap_midpoint) < 1e-3;
+    }
+    // The contact rotation is solved to a gap of 0.1 nm: equal to 1e-5 deg (4 nm at 25 mm).
+    if (same && std::abs(now.contact_rotation_deg - ahead.contact_rotation_deg) < 1e-5) return shift;
+  }
+  return 0;
+}
+
 // The lateral-film columns (docs/table-format.md): per side ("port", "cover") and chamber k,
 // film_<side>_g_dc<m> (conductance to chamber k+m), _g_suction, _g_delivery, _g_drain,
 // _couette (mm2), _force (mm2); port-level values sit in the first chamber slots of
@@ -31,15 +82,30 @@ using nlohmann::json;
 // drag_outer; mm4). Solved at `angle_steps` angles of the nominal pump and interpolated
 // linearly to the table's angles; the same at every grid position (the micrometre displacements
 // of a micro-motion table change lands millimetres wide by parts in a thousand).
+// With z-fold symmetry (`shift` != 0: chamber k a pitch on is chamber k + shift now) only the
+// first pitch's films are solved; the others are those renumbered.
+FaceNetwork renumbered(const FaceNetwork& f, int zo, int by) {
+  FaceNetwork out = f;
+  auto label = [&](int a) { return a < zo ? ((a + by) % zo + zo) % zo : a; };
+  for (int a = 0; a < f.regions; ++a) {
+    out.couette_mm2[static_cast<std::size_t>(a)] = f.couette_mm2[static_cast<std::size_t>(label(a))];
+    out.force_mm2[static_cast<std::size_t>(a)] = f.force_mm2[static_cast<std::size_t>(label(a))];
+    for (int b = 0; b < f.regions; ++b)
+      out.conductance[static_cast<std::size_t>(a * f.regions + b)] = f.conductance[static_cast<std::size_t>(label(a) * f.regions + label(b))];
+  }
+  return out;
+}
+
 void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces, int threads,
-                      const std::function<void(int, int)>& progress) {
+                      const std::function<void(int, int)>& progress, int shift) {
   const auto& d = pump.design();
   const int zo = pump.chambers(), n = static_cast<int>(t.angle.values.size());
   const int steps = faces.angle_steps > 0 ? faces.angle_steps : 4 * zo;
   const int sides = faces.cover_kidneys ? 1 : 2;  // with kidneys on both, the cover's film is the port plate's
+  const int unique = shift != 0 && steps % zo == 0 ? steps / zo : steps;
   std::vector<FaceNetwork> nets(static_cast<std::size_t>(steps * sides));
   parallel_for(
-      steps * sides, threads,
+      unique * sides, threads,
       [&](int i) {
         const int step = i / sides, side = i % sides;
         const Snapshot snap = pump.evaluate(pump.period_deg() * step / steps);
@@ -55,6 +121,10 @@ void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces
         nets[static_cast<std::size_t>(i)] = solve_face_film(layout);
       },
       progress);
+  for (int i = unique * sides; i < steps * sides; ++i) {
+    const int step = i / sides, side = i % sides, m = step / unique;
+    nets[static_cast<std::size_t>(i)] = renumbered(nets[static_cast<std::size_t>((step - m * unique) * sides + side)], zo, m * shift);
+  }
   const int regions = zo + 3, s = zo, dl = zo + 1, dr = zo + 2;
   for (int side = 0; side < 2; ++side) {
     const std::string prefix = side == 0 ? "film_port_" : "film_cover_";
@@ -136,11 +206,18 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
     }
   auto pump_at = [&](int position) -> const Pump& { return grid ? *displaced[static_cast<std::size_t>(position)] : pump; };
 
-  std::vector<Snapshot> snaps(static_cast<std::size_t>(positions * per_position));
+  // With z-fold symmetry only the first pitch (plus the halo, plus one angle a pitch on to
+  // check it) is evaluated; see repeats_tooth_by_tooth.
+  const PumpDesign& design = pump.design();
+  const int pitch = n % zo == 0 ? n / zo : 0;
+  const bool outlines_repeat = pitch > 0 && !options.full_evaluation && repeats_tooth_by_tooth(design.inner.points, design.inner_teeth) &&
+                               repeats_tooth_by_tooth(design.outer.points, zo);
+  const int evaluated = outlines_repeat ? pitch + 2 * halo + 1 : per_position;
+  std::vector<Snapshot> snaps(static_cast<std::size_t>(positions * evaluated));
   try {
     parallel_for(
-        positions * per_position, options.threads,
-        [&](int i) { snaps[static_cast<std::size_t>(i)] = pump_at(i / per_position).evaluate((i % per_position - halo) * step_deg); },
+        positions * evaluated, options.threads,
+        [&](int i) { snaps[static_cast<std::size_t>(i)] = pump_at(i / evaluated).evaluate((i % evaluated - halo) * step_deg); },
         options.progress);
   } catch (const GeometryError& e) {
     // Report every interfering angle range at once, not just the first bad angle a worker hit
@@ -157,8 +234,36 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
     }
     throw;
   }
-  auto snap = [&](int position, int j) -> const Snapshot& {
-    return snaps[static_cast<std::size_t>(position * per_position + j + halo)];
+  // The label shift of each grid point's pump, from its first angle and the one a pitch on (the
+  // last evaluated); 0 if the features do not repeat after all: then everything is evaluated.
+  std::vector<int> shifts(static_cast<std::size_t>(positions), 0);
+  bool symmetric = outlines_repeat;
+  for (int p = 0; p < positions && symmetric; ++p) {
+    const Snapshot& first = snaps[static_cast<std::size_t>(p * evaluated + halo)];
+    const Snapshot& ahead = snaps[static_cast<std::size_t>(p * evaluated + halo + pitch)];
+    shifts[static_cast<std::size_t>(p)] = chamber_shift(first, ahead);
+    symmetric = shifts[static_cast<std::size_t>(p)] != 0;
+  }
+  if (outlines_repeat && !symmetric) {
+    BuildOptions full = options;
+    full.full_evaluation = true;
+    return build_table(pump, full);
+  }
+  // Chamber k at angle index j of a grid point (any j from -halo to n + halo): with symmetry,
+  // chamber k at r + m pitches is chamber k + m shift at r.
+  auto reduce = [&](int j) {
+    const int m = static_cast<int>(std::floor(static_cast<double>(j) / pitch));
+    return std::pair{j - m * pitch, m};
+  };
+  auto chamber = [&](int position, int j, int k) -> const ChamberFeatures& {
+    if (!symmetric) return snaps[static_cast<std::size_t>(position * per_position + j + halo)].chambers[static_cast<std::size_t>(k)];
+    const auto [r, m] = reduce(j);
+    const int label = ((k + m * shifts[static_cast<std::size_t>(position)]) % zo + zo) % zo;
+    return snaps[static_cast<std::size_t>(position * evaluated + r + halo)].chambers[static_cast<std::size_t>(label)];
+  };
+  auto contact_at = [&](int position, int j) {
+    if (!symmetric) return snaps[static_cast<std::size_t>(position * per_position + j + halo)].contact_rotation_deg;
+    return snaps[static_cast<std::size_t>(position * evaluated + reduce(j).first + halo)].contact_rotation_deg;
   };
 
   table::Table t;
@@ -182,7 +287,9 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
                     {"outer_offset_mm", {d.placement.outer_offset_mm.x, d.placement.outer_offset_mm.y}},
                     {"relative_rotation_deg", d.placement.relative_rotation_deg},
                     {"ports", {"suction", "delivery"}},
-                    {"outer_tooth_angles_deg", pump.outer_tooth_angles_deg()}};
+                    {"outer_tooth_angles_deg", pump.outer_tooth_angles_deg()},
+                    // The rotors repeat tooth by tooth: the first pitch's snapshots renumbered.
+                    {"z_fold_symmetry", symmetric}};
   if (grid) pump_info["position_axes_origin"] = "outer_dx and outer_dy displace the outer rotor from outer_offset_mm";
   t.header_json = json{{"pump", pump_info}}.dump();
 
@@ -219,13 +326,13 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
     table::Column& column = t.add_column(spec.name, spec.unit);
     for (int p = 0; p < positions; ++p)
       for (int j = 0; j < n; ++j)
-        for (int k = 0; k < zo; ++k) column.data[t.index(p, j, k)] = spec.get(snap(p, j).chambers[k]);
+        for (int k = 0; k < zo; ++k) column.data[t.index(p, j, k)] = spec.get(chamber(p, j, k));
     if (std::string(spec.name) == "volume") {
       table::Column dv{"dvolume_dangle", "mm3_per_deg", std::vector<double>(t.values_per_column())};
       for (int p = 0; p < positions; ++p)
         for (int j = 0; j < n; ++j)
           for (int k = 0; k < zo; ++k) {
-            auto v = [&](int dj) { return snap(p, j + dj).chambers[k].volume_mm3; };
+            auto v = [&](int dj) { return chamber(p, j + dj, k).volume_mm3; };
             dv.data[t.index(p, j, k)] = (-v(2) + 8 * v(1) - 8 * v(-1) + v(-2)) / (12 * step_deg);
           }
       t.columns.push_back(std::move(dv));
@@ -239,14 +346,14 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
     for (int p = 0; p < positions; ++p)
       for (int j = 0; j < n; ++j)
         for (int k = 0; k < zo; ++k) {
-          const Vec2 ahead = snap(p, j + 1).chambers[k].gap_midpoint, behind = snap(p, j - 1).chambers[k].gap_midpoint;
-          seal.data[t.index(p, j, k)] = dot(ahead - behind, snap(p, j).chambers[k].gap_direction) / (2 * step_rad);
+          const Vec2 ahead = chamber(p, j + 1, k).gap_midpoint, behind = chamber(p, j - 1, k).gap_midpoint;
+          seal.data[t.index(p, j, k)] = dot(ahead - behind, chamber(p, j, k).gap_direction) / (2 * step_rad);
         }
   }
   table::Column& contact = t.add_column("contact_rotation", "deg");
   for (int p = 0; p < positions; ++p)
     for (int j = 0; j < n; ++j)
-      for (int k = 0; k < zo; ++k) contact.data[t.index(p, j, k)] = snap(p, j).contact_rotation_deg;
+      for (int k = 0; k < zo; ++k) contact.data[t.index(p, j, k)] = contact_at(p, j);
   // The drive rotor turns at (1 + d contact / d shaft angle) times the shaft speed: its wall
   // speeds at the tip gaps scale with it; and the gap's direction, along which a moving outer
   // rotor's centre velocity adds to its wall speed (micro-motion).
@@ -256,11 +363,11 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
   for (int p = 0; p < positions; ++p)
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < zo; ++k) {
-        rate.data[t.index(p, j, k)] = (snap(p, j + 1).contact_rotation_deg - snap(p, j - 1).contact_rotation_deg) / (2 * step_deg);
-        gx.data[t.index(p, j, k)] = snap(p, j).chambers[k].gap_direction.x;
-        gy.data[t.index(p, j, k)] = snap(p, j).chambers[k].gap_direction.y;
+        rate.data[t.index(p, j, k)] = (contact_at(p, j + 1) - contact_at(p, j - 1)) / (2 * step_deg);
+        gx.data[t.index(p, j, k)] = chamber(p, j, k).gap_direction.x;
+        gy.data[t.index(p, j, k)] = chamber(p, j, k).gap_direction.y;
       }
-  if (d.faces) add_face_columns(t, pump, *d.faces, options.threads, options.progress);
+  if (d.faces) add_face_columns(t, pump, *d.faces, options.threads, options.progress, symmetric ? shifts.front() : 0);
   return t;
 }
 

@@ -396,3 +396,57 @@ TEST(Positions, AnInterferingGridPointIsNamed) {
     EXPECT_NE(std::string(e.what()).find("displacement (0.05, 0)"), std::string::npos) << e.what();
   }
 }
+
+namespace {
+// Largest difference between two tables' columns relative to each column's largest value.
+double worst_relative_difference(const gerosim::table::Table& a, const gerosim::table::Table& b, std::string* where) {
+  double worst = 0;
+  for (const auto& column : a.columns) {
+    const auto& other = b.column(column.name).data;
+    double scale = 0, diff = 0;
+    for (std::size_t i = 0; i < column.data.size(); ++i)
+      scale = std::max(scale, std::abs(column.data[i])), diff = std::max(diff, std::abs(column.data[i] - other[i]));
+    const double relative = diff / std::max(scale, 1e-12);
+    if (relative > worst) worst = relative, *where = column.name;
+  }
+  return worst;
+}
+}  // namespace
+
+TEST(Symmetry, ATableFromOnePitchIsTheFullyEvaluatedTable) {
+  // The generator's rotors repeat tooth by tooth to rounding: the table from the first chamber
+  // pitch's snapshots, renumbered, must be the table evaluated at every angle (independently:
+  // BuildOptions::full_evaluation), with centring errors, contact rotation and the faces' films.
+  PumpDesign design = design_of(g78(0.2));
+  design.placement.outer_offset_mm = {0.012, -0.007};
+  design.placement.inner_offset_mm = {-0.004, 0.009};
+  design.placement.contact_rotation = true;
+  FaceDesign faces;
+  faces.bore_radius_mm = 6, faces.rim_radius_mm = 30, faces.cells_across = 60;
+  design.faces = faces;
+  const Pump pump(design);
+  BuildOptions options{192, 0, {}, {}, {}};
+  const auto fast = build_table(pump, options);
+  options.full_evaluation = true;
+  const auto full = build_table(pump, options);
+  ASSERT_EQ(fast.columns.size(), full.columns.size());
+  EXPECT_NE(fast.header_json.find("\"z_fold_symmetry\":true"), std::string::npos);
+  EXPECT_NE(full.header_json.find("\"z_fold_symmetry\":false"), std::string::npos);
+  std::string where;
+  // Ill-conditioned seal positions on a flat gap bottom move the seal's direction and speed most.
+  EXPECT_LT(worst_relative_difference(full, fast, &where), 1e-6) << where;
+}
+
+TEST(Symmetry, AnOutlineThatDoesNotRepeatIsEvaluatedInFull) {
+  // One vertex of one tooth moved by 0.1 um: no longer z-fold, so every angle is evaluated and
+  // the table is bit for bit the fully evaluated one.
+  PumpDesign design = design_of(g78(0.2));
+  design.outer.points[3] = design.outer.points[3] * (1 + 1e-4 / norm(design.outer.points[3]));
+  const Pump pump(design);
+  BuildOptions options{96, 0, {}, {}, {}};
+  const auto fast = build_table(pump, options);
+  EXPECT_NE(fast.header_json.find("\"z_fold_symmetry\":false"), std::string::npos);
+  options.full_evaluation = true;
+  const auto full = build_table(pump, options);
+  for (std::size_t c = 0; c < full.columns.size(); ++c) EXPECT_EQ(fast.columns[c].data, full.columns[c].data) << full.columns[c].name;
+}

@@ -19,6 +19,9 @@ struct BuildOptions {
   std::vector<double> outer_dx_mm, outer_dy_mm;
   /// Called from the calling thread about every 1% with (snapshots done, total).
   std::function<void(int, int)> progress;
+  /// Evaluate every angle even when the rotors repeat tooth by tooth (by default such a pump's
+  /// table comes from the first chamber pitch's snapshots, renumbered: a z_o-th of the work).
+  bool full_evaluation = false;
 };
 
 /// Table columns (name, unit) in the order written; docs/table-format.md explains each.

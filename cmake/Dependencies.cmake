@@ -20,6 +20,7 @@ gerosim_require(tomlplusplus "libtomlplusplus-dev")
 gerosim_require(OpenSSL "libssl-dev")
 gerosim_require(SUNDIALS "libsundials-dev" 6)
 gerosim_require(SQLite3 "libsqlite3-dev")
+gerosim_require(ZLIB "zlib1g-dev")
 
 # MPI is optional: gerosim-stackup then shares a study's samples between the ranks of mpirun.
 option(GEROSIM_WITH_MPI "Build MPI support into gerosim-stackup if MPI is found" ON)

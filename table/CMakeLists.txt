@@ -3,7 +3,7 @@
 add_library(gerosim_table src/table.cpp src/table_csv.cpp)
 add_library(gerosim::table ALIAS gerosim_table)
 target_include_directories(gerosim_table PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(gerosim_table PUBLIC gerosim::core PRIVATE Boost::boost nlohmann_json::nlohmann_json fmt::fmt)
+target_link_libraries(gerosim_table PUBLIC gerosim::core PRIVATE Boost::boost nlohmann_json::nlohmann_json fmt::fmt ZLIB::ZLIB)
 gerosim_warnings(gerosim_table)
 
 # Installed with its public headers as gerosim::table (cmake/gerosimConfig.cmake.in, docs/api.md).

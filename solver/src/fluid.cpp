@@ -79,6 +79,9 @@ double Fluid::specific_volume(double p, double& dv_dp) const {
   // chamber cut off from suction can expand indefinitely at a positive pressure.
   const double w = p_.cavitation_width_Pa, psat = p_.saturation_pressure_Pa;
   const double x = (psat - p) / w;
+  // Far above p_sat the vapour terms are below e^-60 of the liquid's: adding them changes no
+  // bit of v or dv/dp, so their exp and log1p are skipped (most chambers, most of the time).
+  if (x < -60) return v;
   const double scale = v_ref_ * w / p_.cavitation_bulk_modulus_Pa;
   const double q = std::max(p, 1e-3);
   const double amount = scale * softplus(x);

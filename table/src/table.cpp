@@ -2,14 +2,15 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <bit>
-#include <boost/crc.hpp>
 #include <boost/endian/conversion.hpp>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <zlib.h>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
@@ -42,10 +43,16 @@ double get_double(const std::string& in, std::size_t offset) {
   return std::bit_cast<double>(get<std::uint64_t>(in, offset));
 }
 
+// CRC-32 (ISO-HDLC, as Boost's crc_32_type) by zlib: several times faster than a table per
+// byte on the megabytes of a table, which every solver process reads.
 std::uint32_t crc32(const char* data, std::size_t size) {
-  boost::crc_32_type crc;
-  crc.process_bytes(data, size);
-  return crc.checksum();
+  uLong crc = ::crc32(0L, Z_NULL, 0);
+  while (size > 0) {  // zlib takes the length as uInt
+    const uInt chunk = static_cast<uInt>(std::min<std::size_t>(size, 1u << 30));
+    crc = ::crc32(crc, reinterpret_cast<const Bytef*>(data), chunk);
+    data += chunk, size -= chunk;
+  }
+  return static_cast<std::uint32_t>(crc);
 }
 
 json axis_json(const Axis& axis) {
@@ -166,7 +173,10 @@ Table read_table(const std::filesystem::path& path) {
   require_input_file(path, "table");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(fmt::format("{}: cannot open table file", where));
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // In one read: the file's size is known (a regular file, require_input_file).
+  std::string bytes(static_cast<std::size_t>(std::filesystem::file_size(path)), '\0');
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  if (static_cast<std::size_t>(in.gcount()) != bytes.size()) throw IoError(fmt::format("{}: cannot read the whole table file", where));
   auto fail = [&](const std::vector<std::string>& problems) {
     std::string joined;
     for (const auto& p : problems) joined += "\n  - " + p;

@@ -1,6 +1,7 @@
-// Geometry benchmarks (Google Benchmark; not timed in CI). The target: build for G78
-// with 1440 angle steps and all 8 chambers, exact booleans, under 3 s on 2 cores.
-//   bench_geometry --benchmark_filter=BuildTable/1440 --benchmark_repetitions=5
+// Geometry benchmarks (Google Benchmark; not timed in CI; docs/performance.md). BuildTable over
+// angle steps (cost linear in them); BuildTableFullEvaluation is the same table with every
+// angle evaluated (the build before z-fold symmetry), for the ratio in the same run.
+//   bench_geometry --benchmark_filter=BuildTable --benchmark_repetitions=5
 #include <benchmark/benchmark.h>
 
 #include "gerosim/geometry/case_file.hpp"
@@ -24,7 +25,18 @@ void BuildTable(benchmark::State& state) {
   }
   state.counters["angles_per_s"] = benchmark::Counter(static_cast<double>(state.range(0)), benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BuildTable)->Arg(90)->Arg(1440)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BuildTable)->Arg(90)->Arg(360)->Arg(720)->Arg(1440)->Arg(2880)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BuildTableFullEvaluation(benchmark::State& state) {
+  const auto& pump = g78();
+  gerosim::geometry::BuildOptions options{static_cast<int>(state.range(0)), 0, {}, {}, {}};
+  options.full_evaluation = true;
+  for (auto _ : state) {
+    auto table = gerosim::geometry::build_table(pump, options);
+    benchmark::DoNotOptimize(table.columns.data());
+  }
+}
+BENCHMARK(BuildTableFullEvaluation)->Arg(1440)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void SealsOnly(benchmark::State& state) {
   const auto& pump = g78();

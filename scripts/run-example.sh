@@ -3,7 +3,7 @@
 # table, audits it, then solves the fluid model on it (one operating point and the
 # pressure-flow sweep), leaving tables, CSV, JSON and plots in out/g78/ (and the geometry of
 # the centring-error variant in out/g78-centring-errors/), then runs the tolerance stack-up study
-# meshes/g78/g78_stackup.toml (200 samples, about 2 minutes on 2 cores) into out/g78/stackup/.
+# meshes/g78/g78_stackup.toml (200 samples, under a minute on 2 cores) into out/g78/stackup/.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install-deps.sh"

@@ -106,7 +106,7 @@ void write_map_outputs(const std::filesystem::path& folder, const std::vector<do
         const double v = r.*f.member * f.scale;
         z[i * np + j] = v, lo = std::min(lo, v), hi = std::max(hi, v);
       }
-    plot::LineChart c{fmt::format("{} [{}]", f.title, f.unit), "speed [rpm]", "delivery pressure [bar]", {}, {}};
+    plot::LineChart c{fmt::format("{} [{}]", f.title, f.unit), "speed [rpm]", "delivery pressure [bar gauge]", {}, {}};
     if (hi > lo) {
       // About eight iso-lines at round values.
       const double raw = (hi - lo) / 8, mag = std::pow(10, std::floor(std::log10(raw)));

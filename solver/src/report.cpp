@@ -20,7 +20,7 @@ double gauge_bar(double pa) { return (pa - 1e5) / 1e5; }
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-json summary(const Result& r, const GeometryModel& g, const Result* fixed = nullptr, const Result* settled = nullptr) {
+json summary(const Result& r, const Result* fixed = nullptr, const Result* settled = nullptr) {
   if (!r.failure.empty())
     return {{"speed_rpm", r.point.speed_rpm},
             {"delivery_condition", r.point.load_orifice_area_m2 ? "load_orifice" : "fixed_pressure"},
@@ -112,9 +112,10 @@ json summary(const Result& r, const GeometryModel& g, const Result* fixed = null
           {"fixed_settled_position", baseline(settled)}};}
 }  // namespace
 
-std::string result_json(const Result& r, const GeometryModel& g, int indent, const Result* fixed_nominal,
+std::string result_json(const Result& r, const GeometryModel& /*geometry: the summary needs nothing of it since 0.2*/, int indent,
+                        const Result* fixed_nominal,
                         const Result* fixed_settled) {
-  return summary(r, g, fixed_nominal, fixed_settled).dump(indent);
+  return summary(r, fixed_nominal, fixed_settled).dump(indent);
 }
 
 void write_time_series_csv(const std::filesystem::path& path, const Result& r) {
@@ -327,9 +328,9 @@ void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<
   write_file_atomically(folder / "ripple_sensor.json", all.dump(2) + "\n");
 }
 
-void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<Result>& results, const GeometryModel& g) {
+void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<Result>& results, const GeometryModel& /*geometry*/) {
   json all = json::array();
-  for (const Result& r : results) all.push_back(summary(r, g));
+  for (const Result& r : results) all.push_back(summary(r));
   write_file_atomically(folder / "sweep.json", all.dump(2));
   write_file_atomically(folder / "sweep.csv", [&](std::ostream& out) {
     out << "status,speed_rpm,load_orifice_mm2,delivery_pressure_bar,delivery_flow_lpm,theoretical_flow_lpm,leakage_flow_lpm,"

@@ -7,7 +7,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install-deps.sh"
-"$root/scripts/build.sh" gerosim-geom gerosim-solve gerosim-stackup
+"$root/scripts/build.sh" gerosim-geom gerosim-solve gerosim-stackup gerosim_python
 geom="$root/build/apps/gerosim-geom"
 solve="$root/build/apps/gerosim-solve"
 stackup="$root/build/apps/gerosim-stackup"
@@ -52,8 +52,11 @@ operating="$root/meshes/g78/g78_operating.toml"
 # Tolerance stack-up: 200 Latin-hypercube samples of rotor sizes, centre distance, centring,
 # lateral clearance and oil temperature, each built and solved in-process.
 "$stackup" run "$root/meshes/g78/g78_stackup.toml" -o "$root/out/g78/stackup" --fresh
+# The same sweep from Python: the paper's figure 9 with matplotlib (examples/python/figure9.py).
+PYTHONPATH="$root/build/python" MPLBACKEND=Agg /usr/bin/python3 "$root/examples/python/figure9.py" -o "$root/out/python"
 echo "geometry: $root/out/g78 and $root/out/g78-centring-errors (table.gtb, table.csv, audit.json, audit.txt, features.svg, rotors.svg, vtk/)"
 echo "solver:   $root/out/g78/solve-*/ (summary.json, time_series.csv, ripple.svg, pv_loop.svg) and $root/out/g78/sweep/ (sweep.csv, sweep.json, pq_curves.svg), $root/out/g78/map/ (map.csv, map.json, efficiency_map.svg)"
 echo "mechanics: $root/out/g78-micro-motion/ (table.gtb, solve-1000rpm-10bar/orbit.svg, loads.svg) and $root/out/g78/ripple/ (ripple_sensor.svg)"
 echo "third-party CAD: $root/out/third-party/{arc67,pinring89_spline,step78}/ (audit.json, features.svg, rotors.svg)"
+echo "python:   $root/out/python/ (figure9.svg, figure9.png, figure9.json)"
 echo "stack-up: $root/out/g78/stackup/ (results.sqlite, results.csv, summary.json, histograms.svg, tornado.svg, scatter.svg)"

@@ -14,6 +14,7 @@ Writes figure9.svg, figure9.png and figure9.json (the sweep's summaries) to the 
 
 import argparse
 import json
+import os
 import pathlib
 import sys
 import warnings
@@ -79,9 +80,15 @@ def main():
     for axes in (flow_axes, eta_axes):
         axes.grid(alpha=0.3)
     fig.suptitle(f"{table.header['provenance']['case_name']}: steady state (cf. the paper's figure 9)", fontsize=10)
-    fig.savefig(out / "figure9.svg")
-    fig.savefig(out / "figure9.png", dpi=150)
-    (out / "figure9.json").write_text(json.dumps(rows, indent=2) + "\n")
+    # Each output complete or not at all: written beside its name, then renamed over it.
+    def atomically(name, write):
+        temporary = out / f".{name}.tmp"
+        write(temporary)
+        os.replace(temporary, out / name)
+
+    atomically("figure9.svg", lambda p: fig.savefig(p, format="svg"))
+    atomically("figure9.png", lambda p: fig.savefig(p, format="png", dpi=150))
+    atomically("figure9.json", lambda p: p.write_text(json.dumps(rows, indent=2) + "\n"))
     print(f"wrote figure9.svg, figure9.png and figure9.json to {out}", file=sys.stderr)
     return 1 if failed else 0
 

@@ -149,9 +149,10 @@ py::dict solve_point(PyTable& t, const fs::path& operating, std::optional<double
   return d;
 }
 
-// Every point on all cores, as `gerosim-solve sweep`: a point that cannot be solved keeps its
-// failure in its dict ("failure"), the others still run.
-py::list solve_points(PyTable& t, const solver::SolverCase& c, const std::vector<solver::OperatingPoint>& points, int threads) {
+// Every point on all cores, as `gerosim-solve sweep` and `map`: a point that cannot be solved
+// keeps its failure in its dict ("failure"), the others still run. `row` makes each point's JSON.
+py::list solve_points(PyTable& t, const solver::SolverCase& c, const std::vector<solver::OperatingPoint>& points, int threads,
+                      const std::function<std::string(const solver::Result&, std::size_t)>& row) {
   const solver::GeometryModel& geometry = t.geometry();
   solver::require_working_ports(geometry, t.source);
   std::vector<std::string> json(points.size());
@@ -165,7 +166,7 @@ py::list solve_points(PyTable& t, const solver::SolverCase& c, const std::vector
         r.point = points[i];
         r.failure = e.what();
       }
-      json[i] = solver::result_json(r, geometry, -1);
+      json[i] = row(r, static_cast<std::size_t>(i));
     });
   }
   py::list out;
@@ -186,7 +187,9 @@ py::list sweep(PyTable& t, const fs::path& operating, std::optional<std::vector<
   if (s.speeds_rpm.empty()) throw InputError(fmt::format("{}: sweep: no speeds: give speeds_rpm or [sweep] speeds_rpm", operating.string()));
   if (s.delivery_pressures_bar.empty() == s.load_orifices_mm2.empty())
     throw InputError("sweep: give delivery pressures or load orifice areas (exactly one of them)");
-  return solve_points(t, c, solver::sweep_points(c.point, s), threads);
+  const solver::GeometryModel& geometry = t.geometry();
+  return solve_points(t, c, solver::sweep_points(c.point, s), threads,
+                      [&](const solver::Result& r, std::size_t) { return solver::result_json(r, geometry, -1); });
 }
 
 // The efficiency map over speeds x delivery pressures: the rows of map.json (speed slowest).
@@ -199,26 +202,9 @@ py::list efficiency_map(PyTable& t, const fs::path& operating, std::optional<std
   s.load_orifices_mm2.clear();
   if (s.speeds_rpm.empty() || s.delivery_pressures_bar.empty())
     throw InputError(fmt::format("{}: map: give speeds_rpm and delivery_pressures_bar (or [map] in the file)", operating.string()));
-  const std::vector<solver::OperatingPoint> points = solver::sweep_points(c.point, s);
-  const solver::GeometryModel& geometry = t.geometry();
-  solver::require_working_ports(geometry, t.source);
-  std::vector<std::string> json(points.size());
-  {
-    py::gil_scoped_release release;
-    parallel_for(static_cast<int>(points.size()), threads, [&](int i) {
-      solver::Result r;
-      try {
-        r = solver::solve(geometry, c.model, points[i], c.options);
-      } catch (const NumericalError& e) {
-        r.point = points[i];
-        r.failure = e.what();
-      }
-      json[i] = solver::map_row_json(solver::map_row(r, s.delivery_pressures_bar[i % s.delivery_pressures_bar.size()]));
-    });
-  }
-  py::list out;
-  for (const std::string& j : json) out.append(from_json(j));
-  return out;
+  return solve_points(t, c, solver::sweep_points(c.point, s), threads, [&](const solver::Result& r, std::size_t i) {
+    return solver::map_row_json(solver::map_row(r, s.delivery_pressures_bar[i % s.delivery_pressures_bar.size()]));
+  });
 }
 
 PyTable build(const fs::path& case_path, std::optional<int> angle_steps, int threads,

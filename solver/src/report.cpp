@@ -242,7 +242,9 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
   write_file_atomically(folder / "pv_loop.svg", plot::render_svg(std::vector<LineChart>{pv, p_angle}, 1, 900, 420));
 
   if (r.forces) {
-    Series inner{"on the inner rotor (shaft bearings)", angle, {}}, outer{"on the outer rotor (journal bearing)", angle, {}};
+    // Nearly equal and opposite (the chambers push the rotors apart): the outer one dashed, so
+    // that both show.
+    Series inner{"on the inner rotor (shaft bearings)", angle, {}}, outer{"on the outer rotor (journal bearing)", angle, {}, "", true};
     Series torque{"hydraulic torque (without friction)", angle, {}};
     for (const Sample& x : r.last_cycle) {
       inner.y.push_back(std::hypot(x.inner_force_N[0], x.inner_force_N[1]));

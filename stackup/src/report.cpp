@@ -87,7 +87,7 @@ std::string display_name(const std::string& key) {
 }
 
 plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& values) {
-  plot::LineChart chart{fmt::format("{}: mean {:.4g}, sd {:.3g} ({} samples)", display_name(s.name), s.mean, s.sd, s.count),
+  plot::LineChart chart{fmt::format("{}: mean {:.4g}, sd {:.3g}, n = {}", display_name(s.name), s.mean, s.sd, s.count),
                         display_name(s.name), "samples", {}};
   std::vector<double> v;
   for (double x : values)
@@ -259,9 +259,9 @@ void write_study_outputs(const std::filesystem::path& folder, const Study& study
     }
   }
   const int grid = columns.size() > 1 ? 2 : 1;
-  write_file_atomically(folder / "histograms.svg", plot::render_svg(histograms, grid, 560, 340));
+  write_file_atomically(folder / "histograms.svg", plot::render_svg(histograms, grid, 620, 340));
   write_file_atomically(folder / "tornado.svg", plot::render_svg(tornados, grid));
-  write_file_atomically(folder / "scatter.svg", plot::render_svg(scatters, grid, 560, 340));
+  write_file_atomically(folder / "scatter.svg", plot::render_svg(scatters, grid, 620, 340));
 }
 
 }  // namespace gerosim::stackup

@@ -173,8 +173,13 @@ Table read_table(const std::filesystem::path& path) {
   require_input_file(path, "table");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(fmt::format("{}: cannot open table file", where));
-  // In one read: the file's size is known (a regular file, require_input_file).
-  std::string bytes(static_cast<std::size_t>(std::filesystem::file_size(path)), '\0');
+  // In one read: the file's size is known (a regular file, require_input_file), and checked
+  // before it is allocated (a 1440-angle table over 25 positions is about 140 MB).
+  const std::uintmax_t size = std::filesystem::file_size(path);
+  constexpr std::uintmax_t largest = std::uintmax_t{4} << 30;
+  if (size > largest)
+    throw InputError(fmt::format("{}: the table file has {} bytes: expected at most {} (4 GiB)", where, size, largest));
+  std::string bytes(static_cast<std::size_t>(size), '\0');
   in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (static_cast<std::size_t>(in.gcount()) != bytes.size()) throw IoError(fmt::format("{}: cannot read the whole table file", where));
   auto fail = [&](const std::vector<std::string>& problems) {

@@ -17,6 +17,7 @@ import subprocess
 import tomllib
 import warnings
 
+import numpy as np
 import pytest
 
 import gerosim
@@ -60,6 +61,9 @@ class Runs:
         if name in self.results:
             return self.results[name]
         run = self.spec[name]
+        if run["kind"] == "table":  # the case's table itself, for figures computed from its columns
+            self.results[name] = self.table(run["case"])
+            return self.results[name]
         if run["kind"] == "audit":
             r = subprocess.run([GEOM, "audit", str(ROOT / run["case"]), "--json"], capture_output=True, text=True)
             assert r.returncode == 0, r.stderr
@@ -98,7 +102,7 @@ def test_quoted_figure_is_the_runs(index, runs):
     source = (ROOT / figure["file"]).read_text()
     assert text in source, f"{figure['file']} no longer says '{text}': update the text and docs/figures.toml together"
     run = runs.get(figure["run"])
-    actual = eval(figure["expr"], {"math": math}, {"r": run}) if "expr" in figure else lookup(run, figure["key"])
+    actual = eval(figure["expr"], {"math": math, "np": np}, {"r": run}) if "expr" in figure else lookup(run, figure["key"])
     actual *= figure.get("scale", 1.0)
     value = float(quoted[0].replace("−", "-"))
     if os.environ.get("GEROSIM_DOC_FIGURES_REPORT"):

@@ -31,6 +31,19 @@ std::string module_path() {
   return GEROSIM_STEP_MODULE_INSTALLED;
 }
 
+// How long the child may take: GEROSIM_STEP_TIME_LIMIT_S (1 to 86400 s; the fuzzer sets a few
+// seconds), else 120 s. A malformed file can keep OpenCASCADE's parser busy for minutes.
+unsigned step_time_limit_s() {
+  if (const char* env = std::getenv("GEROSIM_STEP_TIME_LIMIT_S")) {
+    char* end = nullptr;
+    const long value = std::strtol(env, &end, 10);
+    if (end == env || *end != '\0' || value < 1 || value > 86400)
+      throw InputError(fmt::format("GEROSIM_STEP_TIME_LIMIT_S = '{}': expected whole seconds from 1 to 86400", env));
+    return static_cast<unsigned>(value);
+  }
+  return 120;
+}
+
 }  // namespace
 
 // OpenCASCADE is not hardened against malformed STEP files: a fuzzed file dereferences a null
@@ -41,6 +54,7 @@ std::string module_path() {
 std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::optional<double> slice_z,
                                      double resolution) {
   const std::string where = path.string();
+  const unsigned time_limit_s = step_time_limit_s();
   int fds[2];
   if (::pipe(fds) != 0) throw IoError(fmt::format("{}: cannot create a pipe to read it: {}", where, std::strerror(errno)));
   std::fflush(nullptr);
@@ -48,7 +62,10 @@ std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::opt
   if (child < 0) throw IoError(fmt::format("{}: cannot fork to read it: {}", where, std::strerror(errno)));
   if (child == 0) {
     ::close(fds[0]);
-    ::alarm(120);
+    // The host may handle SIGALRM itself (libFuzzer does, so may an embedding program): the
+    // child's limit must kill it, so the default action comes back first.
+    ::signal(SIGALRM, SIG_DFL);
+    ::alarm(time_limit_s);
     void* module = ::dlopen(module_path().c_str(), RTLD_NOW | RTLD_LOCAL);
     using Section = int (*)(const char*, int, double, double, int);
     auto* section = module ? reinterpret_cast<Section>(::dlsym(module, "gerosim_step_section")) : nullptr;
@@ -78,7 +95,7 @@ std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::opt
   if (WIFSIGNALED(status))
     throw InputError(fmt::format("{}: OpenCASCADE {} while reading this STEP file (signal {}): the file is malformed or "
                                  "not supported; re-export it, or export the parts as STL or DXF",
-                                 where, WTERMSIG(status) == SIGALRM ? "took more than 120 s" : "crashed",
+                                 where, WTERMSIG(status) == SIGALRM ? fmt::format("took more than {} s", time_limit_s) : "crashed",
                                  WTERMSIG(status)));
   std::size_t at = 1;
   auto take = [&](void* data, std::size_t size) {

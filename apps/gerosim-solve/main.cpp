@@ -56,15 +56,7 @@ struct Common {
     if (!table.empty()) c.table = table;
     if (!c.table) throw InputError(fmt::format("{}: no table given: name one on the command line or as 'table = ...'", operating_file));
     if (line && no_line) throw InputError("give --line or --no-line, not both");
-    if (line) {
-      if (!c.line) throw InputError(fmt::format("{}: --line needs a [line] table in the operating file", operating_file));
-      c.model.line = c.line;
-    }
-    if (no_line) c.model.line.reset();
-    if (micro_motion) {
-      if (!c.model.bearing) throw InputError(fmt::format("{}: --micro-motion needs a [bearing] table in the operating file", operating_file));
-      c.model.micro_motion = true;
-    }
+    set_mechanics(c, line ? std::optional<bool>(true) : no_line ? std::optional<bool>(false) : std::nullopt, micro_motion);
     return c;
   }
 };

@@ -249,22 +249,19 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
     full.full_evaluation = true;
     return build_table(pump, full);
   }
-  // Chamber k at angle index j of a grid point (any j from -halo to n + halo): with symmetry,
-  // chamber k at r + m pitches is chamber k + m shift at r.
-  auto reduce = [&](int j) {
-    const int m = static_cast<int>(std::floor(static_cast<double>(j) / pitch));
-    return std::pair{j - m * pitch, m};
+  // Snapshot of angle index j of a grid point (any j from -halo to n + halo) and the label shift
+  // to apply to its chambers: with symmetry, chamber k at r + m pitches is chamber k + m shift at r.
+  const int stored = symmetric ? evaluated : per_position;
+  auto snapshot = [&](int position, int j) {
+    const int m = symmetric ? static_cast<int>(std::floor(static_cast<double>(j) / pitch)) : 0;
+    const Snapshot& s = snaps[static_cast<std::size_t>(position * stored + j - m * pitch + halo)];
+    return std::pair<const Snapshot&, int>{s, m * shifts[static_cast<std::size_t>(position)]};
   };
   auto chamber = [&](int position, int j, int k) -> const ChamberFeatures& {
-    if (!symmetric) return snaps[static_cast<std::size_t>(position * per_position + j + halo)].chambers[static_cast<std::size_t>(k)];
-    const auto [r, m] = reduce(j);
-    const int label = ((k + m * shifts[static_cast<std::size_t>(position)]) % zo + zo) % zo;
-    return snaps[static_cast<std::size_t>(position * evaluated + r + halo)].chambers[static_cast<std::size_t>(label)];
+    const auto [s, by] = snapshot(position, j);
+    return s.chambers[static_cast<std::size_t>(((k + by) % zo + zo) % zo)];
   };
-  auto contact_at = [&](int position, int j) {
-    if (!symmetric) return snaps[static_cast<std::size_t>(position * per_position + j + halo)].contact_rotation_deg;
-    return snaps[static_cast<std::size_t>(position * evaluated + reduce(j).first + halo)].contact_rotation_deg;
-  };
+  auto contact_at = [&](int position, int j) { return snapshot(position, j).first.contact_rotation_deg; };
 
   table::Table t;
   t.chambers = zo;

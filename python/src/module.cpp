@@ -116,16 +116,7 @@ solver::SolverCase operating_case(const fs::path& operating, std::optional<doubl
   solver::SolverCase c = solver::load_solver_case(operating);
   if (speed_rpm) solver::set_speed(c.point, *speed_rpm, "speed_rpm");
   solver::set_delivery(c.point, delivery_pressure_bar, load_orifice_mm2, "delivery_pressure_bar", "load_orifice_mm2");
-  if (line) {
-    if (*line && !c.line) throw InputError(fmt::format("{}: line=True needs a [line] table in the operating file", operating.string()));
-    if (*line) c.model.line = c.line;
-    else c.model.line.reset();
-  }
-  if (micro_motion) {
-    if (!c.model.bearing)
-      throw InputError(fmt::format("{}: micro_motion=True needs a [bearing] table in the operating file", operating.string()));
-    c.model.micro_motion = true;
-  }
+  solver::set_mechanics(c, line, micro_motion, "line=True", "micro_motion=True");
   return c;
 }
 

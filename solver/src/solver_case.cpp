@@ -190,6 +190,20 @@ void set_delivery(OperatingPoint& point, std::optional<double> pressure_bar, std
   if (orifice_mm2) point.load_orifice_area_m2 = *orifice_mm2 * 1e-6, point.delivery_pressure_Pa.reset();
 }
 
+void set_mechanics(SolverCase& c, std::optional<bool> line, bool micro_motion, const std::string& line_name,
+                   const std::string& motion_name) {
+  if (line == true) {
+    if (!c.line) throw InputError(fmt::format("{}: {} needs a [line] table in the operating file", c.path.string(), line_name));
+    c.model.line = c.line;
+  }
+  if (line == false) c.model.line.reset();
+  if (micro_motion) {
+    if (!c.model.bearing)
+      throw InputError(fmt::format("{}: {} needs a [bearing] table in the operating file", c.path.string(), motion_name));
+    c.model.micro_motion = true;
+  }
+}
+
 std::vector<OperatingPoint> sweep_points(const OperatingPoint& base, const Sweep& sweep) {
   std::vector<OperatingPoint> points;
   for (double speed : sweep.speeds_rpm) {

@@ -41,6 +41,11 @@ void set_speed(OperatingPoint& point, double speed_rpm, const std::string& name 
 void set_delivery(OperatingPoint& point, std::optional<double> pressure_bar, std::optional<double> orifice_mm2,
                   const std::string& pressure_name = "--delivery-pressure-bar",
                   const std::string& orifice_name = "--load-orifice-mm2");
+/// The delivery line switched on (true: the file's [line], also when it says enabled = false) or
+/// off (false), or as the file says (nullopt); and the outer rotor set moving (needs [bearing]).
+/// `line_name`, `motion_name`: the caller's spelling of the two options, for messages.
+void set_mechanics(SolverCase& c, std::optional<bool> line, bool micro_motion, const std::string& line_name = "--line",
+                   const std::string& motion_name = "--micro-motion");
 /// Speeds x (delivery pressures, or load orifices) of a sweep or map, in that order (speed slowest).
 std::vector<OperatingPoint> sweep_points(const OperatingPoint& base, const Sweep& sweep);
 

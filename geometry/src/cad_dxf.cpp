@@ -24,7 +24,7 @@ namespace gerosim::geometry {
 namespace {
 constexpr double pi = std::numbers::pi;
 /// Points that the tessellation of one DXF file may make (arcs, circles, bulges, splines).
-constexpr std::size_t max_dxf_points = 2'000'000;
+constexpr std::size_t max_dxf_points = 500'000;  // 10 m of outline at 0.02 mm
 
 class Collector : public DL_CreationAdapter {
 public:

@@ -186,26 +186,69 @@ std::vector<Vec2> transformed(const std::vector<Vec2>& points, const Pose& pose)
   return out;
 }
 
+namespace {
+
+// Edges sorted by their smallest x, so that a sweep compares only edges whose x-ranges overlap
+// (within `pad`). A mutated file can still make every pair a candidate, so the sweep stops after
+// `budget` comparisons: describing a crossing must never take longer than finding it.
+template <class Visit>
+bool sweep_edge_pairs(const std::vector<Vec2>& pts, double pad, std::size_t budget, Visit&& visit) {
+  const std::size_t n = pts.size();
+  struct Edge {
+    double x_min, x_max;
+    std::size_t index;
+  };
+  std::vector<Edge> edges(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double a = pts[i].x, b = pts[(i + 1) % n].x;
+    edges[i] = {std::min(a, b), std::max(a, b), i};
+  }
+  std::sort(edges.begin(), edges.end(), [](const Edge& a, const Edge& b) { return a.x_min < b.x_min; });
+  std::size_t compared = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double x_end = edges[k].x_max + pad;
+    for (std::size_t m = k + 1; m < n && edges[m].x_min <= x_end; ++m) {
+      const std::size_t i = std::min(edges[k].index, edges[m].index), j = std::max(edges[k].index, edges[m].index);
+      if (j == i + 1 || (i == 0 && j == n - 1)) continue;  // neighbours share a point
+      if (++compared > budget) return false;
+      visit(i, j);
+    }
+  }
+  return true;
+}
+
+constexpr std::size_t kCrossingSearchBudget = 2'000'000;
+
+}  // namespace
+
 std::string describe_crossing(const std::vector<Vec2>& pts) {
   const std::size_t n = pts.size();
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 2; j < n; ++j) {
-      if (i == 0 && j == n - 1) continue;
-      const Vec2 a = pts[i], b = pts[(i + 1) % n], c = pts[j], d = pts[(j + 1) % n];
-      const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
-      const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
-      if (((d1 > 0) != (d2 > 0) || d1 == 0 || d2 == 0) && ((d3 > 0) != (d4 > 0) || d3 == 0 || d4 == 0) &&
-          std::min(a.x, b.x) <= std::max(c.x, d.x) && std::min(c.x, d.x) <= std::max(a.x, b.x) &&
-          std::min(a.y, b.y) <= std::max(c.y, d.y) && std::min(c.y, d.y) <= std::max(a.y, b.y)) {
-        const double u = d1 == d2 ? 0 : d1 / (d1 - d2);
-        const Vec2 x = c + u * (d - c);
-        return fmt::format("segment {} ({:.4f}, {:.4f})-({:.4f}, {:.4f}) crosses segment {} near "
-                           "({:.4f}, {:.4f}) mm",
-                           i, a.x, a.y, b.x, b.y, j, x.x, x.y);
-      }
-    }
   if (n < 4) return fmt::format("it collapses to {} point{}", n, n == 1 ? "" : "s");
-  // No proper crossing: two non-adjacent edges touch. Name the closest such pair.
+  // The crossing with the lowest segment numbers is named, whatever order the sweep meets it in.
+  std::size_t first_i = n, first_j = n;
+  Vec2 first_at;
+  const bool searched = sweep_edge_pairs(pts, 0.0, kCrossingSearchBudget, [&](std::size_t i, std::size_t j) {
+    const Vec2 a = pts[i], b = pts[(i + 1) % n], c = pts[j], d = pts[(j + 1) % n];
+    const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a);
+    const double d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+    if (((d1 > 0) != (d2 > 0) || d1 == 0 || d2 == 0) && ((d3 > 0) != (d4 > 0) || d3 == 0 || d4 == 0) &&
+        std::min(a.y, b.y) <= std::max(c.y, d.y) && std::min(c.y, d.y) <= std::max(a.y, b.y) &&
+        std::pair(i, j) < std::pair(first_i, first_j)) {
+      const double u = d1 == d2 ? 0 : d1 / (d1 - d2);
+      first_i = i, first_j = j, first_at = c + u * (d - c);
+    }
+  });
+  if (first_i < n) {
+    const Vec2 a = pts[first_i], b = pts[(first_i + 1) % n];
+    return fmt::format("segment {} ({:.4f}, {:.4f})-({:.4f}, {:.4f}) crosses segment {} near ({:.4f}, {:.4f}) mm",
+                       first_i, a.x, a.y, b.x, b.y, first_j, first_at.x, first_at.y);
+  }
+  if (!searched) return fmt::format("the outline's {} segments are too many to locate the crossing", n);
+  // No crossing in floating point: two non-adjacent edges touch. Name the closest such pair among
+  // those within a small fraction of the outline's size.
+  double x_min = pts[0].x, x_max = pts[0].x, y_min = pts[0].y, y_max = pts[0].y;
+  for (Vec2 p : pts) x_min = std::min(x_min, p.x), x_max = std::max(x_max, p.x), y_min = std::min(y_min, p.y), y_max = std::max(y_max, p.y);
+  const double near = 1e-6 * std::hypot(x_max - x_min, y_max - y_min);
   auto point_segment = [](Vec2 p, Vec2 a, Vec2 b) {
     const Vec2 ab = b - a;
     const double t = norm2(ab) > 0 ? std::clamp(dot(p - a, ab) / norm2(ab), 0.0, 1.0) : 0.0;
@@ -214,15 +257,15 @@ std::string describe_crossing(const std::vector<Vec2>& pts) {
   double best = std::numeric_limits<double>::infinity();
   std::size_t bi = 0, bj = 0;
   Vec2 where;
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t j = i + 2; j < n; ++j) {
-      if (i == 0 && j == n - 1) continue;
-      const Vec2 a = pts[i], b = pts[(i + 1) % n], c = pts[j], d = pts[(j + 1) % n];
-      for (auto [p, s0, s1] : {std::tuple{a, c, d}, std::tuple{b, c, d}, std::tuple{c, a, b}, std::tuple{d, a, b}}) {
-        const auto [distance, foot] = point_segment(p, s0, s1);
-        if (distance < best) best = distance, bi = i, bj = j, where = 0.5 * (p + foot);
-      }
+  sweep_edge_pairs(pts, near, kCrossingSearchBudget, [&](std::size_t i, std::size_t j) {
+    const Vec2 a = pts[i], b = pts[(i + 1) % n], c = pts[j], d = pts[(j + 1) % n];
+    for (auto [p, s0, s1] : {std::tuple{a, c, d}, std::tuple{b, c, d}, std::tuple{c, a, b}, std::tuple{d, a, b}}) {
+      const auto [distance, foot] = point_segment(p, s0, s1);
+      if (distance < best || (distance == best && std::pair(i, j) < std::pair(bi, bj)))
+        best = distance, bi = i, bj = j, where = 0.5 * (p + foot);
     }
+  });
+  if (!(best <= near)) return "two of its segments touch (the place was not found)";
   return fmt::format("segments {} and {} touch (within {:.3g} mm) near ({:.4f}, {:.4f}) mm", bi, bj, best, where.x,
                      where.y);
 }

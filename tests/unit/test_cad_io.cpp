@@ -103,6 +103,26 @@ TEST(CadIo, TxtErrorsNameTheLine) {
   EXPECT_NE(error_of([&] { read_cad_loops(odd); }).find("unknown CAD file type"), std::string::npos);
 }
 
+// The place of a crossing is found by a sweep, not by comparing every pair of segments: a fine
+// circle (200 k points, 2e10 pairs) with one vertex pulled across the far side is described, and
+// names the two segments that cross.
+TEST(CadIo, CrossingIsLocatedInAHugeOutline) {
+  Profile bow_tie{{{0, 0}, {10, 10}, {10, 0}, {0, 10}}, "bow_tie.txt"};
+  EXPECT_NE(describe_crossing(bow_tie.points).find("segment 0 (0.0000, 0.0000)-(10.0000, 10.0000) crosses segment 2 near (5.0000, 5.0000)"),
+            std::string::npos)
+      << describe_crossing(bow_tie.points);
+  const std::size_t n = 200'000;
+  std::vector<Vec2> circle;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double t = 2 * M_PI * static_cast<double>(i) / n;
+    circle.push_back({10 * std::cos(t), 10 * std::sin(t)});
+  }
+  circle[0] = {-11, 0};  // segments n-1 and 0 now cross the circle's far side (near x = -10)
+  const std::string e = describe_crossing(circle);
+  EXPECT_NE(e.find("segment 0 "), std::string::npos) << e;
+  EXPECT_NE(e.find(fmt::format("crosses segment {} near (-10.0000, ", n / 2 - 1)), std::string::npos) << e;
+}
+
 TEST(CadIo, SelfIntersectingAndDegenerateProfilesAreRefused) {
   Profile bow_tie{{{0, 0}, {10, 10}, {10, 0}, {0, 10}}, "bow_tie.txt"};
   const std::string e = error_of([&] { validated(bow_tie, "inner rotor"); });

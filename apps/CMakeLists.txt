@@ -4,7 +4,7 @@ target_include_directories(gerosim_app_common PUBLIC common)
 target_link_libraries(gerosim_app_common PUBLIC gerosim::core CLI11::CLI11 fmt::fmt)
 
 add_executable(gerosim-geom gerosim-geom/main.cpp)
-target_link_libraries(gerosim-geom PRIVATE gerosim_app_common gerosim::geometry gerosim::table fmt::fmt)
+target_link_libraries(gerosim-geom PRIVATE gerosim_app_common gerosim::geometry gerosim::table fmt::fmt nlohmann_json::nlohmann_json)
 gerosim_warnings(gerosim-geom)
 install(TARGETS gerosim-geom)
 

@@ -13,7 +13,9 @@ add_library(gerosim_geometry
   src/table_build.cpp
   src/audit.cpp
   src/render.cpp
-  src/face_film.cpp)
+  src/face_film.cpp
+  src/port_plate.cpp
+  src/timing.cpp)
 add_library(gerosim::geometry ALIAS gerosim_geometry)
 target_include_directories(gerosim_geometry PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)
 target_link_libraries(gerosim_geometry

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <numbers>
 
 #include "gerosim/core/atomic_file.hpp"
@@ -13,6 +14,7 @@
 #include "gerosim/geometry/cad_io.hpp"
 #include "gerosim/geometry/case_file.hpp"
 #include "gerosim/geometry/generator.hpp"
+#include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/table_build.hpp"
 #include "gerosim/table/table.hpp"
 #include "run_app.hpp"
@@ -143,6 +145,9 @@ public:
     c->add_option("--plots", plots_, "folder for features.svg and rotors.svg");
     c->add_flag("--json", json_, "print the audit as JSON on stdout");
     c->add_flag("--strict", strict_, "exit non-zero on warnings too (timing faults, volume jumps, unequal chambers, ...)");
+    c->add_option("--delivery-pressure-bar", conditions_.delivery_pressure_bar,
+                  "delivery pressure of the trapped-chamber estimate [bar gauge]")->capture_default_str();
+    c->add_option("--bulk-modulus-bar", conditions_.bulk_modulus_bar, "bulk modulus of that estimate [bar]")->capture_default_str();
     c->add_option("-j,--threads", threads_, "worker threads (0: all cores)");
     return c;
   }
@@ -167,8 +172,15 @@ public:
       table = table::nominal_position(table);
     }
     const Audit audit = audit_table(table);
-    if (json_) std::cout << audit_json(audit, &pump, c.found_placements) << '\n';
-    else std::cout << audit_text(audit, c.found_placements);
+    const auto intervals = connection_intervals(table, conditions_);
+    if (json_) {
+      nlohmann::json j = nlohmann::json::parse(audit_json(audit, &pump, c.found_placements));
+      j["timing"] = nlohmann::json::parse(connection_intervals_json(intervals, conditions_));
+      if (c.port_plate) j["port_plate"] = nlohmann::json::parse(port_plate_json(*c.port_plate));
+      std::cout << j.dump(2) << '\n';
+    } else {
+      std::cout << audit_text(audit, c.found_placements) << connection_intervals_text(intervals, 0);
+    }
     std::cout.flush();
     const auto count = [&](const char* severity) {
       return std::count_if(audit.findings.begin(), audit.findings.end(), [&](const Finding& f) { return f.severity == severity; });
@@ -179,15 +191,94 @@ public:
     if (!plots_.empty()) {
       write_feature_plots(fs::path(plots_) / "features.svg", table);
       write_rotor_pictures(fs::path(plots_) / "rotors.svg", pump);
-      std::cerr << fmt::format("wrote {}/features.svg and {}/rotors.svg\n", plots_, plots_);
+      write_timing_chart(fs::path(plots_) / "timing.svg", table, conditions_);
+      std::cerr << fmt::format("wrote {}/features.svg, {}/rotors.svg and {}/timing.svg\n", plots_, plots_, plots_);
     }
   }
 
 private:
   std::string case_, table_, plots_;
+  TimingConditions conditions_;
   bool strict_ = false;
   std::optional<int> steps_;
   bool json_ = false;
+  int threads_ = 0;
+};
+
+// Designs the kidneys from the rotors: port files, the plate's report, a case that uses it, and
+// the timing chart and rotor pictures of the designed pump.
+class Ports : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("ports", "design suction and delivery kidneys from the rotors and a port timing");
+    c->add_option("case", case_, "case file (TOML); its ports are replaced")->required();
+    c->add_option("-o,--output", folder_, "output folder")->required();
+    c->add_option("--land-tdc-deg", land_tdc_, "trapped interval at minimum volume [shaft deg]");
+    c->add_option("--land-bdc-deg", land_bdc_, "trapped interval at maximum volume [shaft deg]");
+    c->add_option("--precompression-deg", pre_, "maximum volume to delivery opening [shaft deg]");
+    c->add_option("--predecompression-deg", pre_de_, "minimum volume to suction opening [shaft deg]");
+    c->add_option("--min-land-width-mm", land_width_, "narrowest material between the kidneys [mm]");
+    c->add_option("--inner-margin-mm", inner_margin_, "kidney inside the inner-rotor root circle by [mm]");
+    c->add_option("--outer-margin-mm", outer_margin_, "kidney inside the outer-rotor root circle by [mm]");
+    c->add_option("--delivery-pressure-bar", conditions_.delivery_pressure_bar, "for the trapped-pressure estimate [bar gauge]")
+        ->capture_default_str();
+    c->add_option("--angle-steps", steps_, "angles of the check table (default: the case's)");
+    c->add_option("-j,--threads", threads_, "worker threads (0: all cores)")->capture_default_str();
+    return c;
+  }
+  void execute() override {
+    const Case c = load_case_noting(case_);
+    PortTiming t = c.port_plate ? c.port_plate->timing : PortTiming{};
+    for (auto [value, field] : {std::pair{land_tdc_, &t.land_tdc_deg}, std::pair{land_bdc_, &t.land_bdc_deg},
+                                std::pair{pre_, &t.precompression_deg}, std::pair{pre_de_, &t.predecompression_deg},
+                                std::pair{land_width_, &t.min_land_width_mm}, std::pair{inner_margin_, &t.inner_margin_mm},
+                                std::pair{outer_margin_, &t.outer_margin_mm}})
+      if (value) *field = *value;
+    t.check("--");
+    const PortPlate plate = design_port_plate(c.design, t);
+    for (const auto& note : plate.notes) std::cerr << "gerosim-geom ports: " << note << '\n';
+    PumpDesign designed = c.design;
+    designed.suction = plate.suction, designed.delivery = plate.delivery;
+    const Pump pump(designed);
+    BuildOptions options;
+    options.angle_steps = steps_.value_or(c.angle_steps);
+    options.threads = threads_;
+    options.progress = [](int done, int total) { print_progress("ports", done, total); };
+    const table::Table table = table::nominal_position(build_table(pump, options));
+    const Audit audit = audit_table(table);
+    const auto intervals = connection_intervals(table, conditions_);
+
+    const fs::path f = folder_;
+    ResultSet set(f, "gerosim-geom ports");
+    const std::string about = fmt::format("designed by gerosim-geom ports from {}: land {} deg at TDC, {} deg at BDC, "
+                                          "pre-compression {} deg, pre-decompression {} deg",
+                                          case_, plate.land_tdc_deg, plate.land_bdc_deg, t.precompression_deg,
+                                          t.predecompression_deg);
+    write_txt(f / "suction.txt", plate.suction, about + "\nsuction kidney, housing frame, mm");
+    write_txt(f / "delivery.txt", plate.delivery, about + "\ndelivery kidney, housing frame, mm");
+    write_dxf(f / "suction.dxf", {plate.suction});
+    write_dxf(f / "delivery.dxf", {plate.delivery});
+    nlohmann::json report = nlohmann::json::parse(port_plate_json(plate));
+    report["audit_of_designed_plate"] = nlohmann::json::parse(audit_json(audit, nullptr));
+    report["timing"] = nlohmann::json::parse(connection_intervals_json(intervals, conditions_));
+    write_file_atomically(f / "ports.json", report.dump(2) + "\n");
+    const std::string case_name = c.path.stem().string() + "_designed.toml";
+    write_file_atomically(f / case_name, case_with_designed_ports(c, t, f));
+    write_timing_chart(f / "timing.svg", table, conditions_);
+    write_rotor_pictures(f / "rotors.svg", pump);
+    set.commit();
+    std::cout << connection_intervals_text(intervals, 0);
+    for (const Finding& finding : audit.findings)
+      std::cout << fmt::format("{}: {} ({})\n", finding.severity, finding.message, finding.rule);
+    std::cerr << fmt::format("wrote {{suction,delivery}}.{{txt,dxf}}, ports.json, {}, timing.svg and rotors.svg to {}\n",
+                             case_name, folder_);
+  }
+
+private:
+  std::string case_, folder_;
+  std::optional<double> land_tdc_, land_bdc_, pre_, pre_de_, land_width_, inner_margin_, outer_margin_;
+  TimingConditions conditions_;
+  std::optional<int> steps_;
   int threads_ = 0;
 };
 
@@ -262,6 +353,7 @@ int main(int argc, char** argv) {
   commands.push_back(std::make_unique<Generate>());
   commands.push_back(std::make_unique<Build>());
   commands.push_back(std::make_unique<AuditCommand>());
+  commands.push_back(std::make_unique<Ports>());
   commands.push_back(std::make_unique<Export>());
   commands.push_back(std::make_unique<Plot>());
   return run_app(argc, argv, "gerosim-geom", "Gerotor geometry from CAD: audit, table build, export, pictures", commands);

@@ -42,6 +42,21 @@ bool is_auto(const Section& s, const char* key) {
   return true;
 }
 
+// Port timing keys ([ports.designed] or [generator], docs/port-plate.md), defaults from PortTiming.
+PortTiming read_port_timing(const Section& s) {
+  PortTiming t;
+  t.land_tdc_deg = s.number("land_tdc_deg", t.land_tdc_deg, 0, 90);
+  t.land_bdc_deg = s.number("land_bdc_deg", t.land_bdc_deg, 0, 90);
+  t.precompression_deg = s.number("precompression_deg", t.precompression_deg, -90, 90);
+  t.predecompression_deg = s.number("predecompression_deg", t.predecompression_deg, -90, 90);
+  t.min_land_width_mm = s.number("min_land_width_mm", t.min_land_width_mm, 0, 100);
+  t.inner_margin_mm = s.number("inner_margin_mm", t.inner_margin_mm, 0, 100);
+  t.outer_margin_mm = s.number("outer_margin_mm", t.outer_margin_mm, 0, 100);
+  return t;
+}
+constexpr std::initializer_list<const char*> port_timing_keys = {
+    "land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm"};
+
 // A profile from a CAD file, moved into its own frame (axis at origin) and converted to mm.
 // `teeth` is the rotor's tooth count (0 for a port); rotor outlines are made star-shaped about
 // their axis within its tolerance and then offset by `offset_mm`. What "auto" found goes to
@@ -163,6 +178,7 @@ Case load_case(const fs::path& path) {
   const Section top(root, "", path);
   top.allow({"name", "description", "rotors", "ports", "generator", "placement", "grid", "gaps", "positions", "faces"});
   std::optional<double> found_bore_mm, found_rim_mm;
+  std::optional<PortTiming> designed_timing;
   c.name = top.text("name", path.stem().string());
   c.description = top.text("description", "");
   PumpDesign& d = c.design;
@@ -193,7 +209,8 @@ Case load_case(const fs::path& path) {
   if (top.has("generator")) {
     const Section g = top.sub("generator", true);
     g.allow({"inner_teeth", "eccentricity_mm", "arc_radius_mm", "arc_centre_radius_mm", "root_radius_mm",
-             "width_mm", "tip_clearance_mm", "resolution_mm", "port_resolution_mm"});
+             "width_mm", "tip_clearance_mm", "resolution_mm", "port_resolution_mm", "land_tdc_deg", "land_bdc_deg",
+             "precompression_deg", "predecompression_deg", "min_land_width_mm", "inner_margin_mm", "outer_margin_mm"});
     GerotorParameters p;
     p.inner_teeth = g.integer("inner_teeth", std::nullopt, 3, 40);
     p.eccentricity_mm = g.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
@@ -214,9 +231,19 @@ Case load_case(const fs::path& path) {
     const GerotorProfiles rotors = generate_rotors(p);
     GerotorParameters port_params = p;
     port_params.resolution_mm = g.number("port_resolution_mm", 2 * p.resolution_mm, 0, 10, true);
-    const PortProfiles ports = generate_ports(port_params, {});
+    // Any timing key designs the kidneys from the rotors; without one the fixed 20-160 / 200-340 deg
+    // kidneys of `gerosim-geom generate` are kept.
+    if (std::any_of(port_timing_keys.begin(), port_timing_keys.end(), [&](const char* k) { return g.has(k); })) {
+      designed_timing = read_port_timing(g);
+      designed_timing->resolution_mm = port_params.resolution_mm;
+    } else {
+      PortParameters fixed;
+      fixed.inner_margin_mm = g.number("inner_margin_mm", fixed.inner_margin_mm, 0, 100);
+      fixed.outer_margin_mm = g.number("outer_margin_mm", fixed.outer_margin_mm, 0, 100);
+      const PortProfiles ports = generate_ports(port_params, fixed);
+      d.suction = ports.suction, d.delivery = ports.delivery;
+    }
     d.inner = rotors.inner, d.outer = rotors.outer;
-    d.suction = ports.suction, d.delivery = ports.delivery;
     d.inner_teeth = p.inner_teeth;
     d.width_mm = p.width_mm;
     d.placement.eccentricity_mm = p.eccentricity_mm;
@@ -237,10 +264,21 @@ Case load_case(const fs::path& path) {
       d.outer = load_profile(outer, LoopRole::rotor_working, dir, c.cad_files, d.inner_teeth + 1, c.found_placements,
                              &found_rim_mm);
     const Section ports = top.sub("ports", true);
-    ports.allow({"suction", "delivery", "exact_booleans"});
+    ports.allow({"suction", "delivery", "exact_booleans", "designed"});
     d.exact_port_booleans = ports.boolean("exact_booleans", false);
-    d.suction = load_profile(ports.sub("suction", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
-    d.delivery = load_profile(ports.sub("delivery", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
+    if (ports.has("designed")) {
+      if (ports.has("suction") || ports.has("delivery"))
+        ports.fail(ports.table().get("designed"),
+                   "give either [ports.designed] (kidneys from the rotors) or the suction and delivery files, not both");
+      const Section designed = ports.sub("designed", true);
+      designed.allow({"land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm",
+                      "inner_margin_mm", "outer_margin_mm", "resolution_mm"});
+      designed_timing = read_port_timing(designed);
+      designed_timing->resolution_mm = designed.number("resolution_mm", 0.2, 1e-3, 10);
+    } else {
+      d.suction = load_profile(ports.sub("suction", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
+      d.delivery = load_profile(ports.sub("delivery", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
+    }
     d.placement.eccentricity_mm = placement.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
   }
   if (placement.has("eccentricity_mm"))
@@ -255,6 +293,19 @@ Case load_case(const fs::path& path) {
     placement.fail(placement.table().get("driving_rotor"),
                    fmt::format("'placement.driving_rotor' = '{}': expected \"inner\" or \"outer\"", driving));
   d.placement.outer_drives = driving == "outer";
+  if (designed_timing) {
+    // Designed at the nominal placement: the plate belongs to the housing, not to a sample's errors.
+    PortPlate plate;
+    try {
+      plate = design_port_plate(d, *designed_timing);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: {}", path.string(), e.what()));
+    } catch (const GeometryError& e) {
+      throw GeometryError(fmt::format("{}: {}", path.string(), e.what()));
+    }
+    d.suction = plate.suction, d.delivery = plate.delivery;
+    c.port_plate = plate;
+  }
 
   // [faces]: bore and rim of the lateral films; by default the CAD files' own bore and outside loops.
   const Section faces = top.sub("faces", false);
@@ -278,6 +329,41 @@ Case load_case(const fs::path& path) {
                                     bore ? "rim_radius_mm" : "bore_radius_mm", bore ? "outside" : "bore"));
   }
   return c;
+}
+
+std::string case_with_designed_ports(const Case& c, const PortTiming& timing, const fs::path& folder) {
+  toml::table root = parse_toml_file(c.path);
+  const fs::path case_dir = fs::absolute(c.path).parent_path();
+  const fs::path out_dir = fs::absolute(folder);
+  // CAD paths stay valid from the new case's folder.
+  if (toml::table* rotors = root["rotors"].as_table())
+    for (const char* which : {"inner", "outer"})
+      if (toml::table* r = (*rotors)[which].as_table())
+        if (auto file = (*r)["file"].value<std::string>())
+          r->insert_or_assign("file", (case_dir / *file).lexically_normal().lexically_relative(out_dir).generic_string());
+  toml::table keys{{"land_tdc_deg", timing.land_tdc_deg},
+                   {"land_bdc_deg", timing.land_bdc_deg},
+                   {"precompression_deg", timing.precompression_deg},
+                   {"predecompression_deg", timing.predecompression_deg},
+                   {"min_land_width_mm", timing.min_land_width_mm},
+                   {"inner_margin_mm", timing.inner_margin_mm},
+                   {"outer_margin_mm", timing.outer_margin_mm}};
+  if (toml::table* g = root["generator"].as_table()) {
+    for (auto&& [k, v] : keys) g->insert_or_assign(k, v);
+  } else {
+    toml::table ports;
+    if (toml::table* old = root["ports"].as_table())
+      if (auto exact = (*old)["exact_booleans"].value<bool>()) ports.insert("exact_booleans", *exact);
+    keys.insert("resolution_mm", timing.resolution_mm);
+    ports.insert("designed", keys);
+    root.insert_or_assign("ports", ports);
+  }
+  std::ostringstream out;
+  out << fmt::format("# {} with kidneys designed from the rotors (gerosim-geom ports; docs/port-plate.md).\n"
+                     "# Written from {}; its comments are not carried over.\n",
+                     c.name, c.path.filename().string())
+      << root << "\n";
+  return out.str();
 }
 
 }  // namespace gerosim::geometry

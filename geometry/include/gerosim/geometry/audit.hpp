@@ -59,6 +59,36 @@ struct Audit {
 
 Audit audit_table(const table::Table& table);
 
+/// The pressures the timing analysis assumes (gauge; docs/port-plate.md).
+struct TimingConditions {
+  double suction_pressure_bar = 0;
+  double delivery_pressure_bar = 10;
+  double bulk_modulus_bar = 15000;  ///< mineral oil, about 1.5 GPa
+};
+
+/// One stretch of a DC's port connection: "suction", "delivery", "both" (cross-connected) or
+/// "trapped". A trapped stretch carries the pressure of a leak-free chamber that starts at the
+/// pressure of the port it was last open to and follows p = p0 + K ln(V0 / V): at the stretch's
+/// end (what meets the next port) and its extremes.
+struct ConnectionInterval {
+  int dc = 0;
+  std::string state;
+  double from_deg = 0, to_deg = 0;  ///< shaft angles of the first and last table angle in it
+  double volume_from_mm3 = 0, volume_to_mm3 = 0;
+  double start_pressure_bar = 0, end_pressure_bar = 0, peak_pressure_bar = 0, lowest_pressure_bar = 0;
+};
+
+/// Every DC's connection stretches over one period, in angle order from the table's first angle
+/// (a stretch that wraps round the period is joined into one, starting before the first angle).
+std::vector<ConnectionInterval> connection_intervals(const table::Table& table, const TimingConditions& conditions);
+/// The intervals as a JSON array text and as terminal lines (DC `dc` only).
+std::string connection_intervals_json(const std::vector<ConnectionInterval>& intervals, const TimingConditions& conditions);
+std::string connection_intervals_text(const std::vector<ConnectionInterval>& intervals, int dc = 0);
+/// Timing chart as in pump catalogues: DC `dc`'s volume over one period with its connection
+/// stretches as bands, and the trapped stretches' pressure estimate below it.
+void write_timing_chart(const std::filesystem::path& path, const table::Table& table, const TimingConditions& conditions,
+                        int dc = 0);
+
 /// Audit as JSON text (keys carry units), optionally with the pump's profile checks and seals.
 /// `found_placements`: what "auto" axes and rotations of the case found (Case::found_placements).
 std::string audit_json(const Audit& audit, const Pump* pump, const std::vector<std::string>& found_placements = {});

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "gerosim/geometry/generator.hpp"
+#include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/pump.hpp"
 
 namespace gerosim::geometry {
@@ -20,7 +21,10 @@ struct Case {
   /// a fixed-position table).
   std::vector<double> outer_dx_mm, outer_dy_mm;
   std::vector<std::filesystem::path> cad_files;  ///< sources, for provenance hashes
-  std::optional<GerotorParameters> generator;  ///< set when the rotors come from parameters
+  std::optional<GerotorParameters> generator;
+  /// Set when the kidneys were designed from the rotors ([ports.designed] or timing keys in
+  /// [generator]): what the designer made and why.
+  std::optional<PortPlate> port_plate;  ///< set when the rotors come from parameters
   /// What `axis = "auto"` / `rotation_deg = "auto"` found, one line per profile, in case-file
   /// syntax so that the user can pin it.
   std::vector<std::string> found_placements;
@@ -29,5 +33,9 @@ struct Case {
 
 /// Reads, validates and loads the profiles. Relative CAD paths are relative to the case file.
 Case load_case(const std::filesystem::path& path);
+
+/// The case file of `c` with its kidneys designed from the rotors at `timing` ([ports.designed],
+/// or the timing keys in [generator]), its CAD paths relative to `folder`, where it will be written.
+std::string case_with_designed_ports(const Case& c, const PortTiming& timing, const std::filesystem::path& folder);
 
 }  // namespace gerosim::geometry

@@ -32,7 +32,8 @@ double perimeter(const std::vector<Vec2>& polygon);
 /// crossing point). Uses an O(n log n) sweep; exact orientation predicates.
 std::vector<std::string> profile_problems(const Profile& profile);
 
-/// Where a polygon that is not simple crosses itself, for error messages (O(n^2)).
+/// Where a polygon that is not simple crosses itself, for error messages: the crossing with the
+/// lowest segment numbers, found by a sweep over x with a bounded amount of work.
 std::string describe_crossing(const std::vector<Vec2>& polygon);
 
 /// Removes a repeated closing point and consecutive duplicates, makes the profile CCW, then

@@ -1,0 +1,56 @@
+#pragma once
+// Port plate designer: suction and delivery kidneys computed from the rotors and a timing, for
+// any pump (CAD or generated). docs/port-plate.md gives the construction and the conventions.
+//
+// The timing is stated for DC 0 in shaft degrees about its dead centres: TDC = minimum volume,
+// BDC = maximum volume. The chamber is trapped (open to neither port) for the land angle at each
+// dead centre; the pre-compression angle is how long after BDC the delivery port opens (so the
+// suction port closes land_bdc - precompression before BDC), the pre-decompression angle how long
+// after TDC the suction port opens. Each kidney end is the straight line across the seal gap
+// through the seal that opens or closes the chamber at that instant, so the timing holds to the
+// geometry's resolution; the kidneys' sides are circles about the rotor centres, a margin inside
+// the chambers' swept band (inner-rotor root circle, outer-rotor root circle).
+#include <string>
+#include <vector>
+
+#include "gerosim/geometry/pump.hpp"
+
+namespace gerosim::geometry {
+
+struct PortTiming {
+  double land_tdc_deg = 2;           ///< trapped interval at minimum volume (shaft deg, >= 0)
+  double land_bdc_deg = 2;           ///< trapped interval at maximum volume (shaft deg, >= 0)
+  double precompression_deg = 1;     ///< BDC to delivery opening (shaft deg)
+  double predecompression_deg = 1;   ///< TDC to suction opening (shaft deg)
+  double min_land_width_mm = 0.5;    ///< the lands between the kidneys are widened to at least this
+  double inner_margin_mm = 0.5;      ///< kidney inner side: inner-rotor root circle + margin
+  double outer_margin_mm = 0.5;      ///< kidney outer side: outer-rotor root circle - margin
+  double resolution_mm = 0.2;        ///< point spacing of the kidney outlines
+  /// Throws InputError naming the parameter (with `prefix`, e.g. "ports.designed.") when a value
+  /// cannot make a plate.
+  void check(const std::string& prefix = "") const;
+};
+
+/// What the designer made and why.
+struct PortPlate {
+  Profile suction, delivery;  ///< housing frame, CCW
+  PortTiming timing;          ///< as asked
+  double tdc_deg = 0, bdc_deg = 0;  ///< DC 0's minimum- and maximum-volume shaft angles
+  /// DC 0's port events (shaft deg, within one period after tdc_deg): what the plate gives.
+  double suction_opens_deg = 0, suction_closes_deg = 0, delivery_opens_deg = 0, delivery_closes_deg = 0;
+  /// Land angles used: the asked ones, widened where the land width was below the minimum.
+  double land_tdc_deg = 0, land_bdc_deg = 0;
+  double land_width_tdc_mm = 0, land_width_bdc_mm = 0;  ///< narrowest material between the kidneys
+  double inner_radius_mm = 0, outer_radius_mm = 0;      ///< the kidneys' side circles
+  std::vector<std::string> notes;  ///< widened lands and the like, for the user
+};
+
+/// Designs the kidneys for the rotors of `design` (its ports are ignored) at its nominal placement
+/// (centring errors and phase errors set to zero: the plate belongs to the housing). Throws
+/// InputError / GeometryError saying which timing value cannot be met and why.
+PortPlate design_port_plate(const PumpDesign& design, const PortTiming& timing);
+
+/// The plate as JSON text (keys carry units).
+std::string port_plate_json(const PortPlate& plate);
+
+}  // namespace gerosim::geometry

@@ -1,0 +1,273 @@
+// Port plate designer (port_plate.hpp, docs/port-plate.md).
+#include "gerosim/geometry/port_plate.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "gerosim/core/error.hpp"
+
+namespace gerosim::geometry {
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+constexpr double deg = pi / 180;
+
+double wrap_positive(double a) {  // into [0, 2 pi)
+  a = std::fmod(a, 2 * pi);
+  return a < 0 ? a + 2 * pi : a;
+}
+
+double segment_distance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  auto point_segment = [](Vec2 p, Vec2 s0, Vec2 s1) {
+    const Vec2 ab = s1 - s0;
+    const double t = norm2(ab) > 0 ? std::clamp(dot(p - s0, ab) / norm2(ab), 0.0, 1.0) : 0.0;
+    return norm(p - (s0 + t * ab));
+  };
+  const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a), d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
+  if ((d1 > 0) != (d2 > 0) && (d3 > 0) != (d4 > 0)) return 0;  // they cross
+  return std::min({point_segment(a, c, d), point_segment(b, c, d), point_segment(c, a, b), point_segment(d, a, b)});
+}
+
+// One kidney end at the instant it times a chamber: from the kidney's inner side along the ray
+// from the inner-rotor centre to the seal's inner point, across the seal gap, then along the ray
+// from the outer-rotor centre through the seal's outer point to the kidney's outer side. Both
+// outlines are star-shaped about their axes, so those rays run inside rotor material: at that
+// instant only the seal gap joins the chamber to the kidney.
+struct Edge {
+  Vec2 inner_end, inner_point, outer_point, outer_end;
+  std::vector<Vec2> polyline() const { return {inner_end, inner_point, outer_point, outer_end}; }
+};
+
+double polyline_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  double d = 1e300;
+  for (std::size_t i = 0; i + 1 < a.size(); ++i)
+    for (std::size_t j = 0; j + 1 < b.size(); ++j) d = std::min(d, segment_distance(a[i], a[i + 1], b[j], b[j + 1]));
+  return d;
+}
+
+class Designer {
+public:
+  Designer(const PumpDesign& design, const PortTiming& timing) : timing_(timing), pump_(nominal(design)) {
+    const PumpDesign& d = pump_.design();
+    double inner_root = 1e300, outer_root = 0;
+    for (Vec2 p : d.inner.points) inner_root = std::min(inner_root, norm(p));
+    for (Vec2 p : d.outer.points) outer_root = std::max(outer_root, norm(p));
+    const Snapshot s = pump_.seals(0);
+    inner_centre_ = s.inner_pose.apply({0, 0});
+    outer_centre_ = s.outer_pose.apply({0, 0});
+    r_in_ = inner_root + timing.inner_margin_mm;
+    r_out_ = outer_root - timing.outer_margin_mm;
+    if (!(r_out_ > r_in_ + norm(inner_centre_ - outer_centre_)))
+      throw InputError(fmt::format(
+          "port plate: the kidney band is empty: the inner-rotor root circle ({:.3f} mm) plus inner_margin_mm {} and the "
+          "eccentricity {:.3f} mm reach beyond the outer-rotor root circle ({:.3f} mm) minus outer_margin_mm {}: reduce "
+          "the margins",
+          inner_root, timing.inner_margin_mm, norm(inner_centre_ - outer_centre_), outer_root, timing.outer_margin_mm));
+    period_ = pump_.period_deg();
+    check_counter_clockwise();
+    find_dead_centres();
+  }
+
+  PortPlate design() {
+    PortPlate plate;
+    plate.timing = timing_;
+    plate.tdc_deg = tdc_, plate.bdc_deg = bdc_;
+    plate.inner_radius_mm = r_in_, plate.outer_radius_mm = r_out_;
+    // The land at each dead centre is widened (the earlier port closes earlier, the pre-angles
+    // stay) until the material between the kidneys is at least min_land_width_mm.
+    const auto [land_bdc, width_bdc] = widened_land(bdc_, timing_.precompression_deg, timing_.land_bdc_deg, "BDC", plate);
+    const auto [land_tdc, width_tdc] =
+        widened_land(tdc_ + period_, timing_.predecompression_deg, timing_.land_tdc_deg, "TDC", plate);
+    plate.land_bdc_deg = land_bdc, plate.land_tdc_deg = land_tdc;
+    plate.land_width_bdc_mm = width_bdc, plate.land_width_tdc_mm = width_tdc;
+    plate.suction_opens_deg = tdc_ + timing_.predecompression_deg;
+    plate.suction_closes_deg = bdc_ + timing_.precompression_deg - land_bdc;
+    plate.delivery_opens_deg = bdc_ + timing_.precompression_deg;
+    plate.delivery_closes_deg = tdc_ + period_ + timing_.predecompression_deg - land_tdc;
+    if (!(plate.suction_closes_deg > plate.suction_opens_deg) || !(plate.delivery_closes_deg > plate.delivery_opens_deg))
+      throw InputError(fmt::format(
+          "port plate: the lands ({:.2f} deg at TDC, {:.2f} deg at BDC) and pre-angles leave no shaft angle for a kidney "
+          "(suction {:.2f} to {:.2f} deg, delivery {:.2f} to {:.2f} deg): shorten the lands or the minimum land width",
+          land_tdc, land_bdc, plate.suction_opens_deg, plate.suction_closes_deg, plate.delivery_opens_deg,
+          plate.delivery_closes_deg));
+    plate.suction = kidney(edge(plate.suction_opens_deg, front_seal), edge(plate.suction_closes_deg, rear_seal), "suction");
+    plate.delivery =
+        kidney(edge(plate.delivery_opens_deg, front_seal), edge(plate.delivery_closes_deg, rear_seal), "delivery");
+    return plate;
+  }
+
+private:
+  static constexpr int rear_seal = 0, front_seal = 1;  // DC 0 lies between seals 0 and 1
+  PortTiming timing_;
+  Pump pump_;
+  Vec2 inner_centre_, outer_centre_;
+  double r_in_ = 0, r_out_ = 0, period_ = 0, tdc_ = 0, bdc_ = 0;
+
+  static PumpDesign nominal(PumpDesign d) {
+    d.placement.inner_offset_mm = {};
+    d.placement.outer_offset_mm = {};
+    d.placement.relative_rotation_deg = 0;
+    d.placement.contact_rotation = false;
+    // Placeholders: the designer needs seals and chambers only, never port overlaps.
+    const Profile square{{{1e4, 1e4}, {1e4 + 1, 1e4}, {1e4 + 1, 1e4 + 1}, {1e4, 1e4 + 1}}, "port plate designer"};
+    d.suction = square, d.delivery = square;
+    return d;
+  }
+
+  double chamber_area(double shaft_deg) const { return pump_.evaluate(shaft_deg).chambers[0].area_mm2; }
+
+  void check_counter_clockwise() const {
+    const Vec2 a = pump_.seals(0).seals[front_seal].outer_point, b = pump_.seals(1).seals[front_seal].outer_point;
+    if (!(cross(a - outer_centre_, b - outer_centre_) > 0))
+      throw GeometryError("port plate: the seals move clockwise with the shaft angle; the designer expects the "
+                          "counter-clockwise drive of docs/conventions.md");
+  }
+
+  // DC 0's minimum and maximum volume, on 720 steps, refined by golden-section search.
+  void find_dead_centres() {
+    const int n = 720;
+    std::vector<double> area(n);
+    for (int j = 0; j < n; ++j) area[static_cast<std::size_t>(j)] = chamber_area(period_ * j / n);
+    const auto [lo, hi] = std::minmax_element(area.begin(), area.end());
+    const double h = period_ / n;
+    auto refine = [&](double centre, double sign) {
+      double a = centre - h, b = centre + h;
+      const double g = (std::sqrt(5.0) - 1) / 2;
+      for (int i = 0; i < 40; ++i) {
+        const double c = b - g * (b - a), d = a + g * (b - a);
+        if (sign * chamber_area(c) > sign * chamber_area(d)) b = d;
+        else a = c;
+      }
+      return 0.5 * (a + b);
+    };
+    tdc_ = refine(h * static_cast<double>(lo - area.begin()), -1);
+    bdc_ = refine(h * static_cast<double>(hi - area.begin()), +1);
+    tdc_ = std::fmod(tdc_ + period_, period_);
+    while (bdc_ < tdc_) bdc_ += period_;
+    while (bdc_ > tdc_ + period_) bdc_ -= period_;
+  }
+
+  Edge edge(double shaft_deg, int seal) const {
+    const Seal q = pump_.seals(shaft_deg).seals[static_cast<std::size_t>(seal)];
+    const Vec2 from_inner = q.inner_point - inner_centre_, from_outer = q.outer_point - outer_centre_;
+    if (!(norm(from_inner) > r_in_ && norm(from_outer) < r_out_))
+      throw GeometryError(fmt::format(
+          "port plate: the seal that times a port at {:.3f} deg shaft angle, at ({:.3f}, {:.3f}) mm, lies outside the "
+          "kidney band ({:.3f} mm from the inner-rotor centre, the band's inner side at {:.3f} mm; {:.3f} mm from the "
+          "outer-rotor centre, its outer side at {:.3f} mm): reduce inner_margin_mm or outer_margin_mm",
+          shaft_deg, q.outer_point.x, q.outer_point.y, norm(from_inner), r_in_, norm(from_outer), r_out_));
+    return {inner_centre_ + from_inner * (r_in_ / norm(from_inner)), q.inner_point, q.outer_point,
+            outer_centre_ + from_outer * (r_out_ / norm(from_outer))};
+  }
+
+  // The land angle at a dead centre and the land width it gives: the closing edge (rear seal at
+  // centre + pre - land) against the opening edge (front seal at centre + pre).
+  std::pair<double, double> widened_land(double centre, double pre, double land, const char* name, PortPlate& plate) const {
+    const Edge opening = edge(centre + pre, front_seal);
+    auto width = [&](double l) {
+      const Edge closing = edge(centre + pre - l, rear_seal);
+      return polyline_distance(closing.polyline(), opening.polyline());
+    };
+    const double asked = width(land);
+    if (asked >= timing_.min_land_width_mm) return {land, asked};
+    double lo = land, hi = land;
+    while (width(hi) < timing_.min_land_width_mm) {
+      lo = hi, hi += 0.5;
+      if (hi > land + 90)
+        throw GeometryError(fmt::format("port plate: no land angle up to {:.1f} deg at {} gives the minimum land width "
+                                        "{} mm: reduce min_land_width_mm",
+                                        hi, name, timing_.min_land_width_mm));
+    }
+    for (int i = 0; i < 30; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (width(mid) < timing_.min_land_width_mm ? lo : hi) = mid;
+    }
+    plate.notes.push_back(fmt::format("the land at {} is widened from {:.3f} to {:.3f} deg (the earlier port closes "
+                                      "earlier): at {:.3f} deg it was {:.3f} mm wide, below min_land_width_mm = {} mm",
+                                      name, land, hi, land, asked, timing_.min_land_width_mm));
+    return {hi, width(hi)};
+  }
+
+  // Outer side from the start edge to the end edge (counter-clockwise about the outer-rotor
+  // centre), in along the end edge, inner side back (about the inner-rotor centre), out along the
+  // start edge.
+  Profile kidney(const Edge& start, const Edge& end, const char* name) const {
+    std::vector<Vec2> pts;
+    const Vec2 o0 = start.outer_end - outer_centre_, o1 = end.outer_end - outer_centre_;
+    const double a0 = std::atan2(o0.y, o0.x), sweep_out = wrap_positive(std::atan2(o1.y, o1.x) - a0);
+    const Vec2 i0 = start.inner_end - inner_centre_, i1 = end.inner_end - inner_centre_;
+    const double b0 = std::atan2(i0.y, i0.x), sweep_in = wrap_positive(std::atan2(i1.y, i1.x) - b0);
+    if (sweep_out > pi || sweep_in > 1.5 * pi)
+      throw GeometryError(fmt::format("port plate: the {} kidney would span {:.1f} deg of the outer side: the timing "
+                                      "leaves it no room", name, sweep_out / deg));
+    const int n_out = std::max(4, static_cast<int>(std::ceil(sweep_out * r_out_ / timing_.resolution_mm)));
+    for (int i = 0; i <= n_out; ++i) {
+      const double a = a0 + sweep_out * i / n_out;
+      pts.push_back(outer_centre_ + r_out_ * Vec2{std::cos(a), std::sin(a)});
+    }
+    pts.push_back(end.outer_point), pts.push_back(end.inner_point);
+    const int n_in = std::max(4, static_cast<int>(std::ceil(sweep_in * r_in_ / timing_.resolution_mm)));
+    for (int i = n_in; i >= 0; --i) {
+      const double b = b0 + sweep_in * i / n_in;
+      pts.push_back(inner_centre_ + r_in_ * Vec2{std::cos(b), std::sin(b)});
+    }
+    pts.push_back(start.inner_point), pts.push_back(start.outer_point);
+    return validated({pts, fmt::format("port plate designer ({} kidney)", name)}, fmt::format("{} port", name));
+  }
+};
+
+}  // namespace
+
+void PortTiming::check(const std::string& prefix) const {
+  auto in = [&](const char* key, double value, double lo, double hi) {
+    if (!(value >= lo && value <= hi))
+      throw InputError(fmt::format("'{}{}' = {} is out of range: expected {} to {}", prefix, key, value, lo, hi));
+  };
+  in("land_tdc_deg", land_tdc_deg, 0, 90);
+  in("land_bdc_deg", land_bdc_deg, 0, 90);
+  in("precompression_deg", precompression_deg, -90, 90);
+  in("predecompression_deg", predecompression_deg, -90, 90);
+  in("min_land_width_mm", min_land_width_mm, 0, 100);
+  in("inner_margin_mm", inner_margin_mm, 0, 100);
+  in("outer_margin_mm", outer_margin_mm, 0, 100);
+  in("resolution_mm", resolution_mm, 1e-3, 10);
+}
+
+PortPlate design_port_plate(const PumpDesign& design, const PortTiming& timing) {
+  timing.check();
+  return Designer(design, timing).design();
+}
+
+std::string port_plate_json(const PortPlate& p) {
+  nlohmann::json j;
+  j["timing_asked"] = {{"land_tdc_deg", p.timing.land_tdc_deg},
+                       {"land_bdc_deg", p.timing.land_bdc_deg},
+                       {"precompression_deg", p.timing.precompression_deg},
+                       {"predecompression_deg", p.timing.predecompression_deg},
+                       {"min_land_width_mm", p.timing.min_land_width_mm},
+                       {"inner_margin_mm", p.timing.inner_margin_mm},
+                       {"outer_margin_mm", p.timing.outer_margin_mm}};
+  j["dc0_min_volume_deg"] = p.tdc_deg;
+  j["dc0_max_volume_deg"] = p.bdc_deg;
+  j["dc0_events_deg"] = {{"suction_opens", p.suction_opens_deg},
+                         {"suction_closes", p.suction_closes_deg},
+                         {"delivery_opens", p.delivery_opens_deg},
+                         {"delivery_closes", p.delivery_closes_deg}};
+  j["land_tdc_deg"] = p.land_tdc_deg;
+  j["land_bdc_deg"] = p.land_bdc_deg;
+  j["land_width_tdc_mm"] = p.land_width_tdc_mm;
+  j["land_width_bdc_mm"] = p.land_width_bdc_mm;
+  j["kidney_inner_radius_mm"] = p.inner_radius_mm;
+  j["kidney_outer_radius_mm"] = p.outer_radius_mm;
+  j["suction_area_mm2"] = signed_area(p.suction.points);
+  j["delivery_area_mm2"] = signed_area(p.delivery.points);
+  j["notes"] = p.notes;
+  return j.dump(2);
+}
+
+}  // namespace gerosim::geometry

@@ -90,3 +90,6 @@ if(GEROSIM_PYTHON_FOUND)
   set_tests_properties(python_module PROPERTIES TIMEOUT 900 ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GEROSIM_GEOM=$<TARGET_FILE:gerosim-geom>;GEROSIM_SOLVE=$<TARGET_FILE:gerosim-solve>;GEROSIM_STACKUP=$<TARGET_FILE:gerosim-stackup>;GEROSIM_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/python-cache")
 endif()
+
+gerosim_test(test_port_plate unit/test_port_plate.cpp)
+target_link_libraries(test_port_plate PRIVATE gerosim::geometry gerosim::table)

@@ -78,6 +78,7 @@ public:
     plate.timing = timing_;
     plate.tdc_deg = tdc_, plate.bdc_deg = bdc_;
     plate.inner_radius_mm = r_in_, plate.outer_radius_mm = r_out_;
+    check_room(timing_.land_tdc_deg, timing_.land_bdc_deg);
     // The land at each dead centre is widened (the earlier port closes earlier, the pre-angles
     // stay) until the material between the kidneys is at least min_land_width_mm.
     const auto [land_bdc, width_bdc] = widened_land(bdc_, timing_.precompression_deg, timing_.land_bdc_deg, "BDC", plate);
@@ -89,12 +90,7 @@ public:
     plate.suction_closes_deg = bdc_ + timing_.precompression_deg - land_bdc;
     plate.delivery_opens_deg = bdc_ + timing_.precompression_deg;
     plate.delivery_closes_deg = tdc_ + period_ + timing_.predecompression_deg - land_tdc;
-    if (!(plate.suction_closes_deg > plate.suction_opens_deg) || !(plate.delivery_closes_deg > plate.delivery_opens_deg))
-      throw InputError(fmt::format(
-          "port plate: the lands ({:.2f} deg at TDC, {:.2f} deg at BDC) and pre-angles leave no shaft angle for a kidney "
-          "(suction {:.2f} to {:.2f} deg, delivery {:.2f} to {:.2f} deg): shorten the lands or the minimum land width",
-          land_tdc, land_bdc, plate.suction_opens_deg, plate.suction_closes_deg, plate.delivery_opens_deg,
-          plate.delivery_closes_deg));
+    check_room(land_tdc, land_bdc);
     plate.suction = kidney(edge(plate.suction_opens_deg, front_seal), edge(plate.suction_closes_deg, rear_seal), "suction");
     plate.delivery =
         kidney(edge(plate.delivery_opens_deg, front_seal), edge(plate.delivery_closes_deg, rear_seal), "delivery");
@@ -107,6 +103,20 @@ private:
   Pump pump_;
   Vec2 inner_centre_, outer_centre_;
   double r_in_ = 0, r_out_ = 0, period_ = 0, tdc_ = 0, bdc_ = 0;
+
+  // Both kidneys need a positive shaft-angle span between their opening and closing.
+  void check_room(double land_tdc, double land_bdc) const {
+    const double suction_opens = tdc_ + timing_.predecompression_deg;
+    const double suction_closes = bdc_ + timing_.precompression_deg - land_bdc;
+    const double delivery_opens = bdc_ + timing_.precompression_deg;
+    const double delivery_closes = tdc_ + period_ + timing_.predecompression_deg - land_tdc;
+    if (!(suction_closes > suction_opens) || !(delivery_closes > delivery_opens))
+      throw InputError(fmt::format(
+          "port plate: the lands ({:.2f} deg at TDC, {:.2f} deg at BDC) and pre-angles leave no shaft angle for a kidney "
+          "(suction {:.2f} to {:.2f} deg, delivery {:.2f} to {:.2f} deg; BDC at {:.2f}, TDC at {:.2f} deg): shorten the "
+          "lands or the minimum land width",
+          land_tdc, land_bdc, suction_opens, suction_closes, delivery_opens, delivery_closes, bdc_, tdc_));
+  }
 
   static PumpDesign nominal(PumpDesign d) {
     d.placement.inner_offset_mm = {};

@@ -21,6 +21,8 @@ gerosim_require(OpenSSL "libssl-dev")
 gerosim_require(SUNDIALS "libsundials-dev" 6)
 gerosim_require(SQLite3 "libsqlite3-dev")
 gerosim_require(ZLIB "zlib1g-dev")
+# NLopt's C library; nlopt.hpp (libnlopt-cxx-dev) is an inline C++ wrapper over it.
+gerosim_require(NLopt "libnlopt-dev")
 
 # MPI is optional: gerosim-stackup then shares a study's samples between the ranks of mpirun.
 option(GEROSIM_WITH_MPI "Build MPI support into gerosim-stackup if MPI is found" ON)

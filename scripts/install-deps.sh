@@ -5,7 +5,7 @@ packages=(
   g++ cmake make git pkg-config
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev libeigen3-dev libsundials-dev
   libcli11-dev libtomlplusplus-dev libfmt-dev nlohmann-json3-dev libdxflib-dev libssl-dev
-  libsqlite3-dev zlib1g-dev libopenmpi-dev openmpi-bin
+  libsqlite3-dev zlib1g-dev libopenmpi-dev openmpi-bin libnlopt-dev libnlopt-cxx-dev
   libocct-data-exchange-dev libocct-modeling-algorithms-dev libocct-modeling-data-dev libocct-foundation-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-dev pybind11-dev python3-numpy python3-pytest python3-matplotlib

@@ -11,6 +11,7 @@
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/folder_lock.hpp"
+#include "gerosim/stackup/optimise.hpp"
 #include "gerosim/stackup/report.hpp"
 #include "gerosim/stackup/run.hpp"
 #include "gerosim/stackup/store.hpp"
@@ -82,6 +83,7 @@ public:
   void execute() override {
     const Study study = load_study(study_);
     const fs::path folder = output_folder(output_, study_);
+    if (study.optimisation) return run_optimisation(study, folder);
     std::unique_ptr<ResultStore> store;
     std::unique_ptr<FolderLock> lock;
     std::vector<int> remaining;
@@ -144,6 +146,60 @@ public:
   }
 
 private:
+  // An optimisation is sequential: one process, each evaluation's geometry on all cores.
+  void run_optimisation(const Study& study, const fs::path& folder) {
+    if (cluster_.size() > 1)
+      throw InputError(fmt::format("{} is an optimisation study: it runs in one process (its evaluations follow one "
+                                   "another); start it without mpirun",
+                                   study_));
+    const FolderLock lock(folder, fmt::format("gerosim-stackup run {}", study_));
+    const fs::path db = folder / "results.sqlite";
+    if (fresh_) {
+      for (const auto& name : optimisation_output_files()) fs::remove_all(folder / name);
+      for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
+    }
+    ResultStore store(db, study, resume_ ? ResultStore::Mode::resume : ResultStore::Mode::create);
+    const std::size_t before = store.finished().size();
+    std::cerr << fmt::format("{}: optimisation ({}, at most {} evaluations, {} recorded); results in {}\n", study.name,
+                             study.optimisation->algorithm, study.optimisation->evaluations, before, folder.string());
+    const auto start = std::chrono::steady_clock::now();
+    const OptimisationResult result = optimise(study, store, [&](const OptimisationStep& step, double best) {
+      const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::cerr << fmt::format("evaluation {:>4}{}: objective {:<12.6g} best {:<12.6g} {}{:.0f} s\n", step.outcome.index,
+                               step.replayed ? " (recorded)" : "", step.objective, best,
+                               step.feasible ? "" : fmt::format("[infeasible: {}] ", step.outcome.reason.empty()
+                                                                                         ? "a chamber opens to both ports"
+                                                                                         : step.outcome.reason.substr(0, 80)),
+                               elapsed);
+    });
+    const FolderLock writing(folder, "gerosim-stackup run (writing outputs)", FolderLock::Wait::yes, ".gerosim-outputs.lock");
+    ResultSet set(folder, "gerosim-stackup optimisation");
+    write_optimisation_outputs(folder, study, result);
+    set.commit(optimisation_output_files());
+    if (result.best < 0) {
+      throw NumericalError(fmt::format("{}: no feasible design in {} evaluations (every one failed or cross-connected the "
+                                       "ports); see {}/history.csv",
+                                       study_, result.history.size(), folder.string()));
+    }
+    const OptimisationStep& best = result.history[static_cast<std::size_t>(result.best)];
+    std::cout << fmt::format("{}: {} evaluations ({}); best objective {:.6g} at evaluation {} (start {:.6g}):\n", study.name,
+                             result.history.size(), result.stop_reason, best.objective, best.outcome.index,
+                             result.history.front().objective);
+    for (std::size_t i = 0; i < study.parameters.size(); ++i)
+      std::cout << fmt::format("  {:<32} {:.6g} (start {:.6g})\n", study.parameters[i].name, best.outcome.inputs[i],
+                               result.history.front().outcome.inputs[i]);
+    const auto columns = study.output_columns();
+    for (std::size_t c = 0; c < columns.size(); ++c)
+      std::cout << fmt::format("  {:<32} {:.6g} (start {:.6g})\n", columns[c], best.outcome.outputs[c],
+                               result.history.front().outcome.outputs[c]);
+    std::cerr << fmt::format("wrote history.csv, optimisation.json, history.svg, before_after.svg{} to {}\n",
+                             study.base_case.port_plate ? " and best/" : "", folder.string());
+  }
+
+  static std::vector<std::string> optimisation_output_files() {
+    return {"history.csv", "optimisation.json", "history.svg", "before_after.svg", "best", "manifest.json"};
+  }
+
   const Cluster& cluster_;
   std::string study_, output_;
   int threads_ = 0;
@@ -161,6 +217,9 @@ public:
   void execute() override {
     const Study study = load_study(study_);
     const fs::path folder = output_folder(output_, study_);
+    if (study.optimisation)
+      throw InputError(fmt::format("{} is an optimisation study: its outputs are written by 'run' (run --resume "
+                                   "rewrites them from the database)", study_));
     const ResultStore store(folder / "results.sqlite", study, ResultStore::Mode::resume);
     distrust_mismatched_outputs(folder);
     const std::vector<SampleOutcome> outcomes = store.outcomes();
@@ -190,6 +249,9 @@ public:
   }
   void execute() override {
     const Study study = load_study(study_);
+    if (study.optimisation)
+      throw InputError(fmt::format("{} is an optimisation study: its evaluations are in history.csv of its run; "
+                                   "'sample' recomputes stack-up samples", study_));
     if (index_ >= study.samples)
       throw InputError(fmt::format("sample {} does not exist: the study has {} (0 to {})", index_, study.samples, study.samples - 1));
     const SampleOutcome o = evaluate_sample(study, index_, Sampler(study).values(index_), table_);

@@ -596,17 +596,19 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   r.drain_flow_lpm = mean_drain / fluid.density(point.suction_pressure_Pa) * to_lpm;
   r.mass_balance_error = (mean_mass_in - mean_mass_out - mean_drain) / (q_theoretical * rho_s);
 
-  double pmin = std::numeric_limits<double>::infinity(), pd_lo = pmin, pd_hi = -pmin, q_lo = pmin, q_hi = -pmin;
+  double pmin = std::numeric_limits<double>::infinity(), pmax = -pmin, pd_lo = pmin, pd_hi = -pmin, q_lo = pmin, q_hi = -pmin;
   int cavitating = 0;
   for (const Sample& s : samples) {
     double most = 0;
-    for (double p : s.chamber_pressure_Pa) pmin = std::min(pmin, p), most = std::max(most, fluid.gas_volume_fraction(p));
+    for (double p : s.chamber_pressure_Pa)
+      pmin = std::min(pmin, p), pmax = std::max(pmax, p), most = std::max(most, fluid.gas_volume_fraction(p));
     r.max_gas_fraction = std::max(r.max_gas_fraction, most);
     cavitating += most > 0.01;
     pd_lo = std::min(pd_lo, s.delivery_port_pressure_Pa), pd_hi = std::max(pd_hi, s.delivery_port_pressure_Pa);
     q_lo = std::min(q_lo, s.delivery_flow_m3_s), q_hi = std::max(q_hi, s.delivery_flow_m3_s);
   }
   r.min_chamber_pressure_bar = (pmin - 1e5) / 1e5;
+  r.max_chamber_pressure_bar = (pmax - 1e5) / 1e5;
   for (const Sample& s : samples) r.mean_tip_gap_um += s.mean_gap_height_m * 1e6 / samples.size();
   if (geometry.has_forces()) {
     r.forces = true;

@@ -64,6 +64,7 @@ json summary(const Result& r, const Result* fixed = nullptr, const Result* settl
           {"spectrum", spectrum},
           {"spectrum_max_hz", r.spectrum_max_hz},
           {"min_chamber_pressure_bar", r.min_chamber_pressure_bar},
+          {"max_chamber_pressure_bar", r.max_chamber_pressure_bar},
           {"max_gas_fraction", r.max_gas_fraction},
           {"cavitating_share", r.cavitating_share},
           {"drain_flow_lpm", r.drain_flow_lpm},

@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/table_build.hpp"
 #include "gerosim/table/table.hpp"
 
@@ -49,7 +50,9 @@ geometry::PumpDesign perturbed_design(const Study& study, const std::vector<doub
   geometry::PumpDesign design = study.base_case.design;
   geometry::Placement& placement = design.placement;
   std::optional<geometry::GerotorParameters> generator = study.base_case.generator;
-  bool regenerate = false;
+  bool regenerate = false, redesign_ports = false;
+  std::optional<geometry::PortTiming> timing;
+  if (study.base_case.port_plate) timing = study.base_case.port_plate->timing;
   double inner_offset = 0, outer_offset = 0;
   for (std::size_t j = 0; j < study.parameters.size(); ++j) {
     const Parameter& p = study.parameters[j];
@@ -67,6 +70,10 @@ geometry::PumpDesign perturbed_design(const Study& study, const std::vector<doub
         set_generator_value(*generator, p.generator_field, v);
         regenerate = true;
         break;
+      case ParameterKind::port_timing:
+        set_port_timing_value(*timing, p.port_field, v);
+        redesign_ports = true;
+        break;
       case ParameterKind::lateral_gap_um:
       case ParameterKind::temperature_C: break;  // the model's, not the design's
     }
@@ -76,6 +83,12 @@ geometry::PumpDesign perturbed_design(const Study& study, const std::vector<doub
     const geometry::GerotorProfiles rotors = geometry::generate_rotors(*generator);
     design.inner = rotors.inner, design.outer = rotors.outer;
     design.width_mm = generator->width_mm;
+    redesign_ports = redesign_ports || timing.has_value();  // designed kidneys follow the rotors they are designed for
+  }
+  // The plate belongs to the housing: designed on the rotors as drawn, before the profile errors.
+  if (redesign_ports) {
+    const geometry::PortPlate plate = geometry::design_port_plate(design, *timing);
+    design.suction = plate.suction, design.delivery = plate.delivery;
   }
   // More material on either rotor closes the clearance: the inner outline grows outward, the
   // outer rotor's working outline (the pocket boundary) moves inward.
@@ -115,7 +128,7 @@ solver::ModelParameters perturbed_model(const Study& study, const std::vector<do
 }
 
 SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<double>& values,
-                              const std::string& table_path) {
+                              const std::string& table_path, int geometry_threads) {
   SampleOutcome outcome;
   outcome.index = index;
   outcome.inputs = values;
@@ -136,7 +149,7 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
   std::optional<solver::GeometryModel> geometry;
   try {
     const geometry::Pump pump(perturbed_design(study, values));
-    table::Table table = geometry::build_table(pump, {study.angle_steps, 1, {}});
+    table::Table table = geometry::build_table(pump, {study.angle_steps, geometry_threads, {}});
     if (!table_path.empty()) table::write_table(table_path, table);
     geometry.emplace(table);
     if (wants("displacement_cm3_per_rev")) column("displacement_cm3_per_rev") = geometry->displacement_m3_per_rev() * 1e6;
@@ -145,6 +158,18 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
     const std::vector<double>& h = table.column("gap_height").data;
     if (wants("min_tip_gap_um")) column("min_tip_gap_um") = *std::min_element(h.begin(), h.end()) * 1e3;
     if (wants("max_tip_gap_um")) column("max_tip_gap_um") = *std::max_element(h.begin(), h.end()) * 1e3;
+    if (wants("cross_connected_deg")) {  // the most shaft angle any DC spends open to both ports
+      const auto& area_s = table.column("area_suction").data;
+      const auto& area_d = table.column("area_delivery").data;
+      const std::size_t n = table.angle.values.size();
+      double most = 0;
+      for (int k = 0; k < table.chambers; ++k) {
+        std::size_t both = 0;
+        for (std::size_t j = 0; j < n; ++j) both += area_s[table.index(0, j, k)] > 0 && area_d[table.index(0, j, k)] > 0;
+        most = std::max(most, table.angle.period * static_cast<double>(both) / static_cast<double>(n));
+      }
+      column("cross_connected_deg") = most;
+    }
   } catch (const InputError& e) {
     outcome.status = SampleStatus::invalid_geometry, outcome.reason = e.what();
   } catch (const GeometryError& e) {
@@ -168,6 +193,7 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
           {"ripple_pp_bar", r.ripple_pp_bar},
           {"flow_ripple_pp_lpm", r.flow_ripple_pp_lpm},
           {"min_chamber_pressure_bar", r.min_chamber_pressure_bar},
+          {"max_chamber_pressure_bar", r.max_chamber_pressure_bar},
           {"max_gas_fraction", r.max_gas_fraction},
           {"cavitating_share", r.cavitating_share},
           {"shaft_torque_Nm", r.forces ? r.shaft_torque_Nm : std::nan("")},

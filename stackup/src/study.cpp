@@ -36,12 +36,16 @@ const std::map<std::string, ParameterKind>& parameter_kinds() {
 const std::vector<std::string> generator_fields = {"eccentricity_mm", "arc_radius_mm", "arc_centre_radius_mm",
                                                    "root_radius_mm", "width_mm", "tip_clearance_mm"};
 
+const std::vector<std::string> port_fields = {"land_tdc_deg", "land_bdc_deg", "precompression_deg",
+                                              "predecompression_deg", "min_land_width_mm"};
+
 // Outputs that describe the geometry alone (one value per sample, not per operating point).
-const std::vector<std::string> geometric_outputs = {"displacement_cm3_per_rev", "min_tip_gap_um", "max_tip_gap_um"};
+const std::vector<std::string> geometric_outputs = {"displacement_cm3_per_rev", "min_tip_gap_um", "max_tip_gap_um",
+                                                    "cross_connected_deg"};
 const std::vector<std::string> point_outputs = {
     "delivery_flow_lpm",  "theoretical_flow_lpm", "leakage_flow_lpm",        "lateral_leakage_lpm",
     "volumetric_efficiency", "ripple_pp_bar",     "flow_ripple_pp_lpm",       "min_chamber_pressure_bar",
-    "max_gas_fraction", "cavitating_share", "shaft_torque_Nm", "hydromechanical_efficiency", "total_efficiency",
+    "max_chamber_pressure_bar", "max_gas_fraction", "cavitating_share", "shaft_torque_Nm", "hydromechanical_efficiency", "total_efficiency",
     "delivery_pressure_bar", "hydraulic_torque_Nm", "shaft_bearing_load_max_N",
     "min_film_thickness_um"};
 
@@ -71,6 +75,7 @@ double nominal_value(const Parameter& p, const Study& s) {
                  : 0.5 * (s.base_operating.model.film_port_side_m + s.base_operating.model.film_cover_side_m) * 1e6;
     case ParameterKind::temperature_C: return s.base_operating.model.fluid.temperature_C;
     case ParameterKind::generator: return generator_value(*s.base_case.generator, p.generator_field);
+    case ParameterKind::port_timing: return port_timing_value(s.base_case.port_plate->timing, p.port_field);
   }
   return 0;
 }
@@ -132,6 +137,22 @@ void for_each_table(const Section& top, const fs::path& file, const char* key, b
 
 }  // namespace
 
+double port_timing_value(const geometry::PortTiming& t, const std::string& field) {
+  if (field == "land_tdc_deg") return t.land_tdc_deg;
+  if (field == "land_bdc_deg") return t.land_bdc_deg;
+  if (field == "precompression_deg") return t.precompression_deg;
+  if (field == "predecompression_deg") return t.predecompression_deg;
+  return t.min_land_width_mm;
+}
+
+void set_port_timing_value(geometry::PortTiming& t, const std::string& field, double value) {
+  if (field == "land_tdc_deg") t.land_tdc_deg = value;
+  else if (field == "land_bdc_deg") t.land_bdc_deg = value;
+  else if (field == "precompression_deg") t.precompression_deg = value;
+  else if (field == "predecompression_deg") t.predecompression_deg = value;
+  else t.min_land_width_mm = value;
+}
+
 double Distribution::quantile(double u) const {
   static const boost::math::normal standard;
   switch (kind) {
@@ -150,6 +171,7 @@ const std::vector<std::string>& known_parameter_names() {
     std::vector<std::string> out;
     for (const auto& [name, kind] : parameter_kinds()) out.push_back(name);
     for (const auto& field : generator_fields) out.push_back("generator." + field);
+    for (const auto& field : port_fields) out.push_back("ports." + field);
     return out;
   }();
   return names;
@@ -189,7 +211,8 @@ Study load_study(const fs::path& path) {
   Study s;
   s.path = path;
   const Section top(root, "", path);
-  top.allow({"name", "description", "case", "operating", "fluid", "sampling", "points", "parameters", "outputs"});
+  top.allow({"name", "description", "case", "operating", "fluid", "sampling", "optimisation", "points", "parameters",
+             "outputs"});
   s.name = top.text("name", path.stem().string());
   const fs::path dir = path.parent_path();
   const fs::path case_path = dir / top.text("case", std::nullopt);
@@ -211,21 +234,39 @@ Study load_study(const fs::path& path) {
                  fmt::format("'{}' = {} is not a grade gerosim knows: expected 32, 46 or 68", fluid.key("iso_vg"), *s.iso_vg_grade));
   }
 
-  const Section sampling = top.sub("sampling", true);
-  sampling.allow({"method", "samples", "seed", "angle_steps", "write_tables"});
-  const std::string method = sampling.text("method", std::nullopt);
-  if (method == "monte_carlo") s.method = SamplingMethod::monte_carlo;
-  else if (method == "latin_hypercube") s.method = SamplingMethod::latin_hypercube;
-  else if (method == "one_at_a_time") s.method = SamplingMethod::one_at_a_time;
-  else sampling.fail(sampling.table().get("method"),
-                     fmt::format("method '{}' is not known: expected \"monte_carlo\", \"latin_hypercube\" or \"one_at_a_time\"", method));
-  if (s.method != SamplingMethod::one_at_a_time) s.samples = sampling.integer("samples", std::nullopt, 1, 10'000'000);
-  else if (sampling.has("samples")) sampling.fail(sampling.table().get("samples"), "one_at_a_time takes no 'samples': it runs 1 + 2 x parameters");
-  const toml::node* seed = sampling.table().get("seed");
-  if (seed && (!seed->is_integer() || *seed->value<int64_t>() < 0)) sampling.fail(seed, "'sampling.seed' must be a non-negative integer");
-  s.seed = seed ? static_cast<std::uint64_t>(*seed->value<int64_t>()) : 1;
-  s.angle_steps = sampling.integer("angle_steps", s.base_case.angle_steps, 16, 100000);
-  s.write_tables = sampling.boolean("write_tables", false);
+  if (top.has("sampling") == top.has("optimisation"))
+    top.fail(nullptr, "give [sampling] (a tolerance stack-up) or [optimisation] (a port-timing optimisation), one of them");
+  if (top.has("optimisation")) {
+    const Section o = top.sub("optimisation", true);
+    o.allow({"algorithm", "evaluations", "relative_tolerance", "angle_steps"});
+    OptimisationPlan plan;
+    plan.algorithm = o.text("algorithm", plan.algorithm);
+    if (plan.algorithm != "bobyqa" && plan.algorithm != "cobyla" && plan.algorithm != "neldermead" && plan.algorithm != "sbplx")
+      o.fail(o.table().get("algorithm"), fmt::format("algorithm '{}' is not known: expected \"bobyqa\", \"cobyla\", "
+                                                     "\"neldermead\" or \"sbplx\" (NLopt's derivative-free local methods)",
+                                                     plan.algorithm));
+    plan.evaluations = o.integer("evaluations", plan.evaluations, 2, 100000);
+    plan.relative_tolerance = o.number("relative_tolerance", plan.relative_tolerance, 0, 1);
+    s.angle_steps = o.integer("angle_steps", s.base_case.angle_steps, 16, 100000);
+    s.samples = plan.evaluations;
+    s.optimisation = plan;
+  } else {
+    const Section sampling = top.sub("sampling", true);
+    sampling.allow({"method", "samples", "seed", "angle_steps", "write_tables"});
+    const std::string method = sampling.text("method", std::nullopt);
+    if (method == "monte_carlo") s.method = SamplingMethod::monte_carlo;
+    else if (method == "latin_hypercube") s.method = SamplingMethod::latin_hypercube;
+    else if (method == "one_at_a_time") s.method = SamplingMethod::one_at_a_time;
+    else sampling.fail(sampling.table().get("method"),
+                       fmt::format("method '{}' is not known: expected \"monte_carlo\", \"latin_hypercube\" or \"one_at_a_time\"", method));
+    if (s.method != SamplingMethod::one_at_a_time) s.samples = sampling.integer("samples", std::nullopt, 1, 10'000'000);
+    else if (sampling.has("samples")) sampling.fail(sampling.table().get("samples"), "one_at_a_time takes no 'samples': it runs 1 + 2 x parameters");
+    const toml::node* seed = sampling.table().get("seed");
+    if (seed && (!seed->is_integer() || *seed->value<int64_t>() < 0)) sampling.fail(seed, "'sampling.seed' must be a non-negative integer");
+    s.seed = seed ? static_cast<std::uint64_t>(*seed->value<int64_t>()) : 1;
+    s.angle_steps = sampling.integer("angle_steps", s.base_case.angle_steps, 16, 100000);
+    s.write_tables = sampling.boolean("write_tables", false);
+  }
 
   for_each_table(top, path, "points", false, [&](const Section& p, const toml::node*) {
     p.allow({"label", "speed_rpm", "delivery_pressure_bar", "load_orifice_mm2"});
@@ -259,12 +300,21 @@ Study load_study(const fs::path& path) {
   }
 
   for_each_table(top, path, "parameters", true, [&](const Section& p, const toml::node* node) {
-    p.allow({"name", "distribution", "sigma", "tolerance", "k_sigma", "mean_shift"});
+    if (s.optimisation) p.allow({"name", "lower", "upper", "start"});
+    else p.allow({"name", "distribution", "sigma", "tolerance", "k_sigma", "mean_shift"});
     Parameter parameter;
     parameter.name = p.text("name", std::nullopt);
     const auto found = parameter_kinds().find(parameter.name);
     if (found != parameter_kinds().end()) {
       parameter.kind = found->second;
+    } else if (parameter.name.rfind("ports.", 0) == 0 &&
+               std::count(port_fields.begin(), port_fields.end(), parameter.name.substr(6))) {
+      if (!s.base_case.port_plate)
+        p.fail(p.table().get("name"), fmt::format("'{}' needs a base case whose kidneys are designed ([ports.designed] or "
+                                                  "timing keys in [generator] of {}; gerosim-geom ports writes one)",
+                                                  parameter.name, case_path.string()));
+      parameter.kind = ParameterKind::port_timing;
+      parameter.port_field = parameter.name.substr(6);
     } else if (parameter.name.rfind("generator.", 0) == 0 &&
                std::count(generator_fields.begin(), generator_fields.end(), parameter.name.substr(10))) {
       if (!s.base_case.generator)
@@ -278,14 +328,27 @@ Study load_study(const fs::path& path) {
       p.fail(p.table().get("name"), "temperature_C needs the oil grade: add [fluid] iso_vg = 32, 46 or 68 to the study");
     for (const Parameter& other : s.parameters)
       if (other.name == parameter.name) p.fail(node, fmt::format("parameter '{}' is given twice", parameter.name));
-    parameter.distribution = read_distribution(p);
     parameter.nominal = nominal_value(parameter, s);
+    if (s.optimisation) {
+      parameter.lower = p.number("lower", std::nullopt);
+      parameter.upper = p.number("upper", std::nullopt);
+      if (!(parameter.upper > parameter.lower))
+        p.fail(p.table().get("upper"), fmt::format("upper = {} must be above lower = {}", parameter.upper, parameter.lower));
+      if (p.has("start")) parameter.nominal = p.number("start", std::nullopt);
+      if (!(parameter.nominal >= parameter.lower && parameter.nominal <= parameter.upper))
+        p.fail(p.table().get(p.has("start") ? "start" : "lower"),
+               fmt::format("the start value {} of '{}' (the base case's unless 'start' is given) is outside [{}, {}]",
+                           parameter.nominal, parameter.name, parameter.lower, parameter.upper));
+    } else {
+      parameter.distribution = read_distribution(p);
+    }
     s.parameters.push_back(parameter);
   });
   if (s.method == SamplingMethod::one_at_a_time) s.samples = 1 + 2 * static_cast<int>(s.parameters.size());
 
   for_each_table(top, path, "outputs", true, [&](const Section& o, const toml::node* node) {
-    o.allow({"name", "lower", "upper"});
+    if (s.optimisation) o.allow({"name", "lower", "upper", "weight"});
+    else o.allow({"name", "lower", "upper"});
     OutputSpec spec;
     spec.name = o.text("name", std::nullopt);
     // Names before 0.2, when they differed from the summaries' keys: read for one more version.
@@ -298,6 +361,7 @@ Study load_study(const fs::path& path) {
       o.fail(o.table().get("name"), fmt::format("output '{}' is not known: expected one of {}", spec.name, join(known_output_names())));
     if (o.has("lower")) spec.lower = o.number("lower", std::nullopt);
     if (o.has("upper")) spec.upper = o.number("upper", std::nullopt);
+    spec.weight = o.number("weight", 0.0, -1e12, 1e12);
     if (spec.name == "min_film_thickness_um" && !s.base_operating.model.bearing)
       o.fail(o.table().get("name"), fmt::format("min_film_thickness_um needs the journal bearing: add [bearing] to {}", operating_path.string()));
     if (spec.lower && spec.upper && *spec.lower >= *spec.upper)
@@ -306,6 +370,14 @@ Study load_study(const fs::path& path) {
       if (other.name == spec.name) o.fail(node, fmt::format("output '{}' is given twice", spec.name));
     s.outputs.push_back(spec);
   });
+
+  if (s.optimisation) {
+    if (std::none_of(s.outputs.begin(), s.outputs.end(), [](const OutputSpec& o) { return o.weight != 0; }))
+      top.fail(top.table().get("outputs"), "an optimisation needs an objective: give at least one [[outputs]] a non-zero weight");
+    // The constraint of every port optimisation: no chamber open to both ports.
+    if (std::none_of(s.outputs.begin(), s.outputs.end(), [](const OutputSpec& o) { return o.name == "cross_connected_deg"; }))
+      s.outputs.push_back({"cross_connected_deg", false, std::nullopt, std::nullopt, 0});
+  }
 
   // The hash that a resumed run must match: the study and everything it reads.
   std::string digests = sha256_file(path) + sha256_file(case_path) + sha256_file(operating_path);

@@ -135,6 +135,7 @@ struct Result {
   double ripple_frequency_hz = 0;                         ///< strongest non-zero harmonic
   std::vector<std::pair<double, double>> spectrum;        ///< (Hz, amplitude: bar or L/min)
   double min_chamber_pressure_bar = 0;                    ///< gauge, over all DCs and the cycle
+  double max_chamber_pressure_bar = 0;                    ///< gauge, over all DCs and the cycle (trapping peaks)
   double max_gas_fraction = 0;   ///< largest air + vapour volume fraction of any chamber over the cycle
   double cavitating_share = 0;   ///< share of the cycle in which some chamber holds more than 1 % gas
   double drain_flow_lpm = 0;     ///< film flow to the drain (bore and rim), leaving the pump

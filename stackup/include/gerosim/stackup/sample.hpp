@@ -30,10 +30,11 @@ geometry::PumpDesign perturbed_design(const Study& study, const std::vector<doub
 solver::ModelParameters perturbed_model(const Study& study, const std::vector<double>& values);
 
 /// Builds and solves one sample. Never throws for a bad sample: an invalid geometry (profile
-/// problems, interference) or a failed solve is recorded in the outcome with its reason. Runs
-/// on the calling thread only, so that samples can run side by side. `table_path`, if not
-/// empty, receives the sample's geometry table.
+/// problems, interference) or a failed solve is recorded in the outcome with its reason. The solve
+/// runs on the calling thread, so that samples can run side by side. `table_path`, if not
+/// empty, receives the sample's geometry table. The table build uses `geometry_threads` (1: the
+/// calling thread alone; 0: all cores, for a sequential optimisation).
 SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<double>& values,
-                              const std::string& table_path = {});
+                              const std::string& table_path = {}, int geometry_threads = 1);
 
 }  // namespace gerosim::stackup

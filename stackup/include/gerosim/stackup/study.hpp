@@ -23,6 +23,7 @@ enum class ParameterKind {
   lateral_gap_um,           ///< lateral (axial) clearance
   temperature_C,            ///< fluid temperature: viscosity and density of the ISO VG grade
   generator,                ///< a [generator] parameter of a parametric case (generator_field)
+  port_timing,              ///< a timing value of a designed port plate (port_field), "ports.land_bdc_deg"
 };
 
 enum class DistributionKind { normal, uniform, truncated_normal };
@@ -44,8 +45,10 @@ struct Parameter {
   std::string name;        ///< as in the study file, e.g. "eccentricity_mm", "generator.arc_radius_mm"
   ParameterKind kind{};
   std::string generator_field;  ///< for kind == generator, e.g. "arc_radius_mm"
+  std::string port_field;       ///< for kind == port_timing, e.g. "land_bdc_deg"
   double nominal = 0;      ///< the base case's value
   Distribution distribution;
+  double lower = 0, upper = 0;  ///< optimisation: absolute bounds (the start is `nominal` or `start`)
 };
 
 /// Outputs of a sample. Per-point outputs get one column per operating point ("name@label").
@@ -53,6 +56,17 @@ struct OutputSpec {
   std::string name;                ///< e.g. "volumetric_efficiency"
   bool per_point = true;           ///< false for geometric outputs (displacement, min tip gap)
   std::optional<double> lower, upper;  ///< spec limits
+  /// Optimisation: this output's weight in the objective, which is minimised (the sum over
+  /// output columns of weight x value; a negative weight maximises). 0: recorded only.
+  double weight = 0;
+};
+
+/// An optimisation study ([optimisation] instead of [sampling], docs/study-file.md): NLopt's
+/// derivative-free algorithm over the parameters' bounds.
+struct OptimisationPlan {
+  std::string algorithm = "bobyqa";  ///< "bobyqa", "cobyla", "neldermead" or "sbplx"
+  int evaluations = 60;              ///< at most this many
+  double relative_tolerance = 1e-3;  ///< stop when a step changes every parameter by less (relative)
 };
 
 struct LabelledPoint {
@@ -77,6 +91,7 @@ struct Study {
   std::vector<LabelledPoint> points;
   std::vector<Parameter> parameters;
   std::vector<OutputSpec> outputs;
+  std::optional<OptimisationPlan> optimisation;  ///< set for an optimisation study (then `samples` = evaluations)
 
   /// Column names of the outputs, in storage order (geometric first, then per point).
   std::vector<std::string> output_columns() const;
@@ -86,6 +101,10 @@ struct Study {
 
 /// Reads and checks a study file; loads its base case (CAD files) and operating file.
 Study load_study(const std::filesystem::path& path);
+
+/// A port-timing parameter's value ("land_bdc_deg", ... as in PortTiming) and its setter.
+double port_timing_value(const geometry::PortTiming& timing, const std::string& field);
+void set_port_timing_value(geometry::PortTiming& timing, const std::string& field, double value);
 
 /// Names of all parameter kinds and outputs a study file may use, for messages and docs.
 const std::vector<std::string>& known_parameter_names();

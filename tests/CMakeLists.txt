@@ -93,3 +93,6 @@ endif()
 
 gerosim_test(test_port_plate unit/test_port_plate.cpp)
 target_link_libraries(test_port_plate PRIVATE gerosim::geometry gerosim::table)
+
+gerosim_test(test_optimise unit/test_optimise.cpp)
+target_link_libraries(test_optimise PRIVATE gerosim::stackup)

@@ -138,9 +138,10 @@ private:
                           "counter-clockwise drive of docs/conventions.md");
   }
 
-  // DC 0's minimum and maximum volume, on 720 steps, refined by golden-section search.
+  // DC 0's minimum and maximum volume: the extremes of 96 steps over the period, refined by
+  // golden-section search within a step either side (the volume curve is smooth there).
   void find_dead_centres() {
-    const int n = 720;
+    const int n = 96;
     std::vector<double> area(n);
     for (int j = 0; j < n; ++j) area[static_cast<std::size_t>(j)] = chamber_area(period_ * j / n);
     const auto [lo, hi] = std::minmax_element(area.begin(), area.end());
@@ -148,7 +149,7 @@ private:
     auto refine = [&](double centre, double sign) {
       double a = centre - h, b = centre + h;
       const double g = (std::sqrt(5.0) - 1) / 2;
-      for (int i = 0; i < 40; ++i) {
+      for (int i = 0; i < 32; ++i) {  // 0.618^32: 2e-7 of the bracket
         const double c = b - g * (b - a), d = a + g * (b - a);
         if (sign * chamber_area(c) > sign * chamber_area(d)) b = d;
         else a = c;

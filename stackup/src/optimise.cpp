@@ -71,8 +71,6 @@ struct Callback {
   std::vector<SampleOutcome> recorded;  // from the database, replayed first
   OptimisationResult* result = nullptr;
   const std::function<void(const OptimisationStep&, double)>* progress = nullptr;
-  std::exception_ptr error;
-
   double operator()(const std::vector<double>& x) {
     const int index = static_cast<int>(result->history.size());
     OptimisationStep step;
@@ -98,17 +96,6 @@ struct Callback {
     if (*progress)
       (*progress)(step, result->best >= 0 ? result->history[static_cast<std::size_t>(result->best)].objective : NAN);
     return step.objective;
-  }
-
-  static double call(const std::vector<double>& x, std::vector<double>& /*gradient: none, derivative-free*/, void* data) {
-    auto* self = static_cast<Callback*>(data);
-    try {
-      return (*self)(x);
-    } catch (...) {
-      // NLopt would turn any exception into "nlopt failure": keep ours and stop.
-      self->error = std::current_exception();
-      throw nlopt::forced_stop();
-    }
   }
 };
 
@@ -164,39 +151,70 @@ std::optional<double> objective_of(const Study& study, const SampleOutcome& o) {
   return sum;
 }
 
-OptimisationResult optimise(const Study& study, ResultStore& store,
-                            const std::function<void(const OptimisationStep&, double)>& progress) {
-  if (!study.optimisation) throw InputError(fmt::format("{} is not an optimisation study ([optimisation])", study.path.string()));
-  const OptimisationPlan& plan = *study.optimisation;
-  const unsigned n = static_cast<unsigned>(study.parameters.size());
-  OptimisationResult result;
-  Callback callback{&study, &store, store.outcomes(), &result, &progress, nullptr};
+namespace {
+
+struct Minimisation {
+  const std::function<double(const std::vector<double>&)>* objective;
+  std::exception_ptr error;
+
+  static double call(const std::vector<double>& x, std::vector<double>& /*gradient: none, derivative-free*/, void* data) {
+    auto* self = static_cast<Minimisation*>(data);
+    try {
+      return (*self->objective)(x);
+    } catch (...) {
+      // NLopt would turn any exception into "nlopt failure": keep ours and stop.
+      self->error = std::current_exception();
+      throw nlopt::forced_stop();
+    }
+  }
+};
+
+}  // namespace
+
+std::string minimise(const OptimisationPlan& plan, const std::vector<double>& lower, const std::vector<double>& upper,
+                     std::vector<double> start, const std::function<double(const std::vector<double>&)>& objective) {
+  const unsigned n = static_cast<unsigned>(start.size());
+  if (lower.size() != n || upper.size() != n) throw std::invalid_argument("minimise: bounds and start differ in size");
   nlopt::opt opt(algorithm_of(plan.algorithm), n);
-  std::vector<double> lower, upper, x, step;
-  for (const Parameter& p : study.parameters) {
-    lower.push_back(p.lower), upper.push_back(p.upper), x.push_back(p.nominal);
-    step.push_back(0.25 * (p.upper - p.lower));
+  std::vector<double> step;
+  for (unsigned j = 0; j < n; ++j) {
+    // BOBYQA moves a start that lies closer to a bound than its first step: the first step is
+    // kept within the distance to the bounds, so that the first evaluation is the start itself.
+    const double range = upper[j] - lower[j], to_lower = start[j] - lower[j], to_upper = upper[j] - start[j];
+    double first = 0.25 * range;
+    for (double d : {to_lower, to_upper})
+      if (d > 0) first = std::min(first, d);
+    step.push_back(std::max(first, 1e-3 * range));
   }
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
   opt.set_initial_step(step);
   opt.set_maxeval(plan.evaluations);
   if (plan.relative_tolerance > 0) opt.set_xtol_rel(plan.relative_tolerance);
-  opt.set_min_objective(&Callback::call, &callback);
+  Minimisation m{&objective, nullptr};
+  opt.set_min_objective(&Minimisation::call, &m);
   double best = 0;
   try {
-    result.stop_reason = stop_reason(opt.optimize(x, best));
-  } catch (const nlopt::forced_stop&) {
-    if (callback.error) std::rethrow_exception(callback.error);
-    throw;
+    return stop_reason(opt.optimize(start, best));
   } catch (const nlopt::roundoff_limited&) {
-    result.stop_reason = "round-off limited";
+    return "round-off limited";
   } catch (const std::invalid_argument& e) {
-    throw InputError(fmt::format("{}: NLopt refused the problem: {}", study.path.string(), e.what()));
-  } catch (const std::runtime_error& e) {
-    if (callback.error) std::rethrow_exception(callback.error);
-    throw NumericalError(fmt::format("{}: NLopt failed: {}", study.path.string(), e.what()));
+    if (m.error) std::rethrow_exception(m.error);
+    throw InputError(fmt::format("NLopt refused the problem: {}", e.what()));
+  } catch (const std::runtime_error& e) {  // forced_stop and failures
+    if (m.error) std::rethrow_exception(m.error);
+    throw NumericalError(fmt::format("NLopt failed: {}", e.what()));
   }
+}
+
+OptimisationResult optimise(const Study& study, ResultStore& store,
+                            const std::function<void(const OptimisationStep&, double)>& progress) {
+  if (!study.optimisation) throw InputError(fmt::format("{} is not an optimisation study ([optimisation])", study.path.string()));
+  OptimisationResult result;
+  Callback callback{&study, &store, store.outcomes(), &result, &progress};
+  std::vector<double> lower, upper, start;
+  for (const Parameter& p : study.parameters) lower.push_back(p.lower), upper.push_back(p.upper), start.push_back(p.nominal);
+  result.stop_reason = minimise(*study.optimisation, lower, upper, start, std::ref(callback));
   return result;
 }
 

@@ -29,6 +29,13 @@ struct OptimisationResult {
   std::string stop_reason;                ///< NLopt's, in words
 };
 
+/// NLopt's derivative-free local method `plan.algorithm` on [lower, upper] from `start`, for at
+/// most plan.evaluations calls of `objective`; returns why it stopped. An exception from
+/// `objective` stops the run and is rethrown as it was. The methods are deterministic: the same
+/// objective values make the same sequence of calls (what resuming relies on).
+std::string minimise(const OptimisationPlan& plan, const std::vector<double>& lower, const std::vector<double>& upper,
+                     std::vector<double> start, const std::function<double(const std::vector<double>&)>& objective);
+
 /// The objective of an evaluated sample: sum over output columns of weight x value; nullopt
 /// when the sample failed, a weighted output is not finite, or a chamber is open to both ports.
 std::optional<double> objective_of(const Study& study, const SampleOutcome& outcome);

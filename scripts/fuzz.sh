@@ -31,7 +31,7 @@ cp "$root"/meshes/*/*.dxf "$corpus/fuzz_dxf/"
 for f in "$root"/meshes/g78/*.toml; do
   case "$f" in
     *operating*|*ripple*) cp "$f" "$corpus/fuzz_operating/" ;;
-    *stackup*) cp "$f" "$corpus/fuzz_study/" ;;
+    *stackup*|*optimisation*) cp "$f" "$corpus/fuzz_study/" ;;
     *) cp "$f" "$corpus/fuzz_case/" ;;
   esac
 done

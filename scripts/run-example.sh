@@ -3,7 +3,9 @@
 # table, audits it, then solves the fluid model on it (one operating point and the
 # pressure-flow sweep), leaving tables, CSV, JSON and plots in out/g78/ (and the geometry of
 # the centring-error variant in out/g78-centring-errors/), then runs the tolerance stack-up study
-# meshes/g78/g78_stackup.toml (200 samples, under a minute on 2 cores) into out/g78/stackup/.
+# meshes/g78/g78_stackup.toml (200 samples, under a minute on 2 cores) into out/g78/stackup/,
+# designs a port plate for the G78 rotors and optimises its timing (out/g78/ports/,
+# out/g78-designed/, out/g78/port-optimisation/).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install-deps.sh"
@@ -52,11 +54,20 @@ operating="$root/meshes/g78/g78_operating.toml"
 # Tolerance stack-up: 200 Latin-hypercube samples of rotor sizes, centre distance, centring,
 # lateral clearance and oil temperature, each built and solved in-process.
 "$stackup" run "$root/meshes/g78/g78_stackup.toml" -o "$root/out/g78/stackup" --fresh
+# Port plate: kidneys designed from the G78 rotors (timing chart, port files, a case using them),
+# the designed plate's pump solved, and the timing optimised with the solver (40 evaluations).
+"$geom" ports "$root/meshes/g78/g78.toml" -o "$root/out/g78/ports"
+"$geom" build "$root/meshes/g78/g78_designed.toml" -o "$root/out/g78-designed/table.gtb"
+"$geom" audit "$root/meshes/g78/g78_designed.toml" --table "$root/out/g78-designed/table.gtb" --plots "$root/out/g78-designed" \
+  > "$root/out/g78-designed/audit.txt.tmp" && mv "$root/out/g78-designed/audit.txt.tmp" "$root/out/g78-designed/audit.txt"
+"$solve" run "$root/out/g78-designed/table.gtb" -c "$operating" -o "$root/out/g78-designed/solve-1000rpm-10bar"
+"$stackup" run "$root/meshes/g78/g78_port_optimisation.toml" -o "$root/out/g78/port-optimisation" --fresh
 # The same sweep from Python: the paper's figure 9 with matplotlib (examples/python/figure9.py).
 PYTHONPATH="$root/build/python" MPLBACKEND=Agg /usr/bin/python3 "$root/examples/python/figure9.py" -o "$root/out/python"
 echo "geometry: $root/out/g78 and $root/out/g78-centring-errors (table.gtb, table.csv, audit.json, audit.txt, features.svg, rotors.svg, vtk/)"
 echo "solver:   $root/out/g78/solve-*/ (summary.json, time_series.csv, ripple.svg, pv_loop.svg) and $root/out/g78/sweep/ (sweep.csv, sweep.json, pq_curves.svg), $root/out/g78/map/ (map.csv, map.json, efficiency_map.svg)"
 echo "mechanics: $root/out/g78-micro-motion/ (table.gtb, solve-1000rpm-10bar/orbit.svg, loads.svg) and $root/out/g78/ripple/ (ripple_sensor.svg)"
 echo "third-party CAD: $root/out/third-party/{arc67,pinring89_spline,step78}/ (audit.json, features.svg, rotors.svg)"
+echo "port plate: $root/out/g78/ports/ (suction/delivery .txt/.dxf, ports.json, timing.svg, rotors.svg, g78_designed.toml), $root/out/g78-designed/ (timing.svg, solve-1000rpm-10bar/), $root/out/g78/port-optimisation/ (history.svg, before_after.svg, optimisation.json, best/)"
 echo "python:   $root/out/python/ (figure9.svg, figure9.png, figure9.json)"
 echo "stack-up: $root/out/g78/stackup/ (results.sqlite, results.csv, summary.json, histograms.svg, tornado.svg, scatter.svg)"

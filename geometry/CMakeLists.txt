@@ -15,6 +15,7 @@ add_library(gerosim_geometry
   src/render.cpp
   src/face_film.cpp
   src/port_plate.cpp
+  src/groove.cpp
   src/timing.cpp)
 add_library(gerosim::geometry ALIAS gerosim_geometry)
 target_include_directories(gerosim_geometry PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}> PRIVATE src)

@@ -239,6 +239,7 @@ public:
     for (const auto& note : plate.notes) std::cerr << "gerosim-geom ports: " << note << '\n';
     PumpDesign designed = c.design;
     designed.suction = plate.suction, designed.delivery = plate.delivery;
+    designed.grooves = plate.grooves;
     const Pump pump(designed);
     BuildOptions options;
     options.angle_steps = steps_.value_or(c.angle_steps);
@@ -258,6 +259,12 @@ public:
     write_txt(f / "delivery.txt", plate.delivery, about + "\ndelivery kidney, housing frame, mm");
     write_dxf(f / "suction.dxf", {plate.suction});
     write_dxf(f / "delivery.dxf", {plate.delivery});
+    for (std::size_t i = 0; i < plate.grooves.size(); ++i) {
+      const Profile outline{plate.grooves[i].outline(), plate.grooves[i].name};
+      write_txt(f / fmt::format("groove_{}.txt", i), outline,
+                about + fmt::format("\n{}, plan outline, housing frame, mm (section law: docs/port-plate.md)", plate.grooves[i].name));
+      write_dxf(f / fmt::format("groove_{}.dxf", i), {outline});
+    }
     nlohmann::json report = nlohmann::json::parse(port_plate_json(plate));
     report["audit_of_designed_plate"] = nlohmann::json::parse(audit_json(audit, nullptr));
     report["timing"] = nlohmann::json::parse(connection_intervals_json(intervals, conditions_));

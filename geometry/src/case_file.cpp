@@ -43,8 +43,34 @@ bool is_auto(const Section& s, const char* key) {
 }
 
 // Port timing keys ([ports.designed] or [generator], docs/port-plate.md), defaults from PortTiming.
-PortTiming read_port_timing(const Section& s) {
+PortTiming read_port_timing(const Section& s, const fs::path& file) {
   PortTiming t;
+  if (const toml::node* node = s.table().get("grooves")) {
+    const toml::array* array = node->as_array();
+    if (!array) s.fail(node, fmt::format("'{}' must be an array of tables [[{}]]", s.key("grooves"), s.key("grooves")));
+    for (std::size_t i = 0; i < array->size(); ++i) {
+      const toml::table* item = (*array)[i].as_table();
+      if (!item) s.fail(&(*array)[i], fmt::format("'{}' must hold tables", s.key("grooves")));
+      const Section g(*item, s.key(fmt::format("grooves[{}]", i)), file);
+      g.allow({"port", "end", "shape", "length_mm", "width_mm", "depth_mm"});
+      GrooveSpec spec;
+      auto choice = [&](const char* key, std::initializer_list<const char*> options, std::string fallback) {
+        const std::string v = g.text(key, fallback);
+        for (const char* o : options)
+          if (v == o) return v;
+        std::string list;
+        for (const char* o : options) list += (list.empty() ? "\"" : " or \"") + std::string(o) + "\"";
+        g.fail(g.table().get(key), fmt::format("'{}' = '{}': expected {}", g.key(key), v, list));
+      };
+      spec.port = choice("port", {"suction", "delivery"}, spec.port);
+      spec.end = choice("end", {"opening", "closing"}, spec.end);
+      spec.shape = choice("shape", {"v", "u"}, spec.shape);
+      spec.length_mm = g.number("length_mm", std::nullopt, 0, 100, true);
+      spec.width_mm = g.number("width_mm", std::nullopt, 0, 100, true);
+      spec.depth_mm = g.number("depth_mm", std::nullopt, 0, 100, true);
+      t.grooves.push_back(spec);
+    }
+  }
   t.land_tdc_deg = s.number("land_tdc_deg", t.land_tdc_deg, 0, 90);
   t.land_bdc_deg = s.number("land_bdc_deg", t.land_bdc_deg, 0, 90);
   t.precompression_deg = s.number("precompression_deg", t.precompression_deg, -90, 90);
@@ -55,7 +81,7 @@ PortTiming read_port_timing(const Section& s) {
   return t;
 }
 constexpr std::initializer_list<const char*> port_timing_keys = {
-    "land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm"};
+    "land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm", "grooves"};
 
 // A profile from a CAD file, moved into its own frame (axis at origin) and converted to mm.
 // `teeth` is the rotor's tooth count (0 for a port); rotor outlines are made star-shaped about
@@ -210,7 +236,8 @@ Case load_case(const fs::path& path) {
     const Section g = top.sub("generator", true);
     g.allow({"inner_teeth", "eccentricity_mm", "arc_radius_mm", "arc_centre_radius_mm", "root_radius_mm",
              "width_mm", "tip_clearance_mm", "resolution_mm", "port_resolution_mm", "land_tdc_deg", "land_bdc_deg",
-             "precompression_deg", "predecompression_deg", "min_land_width_mm", "inner_margin_mm", "outer_margin_mm"});
+             "precompression_deg", "predecompression_deg", "min_land_width_mm", "inner_margin_mm", "outer_margin_mm",
+             "grooves"});
     GerotorParameters p;
     p.inner_teeth = g.integer("inner_teeth", std::nullopt, 3, 40);
     p.eccentricity_mm = g.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
@@ -234,7 +261,7 @@ Case load_case(const fs::path& path) {
     // Any timing key designs the kidneys from the rotors; without one the fixed 20-160 / 200-340 deg
     // kidneys of `gerosim-geom generate` are kept.
     if (std::any_of(port_timing_keys.begin(), port_timing_keys.end(), [&](const char* k) { return g.has(k); })) {
-      designed_timing = read_port_timing(g);
+      designed_timing = read_port_timing(g, path);
       designed_timing->resolution_mm = port_params.resolution_mm;
     } else {
       PortParameters fixed;
@@ -272,8 +299,8 @@ Case load_case(const fs::path& path) {
                    "give either [ports.designed] (kidneys from the rotors) or the suction and delivery files, not both");
       const Section designed = ports.sub("designed", true);
       designed.allow({"land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm",
-                      "inner_margin_mm", "outer_margin_mm", "resolution_mm"});
-      designed_timing = read_port_timing(designed);
+                      "inner_margin_mm", "outer_margin_mm", "resolution_mm", "grooves"});
+      designed_timing = read_port_timing(designed, path);
       designed_timing->resolution_mm = designed.number("resolution_mm", 0.2, 1e-3, 10);
     } else {
       d.suction = load_profile(ports.sub("suction", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
@@ -304,6 +331,7 @@ Case load_case(const fs::path& path) {
       throw GeometryError(fmt::format("{}: {}", path.string(), e.what()));
     }
     d.suction = plate.suction, d.delivery = plate.delivery;
+    d.grooves = plate.grooves;
     c.port_plate = plate;
   }
 
@@ -348,6 +376,13 @@ std::string case_with_designed_ports(const Case& c, const PortTiming& timing, co
                    {"min_land_width_mm", timing.min_land_width_mm},
                    {"inner_margin_mm", timing.inner_margin_mm},
                    {"outer_margin_mm", timing.outer_margin_mm}};
+  if (!timing.grooves.empty()) {
+    toml::array grooves;
+    for (const GrooveSpec& g : timing.grooves)
+      grooves.push_back(toml::table{{"port", g.port}, {"end", g.end}, {"shape", g.shape},
+                                    {"length_mm", g.length_mm}, {"width_mm", g.width_mm}, {"depth_mm", g.depth_mm}});
+    keys.insert("grooves", grooves);
+  }
   if (toml::table* g = root["generator"].as_table()) {
     for (auto&& [k, v] : keys) g->insert_or_assign(k, v);
   } else {

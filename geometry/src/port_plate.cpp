@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <numbers>
@@ -40,8 +41,19 @@ double segment_distance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
 // instant only the seal gap joins the chamber to the kidney.
 struct Edge {
   Vec2 inner_end, inner_point, outer_point, outer_end;
+  double shaft_deg = 0;  ///< the event it times
+  int seal = 0;          ///< and the seal that times it
   std::vector<Vec2> polyline() const { return {inner_end, inner_point, outer_point, outer_end}; }
 };
+
+bool inside_polygon(const std::vector<Vec2>& poly, Vec2 p) {  // crossing number
+  bool in = false;
+  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
+    if ((poly[i].y > p.y) != (poly[j].y > p.y) &&
+        p.x < poly[i].x + (p.y - poly[i].y) * (poly[j].x - poly[i].x) / (poly[j].y - poly[i].y))
+      in = !in;
+  return in;
+}
 
 double polyline_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   double d = 1e300;
@@ -91,9 +103,16 @@ public:
     plate.delivery_opens_deg = bdc_ + timing_.precompression_deg;
     plate.delivery_closes_deg = tdc_ + period_ + timing_.predecompression_deg - land_tdc;
     check_room(land_tdc, land_bdc);
-    plate.suction = kidney(edge(plate.suction_opens_deg, front_seal), edge(plate.suction_closes_deg, rear_seal), "suction");
-    plate.delivery =
-        kidney(edge(plate.delivery_opens_deg, front_seal), edge(plate.delivery_closes_deg, rear_seal), "delivery");
+    const Edge ends[2][2] = {{edge(plate.suction_opens_deg, front_seal), edge(plate.suction_closes_deg, rear_seal)},
+                             {edge(plate.delivery_opens_deg, front_seal), edge(plate.delivery_closes_deg, rear_seal)}};
+    plate.suction = kidney(ends[0][0], ends[0][1], "suction");
+    plate.delivery = kidney(ends[1][0], ends[1][1], "delivery");
+    for (std::size_t i = 0; i < timing_.grooves.size(); ++i) {
+      const GrooveSpec& g = timing_.grooves[i];
+      const int port = g.port == "suction" ? 0 : 1;
+      plate.grooves.push_back(groove(g, i, ends[port][g.end == "opening" ? 0 : 1], port == 0 ? plate.delivery : plate.suction));
+    }
+    if (!plate.grooves.empty()) check_grooves(plate, ends);
     return plate;
   }
 
@@ -103,6 +122,40 @@ private:
   Pump pump_;
   Vec2 inner_centre_, outer_centre_;
   double r_in_ = 0, r_out_ = 0, period_ = 0, tdc_ = 0, bdc_ = 0;
+
+  // With grooves, DC 0 is followed through both dead centres (0.25 deg steps over the land and
+  // 12 deg either side; the table's audit checks every table angle): no angle may open it to both
+  // ports. Each groove's advance is measured to 0.1 deg.
+  void check_grooves(PortPlate& plate, const Edge (&ends)[2][2]) const {
+    PumpDesign d = pump_.design();
+    d.suction = plate.suction, d.delivery = plate.delivery, d.grooves = plate.grooves;
+    const Pump grooved(d);
+    auto areas = [&](double shaft_deg) {
+      const ChamberFeatures f = grooved.evaluate(shaft_deg).chambers.front();
+      return std::array<double, 4>{f.port_area_mm2[0], f.port_area_mm2[1], f.groove_area_mm2[0], f.groove_area_mm2[1]};
+    };
+    const double windows[2][2] = {{plate.delivery_closes_deg - 12, plate.suction_opens_deg + period_ + 12},
+                                  {plate.suction_closes_deg - 12, plate.delivery_opens_deg + 12}};
+    for (const auto& [from, to] : windows)
+      for (double a = from; a <= to; a += 0.25) {
+        const auto x = areas(a);
+        if (x[0] > 0 && x[1] > 0)
+          throw InputError(fmt::format(
+              "port plate: with its grooves DC 0 is open to both ports at {:.2f} deg shaft angle (suction {:.4g} mm2, of "
+              "which grooves {:.4g}; delivery {:.4g} mm2, of which grooves {:.4g}): shorten the grooves or lengthen the "
+              "land (land_tdc_deg = {:.3f}, land_bdc_deg = {:.3f})",
+              std::fmod(a, period_), x[0], x[2], x[1], x[3], plate.land_tdc_deg, plate.land_bdc_deg));
+      }
+    for (std::size_t i = 0; i < plate.grooves.size(); ++i) {
+      Groove& g = plate.grooves[i];
+      const GrooveSpec& spec = timing_.grooves[i];
+      const Edge& e = ends[g.port][spec.end == "opening" ? 0 : 1];
+      const double step = spec.end == "opening" ? -0.1 : 0.1;
+      int n = 0;
+      while (n < 600 && areas(e.shaft_deg + step * (n + 1))[2 + g.port] > 0) ++n;
+      g.advance_deg = 0.1 * n;
+    }
+  }
 
   // Both kidneys need a positive shaft-angle span between their opening and closing.
   void check_room(double land_tdc, double land_bdc) const {
@@ -173,7 +226,7 @@ private:
           "outer-rotor centre, its outer side at {:.3f} mm): reduce inner_margin_mm or outer_margin_mm",
           shaft_deg, q.outer_point.x, q.outer_point.y, norm(from_inner), r_in_, norm(from_outer), r_out_));
     return {inner_centre_ + from_inner * (r_in_ / norm(from_inner)), q.inner_point, q.outer_point,
-            outer_centre_ + from_outer * (r_out_ / norm(from_outer))};
+            outer_centre_ + from_outer * (r_out_ / norm(from_outer)), shaft_deg, seal};
   }
 
   // The land angle at a dead centre and the land width it gives: the closing edge (rear seal at
@@ -202,6 +255,73 @@ private:
                                       "earlier): at {:.3f} deg it was {:.3f} mm wide, below min_land_width_mm = {} mm",
                                       name, land, hi, land, asked, timing_.min_land_width_mm));
     return {hi, width(hi)};
+  }
+
+  // A groove from a kidney end into the land: an arc about the outer-rotor centre, midway across
+  // the kidney band where the end crosses it, backwards (clockwise) from an opening end and
+  // forwards from a closing one. At the end's event DC 0 lies a little way along that arc (the
+  // kidney end runs along the rays through the seal, the chamber's flank does not): the groove
+  // reaches `length_mm` beyond that point, so it connects the chamber earlier (later) by the
+  // angle its front (rear) takes to cover that length: `advance_deg`.
+  Groove groove(const GrooveSpec& spec, std::size_t index, const Edge& end, const Profile& other_kidney) const {
+    Groove g;
+    g.port = spec.port == "suction" ? 0 : 1;
+    g.v_shaped = spec.shape == "v";
+    g.width_mm = spec.width_mm, g.depth_mm = spec.depth_mm;
+    g.name = fmt::format("groove {} ({} {} end)", index, spec.port, spec.end);
+    const std::vector<Vec2> line = end.polyline();
+    const double r_mid = 0.5 * (norm(end.inner_end - outer_centre_) + norm(end.outer_end - outer_centre_));
+    Vec2 start = line.front();
+    for (std::size_t i = 0; i + 1 < line.size(); ++i) {
+      const double r0 = norm(line[i] - outer_centre_), r1 = norm(line[i + 1] - outer_centre_);
+      if ((r0 - r_mid) * (r1 - r_mid) > 0) continue;
+      double lo = 0, hi = 1;  // bisection along the segment for the radius r_mid
+      for (int it = 0; it < 60; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        ((norm(line[i] + mid * (line[i + 1] - line[i]) - outer_centre_) - r_mid) * (r0 - r_mid) > 0 ? lo : hi) = mid;
+      }
+      start = line[i] + lo * (line[i + 1] - line[i]);
+      break;
+    }
+    const Vec2 s0 = start - outer_centre_;
+    const double radius = norm(s0), a0 = std::atan2(s0.y, s0.x), sense = spec.end == "opening" ? -1 : 1;
+    auto on_arc = [&](double s) {
+      const double a = a0 + sense * s / radius;
+      return outer_centre_ + radius * Vec2{std::cos(a), std::sin(a)};
+    };
+    const std::vector<Vec2> chamber = pump_.evaluate(end.shaft_deg).chamber_polygons.front();
+    double dead = -1;
+    for (double s = 0; s < 0.5 * pi * radius; s += 0.01)
+      if (inside_polygon(chamber, on_arc(s))) {
+        dead = s;
+        break;
+      }
+    if (dead < 0)
+      throw GeometryError(fmt::format("port plate: DC 0 never crosses the arc of {} (radius {:.3f} mm about the outer-rotor "
+                                      "centre) at the kidney's event ({:.3f} deg): no groove can reach it there",
+                                      g.name, radius, end.shaft_deg));
+    const double total = dead + spec.length_mm;
+    const int pieces = std::max(8, static_cast<int>(std::ceil(total / std::min(timing_.resolution_mm, 0.1))));
+    for (int i = 0; i <= pieces; ++i) g.centreline.push_back(on_arc(total * i / pieces));
+    // It must stay in the kidney band and keep the minimum land width to the other kidney.
+    const double half = 0.5 * spec.width_mm;
+    double to_inner = 1e300, to_outer = 1e300;
+    for (Vec2 p : g.centreline)
+      to_inner = std::min(to_inner, norm(p - inner_centre_) - r_in_), to_outer = std::min(to_outer, r_out_ - norm(p - outer_centre_));
+    if (!(half < std::min(to_inner, to_outer)))
+      throw InputError(fmt::format("port plate: {} is {} mm wide, but the kidney band leaves {:.3f} mm either side of its "
+                                   "centreline: make it narrower",
+                                   g.name, spec.width_mm, std::min(to_inner, to_outer)));
+    const std::vector<Vec2> outline = g.outline();
+    double gap = 1e300;
+    for (Vec2 p : outline)
+      for (std::size_t i = 0; i < other_kidney.points.size(); ++i)
+        gap = std::min(gap, segment_distance(p, p, other_kidney.points[i], other_kidney.points[(i + 1) % other_kidney.points.size()]));
+    if (!(gap >= timing_.min_land_width_mm))
+      throw InputError(fmt::format("port plate: {} ({} mm long) comes within {:.3f} mm of the other kidney, less than "
+                                   "min_land_width_mm = {} mm: shorten it",
+                                   g.name, spec.length_mm, gap, timing_.min_land_width_mm));
+    return g;
   }
 
   // Outer side from the start edge to the end edge (counter-clockwise about the outer-rotor
@@ -247,6 +367,19 @@ void PortTiming::check(const std::string& prefix) const {
   in("inner_margin_mm", inner_margin_mm, 0, 100);
   in("outer_margin_mm", outer_margin_mm, 0, 100);
   in("resolution_mm", resolution_mm, 1e-3, 10);
+  for (std::size_t i = 0; i < grooves.size(); ++i) {
+    const GrooveSpec& g = grooves[i];
+    const std::string at = fmt::format("{}grooves[{}].", prefix, i);
+    if (g.port != "suction" && g.port != "delivery")
+      throw InputError(fmt::format("'{}port' = '{}': expected \"suction\" or \"delivery\"", at, g.port));
+    if (g.end != "opening" && g.end != "closing")
+      throw InputError(fmt::format("'{}end' = '{}': expected \"opening\" or \"closing\"", at, g.end));
+    if (g.shape != "v" && g.shape != "u")
+      throw InputError(fmt::format("'{}shape' = '{}': expected \"v\" or \"u\"", at, g.shape));
+    for (auto [key, value] : {std::pair{"length_mm", g.length_mm}, std::pair{"width_mm", g.width_mm}, std::pair{"depth_mm", g.depth_mm}})
+      if (!(value > 0 && value <= 100))
+        throw InputError(fmt::format("'{}{}' = {} is out of range: expected > 0 and <= 100", at, key, value));
+  }
 }
 
 PortPlate design_port_plate(const PumpDesign& design, const PortTiming& timing) {
@@ -278,6 +411,22 @@ std::string port_plate_json(const PortPlate& p) {
   j["suction_area_mm2"] = signed_area(p.suction.points);
   j["delivery_area_mm2"] = signed_area(p.delivery.points);
   j["notes"] = p.notes;
+  j["grooves"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < p.grooves.size(); ++i) {
+    const Groove& g = p.grooves[i];
+    const GrooveSpec& spec = p.timing.grooves.at(i);
+    j["grooves"].push_back({{"name", g.name},
+                            {"port", spec.port},
+                            {"end", spec.end},
+                            {"shape", spec.shape},
+                            {"length_mm", g.length_mm()},
+                            {"width_mm", g.width_mm},
+                            {"depth_mm", g.depth_mm},
+                            {"section_at_kidney_mm2", g.section_mm2(0)},
+                            {"advance_deg", g.advance_deg},
+                            {"start_mm", {g.centreline.front().x, g.centreline.front().y}},
+                            {"tip_mm", {g.centreline.back().x, g.centreline.back().y}}});
+  }
   return j.dump(2);
 }
 

@@ -580,6 +580,11 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
   m.design.outer = validated(m.design.outer, "outer rotor");
   m.design.suction = validated(m.design.suction, "suction port");
   m.design.delivery = validated(m.design.delivery, "delivery port");
+  for (const Groove& g : m.design.grooves)
+    if (g.centreline.size() < 2 || !(g.length_mm() > 0) || !(g.width_mm > 0) || !(g.depth_mm > 0) || (g.port != 0 && g.port != 1))
+      throw InputError(fmt::format("{}: a groove needs a centreline of positive length, a width and a depth > 0 and "
+                                   "port 0 or 1 (got {} points, {} mm long, {} mm wide, {} mm deep, port {})",
+                                   g.name, g.centreline.size(), g.length_mm(), g.width_mm, g.depth_mm, g.port));
 
   // Both outlines must be star-shaped about their axes (the tooth windows are polar-angle
   // ranges); sub-micrometre back-steps of spline exports are smoothed away.
@@ -834,6 +839,19 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
       f.port_area_mm2[port] = o.area_mm2;
       f.port_perimeter_mm[port] = o.perimeter_mm;
       f.port_dh_mm[port] = o.perimeter_mm > 0 ? 4 * o.area_mm2 / o.perimeter_mm : 0.0;
+    }
+    for (const Groove& g : m.design.grooves) {
+      const GrooveConnection c = groove_connection(g, poly);
+      if (!(c.area_mm2 > 0)) continue;
+      const int port = g.port;
+      // Parallel paths: areas add, hydraulic diameters area-weighted (exact in the orifice law's
+      // laminar limit, where the flow goes with A D_H, and its turbulent one, with A).
+      auto blend = [&](double& area, double& dh) {
+        dh = (area * dh + c.area_mm2 * c.dh_mm) / (area + c.area_mm2);
+        area += c.area_mm2;
+      };
+      blend(f.groove_area_mm2[port], f.groove_dh_mm[port]);
+      blend(f.port_area_mm2[port], f.port_dh_mm[port]);
     }
     const int lead = (k + 1) % m.zo;
     // At a contact the smooth reconstruction can dip below zero by the profiles' resolution

@@ -110,6 +110,9 @@ void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, i
     // The kidneys lie in the plate behind the rotors: drawn over them, translucent, to be seen.
     d.shapes.push_back({pairs(design.suction.points), "#6baed6", "#08519c", 0.3, 1.4, true, "suction"});
     d.shapes.push_back({pairs(design.delivery.points), "#fb6a4a", "#a50f15", 0.3, 1.4, true, "delivery"});
+    for (const Groove& g : design.grooves)
+      d.shapes.push_back({pairs(g.outline()), g.port == 0 ? "#6baed6" : "#fb6a4a", g.port == 0 ? "#08519c" : "#a50f15", 0.5,
+                          1.0, true, ""});
     for (const Seal& seal : s.seals) {
       const Vec2 m = 0.5 * (seal.outer_point + seal.inner_point);
       d.markers.push_back({m.x, m.y, "#d62728", false, ""});
@@ -151,6 +154,26 @@ void write_vtk_series(const std::filesystem::path& folder, const Pump& pump, int
     series["files"].push_back({{"name", name}, {"time", angle}});
   }
   write_file_atomically(folder / "chambers.vtk.series", series.dump(1));
+  // The port plate (fixed in the housing): kidneys and grooves, with a part id.
+  std::vector<std::pair<std::vector<Vec2>, int>> parts{{pump.design().suction.points, 0}, {pump.design().delivery.points, 1}};
+  for (const Groove& g : pump.design().grooves) parts.push_back({g.outline(), 2 + g.port});
+  std::string points, polygons, ids;
+  std::size_t n_points = 0, n_entries = 0;
+  for (const auto& [poly, id] : parts) {
+    polygons += std::to_string(poly.size());
+    for (Vec2 p : poly) {
+      points += fmt::format("{:.6f} {:.6f} 0\n", p.x, p.y);
+      polygons += fmt::format(" {}", n_points++);
+    }
+    polygons += "\n";
+    n_entries += poly.size() + 1;
+    ids += fmt::format("{}\n", id);
+  }
+  write_file_atomically(folder / "ports.vtk",
+                        fmt::format("# vtk DataFile Version 3.0\ngerosim port plate (part: 0 suction, 1 delivery, 2 suction "
+                                    "groove, 3 delivery groove)\nASCII\nDATASET POLYDATA\nPOINTS {} double\n{}POLYGONS {} {}\n{}"
+                                    "CELL_DATA {}\nSCALARS part int 1\nLOOKUP_TABLE default\n{}",
+                                    n_points, points, parts.size(), n_entries, polygons, parts.size(), ids));
 }
 
 }  // namespace gerosim::geometry

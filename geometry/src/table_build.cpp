@@ -319,7 +319,14 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
       {"torque_inner", "mm3", [](auto& f) { return f.torque_inner_mm3; }},
       {"torque_outer", "mm3", [](auto& f) { return f.torque_outer_mm3; }},
   };
-  for (const Spec& spec : specs) {
+  std::vector<Spec> all_specs = specs;
+  if (!d.grooves.empty()) {  // included in area_/dh_ above; their own share for plots and checks
+    all_specs.push_back({"area_groove_suction", "mm2", [](auto& f) { return f.groove_area_mm2[0]; }});
+    all_specs.push_back({"area_groove_delivery", "mm2", [](auto& f) { return f.groove_area_mm2[1]; }});
+    all_specs.push_back({"dh_groove_suction", "mm", [](auto& f) { return f.groove_dh_mm[0]; }});
+    all_specs.push_back({"dh_groove_delivery", "mm", [](auto& f) { return f.groove_dh_mm[1]; }});
+  }
+  for (const Spec& spec : all_specs) {
     table::Column& column = t.add_column(spec.name, spec.unit);
     for (int p = 0; p < positions; ++p)
       for (int j = 0; j < n; ++j)

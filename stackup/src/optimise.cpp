@@ -285,6 +285,11 @@ void write_optimisation_outputs(const fs::path& folder, const Study& study, cons
       geometry::write_txt(dir / "delivery.txt", plate.delivery, about + "\ndelivery kidney, housing frame, mm");
       geometry::write_dxf(dir / "suction.dxf", {plate.suction});
       geometry::write_dxf(dir / "delivery.dxf", {plate.delivery});
+      for (std::size_t i = 0; i < plate.grooves.size(); ++i) {
+        const geometry::Profile outline{plate.grooves[i].outline(), plate.grooves[i].name};
+        geometry::write_txt(dir / fmt::format("groove_{}.txt", i), outline, about + "\n" + plate.grooves[i].name + ", plan outline, mm");
+        geometry::write_dxf(dir / fmt::format("groove_{}.dxf", i), {outline});
+      }
       write_file_atomically(dir / "ports.json", geometry::port_plate_json(plate) + "\n");
       write_file_atomically(dir / (study.base_case.path.stem().string() + "_best.toml"),
                             geometry::case_with_designed_ports(study.base_case, timing, dir));

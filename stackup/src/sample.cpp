@@ -89,6 +89,7 @@ geometry::PumpDesign perturbed_design(const Study& study, const std::vector<doub
   if (redesign_ports) {
     const geometry::PortPlate plate = geometry::design_port_plate(design, *timing);
     design.suction = plate.suction, design.delivery = plate.delivery;
+    design.grooves = plate.grooves;
   }
   // More material on either rotor closes the clearance: the inner outline grows outward, the
   // outer rotor's working outline (the pocket boundary) moves inward.

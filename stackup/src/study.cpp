@@ -137,7 +137,28 @@ void for_each_table(const Section& top, const fs::path& file, const char* key, b
 
 }  // namespace
 
+namespace {
+
+// "groove<i>.<length_mm|width_mm|depth_mm>" of a designed plate's grooves, or nullptr.
+double* groove_field(geometry::PortTiming& t, const std::string& field) {
+  if (field.rfind("groove", 0) != 0) return nullptr;
+  const std::size_t dot = field.find('.');
+  if (dot == std::string::npos || dot == 6) return nullptr;
+  const std::string index = field.substr(6, dot - 6), key = field.substr(dot + 1);
+  if (index.find_first_not_of("0123456789") != std::string::npos || index.size() > 3) return nullptr;
+  const std::size_t i = std::stoul(index);
+  if (i >= t.grooves.size()) return nullptr;
+  if (key == "length_mm") return &t.grooves[i].length_mm;
+  if (key == "width_mm") return &t.grooves[i].width_mm;
+  if (key == "depth_mm") return &t.grooves[i].depth_mm;
+  return nullptr;
+}
+
+}  // namespace
+
 double port_timing_value(const geometry::PortTiming& t, const std::string& field) {
+  geometry::PortTiming copy = t;
+  if (const double* g = groove_field(copy, field)) return *g;
   if (field == "land_tdc_deg") return t.land_tdc_deg;
   if (field == "land_bdc_deg") return t.land_bdc_deg;
   if (field == "precompression_deg") return t.precompression_deg;
@@ -146,7 +167,8 @@ double port_timing_value(const geometry::PortTiming& t, const std::string& field
 }
 
 void set_port_timing_value(geometry::PortTiming& t, const std::string& field, double value) {
-  if (field == "land_tdc_deg") t.land_tdc_deg = value;
+  if (double* g = groove_field(t, field)) *g = value;
+  else if (field == "land_tdc_deg") t.land_tdc_deg = value;
   else if (field == "land_bdc_deg") t.land_bdc_deg = value;
   else if (field == "precompression_deg") t.precompression_deg = value;
   else if (field == "predecompression_deg") t.predecompression_deg = value;
@@ -172,6 +194,7 @@ const std::vector<std::string>& known_parameter_names() {
     for (const auto& [name, kind] : parameter_kinds()) out.push_back(name);
     for (const auto& field : generator_fields) out.push_back("generator." + field);
     for (const auto& field : port_fields) out.push_back("ports." + field);
+    out.push_back("ports.groove<i>.{length_mm,width_mm,depth_mm}");
     return out;
   }();
   return names;
@@ -308,13 +331,19 @@ Study load_study(const fs::path& path) {
     if (found != parameter_kinds().end()) {
       parameter.kind = found->second;
     } else if (parameter.name.rfind("ports.", 0) == 0 &&
-               std::count(port_fields.begin(), port_fields.end(), parameter.name.substr(6))) {
+               (std::count(port_fields.begin(), port_fields.end(), parameter.name.substr(6)) ||
+                parameter.name.rfind("ports.groove", 0) == 0)) {
       if (!s.base_case.port_plate)
         p.fail(p.table().get("name"), fmt::format("'{}' needs a base case whose kidneys are designed ([ports.designed] or "
                                                   "timing keys in [generator] of {}; gerosim-geom ports writes one)",
                                                   parameter.name, case_path.string()));
       parameter.kind = ParameterKind::port_timing;
       parameter.port_field = parameter.name.substr(6);
+      geometry::PortTiming probe = s.base_case.port_plate->timing;
+      if (parameter.port_field.rfind("groove", 0) == 0 && !groove_field(probe, parameter.port_field))
+        p.fail(p.table().get("name"), fmt::format("'{}' names no groove of the base case: expected ports.groove<i>.length_mm, "
+                                                  "width_mm or depth_mm with i from 0 to {} (its [[ports.designed.grooves]])",
+                                                  parameter.name, static_cast<int>(probe.grooves.size()) - 1));
     } else if (parameter.name.rfind("generator.", 0) == 0 &&
                std::count(generator_fields.begin(), generator_fields.end(), parameter.name.substr(10))) {
       if (!s.base_case.generator)

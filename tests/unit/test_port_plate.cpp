@@ -189,7 +189,9 @@ TEST(PortPlate, DesignedG78PlateRemovesTheAuditedTrappingAndCrossPorting) {
   const double step = table.angle.period / 1440;
   for (const auto& i : connection_intervals(table, {})) {
     EXPECT_NE(i.state, "both");
-    if (i.state == "trapped") EXPECT_LE(i.to_deg - i.from_deg, PortTiming{}.land_tdc_deg + step) << i.from_deg;
+    if (i.state == "trapped") {
+      EXPECT_LE(i.to_deg - i.from_deg, PortTiming{}.land_tdc_deg + step) << i.from_deg;
+    }
   }
   for (const Finding& f : audit_table(table).findings) EXPECT_NE(f.severity, "error") << f.message;
   fs::remove_all(case_path.parent_path());
@@ -222,4 +224,85 @@ TEST(PortPlate, CaseFilesDesignTheKidneysAndRefuseBothWays) {
     EXPECT_NE(std::string(e.what()).find("both.toml"), std::string::npos) << e.what();
   }
   fs::remove_all(dir);
+}
+
+// The groove's connection against its closed form: a straight V groove along +x from the kidney
+// end at x = 0, length L, width w and depth h at the end; a chamber covering it from x = a on.
+// The section there is w h (1 - a/L)^2 / 2, the plan overlap w L (1 - a/L)^2 / 2: the smaller
+// one counts (the section when L > h), with D_H of the triangular section. A U groove keeps w h.
+TEST(Groove, ConnectionFollowsTheSectionLawClosedForm) {
+  const double L = 3, w = 0.8, h = 0.25;
+  Groove v;
+  v.port = 1, v.width_mm = w, v.depth_mm = h, v.name = "test";
+  for (int i = 0; i <= 30; ++i) v.centreline.push_back({L * i / 30.0, 0.0});
+  Groove u = v;
+  u.v_shaped = false;
+  for (double a : {0.3, 1.0, 2.2}) {
+    const std::vector<Vec2> chamber{{a, -2}, {L + 1, -2}, {L + 1, 2}, {a, 2}};
+    const double shrink = 1 - a / L;
+    const GrooveConnection cv = groove_connection(v, chamber);
+    EXPECT_NEAR(cv.entry_mm, a, 1e-6);
+    EXPECT_NEAR(cv.area_mm2, 0.5 * w * h * shrink * shrink, 1e-6) << a;
+    const double wa = w * shrink, ha = h * shrink;
+    EXPECT_NEAR(cv.dh_mm, 4 * 0.5 * wa * ha / (wa + 2 * std::hypot(wa / 2, ha)), 1e-6);
+    const GrooveConnection cu = groove_connection(u, chamber);
+    EXPECT_NEAR(cu.area_mm2, w * h, 1e-9);
+    EXPECT_NEAR(cu.dh_mm, 4 * w * h / (2 * (w + h)), 1e-9);
+  }
+  // Shallow but wide open: a chamber over only the last 0.05 mm of a U groove draws through the
+  // plan overlap (w x 0.05), not the section.
+  const std::vector<Vec2> tip{{L - 0.05, -2}, {L + 1, -2}, {L + 1, 2}, {L - 0.05, 2}};
+  EXPECT_NEAR(groove_connection(u, tip).area_mm2, w * 0.05, 0.02 * w * 0.05 + w * L / 96);
+  // A chamber clear of the groove: no connection.
+  EXPECT_EQ(groove_connection(v, {{L + 0.5, -1}, {L + 1, -1}, {L + 1, 1}, {L + 0.5, 1}}).area_mm2, 0);
+}
+
+// A relief groove at the delivery opening connects the trapped chamber before the kidney: the
+// BDC trapped stretch ends earlier by the groove's advance (to a table step), and a groove long
+// enough to reach a chamber still open to the other port is refused.
+TEST(Groove, ReliefGrooveShortensTheTrappedStretchAndCrossPortingIsRefused) {
+  GerotorParameters p;
+  PortTiming t;
+  t.land_bdc_deg = 8, t.precompression_deg = 8;  // suction closes at BDC, delivery opens 8 deg later
+  const PortPlate plain = design_port_plate(rotors_of(p), t);
+  t.grooves.push_back({"delivery", "opening", "v", 1.0, 1.0, 0.3});
+  const PortPlate grooved = design_port_plate(rotors_of(p), t);
+  ASSERT_EQ(grooved.grooves.size(), 1u);
+  EXPECT_GT(grooved.grooves[0].advance_deg, 1.0);
+  EXPECT_LT(grooved.grooves[0].advance_deg, 8.0);
+  auto bdc_trapped_end = [&](const PortPlate& plate) {
+    PumpDesign d = rotors_of(p);
+    d.suction = plate.suction, d.delivery = plate.delivery, d.grooves = plate.grooves;
+    const auto table = build_table(Pump(d), {2880, 0, {}});
+    for (const auto& i : connection_intervals(table, {}))
+      if (i.dc == 0 && i.state == "trapped" && std::abs(difference(i.from_deg, plate.suction_closes_deg, table.angle.period)) < 1)
+        return i.to_deg;
+    return -1.0;
+  };
+  const double step = 360.0 * 8 / 7 / 2880;
+  const double shift = bdc_trapped_end(plain) - bdc_trapped_end(grooved);
+  EXPECT_NEAR(shift, grooved.grooves[0].advance_deg, 2 * step + 0.1);
+  // The table has the groove's own columns, included in the port's.
+  PumpDesign d = rotors_of(p);
+  d.suction = grooved.suction, d.delivery = grooved.delivery, d.grooves = grooved.grooves;
+  const auto table = build_table(Pump(d), {720, 0, {}});
+  const auto& groove_area = table.column("area_groove_delivery").data;
+  const auto& area = table.column("area_delivery").data;
+  for (std::size_t i = 0; i < area.size(); ++i) EXPECT_GE(area[i] + 1e-12, groove_area[i]);
+  EXPECT_GT(*std::max_element(groove_area.begin(), groove_area.end()), 0.1);
+
+  // At TDC the delivery closes at minimum volume: a suction groove reaching back into the land
+  // meets the chamber while the delivery is still open.
+  PortTiming cross;
+  cross.land_tdc_deg = 2, cross.predecompression_deg = 2;
+  cross.grooves.push_back({"suction", "opening", "u", 4.0, 0.6, 0.2});
+  try {
+    design_port_plate(rotors_of(p), cross);
+    ADD_FAILURE() << "no error";
+  } catch (const gerosim::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("open to both ports"), std::string::npos) << e.what();
+  }
+  PortTiming bad;
+  bad.grooves.push_back({"delivery", "opening", "w", 1.0, 1.0, 0.3});
+  EXPECT_THROW(design_port_plate(rotors_of(p), bad), gerosim::InputError);
 }

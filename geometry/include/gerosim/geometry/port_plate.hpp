@@ -17,6 +17,15 @@
 
 namespace gerosim::geometry {
 
+/// A relief groove asked of the designer: cut from a kidney's end into the land along the
+/// chambers' path (an arc about the outer-rotor centre, midway across the kidney band).
+struct GrooveSpec {
+  std::string port = "delivery";  ///< "suction" or "delivery"
+  std::string end = "opening";    ///< "opening" (the end a chamber meets first) or "closing"
+  std::string shape = "v";        ///< "v": triangular section shrinking to nothing at the tip; "u": rectangular, constant
+  double length_mm = 2, width_mm = 1, depth_mm = 0.3;
+};
+
 struct PortTiming {
   double land_tdc_deg = 2;           ///< trapped interval at minimum volume (shaft deg, >= 0)
   double land_bdc_deg = 2;           ///< trapped interval at maximum volume (shaft deg, >= 0)
@@ -26,6 +35,7 @@ struct PortTiming {
   double inner_margin_mm = 0.5;      ///< kidney inner side: inner-rotor root circle + margin
   double outer_margin_mm = 0.5;      ///< kidney outer side: outer-rotor root circle - margin
   double resolution_mm = 0.2;        ///< point spacing of the kidney outlines
+  std::vector<GrooveSpec> grooves;   ///< relief grooves at the kidney ends
   /// Throws InputError naming the parameter (with `prefix`, e.g. "ports.designed.") when a value
   /// cannot make a plate.
   void check(const std::string& prefix = "") const;
@@ -42,6 +52,7 @@ struct PortPlate {
   double land_tdc_deg = 0, land_bdc_deg = 0;
   double land_width_tdc_mm = 0, land_width_bdc_mm = 0;  ///< narrowest material between the kidneys
   double inner_radius_mm = 0, outer_radius_mm = 0;      ///< the kidneys' side circles
+  std::vector<Groove> grooves;                          ///< as asked, placed
   std::vector<std::string> notes;  ///< widened lands and the like, for the user
 };
 

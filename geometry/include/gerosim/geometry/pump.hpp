@@ -38,6 +38,36 @@ struct FaceDesign {
   int angle_steps = 0;         ///< film solutions per outer-rotor revolution; 0: 4 per chamber
 };
 
+/// A relief (silencing) groove: a channel cut into the port plate from a kidney's end into the
+/// land, along `centreline` (housing frame, from the kidney end, s = 0, to the tip). A chamber
+/// over part of it draws from the kidney through the groove's cross-section under the land, so
+/// the connection is limited by that section where the chamber begins, not by the plan overlap
+/// (docs/port-plate.md, "Relief grooves").
+struct Groove {
+  int port = 1;            ///< 0: suction, 1: delivery (the kidney it is cut from)
+  bool v_shaped = true;    ///< V: triangular section shrinking linearly to nothing at the tip; false: U, rectangular, constant
+  double width_mm = 0, depth_mm = 0;  ///< at the kidney end
+  std::vector<Vec2> centreline;
+  std::string name;        ///< e.g. "delivery opening groove", for messages and pictures
+  /// Designed grooves: how many shaft degrees before its kidney opens (or after it closes) the
+  /// timing seal passes the groove's tip, i.e. how much earlier (later) the groove connects.
+  double advance_deg = 0;
+
+  double length_mm() const;
+  double width_at(double s_mm) const;             ///< plan width at distance s from the kidney end
+  double section_mm2(double s_mm) const;          ///< cross-section there
+  double wetted_perimeter_mm(double s_mm) const;  ///< of that section, the rotor face included
+  std::vector<Vec2> outline() const;              ///< plan outline (CCW), for pictures and checks
+};
+
+/// A chamber's connection to a port through a groove: the section where the chamber begins
+/// along the groove, or the plan overlap if smaller (area mm2); the section's hydraulic diameter.
+struct GrooveConnection {
+  double area_mm2 = 0, dh_mm = 0;
+  double entry_mm = 0;  ///< distance from the kidney end at which the chamber begins (when open)
+};
+GrooveConnection groove_connection(const Groove& groove, const std::vector<Vec2>& chamber_polygon);
+
 struct PumpDesign {
   Profile inner;       ///< inner-rotor outline in its own frame (axis at origin, tooth 0 on +x)
   Profile outer;       ///< outer-rotor working outline in its own frame (tooth 0 on +x)
@@ -54,6 +84,9 @@ struct PumpDesign {
   bool exact_port_booleans = false;
   /// The faces' bore and rim: with them the table gets the lateral-film columns.
   std::optional<FaceDesign> faces;
+  /// Relief grooves of the kidneys: their connection is added to the port's (area and hydraulic
+  /// diameter, and their own table columns).
+  std::vector<Groove> grooves;
 };
 
 /// Minimum-distance point pair between the rotors at one outer tooth.
@@ -79,6 +112,10 @@ struct ChamberFeatures {
   double port_area_mm2[2] = {0, 0};      ///< [suction, delivery], paper eq. 2 numerator
   double port_perimeter_mm[2] = {0, 0};  ///< perimeter of the intersection polygon
   double port_dh_mm[2] = {0, 0};         ///< hydraulic diameter 4A/P (0 where closed)
+  /// The grooves' part of the connection (included in port_area_mm2 and port_dh_mm: areas add,
+  /// hydraulic diameters are area-weighted, which keeps the orifice law's laminar and turbulent
+  /// limits of the two parallel paths exact).
+  double groove_area_mm2[2] = {0, 0}, groove_dh_mm[2] = {0, 0};
   double gap_height_mm = 0, gap_length_mm = 0;
   /// Lubrication view of the same gap: 1 / int ds / h^3 (mm2) and the Couette mean height
   /// int h^-2 / int h^-3 (mm), over the thin film (pump.cpp); both 0 at a closed seal.

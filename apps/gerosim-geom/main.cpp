@@ -220,6 +220,7 @@ public:
     c->add_option("--min-land-width-mm", land_width_, "narrowest material between the kidneys [mm]");
     c->add_option("--inner-margin-mm", inner_margin_, "kidney inside the inner-rotor root circle by [mm]");
     c->add_option("--outer-margin-mm", outer_margin_, "kidney inside the outer-rotor root circle by [mm]");
+    c->add_option("--end-radius-mm", end_radius_, "fillet radius of the kidney ends' corners [mm]");
     c->add_option("--delivery-pressure-bar", conditions_.delivery_pressure_bar, "for the trapped-pressure estimate [bar gauge]")
         ->capture_default_str();
     c->add_option("--angle-steps", steps_, "angles of the check table (default: the case's)");
@@ -232,7 +233,7 @@ public:
     for (auto [value, field] : {std::pair{land_tdc_, &t.land_tdc_deg}, std::pair{land_bdc_, &t.land_bdc_deg},
                                 std::pair{pre_, &t.precompression_deg}, std::pair{pre_de_, &t.predecompression_deg},
                                 std::pair{land_width_, &t.min_land_width_mm}, std::pair{inner_margin_, &t.inner_margin_mm},
-                                std::pair{outer_margin_, &t.outer_margin_mm}})
+                                std::pair{outer_margin_, &t.outer_margin_mm}, std::pair{end_radius_, &t.end_radius_mm}})
       if (value) *field = *value;
     t.check("--");
     const PortPlate plate = design_port_plate(c.design, t);
@@ -283,7 +284,7 @@ public:
 
 private:
   std::string case_, folder_;
-  std::optional<double> land_tdc_, land_bdc_, pre_, pre_de_, land_width_, inner_margin_, outer_margin_;
+  std::optional<double> land_tdc_, land_bdc_, pre_, pre_de_, land_width_, inner_margin_, outer_margin_, end_radius_;
   TimingConditions conditions_;
   std::optional<int> steps_;
   int threads_ = 0;

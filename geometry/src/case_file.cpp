@@ -52,7 +52,7 @@ PortTiming read_port_timing(const Section& s, const fs::path& file) {
       const toml::table* item = (*array)[i].as_table();
       if (!item) s.fail(&(*array)[i], fmt::format("'{}' must hold tables", s.key("grooves")));
       const Section g(*item, s.key(fmt::format("grooves[{}]", i)), file);
-      g.allow({"port", "end", "shape", "length_mm", "width_mm", "depth_mm"});
+      g.allow({"port", "end", "shape", "length_mm", "width_mm", "depth_mm", "section_mm2"});
       GrooveSpec spec;
       auto choice = [&](const char* key, std::initializer_list<const char*> options, std::string fallback) {
         const std::string v = g.text(key, fallback);
@@ -64,10 +64,20 @@ PortTiming read_port_timing(const Section& s, const fs::path& file) {
       };
       spec.port = choice("port", {"suction", "delivery"}, spec.port);
       spec.end = choice("end", {"opening", "closing"}, spec.end);
-      spec.shape = choice("shape", {"v", "u"}, spec.shape);
+      spec.shape = choice("shape", {"v", "u", "law"}, spec.shape);
       spec.length_mm = g.number("length_mm", std::nullopt, 0, 100, true);
       spec.width_mm = g.number("width_mm", std::nullopt, 0, 100, true);
-      spec.depth_mm = g.number("depth_mm", std::nullopt, 0, 100, true);
+      if (spec.shape == "law") {
+        if (g.has("depth_mm")) g.fail(g.table().get("depth_mm"), fmt::format("'{}' is not used by shape = \"law\" (the sections are given)", g.key("depth_mm")));
+        spec.depth_mm = 0;
+        const auto law = g.numbers("section_mm2", 0, 1e4);
+        if (!law || law->size() < 2)
+          g.fail(g.table().get("section_mm2"), fmt::format("'{}' needs 2 or more sections [mm2], kidney end to tip, for shape = \"law\"", g.key("section_mm2")));
+        spec.section_mm2 = *law;
+      } else {
+        if (g.has("section_mm2")) g.fail(g.table().get("section_mm2"), fmt::format("'{}' is for shape = \"law\" only", g.key("section_mm2")));
+        spec.depth_mm = g.number("depth_mm", std::nullopt, 0, 100, true);
+      }
       t.grooves.push_back(spec);
     }
   }
@@ -78,10 +88,12 @@ PortTiming read_port_timing(const Section& s, const fs::path& file) {
   t.min_land_width_mm = s.number("min_land_width_mm", t.min_land_width_mm, 0, 100);
   t.inner_margin_mm = s.number("inner_margin_mm", t.inner_margin_mm, 0, 100);
   t.outer_margin_mm = s.number("outer_margin_mm", t.outer_margin_mm, 0, 100);
+  t.end_radius_mm = s.number("end_radius_mm", t.end_radius_mm, 0, 20);
   return t;
 }
 constexpr std::initializer_list<const char*> port_timing_keys = {
-    "land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm", "grooves"};
+    "land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm", "grooves",
+    "end_radius_mm"};
 
 // A profile from a CAD file, moved into its own frame (axis at origin) and converted to mm.
 // `teeth` is the rotor's tooth count (0 for a port); rotor outlines are made star-shaped about
@@ -237,7 +249,7 @@ Case load_case(const fs::path& path) {
     g.allow({"inner_teeth", "eccentricity_mm", "arc_radius_mm", "arc_centre_radius_mm", "root_radius_mm",
              "width_mm", "tip_clearance_mm", "resolution_mm", "port_resolution_mm", "land_tdc_deg", "land_bdc_deg",
              "precompression_deg", "predecompression_deg", "min_land_width_mm", "inner_margin_mm", "outer_margin_mm",
-             "grooves"});
+             "grooves", "end_radius_mm"});
     GerotorParameters p;
     p.inner_teeth = g.integer("inner_teeth", std::nullopt, 3, 40);
     p.eccentricity_mm = g.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
@@ -299,7 +311,7 @@ Case load_case(const fs::path& path) {
                    "give either [ports.designed] (kidneys from the rotors) or the suction and delivery files, not both");
       const Section designed = ports.sub("designed", true);
       designed.allow({"land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm",
-                      "inner_margin_mm", "outer_margin_mm", "resolution_mm", "grooves"});
+                      "inner_margin_mm", "outer_margin_mm", "resolution_mm", "grooves", "end_radius_mm"});
       designed_timing = read_port_timing(designed, path);
       designed_timing->resolution_mm = designed.number("resolution_mm", 0.2, 1e-3, 10);
     } else {
@@ -375,12 +387,22 @@ std::string case_with_designed_ports(const Case& c, const PortTiming& timing, co
                    {"predecompression_deg", timing.predecompression_deg},
                    {"min_land_width_mm", timing.min_land_width_mm},
                    {"inner_margin_mm", timing.inner_margin_mm},
-                   {"outer_margin_mm", timing.outer_margin_mm}};
+                   {"outer_margin_mm", timing.outer_margin_mm},
+                   {"end_radius_mm", timing.end_radius_mm}};
   if (!timing.grooves.empty()) {
     toml::array grooves;
     for (const GrooveSpec& g : timing.grooves)
-      grooves.push_back(toml::table{{"port", g.port}, {"end", g.end}, {"shape", g.shape},
-                                    {"length_mm", g.length_mm}, {"width_mm", g.width_mm}, {"depth_mm", g.depth_mm}});
+    {
+      toml::table t{{"port", g.port}, {"end", g.end}, {"shape", g.shape}, {"length_mm", g.length_mm}, {"width_mm", g.width_mm}};
+      if (g.shape == "law") {
+        toml::array law;
+        for (double a : g.section_mm2) law.push_back(a);
+        t.insert("section_mm2", law);
+      } else {
+        t.insert("depth_mm", g.depth_mm);
+      }
+      grooves.push_back(t);
+    }
     keys.insert("grooves", grooves);
   }
   if (toml::table* g = root["generator"].as_table()) {

@@ -40,12 +40,17 @@ double Groove::length_mm() const {
 double Groove::width_at(double s) const {
   const double l = length_mm();
   if (!(s >= 0 && s <= l)) return 0;
-  return v_shaped ? width_mm * (1 - s / l) : width_mm;
+  return v_shaped && section_law_mm2.empty() ? width_mm * (1 - s / l) : width_mm;
 }
 
 double Groove::section_mm2(double s) const {
   const double l = length_mm();
   if (!(s >= 0 && s <= l)) return 0;
+  if (!section_law_mm2.empty()) {
+    const double x = s / l * static_cast<double>(section_law_mm2.size() - 1);
+    const std::size_t i = std::min(static_cast<std::size_t>(x), section_law_mm2.size() - 2);
+    return section_law_mm2[i] + (x - static_cast<double>(i)) * (section_law_mm2[i + 1] - section_law_mm2[i]);
+  }
   if (!v_shaped) return width_mm * depth_mm;
   const double shrink = 1 - s / l;  // width and depth both shrink linearly: a triangle of w x h / 2
   return 0.5 * width_mm * depth_mm * shrink * shrink;
@@ -54,6 +59,7 @@ double Groove::section_mm2(double s) const {
 double Groove::wetted_perimeter_mm(double s) const {
   const double l = length_mm();
   if (!(s >= 0 && s <= l)) return 0;
+  if (!section_law_mm2.empty()) return 2 * (width_mm + section_mm2(s) / width_mm);
   if (!v_shaped) return 2 * (width_mm + depth_mm);  // three walls and the rotor face over it
   const double shrink = 1 - s / l, w = width_mm * shrink, h = depth_mm * shrink;
   return w + 2 * std::hypot(0.5 * w, h);
@@ -67,7 +73,7 @@ std::vector<Vec2> Groove::outline() const {
     if (i > 0) s += norm(centreline[i] - centreline[i - 1]);
     const Vec2 ahead = centreline[std::min(i + 1, centreline.size() - 1)] - centreline[i > 0 ? i - 1 : 0];
     const Vec2 n = perp(ahead) * (1.0 / norm(ahead));
-    const double half = 0.5 * (v_shaped ? width_mm * (1 - std::min(s / l, 1.0)) : width_mm);
+    const double half = 0.5 * width_at(std::min(s, l));
     left.push_back(centreline[i] + half * n), right.push_back(centreline[i] - half * n);
   }
   std::vector<Vec2> out = right;  // along the right side to the tip, back along the left
@@ -101,10 +107,16 @@ GrooveConnection groove_connection(const Groove& g, const std::vector<Vec2>& cha
     (inside(chamber, point_at(g.centreline, mid)) ? hi : lo) = mid;
   }
   c.entry_mm = hi;
-  // The section at the entry limits the flow from the kidney (the section only shrinks towards
-  // the tip, so it is the narrowest on the way); the groove's open top inside the chamber is the
+  // The narrowest section between the kidney and the entry limits the flow from the kidney (for
+  // the V and U shapes the one at the entry); the groove's open top inside the chamber is the
   // plan overlap.
-  const double section = g.section_mm2(c.entry_mm), perimeter = g.wetted_perimeter_mm(c.entry_mm);
+  double narrowest = c.entry_mm;
+  if (!g.section_law_mm2.empty()) {
+    const double node = l / static_cast<double>(g.section_law_mm2.size() - 1);
+    for (std::size_t i = 0; static_cast<double>(i) * node < c.entry_mm; ++i)
+      if (g.section_mm2(static_cast<double>(i) * node) < g.section_mm2(narrowest)) narrowest = static_cast<double>(i) * node;
+  }
+  const double section = g.section_mm2(narrowest), perimeter = g.wetted_perimeter_mm(narrowest);
   c.area_mm2 = std::min(section, plan);
   c.dh_mm = perimeter > 0 ? 4 * section / perimeter : 0;
   if (!(c.area_mm2 > 0)) c = {};

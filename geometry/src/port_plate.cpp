@@ -268,6 +268,7 @@ private:
     g.port = spec.port == "suction" ? 0 : 1;
     g.v_shaped = spec.shape == "v";
     g.width_mm = spec.width_mm, g.depth_mm = spec.depth_mm;
+    if (spec.shape == "law") g.section_law_mm2 = spec.section_mm2;
     g.name = fmt::format("groove {} ({} {} end)", index, spec.port, spec.end);
     const std::vector<Vec2> line = end.polyline();
     const double r_mid = 0.5 * (norm(end.inner_end - outer_centre_) + norm(end.outer_end - outer_centre_));
@@ -324,31 +325,93 @@ private:
     return g;
   }
 
+  // The rounded corner where a kidney end's ray meets a side circle: a fillet of radius
+  // end_radius_mm tangent to the ray (at `on_ray`) and to the circle (at `on_circle`), inside the
+  // kidney; with radius 0 both are the sharp corner. The ray runs from `from` (the seal's point)
+  // through `corner`; `into` points from the ray into the kidney; `outside_circle` says which side
+  // of the circle the kidney lies on (the inner side circle: outside it).
+  struct Fillet {
+    Vec2 on_ray, on_circle, centre;
+  };
+  Fillet fillet(Vec2 from, Vec2 corner, Vec2 into, Vec2 centre, double radius, bool outside_circle, const char* what) const {
+    const double rho = timing_.end_radius_mm;
+    if (rho == 0) return {corner, corner, corner};
+    const Vec2 u = (corner - from) * (1.0 / norm(corner - from));
+    const Vec2 d = from + rho * into - centre;
+    const double reach = outside_circle ? radius + rho : radius - rho;
+    const double b = dot(d, u), disc = b * b - norm2(d) + reach * reach;
+    const double t = disc >= 0 ? -b + (outside_circle ? -1 : 1) * std::sqrt(disc) : -1;
+    if (!(t > 0 && t < norm(corner - from)))
+      throw InputError(fmt::format("port plate: end_radius_mm = {} does not fit the {} corner of a kidney end ({:.3f} mm "
+                                   "from the seal to the corner): make it smaller",
+                                   rho, what, norm(corner - from)));
+    const Vec2 c = from + t * u + rho * into;
+    return {from + t * u, centre + (c - centre) * (radius / norm(c - centre)), c};
+  }
+
+  void push_arc(std::vector<Vec2>& pts, Vec2 centre, double radius, Vec2 a, Vec2 b) const {
+    if (timing_.end_radius_mm == 0) return;
+    const double a0 = std::atan2(a.y - centre.y, a.x - centre.x);
+    double sweep = std::atan2(b.y - centre.y, b.x - centre.x) - a0;
+    while (sweep > pi) sweep -= 2 * pi;
+    while (sweep <= -pi) sweep += 2 * pi;
+    const int n = std::max(2, static_cast<int>(std::ceil(std::abs(sweep) * radius / timing_.resolution_mm)));
+    for (int i = 0; i <= n; ++i) {
+      const double angle = a0 + sweep * i / n;
+      pts.push_back(centre + radius * Vec2{std::cos(angle), std::sin(angle)});
+    }
+  }
+
   // Outer side from the start edge to the end edge (counter-clockwise about the outer-rotor
   // centre), in along the end edge, inner side back (about the inner-rotor centre), out along the
-  // start edge.
+  // start edge; the four corners rounded by end_radius_mm.
   Profile kidney(const Edge& start, const Edge& end, const char* name) const {
+    // Into the kidney from each end: counter-clockwise (about the outer centre) of the start end,
+    // clockwise of the end end.
+    auto into = [&](const Edge& e, double sense, Vec2 a, Vec2 b) {
+      Vec2 n = perp((b - a) * (1.0 / norm(b - a)));
+      if (sense * dot(n, perp(e.outer_point - outer_centre_)) < 0) n = -1.0 * n;
+      return n;
+    };
+    const Fillet so = fillet(start.outer_point, start.outer_end, into(start, 1, start.outer_point, start.outer_end),
+                             outer_centre_, r_out_, false, "outer");
+    const Fillet si = fillet(start.inner_point, start.inner_end, into(start, 1, start.inner_point, start.inner_end),
+                             inner_centre_, r_in_, true, "inner");
+    const Fillet eo = fillet(end.outer_point, end.outer_end, into(end, -1, end.outer_point, end.outer_end), outer_centre_,
+                             r_out_, false, "outer");
+    const Fillet ei = fillet(end.inner_point, end.inner_end, into(end, -1, end.inner_point, end.inner_end), inner_centre_,
+                             r_in_, true, "inner");
     std::vector<Vec2> pts;
-    const Vec2 o0 = start.outer_end - outer_centre_, o1 = end.outer_end - outer_centre_;
+    const Vec2 o0 = so.on_circle - outer_centre_, o1 = eo.on_circle - outer_centre_;
     const double a0 = std::atan2(o0.y, o0.x), sweep_out = wrap_positive(std::atan2(o1.y, o1.x) - a0);
-    const Vec2 i0 = start.inner_end - inner_centre_, i1 = end.inner_end - inner_centre_;
+    const Vec2 i0 = si.on_circle - inner_centre_, i1 = ei.on_circle - inner_centre_;
     const double b0 = std::atan2(i0.y, i0.x), sweep_in = wrap_positive(std::atan2(i1.y, i1.x) - b0);
     if (sweep_out > pi || sweep_in > 1.5 * pi)
       throw GeometryError(fmt::format("port plate: the {} kidney would span {:.1f} deg of the outer side: the timing "
                                       "leaves it no room", name, sweep_out / deg));
+    const double rho = timing_.end_radius_mm;
+    push_arc(pts, so.centre, rho, so.on_ray, so.on_circle);
     const int n_out = std::max(4, static_cast<int>(std::ceil(sweep_out * r_out_ / timing_.resolution_mm)));
     for (int i = 0; i <= n_out; ++i) {
       const double a = a0 + sweep_out * i / n_out;
       pts.push_back(outer_centre_ + r_out_ * Vec2{std::cos(a), std::sin(a)});
     }
+    push_arc(pts, eo.centre, rho, eo.on_circle, eo.on_ray);
     pts.push_back(end.outer_point), pts.push_back(end.inner_point);
+    push_arc(pts, ei.centre, rho, ei.on_ray, ei.on_circle);
     const int n_in = std::max(4, static_cast<int>(std::ceil(sweep_in * r_in_ / timing_.resolution_mm)));
     for (int i = n_in; i >= 0; --i) {
       const double b = b0 + sweep_in * i / n_in;
       pts.push_back(inner_centre_ + r_in_ * Vec2{std::cos(b), std::sin(b)});
     }
+    push_arc(pts, si.centre, rho, si.on_circle, si.on_ray);
     pts.push_back(start.inner_point), pts.push_back(start.outer_point);
-    return validated({pts, fmt::format("port plate designer ({} kidney)", name)}, fmt::format("{} port", name));
+    // Points closer than a nanometre (an arc's end on the next arc's start) would be "repeated".
+    std::vector<Vec2> clean;
+    for (Vec2 p : pts)
+      if (clean.empty() || norm(p - clean.back()) > 1e-9) clean.push_back(p);
+    while (clean.size() > 1 && norm(clean.front() - clean.back()) <= 1e-9) clean.pop_back();
+    return validated({clean, fmt::format("port plate designer ({} kidney)", name)}, fmt::format("{} port", name));
   }
 };
 
@@ -367,6 +430,7 @@ void PortTiming::check(const std::string& prefix) const {
   in("inner_margin_mm", inner_margin_mm, 0, 100);
   in("outer_margin_mm", outer_margin_mm, 0, 100);
   in("resolution_mm", resolution_mm, 1e-3, 10);
+  in("end_radius_mm", end_radius_mm, 0, 20);
   for (std::size_t i = 0; i < grooves.size(); ++i) {
     const GrooveSpec& g = grooves[i];
     const std::string at = fmt::format("{}grooves[{}].", prefix, i);
@@ -374,11 +438,23 @@ void PortTiming::check(const std::string& prefix) const {
       throw InputError(fmt::format("'{}port' = '{}': expected \"suction\" or \"delivery\"", at, g.port));
     if (g.end != "opening" && g.end != "closing")
       throw InputError(fmt::format("'{}end' = '{}': expected \"opening\" or \"closing\"", at, g.end));
-    if (g.shape != "v" && g.shape != "u")
-      throw InputError(fmt::format("'{}shape' = '{}': expected \"v\" or \"u\"", at, g.shape));
+    if (g.shape != "v" && g.shape != "u" && g.shape != "law")
+      throw InputError(fmt::format("'{}shape' = '{}': expected \"v\", \"u\" or \"law\"", at, g.shape));
     for (auto [key, value] : {std::pair{"length_mm", g.length_mm}, std::pair{"width_mm", g.width_mm}, std::pair{"depth_mm", g.depth_mm}})
-      if (!(value > 0 && value <= 100))
+      if (!(value > 0 && value <= 100) && !(g.shape == "law" && std::string(key) == "depth_mm"))
         throw InputError(fmt::format("'{}{}' = {} is out of range: expected > 0 and <= 100", at, key, value));
+    if (g.shape == "law") {
+      if (g.section_mm2.size() < 2 || g.section_mm2.size() > 1000)
+        throw InputError(fmt::format("'{}section_mm2' holds {} values: a law needs 2 to 1000 (kidney end to tip)", at,
+                                     g.section_mm2.size()));
+      for (double a : g.section_mm2)
+        if (!(a >= 0 && a <= g.width_mm * 100))
+          throw InputError(fmt::format("'{}section_mm2' holds {}: sections must be >= 0 mm2 (and below width x 100 mm)", at, a));
+      if (!(g.section_mm2.front() > 0))
+        throw InputError(fmt::format("'{}section_mm2' starts with 0: the groove must be open at the kidney end", at));
+    } else if (!g.section_mm2.empty()) {
+      throw InputError(fmt::format("'{}section_mm2' is for shape = \"law\" only", at));
+    }
   }
 }
 
@@ -395,7 +471,8 @@ std::string port_plate_json(const PortPlate& p) {
                        {"predecompression_deg", p.timing.predecompression_deg},
                        {"min_land_width_mm", p.timing.min_land_width_mm},
                        {"inner_margin_mm", p.timing.inner_margin_mm},
-                       {"outer_margin_mm", p.timing.outer_margin_mm}};
+                       {"outer_margin_mm", p.timing.outer_margin_mm},
+                       {"end_radius_mm", p.timing.end_radius_mm}};
   j["dc0_min_volume_deg"] = p.tdc_deg;
   j["dc0_max_volume_deg"] = p.bdc_deg;
   j["dc0_events_deg"] = {{"suction_opens", p.suction_opens_deg},
@@ -423,6 +500,7 @@ std::string port_plate_json(const PortPlate& p) {
                             {"width_mm", g.width_mm},
                             {"depth_mm", g.depth_mm},
                             {"section_at_kidney_mm2", g.section_mm2(0)},
+                            {"section_law_mm2", g.section_law_mm2},
                             {"advance_deg", g.advance_deg},
                             {"start_mm", {g.centreline.front().x, g.centreline.front().y}},
                             {"tip_mm", {g.centreline.back().x, g.centreline.back().y}}});

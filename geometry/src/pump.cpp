@@ -581,7 +581,8 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
   m.design.suction = validated(m.design.suction, "suction port");
   m.design.delivery = validated(m.design.delivery, "delivery port");
   for (const Groove& g : m.design.grooves)
-    if (g.centreline.size() < 2 || !(g.length_mm() > 0) || !(g.width_mm > 0) || !(g.depth_mm > 0) || (g.port != 0 && g.port != 1))
+    if (g.centreline.size() < 2 || !(g.length_mm() > 0) || !(g.width_mm > 0) ||
+        !(g.depth_mm > 0 || g.section_law_mm2.size() >= 2) || (g.port != 0 && g.port != 1))
       throw InputError(fmt::format("{}: a groove needs a centreline of positive length, a width and a depth > 0 and "
                                    "port 0 or 1 (got {} points, {} mm long, {} mm wide, {} mm deep, port {})",
                                    g.name, g.centreline.size(), g.length_mm(), g.width_mm, g.depth_mm, g.port));

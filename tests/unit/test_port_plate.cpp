@@ -306,3 +306,49 @@ TEST(Groove, ReliefGrooveShortensTheTrappedStretchAndCrossPortingIsRefused) {
   bad.grooves.push_back({"delivery", "opening", "w", 1.0, 1.0, 0.3});
   EXPECT_THROW(design_port_plate(rotors_of(p), bad), gerosim::InputError);
 }
+
+// A section law: the narrowest section between the kidney and the entry limits the flow, even
+// when the law widens again beyond it.
+TEST(Groove, SectionLawUsesTheNarrowestSectionOnTheWay) {
+  Groove g;
+  g.port = 0, g.width_mm = 1.0, g.name = "law";
+  g.section_law_mm2 = {0.4, 0.1, 0.3};  // at s = 0, L/2, L
+  for (int i = 0; i <= 20; ++i) g.centreline.push_back({2.0 * i / 20, 0.0});
+  EXPECT_NEAR(g.section_mm2(0.5), 0.25, 1e-12);
+  EXPECT_NEAR(g.wetted_perimeter_mm(0.5), 2 * (1.0 + 0.25), 1e-12);
+  auto from = [&](double a) { return groove_connection(g, {{a, -2}, {4, -2}, {4, 2}, {a, 2}}); };
+  EXPECT_NEAR(from(0.5).area_mm2, 0.25, 1e-6);   // before the narrowest point: the section at the entry
+  EXPECT_NEAR(from(1.6).area_mm2, 0.1, 1e-6);    // beyond it: the narrowest, at s = 1
+  EXPECT_NEAR(from(1.6).dh_mm, 4 * 0.1 / (2 * (1.0 + 0.1)), 1e-6);
+}
+
+// Rounded kidney ends: the rounded kidney lies inside the sharp one, is smaller, and gives the
+// same timing (the seal segments stay).
+TEST(PortPlate, RoundedEndsKeepTheTiming) {
+  GerotorParameters p;
+  PortTiming t;
+  const PortPlate sharp = design_port_plate(rotors_of(p), t);
+  t.end_radius_mm = 1.0;
+  const PortPlate round = design_port_plate(rotors_of(p), t);
+  for (const auto& [r, s] : {std::pair{&round.suction, &sharp.suction}, std::pair{&round.delivery, &sharp.delivery}}) {
+    EXPECT_LT(signed_area(r->points), signed_area(s->points) - 0.1);
+    EXPECT_GT(signed_area(r->points), signed_area(s->points) - 4.0);  // four corners of at most 1 mm2 each
+    // Both sample their side circles by chords 0.2 mm long: a point on the circle may lie outside
+    // the other's chord by its sagitta, 0.2^2 / (8 r) < 0.4 um.
+    for (Vec2 v : r->points) EXPECT_TRUE(contains(s->points, v) || polygon_distance({v}, s->points) < 4e-4);
+  }
+  auto intervals = [&](const PortPlate& plate) {
+    PumpDesign d = rotors_of(p);
+    d.suction = plate.suction, d.delivery = plate.delivery;
+    return connection_intervals(build_table(Pump(d), {1440, 0, {}}), {});
+  };
+  const auto a = intervals(sharp), b = intervals(round);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].state, b[i].state);
+    EXPECT_DOUBLE_EQ(a[i].from_deg, b[i].from_deg);
+    EXPECT_DOUBLE_EQ(a[i].to_deg, b[i].to_deg);
+  }
+  t.end_radius_mm = 15;
+  EXPECT_THROW(design_port_plate(rotors_of(p), t), gerosim::InputError);
+}

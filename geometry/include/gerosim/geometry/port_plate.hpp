@@ -22,8 +22,9 @@ namespace gerosim::geometry {
 struct GrooveSpec {
   std::string port = "delivery";  ///< "suction" or "delivery"
   std::string end = "opening";    ///< "opening" (the end a chamber meets first) or "closing"
-  std::string shape = "v";        ///< "v": triangular section shrinking to nothing at the tip; "u": rectangular, constant
+  std::string shape = "v";        ///< "v": triangular section shrinking to nothing at the tip; "u": rectangular, constant; "law": section_mm2
   double length_mm = 2, width_mm = 1, depth_mm = 0.3;
+  std::vector<double> section_mm2;  ///< "law": sections at equal steps from the kidney end to the tip
 };
 
 struct PortTiming {
@@ -35,6 +36,9 @@ struct PortTiming {
   double inner_margin_mm = 0.5;      ///< kidney inner side: inner-rotor root circle + margin
   double outer_margin_mm = 0.5;      ///< kidney outer side: outer-rotor root circle - margin
   double resolution_mm = 0.2;        ///< point spacing of the kidney outlines
+  /// Fillet radius of the four corners where the kidney ends meet the side circles (0: sharp).
+  /// The ends' seal segments stay, so the timing does not change.
+  double end_radius_mm = 0;
   std::vector<GrooveSpec> grooves;   ///< relief grooves at the kidney ends
   /// Throws InputError naming the parameter (with `prefix`, e.g. "ports.designed.") when a value
   /// cannot make a plate.

@@ -47,6 +47,10 @@ struct Groove {
   int port = 1;            ///< 0: suction, 1: delivery (the kidney it is cut from)
   bool v_shaped = true;    ///< V: triangular section shrinking linearly to nothing at the tip; false: U, rectangular, constant
   double width_mm = 0, depth_mm = 0;  ///< at the kidney end
+  /// A section law instead of the V or U shape: sections (mm2) at equal steps from the kidney
+  /// end (first) to the tip (last), linear between; the plan width stays width_mm and the section
+  /// is taken as a rectangle of that width for its wetted perimeter.
+  std::vector<double> section_law_mm2;
   std::vector<Vec2> centreline;
   std::string name;        ///< e.g. "delivery opening groove", for messages and pictures
   /// Designed grooves: how many shaft degrees before its kidney opens (or after it closes) the

@@ -88,7 +88,7 @@ public:
   PortPlate design() {
     PortPlate plate;
     plate.timing = timing_;
-    plate.tdc_deg = tdc_, plate.bdc_deg = bdc_;
+    plate.tdc_deg = tdc_, plate.bdc_deg = bdc_, plate.period_deg = period_;
     plate.inner_radius_mm = r_in_, plate.outer_radius_mm = r_out_;
     check_room(timing_.land_tdc_deg, timing_.land_bdc_deg);
     // The land at each dead centre is widened (the earlier port closes earlier, the pre-angles
@@ -473,12 +473,14 @@ std::string port_plate_json(const PortPlate& p) {
                        {"inner_margin_mm", p.timing.inner_margin_mm},
                        {"outer_margin_mm", p.timing.outer_margin_mm},
                        {"end_radius_mm", p.timing.end_radius_mm}};
-  j["dc0_min_volume_deg"] = p.tdc_deg;
-  j["dc0_max_volume_deg"] = p.bdc_deg;
-  j["dc0_events_deg"] = {{"suction_opens", p.suction_opens_deg},
-                         {"suction_closes", p.suction_closes_deg},
-                         {"delivery_opens", p.delivery_opens_deg},
-                         {"delivery_closes", p.delivery_closes_deg}};
+  auto wrapped = [&](double a) { return p.period_deg > 0 ? std::fmod(std::fmod(a, p.period_deg) + p.period_deg, p.period_deg) : a; };
+  j["period_deg"] = p.period_deg;
+  j["dc0_min_volume_deg"] = wrapped(p.tdc_deg);
+  j["dc0_max_volume_deg"] = wrapped(p.bdc_deg);
+  j["dc0_events_deg"] = {{"suction_opens", wrapped(p.suction_opens_deg)},
+                         {"suction_closes", wrapped(p.suction_closes_deg)},
+                         {"delivery_opens", wrapped(p.delivery_opens_deg)},
+                         {"delivery_closes", wrapped(p.delivery_closes_deg)}};
   j["land_tdc_deg"] = p.land_tdc_deg;
   j["land_bdc_deg"] = p.land_bdc_deg;
   j["land_width_tdc_mm"] = p.land_width_tdc_mm;

@@ -49,6 +49,7 @@ struct PortTiming {
 struct PortPlate {
   Profile suction, delivery;  ///< housing frame, CCW
   PortTiming timing;          ///< as asked
+  double period_deg = 0;            ///< one outer-rotor revolution in shaft degrees
   double tdc_deg = 0, bdc_deg = 0;  ///< DC 0's minimum- and maximum-volume shaft angles
   /// DC 0's port events (shaft deg, within one period after tdc_deg): what the plate gives.
   double suction_opens_deg = 0, suction_closes_deg = 0, delivery_opens_deg = 0, delivery_closes_deg = 0;
@@ -65,7 +66,7 @@ struct PortPlate {
 /// InputError / GeometryError saying which timing value cannot be met and why.
 PortPlate design_port_plate(const PumpDesign& design, const PortTiming& timing);
 
-/// The plate as JSON text (keys carry units).
+/// The plate as JSON text (keys carry units; angles within [0, period)).
 std::string port_plate_json(const PortPlate& plate);
 
 }  // namespace gerosim::geometry

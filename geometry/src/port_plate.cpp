@@ -131,7 +131,7 @@ private:
     d.suction = plate.suction, d.delivery = plate.delivery, d.grooves = plate.grooves;
     const Pump grooved(d);
     auto areas = [&](double shaft_deg) {
-      const ChamberFeatures f = grooved.evaluate(shaft_deg).chambers.front();
+      const ChamberFeatures f = grooved.evaluate_ports(shaft_deg).chambers.front();
       return std::array<double, 4>{f.port_area_mm2[0], f.port_area_mm2[1], f.groove_area_mm2[0], f.groove_area_mm2[1]};
     };
     const double windows[2][2] = {{plate.delivery_closes_deg - 12, plate.suction_opens_deg + period_ + 12},
@@ -182,7 +182,7 @@ private:
     return d;
   }
 
-  double chamber_area(double shaft_deg) const { return pump_.evaluate(shaft_deg).chambers[0].area_mm2; }
+  double chamber_area(double shaft_deg) const { return pump_.evaluate_ports(shaft_deg).chambers[0].area_mm2; }
 
   void check_counter_clockwise() const {
     const Vec2 a = pump_.seals(0).seals[front_seal].outer_point, b = pump_.seals(1).seals[front_seal].outer_point;
@@ -191,21 +191,25 @@ private:
                           "counter-clockwise drive of docs/conventions.md");
   }
 
-  // DC 0's minimum and maximum volume: the extremes of 96 steps over the period, refined by
-  // golden-section search within a step either side (the volume curve is smooth there).
+  // DC 0's minimum and maximum volume: the extremes of 48 steps over the period, refined by
+  // golden-section search within a step either side (the volume curve is smooth there), one
+  // new area per iteration, to 0.618^24 = 1e-5 of the bracket (2e-4 deg for the G78).
   void find_dead_centres() {
-    const int n = 96;
+    const int n = 48;
     std::vector<double> area(n);
     for (int j = 0; j < n; ++j) area[static_cast<std::size_t>(j)] = chamber_area(period_ * j / n);
     const auto [lo, hi] = std::minmax_element(area.begin(), area.end());
     const double h = period_ / n;
     auto refine = [&](double centre, double sign) {
-      double a = centre - h, b = centre + h;
       const double g = (std::sqrt(5.0) - 1) / 2;
-      for (int i = 0; i < 32; ++i) {  // 0.618^32: 2e-7 of the bracket
-        const double c = b - g * (b - a), d = a + g * (b - a);
-        if (sign * chamber_area(c) > sign * chamber_area(d)) b = d;
-        else a = c;
+      double a = centre - h, b = centre + h, c = b - g * (b - a), d = a + g * (b - a);
+      double fc = sign * chamber_area(c), fd = sign * chamber_area(d);
+      for (int i = 0; i < 24; ++i) {
+        if (fc > fd) {
+          b = d, d = c, fd = fc, c = b - g * (b - a), fc = sign * chamber_area(c);
+        } else {
+          a = c, c = d, fc = fd, d = a + g * (b - a), fd = sign * chamber_area(d);
+        }
       }
       return 0.5 * (a + b);
     };
@@ -290,7 +294,7 @@ private:
       const double a = a0 + sense * s / radius;
       return outer_centre_ + radius * Vec2{std::cos(a), std::sin(a)};
     };
-    const std::vector<Vec2> chamber = pump_.evaluate(end.shaft_deg).chamber_polygons.front();
+    const std::vector<Vec2> chamber = pump_.evaluate_ports(end.shaft_deg).chamber_polygons.front();
     double dead = -1;
     for (double s = 0; s < 0.5 * pi * radius; s += 0.01)
       if (inside_polygon(chamber, on_arc(s))) {

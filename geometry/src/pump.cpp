@@ -762,7 +762,11 @@ void Pump::check_no_interference(int steps) const {
                                       : "\n  (enable contact_rotation, or check clearances, centring errors and placement)"));
 }
 
-Snapshot Pump::evaluate(double shaft_angle_deg) const {
+Snapshot Pump::evaluate(double shaft_angle_deg) const { return evaluate_chambers(shaft_angle_deg, true); }
+
+Snapshot Pump::evaluate_ports(double shaft_angle_deg) const { return evaluate_chambers(shaft_angle_deg, false); }
+
+Snapshot Pump::evaluate_chambers(double shaft_angle_deg, bool all_features) const {
   const Impl& m = *impl_;
   Snapshot snap = seals(shaft_angle_deg);
   const auto& inner = *m.inner;
@@ -854,6 +858,7 @@ Snapshot Pump::evaluate(double shaft_angle_deg) const {
       blend(f.groove_area_mm2[port], f.groove_dh_mm[port]);
       blend(f.port_area_mm2[port], f.port_dh_mm[port]);
     }
+    if (!all_features) continue;  // port timing needs no gap or force features
     const int lead = (k + 1) % m.zo;
     // At a contact the smooth reconstruction can dip below zero by the profiles' resolution
     // (the contact is solved on the polylines, which must stay clear): a closed seal, h_t = 0.

@@ -185,6 +185,9 @@ public:
   Snapshot evaluate(double shaft_angle_deg) const;
   /// Like evaluate() but only placement and seals (cheap; no booleans).
   Snapshot seals(double shaft_angle_deg) const;
+  /// Like evaluate() but of the features only area, volume and the port connections (kidneys
+  /// and grooves): what port timing needs, without the gap films and force coefficients.
+  Snapshot evaluate_ports(double shaft_angle_deg) const;
 
   /// Every angle range, on a grid of `steps` over one outer-rotor revolution, in which the rotors
   /// overlap (or no contact rotation is possible); empty when they never do.
@@ -193,6 +196,7 @@ public:
   void check_no_interference(int steps) const;
 
 private:
+  Snapshot evaluate_chambers(double shaft_angle_deg, bool all_features) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

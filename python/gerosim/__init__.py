@@ -27,6 +27,7 @@ from ._gerosim import (  # noqa: F401  (the public API)
     Table,
     __version__,
     build_table,
+    design_ports,
     efficiency_map,
     read_table,
     solve,
@@ -35,7 +36,7 @@ from ._gerosim import (  # noqa: F401  (the public API)
 
 __all__ = [
     "Error", "GeometryError", "InputError", "IoError", "NumericalError", "Table", "StackupResults",
-    "build_table", "efficiency_map", "open_stackup", "read_table", "solve", "sweep", "__version__",
+    "build_table", "design_ports", "efficiency_map", "open_stackup", "read_table", "solve", "sweep", "__version__",
 ]
 
 

@@ -20,6 +20,7 @@
 #include "gerosim/core/parallel.hpp"
 #include "gerosim/core/version.hpp"
 #include "gerosim/geometry/case_file.hpp"
+#include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/table_build.hpp"
 #include "gerosim/solver/efficiency_map.hpp"
 #include "gerosim/solver/pump_model.hpp"
@@ -226,6 +227,45 @@ PyTable build(const fs::path& case_path, std::optional<int> angle_steps, int thr
   return t;
 }
 
+// The port plate designer on a case's rotors: the case's own timing ([ports.designed] or
+// [generator]) or the defaults, with the keyword arguments on top.
+py::dict design_ports(const fs::path& case_path, const py::kwargs& timing) {
+  const geometry::Case c = geometry::load_case(case_path);
+  geometry::PortTiming t = c.port_plate ? c.port_plate->timing : geometry::PortTiming{};
+  const std::pair<const char*, double*> fields[] = {
+      {"land_tdc_deg", &t.land_tdc_deg},         {"land_bdc_deg", &t.land_bdc_deg},
+      {"precompression_deg", &t.precompression_deg}, {"predecompression_deg", &t.predecompression_deg},
+      {"min_land_width_mm", &t.min_land_width_mm}, {"inner_margin_mm", &t.inner_margin_mm},
+      {"outer_margin_mm", &t.outer_margin_mm},   {"end_radius_mm", &t.end_radius_mm},
+      {"resolution_mm", &t.resolution_mm}};
+  for (const auto& [key, value] : timing) {
+    const std::string name = py::str(key);
+    bool known = false;
+    for (const auto& [field, target] : fields)
+      if (name == field) *target = value.cast<double>(), known = true;
+    if (!known) throw InputError(fmt::format("design_ports: unknown timing value '{}'", name));
+  }
+  t.check();
+  geometry::PortPlate plate;
+  {
+    py::gil_scoped_release release;
+    plate = geometry::design_port_plate(c.design, t);
+  }
+  auto outline = [](const std::vector<geometry::Vec2>& points) {
+    py::array_t<double> a({static_cast<py::ssize_t>(points.size()), py::ssize_t{2}});
+    auto v = a.mutable_unchecked<2>();
+    for (std::size_t i = 0; i < points.size(); ++i) v(static_cast<py::ssize_t>(i), 0) = points[i].x, v(static_cast<py::ssize_t>(i), 1) = points[i].y;
+    return a;
+  };
+  py::dict out = from_json(geometry::port_plate_json(plate));
+  out["suction_outline_mm"] = outline(plate.suction.points);
+  out["delivery_outline_mm"] = outline(plate.delivery.points);
+  py::list grooves;
+  for (const geometry::Groove& g : plate.grooves) grooves.append(outline(g.outline()));
+  out["groove_outlines_mm"] = grooves;
+  return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_gerosim, m) {
@@ -305,6 +345,10 @@ PYBIND11_MODULE(_gerosim, m) {
         py::arg("progress") = py::none(),
         "builds the table of a case file in memory, as gerosim-geom build (audit errors raise GeometryError, "
         "warnings become Python warnings); progress(done, total) is called about every 1 %");
+  m.def("design_ports", &design_ports, py::arg("case"),
+        "the port plate designer on a case's rotors (docs/port-plate.md), as gerosim-geom ports: the case's timing "
+        "with keyword arguments on top (land_tdc_deg=, precompression_deg=, ...); the ports.json dict plus "
+        "'suction_outline_mm', 'delivery_outline_mm' ([n, 2] arrays, housing frame) and 'groove_outlines_mm'");
   m.def("solve", &solve_point, py::arg("table"), py::arg("operating"), py::kw_only(), py::arg("speed_rpm") = py::none(),
         py::arg("delivery_pressure_bar") = py::none(), py::arg("load_orifice_mm2") = py::none(),
         py::arg("line") = py::none(), py::arg("micro_motion") = false,

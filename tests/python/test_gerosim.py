@@ -200,3 +200,25 @@ def test_figure9_example(tmp_path):
     assert "<svg" in svg and svg.count("<path") > 4
     rows = json.loads((tmp_path / "figure9.json").read_text())
     assert len(rows) >= 4
+
+
+def test_design_ports_is_the_cli_plate(tmp_path):
+    """gerosim.design_ports gives gerosim-geom ports' plate: the same ports.json figures and the
+    same kidney outlines as its TXT files; timing keywords override the case's; errors raise."""
+    r = run(GEOM, "ports", G78, "-o", tmp_path, "--land-bdc-deg", "3", "--angle-steps", 180)
+    assert r.returncode == 0, r.stderr
+    cli = json.loads((tmp_path / "ports.json").read_text())
+    plate = gerosim.design_ports(G78, land_bdc_deg=3.0)
+    for key in ("dc0_min_volume_deg", "dc0_max_volume_deg", "land_bdc_deg", "land_width_tdc_mm", "suction_area_mm2"):
+        assert plate[key] == cli[key], key
+    assert_same(plate["dc0_events_deg"], cli["dc0_events_deg"])
+    suction = np.loadtxt(tmp_path / "suction.txt")
+    assert plate["suction_outline_mm"].shape == suction.shape
+    assert np.allclose(plate["suction_outline_mm"], suction, atol=1e-6)  # the TXT file's 6 decimals
+    # The land is 3 deg: the suction closes 3 deg before the delivery opens.
+    events = plate["dc0_events_deg"]
+    assert math.isclose(events["delivery_opens"] - events["suction_closes"], 3.0, abs_tol=1e-9)
+    with pytest.raises(gerosim.InputError, match="unknown timing value 'land_deg'"):
+        gerosim.design_ports(G78, land_deg=3.0)
+    with pytest.raises(gerosim.InputError, match="land_tdc_deg"):
+        gerosim.design_ports(G78, land_tdc_deg=200.0)

@@ -256,16 +256,7 @@ public:
                                           "pre-compression {} deg, pre-decompression {} deg",
                                           case_, plate.land_tdc_deg, plate.land_bdc_deg, t.precompression_deg,
                                           t.predecompression_deg);
-    write_txt(f / "suction.txt", plate.suction, about + "\nsuction kidney, housing frame, mm");
-    write_txt(f / "delivery.txt", plate.delivery, about + "\ndelivery kidney, housing frame, mm");
-    write_dxf(f / "suction.dxf", {plate.suction});
-    write_dxf(f / "delivery.dxf", {plate.delivery});
-    for (std::size_t i = 0; i < plate.grooves.size(); ++i) {
-      const Profile outline{plate.grooves[i].outline(), plate.grooves[i].name};
-      write_txt(f / fmt::format("groove_{}.txt", i), outline,
-                about + fmt::format("\n{}, plan outline, housing frame, mm (section law: docs/port-plate.md)", plate.grooves[i].name));
-      write_dxf(f / fmt::format("groove_{}.dxf", i), {outline});
-    }
+    write_port_plate_files(f, plate, about);
     nlohmann::json report = nlohmann::json::parse(port_plate_json(plate));
     report["audit_of_designed_plate"] = nlohmann::json::parse(audit_json(audit, nullptr));
     report["timing"] = nlohmann::json::parse(connection_intervals_json(intervals, conditions_));

@@ -3,21 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "gerosim/geometry/profile.hpp"
 #include "gerosim/geometry/pump.hpp"
 
 namespace gerosim::geometry {
 
 namespace {
-
-// Crossing-number test; the chamber polygons are simple (the pump checks them).
-bool inside(const std::vector<Vec2>& poly, Vec2 p) {
-  bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
-    const Vec2 a = poly[i], b = poly[j];
-    if ((a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y)) in = !in;
-  }
-  return in;
-}
 
 // The centreline point at distance s from the kidney end.
 Vec2 point_at(const std::vector<Vec2>& line, double s) {
@@ -95,16 +86,16 @@ GrooveConnection groove_connection(const Groove& g, const std::vector<Vec2>& cha
   double plan = 0;
   for (int i = 0; i < pieces; ++i) {
     const double s = (i + 0.5) * ds;
-    if (!inside(chamber, point_at(g.centreline, s))) continue;
+    if (!contains(chamber, point_at(g.centreline, s))) continue;
     if (first < 0) first = i;
     plan += g.width_at(s) * ds;
   }
   if (first < 0) return c;
   double lo = first > 0 ? (first - 0.5) * ds : 0.0, hi = (first + 0.5) * ds;  // lo outside (or the kidney end), hi inside
-  if (first == 0 && inside(chamber, point_at(g.centreline, 0.0))) hi = 0;
+  if (first == 0 && contains(chamber, point_at(g.centreline, 0.0))) hi = 0;
   for (int i = 0; i < 30 && hi > lo; ++i) {
     const double mid = 0.5 * (lo + hi);
-    (inside(chamber, point_at(g.centreline, mid)) ? hi : lo) = mid;
+    (contains(chamber, point_at(g.centreline, mid)) ? hi : lo) = mid;
   }
   c.entry_mm = hi;
   // The narrowest section between the kidney and the entry limits the flow from the kidney (for

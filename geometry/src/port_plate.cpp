@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/geometry/cad_io.hpp"
 
 namespace gerosim::geometry {
 
@@ -45,15 +46,6 @@ struct Edge {
   int seal = 0;          ///< and the seal that times it
   std::vector<Vec2> polyline() const { return {inner_end, inner_point, outer_point, outer_end}; }
 };
-
-bool inside_polygon(const std::vector<Vec2>& poly, Vec2 p) {  // crossing number
-  bool in = false;
-  for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++)
-    if ((poly[i].y > p.y) != (poly[j].y > p.y) &&
-        p.x < poly[i].x + (p.y - poly[i].y) * (poly[j].x - poly[i].x) / (poly[j].y - poly[i].y))
-      in = !in;
-  return in;
-}
 
 double polyline_distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   double d = 1e300;
@@ -176,7 +168,8 @@ private:
     d.placement.outer_offset_mm = {};
     d.placement.relative_rotation_deg = 0;
     d.placement.contact_rotation = false;
-    // Placeholders: the designer needs seals and chambers only, never port overlaps.
+    // Stand-in ports far outside the rotors: the designer reads seals and chambers, and the
+    // ports it designs replace these.
     const Profile square{{{1e4, 1e4}, {1e4 + 1, 1e4}, {1e4 + 1, 1e4 + 1}, {1e4, 1e4 + 1}}, "port plate designer"};
     d.suction = square, d.delivery = square;
     return d;
@@ -297,7 +290,7 @@ private:
     const std::vector<Vec2> chamber = pump_.evaluate_ports(end.shaft_deg).chamber_polygons.front();
     double dead = -1;
     for (double s = 0; s < 0.5 * pi * radius; s += 0.01)
-      if (inside_polygon(chamber, on_arc(s))) {
+      if (contains(chamber, on_arc(s))) {
         dead = s;
         break;
       }
@@ -465,6 +458,19 @@ void PortTiming::check(const std::string& prefix) const {
 PortPlate design_port_plate(const PumpDesign& design, const PortTiming& timing) {
   timing.check();
   return Designer(design, timing).design();
+}
+
+void write_port_plate_files(const std::filesystem::path& folder, const PortPlate& plate, const std::string& about) {
+  write_txt(folder / "suction.txt", plate.suction, about + "\nsuction kidney, housing frame, mm");
+  write_txt(folder / "delivery.txt", plate.delivery, about + "\ndelivery kidney, housing frame, mm");
+  write_dxf(folder / "suction.dxf", {plate.suction});
+  write_dxf(folder / "delivery.dxf", {plate.delivery});
+  for (std::size_t i = 0; i < plate.grooves.size(); ++i) {
+    const Profile outline{plate.grooves[i].outline(), plate.grooves[i].name};
+    write_txt(folder / fmt::format("groove_{}.txt", i), outline,
+              about + fmt::format("\n{}, plan outline, housing frame, mm (section law: docs/port-plate.md)", plate.grooves[i].name));
+    write_dxf(folder / fmt::format("groove_{}.dxf", i), {outline});
+  }
 }
 
 std::string port_plate_json(const PortPlate& p) {

@@ -55,6 +55,7 @@ std::vector<ConnectionInterval> connection_intervals(const table::Table& t, cons
         break;
       }
     std::vector<ConnectionInterval> dc;
+    std::vector<std::pair<std::size_t, std::size_t>> spans;  // table angle indices (may pass n) of each stretch
     for (std::size_t j = first; j < first + n;) {
       ConnectionInterval s{k, state(j), angle(j), 0, volume[t.index(0, j % n, k)], 0};
       std::size_t end = j;
@@ -62,12 +63,12 @@ std::vector<ConnectionInterval> connection_intervals(const table::Table& t, cons
       s.to_deg = angle(end);
       s.volume_to_mm3 = volume[t.index(0, end % n, k)];
       dc.push_back(s);
+      spans.push_back({j, end});
       j = end + 1;
     }
     for (std::size_t m = 0; m < dc.size(); ++m) {
       ConnectionInterval& s = dc[m];
-      const std::size_t from = static_cast<std::size_t>(std::lround((s.from_deg - t.angle.values[0]) / t.angle.period * n));
-      const std::size_t to = static_cast<std::size_t>(std::lround((s.to_deg - t.angle.values[0]) / t.angle.period * n));
+      const auto [from, to] = spans[m];
       if (s.state != "trapped") {
         s.start_pressure_bar = s.end_pressure_bar = s.peak_pressure_bar = s.lowest_pressure_bar = port_pressure(s.state, c);
         continue;

@@ -12,7 +12,6 @@
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
-#include "gerosim/geometry/cad_io.hpp"
 #include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/table_build.hpp"
 #include "gerosim/plot/svg.hpp"
@@ -281,15 +280,7 @@ void write_optimisation_outputs(const fs::path& folder, const Study& study, cons
       const fs::path dir = folder / "best";
       fs::create_directories(dir);
       const std::string about = fmt::format("best design of {} (evaluation {})", study.name, b.outcome.index);
-      geometry::write_txt(dir / "suction.txt", plate.suction, about + "\nsuction kidney, housing frame, mm");
-      geometry::write_txt(dir / "delivery.txt", plate.delivery, about + "\ndelivery kidney, housing frame, mm");
-      geometry::write_dxf(dir / "suction.dxf", {plate.suction});
-      geometry::write_dxf(dir / "delivery.dxf", {plate.delivery});
-      for (std::size_t i = 0; i < plate.grooves.size(); ++i) {
-        const geometry::Profile outline{plate.grooves[i].outline(), plate.grooves[i].name};
-        geometry::write_txt(dir / fmt::format("groove_{}.txt", i), outline, about + "\n" + plate.grooves[i].name + ", plan outline, mm");
-        geometry::write_dxf(dir / fmt::format("groove_{}.dxf", i), {outline});
-      }
+      geometry::write_port_plate_files(dir, plate, about);
       write_file_atomically(dir / "ports.json", geometry::port_plate_json(plate) + "\n");
       write_file_atomically(dir / (study.base_case.path.stem().string() + "_best.toml"),
                             geometry::case_with_designed_ports(study.base_case, timing, dir));

@@ -10,6 +10,7 @@
 // through the seal that opens or closes the chamber at that instant, so the timing holds to the
 // geometry's resolution; the kidneys' sides are circles about the rotor centres, a margin inside
 // the chambers' swept band (inner-rotor root circle, outer-rotor root circle).
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,10 @@ struct PortPlate {
 /// (centring errors and phase errors set to zero: the plate belongs to the housing). Throws
 /// InputError / GeometryError saying which timing value cannot be met and why.
 PortPlate design_port_plate(const PumpDesign& design, const PortTiming& timing);
+
+/// Writes the plate's outlines into `folder`: suction and delivery kidneys (.txt, .dxf) and each
+/// groove's plan outline (groove_<i>.txt, .dxf); `about` heads the TXT files' comments.
+void write_port_plate_files(const std::filesystem::path& folder, const PortPlate& plate, const std::string& about);
 
 /// The plate as JSON text (keys carry units; angles within [0, period)).
 std::string port_plate_json(const PortPlate& plate);

@@ -140,7 +140,8 @@ void for_each_table(const Section& top, const fs::path& file, const char* key, b
 namespace {
 
 // "groove<i>.<length_mm|width_mm|depth_mm>" of a designed plate's grooves, or nullptr.
-double* groove_field(geometry::PortTiming& t, const std::string& field) {
+template <class Timing>  // PortTiming or const PortTiming: a pointer of the same constness
+auto groove_field(Timing& t, const std::string& field) -> decltype(&t.grooves[0].length_mm) {
   if (field.rfind("groove", 0) != 0) return nullptr;
   const std::size_t dot = field.find('.');
   if (dot == std::string::npos || dot == 6) return nullptr;
@@ -157,8 +158,7 @@ double* groove_field(geometry::PortTiming& t, const std::string& field) {
 }  // namespace
 
 double port_timing_value(const geometry::PortTiming& t, const std::string& field) {
-  geometry::PortTiming copy = t;
-  if (const double* g = groove_field(copy, field)) return *g;
+  if (const double* g = groove_field(t, field)) return *g;
   if (field == "land_tdc_deg") return t.land_tdc_deg;
   if (field == "land_bdc_deg") return t.land_bdc_deg;
   if (field == "precompression_deg") return t.precompression_deg;
@@ -339,7 +339,7 @@ Study load_study(const fs::path& path) {
                                                   parameter.name, case_path.string()));
       parameter.kind = ParameterKind::port_timing;
       parameter.port_field = parameter.name.substr(6);
-      geometry::PortTiming probe = s.base_case.port_plate->timing;
+      const geometry::PortTiming& probe = s.base_case.port_plate->timing;
       if (parameter.port_field.rfind("groove", 0) == 0 && !groove_field(probe, parameter.port_field))
         p.fail(p.table().get("name"), fmt::format("'{}' names no groove of the base case: expected ports.groove<i>.length_mm, "
                                                   "width_mm or depth_mm with i from 0 to {} (its [[ports.designed.grooves]])",

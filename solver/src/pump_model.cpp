@@ -426,10 +426,17 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     line->steady_state(q_theoretical, p_end, y.data() + ode.line_index());
     y[ode.delivery_index()] = p_end + line->poiseuille_drop_Pa(q_theoretical);
   }
+  // A pump held between fixed port pressures remembers nothing but its chamber pressures, and a
+  // chamber forgets its start as soon as it opens to a port (in a fraction of a degree): started
+  // one chamber pitch before the cycle, the first cycle is then the periodic one, and a second
+  // one only confirms it (the check below). A line, a delivery volume, an inlet restriction or a
+  // moving rotor carry slower modes: they start at the cycle and converge on the cycle means.
+  const bool chambers_only = point.delivery_pressure_Pa && !point.inlet_orifice_area_m2 && !ode.line() && !ode.moving();
+  const double t_start = chambers_only ? -cycle_s / zo : 0.0;
   // A chamber open to the delivery at the start begins at its pressure (the periodic state is
-  // near it), the others at the suction's: the first cycle is then almost periodic already.
+  // near it), the others at the suction's.
   for (int k = 0; k < zo; ++k) {
-    const GeometryModel::At at = geometry.at(k, 0.0);
+    const GeometryModel::At at = geometry.at(k, ode.angle_at(t_start));
     if (at.area_m2[1] > at.area_m2[0]) y[ode.chamber(k)] = y[ode.delivery_index()];
   }
   IntegratorOptions io;
@@ -456,7 +463,8 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     for (int i = 0; i < PumpOde::integral_count; ++i)
       io.absolute_tolerance[ode.integral_index(i)] = integral_tolerance[static_cast<std::size_t>(i)];
   io.max_step = cycle_s / (4.0 * zo);  // never step over a port event
-  CvodeIntegrator integrator(ode, 0.0, y, io);
+  CvodeIntegrator integrator(ode, t_start, y, io);
+  if (t_start < 0) y = integrator.advance(0.0);
 
   Result r;
   r.point = point;
@@ -508,6 +516,9 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   double mean_mass_in = 0, mean_mass_out = 0, mean_lateral = 0, mean_pd = 0;
   std::array<double, PumpOde::integral_count> start = ode.integrals(y, integrator);
   double mean_drain = 0;
+  // Periodicity of the pressures (chambers, ports): how far a cycle may end from where it began.
+  const double periodic_Pa = options.steady_tolerance * std::max(y[ode.delivery_index()] - point.suction_pressure_Pa, 1e5);
+  std::vector<double> cycle_start = y;
   for (int cycle = 0; cycle < options.max_cycles && !converged; ++cycle) {
     // The states of this cycle's output times; only the last cycle's become samples (with
     // loads and the bearing's quasi-static position each), once it is known to be the last.
@@ -527,6 +538,12 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     flow_history.push_back(mean_mass_out);
     pressure_history.push_back(mean_pd);
     r.cycles = cycle + 1;
+    if (chambers_only) {  // the cycle ended where it began: the next one would repeat it
+      double mismatch = std::abs(end[ode.suction_index()] - cycle_start[ode.suction_index()]);
+      for (int k = 0; k < zo; ++k) mismatch = std::max(mismatch, std::abs(end[ode.chamber(k)] - cycle_start[ode.chamber(k)]));
+      converged = mismatch < periodic_Pa;
+      cycle_start = end;
+    }
     const std::size_t n = flow_history.size();
     if (n >= 2) {
       // Converged when the change between cycles, extrapolated over the remaining geometric
@@ -540,7 +557,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       };
       const double flow_error = remaining(flow_history, std::max(std::abs(mean_mass_out), 1e-12));
       const double pressure_error = remaining(pressure_history, std::max(mean_pd - point.suction_pressure_Pa, 1e5));
-      converged = flow_error < options.steady_tolerance && pressure_error < options.steady_tolerance;
+      converged = converged || (flow_error < options.steady_tolerance && pressure_error < options.steady_tolerance);
       // Orifice load: jump the delivery volume to the extrapolated pressure once the decay
       // ratio has settled (the slow mode of the system).
       if (!converged && point.load_orifice_area_m2 && n >= 4 && n % 3 == 1) {
@@ -566,7 +583,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
                                      options.max_cycles, point.speed_rpm));
   for (const auto& [time, state] : states) samples.push_back(sample_at(time, state));
   const auto stats = integrator.statistics();
-  r.revolutions = r.cycles * geometry.period_deg() / 360.0;
+  r.revolutions = (r.cycles - t_start / cycle_s) * geometry.period_deg() / 360.0;
   r.steps_per_revolution = stats.steps / r.revolutions;
   r.rhs_per_revolution = stats.rhs_evaluations / r.revolutions;
   r.error_test_failures_per_revolution = stats.error_test_failures / r.revolutions;

@@ -121,10 +121,14 @@ TEST(Solver, ClosedChamberCompressionFollowsThePressureBuildUpLaw) {
   op.suction_pressure_Pa = 201e5;
   const Result r = solve(model, m, op, {});
   const double K = m.fluid.bulk_modulus_Pa;
+  // The chambers start at the suction pressure wherever the run starts (a pitch before the
+  // cycle); the law holds between any two of their states, so the first sample is the reference.
+  const Sample& first = r.last_cycle.front();
   double worst = 0;
   for (const Sample& s : r.last_cycle)
     for (int k = 0; k < zo; ++k) {
-      const double exact = 201e5 + K * std::log(volume(k, 0) / volume(k, s.shaft_angle_deg));
+      const double exact =
+          first.chamber_pressure_Pa[k] + K * std::log(volume(k, first.shaft_angle_deg) / volume(k, s.shaft_angle_deg));
       worst = std::max(worst, std::abs(s.chamber_pressure_Pa[k] - exact) / (K * 0.01));
     }
   EXPECT_LT(worst, 1e-4) << "relative to the pressure swing";

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "gerosim/core/error.hpp"
@@ -27,7 +28,23 @@ std::vector<double> monotone_slopes(const std::vector<double>& f, double step) {
   return d;
 }
 
+// Binomial low-pass of a periodic curve: each pass of (1/4, 1/2, 1/4) keeps the sum (so the cycle
+// mean) and damps a wave of k steps by cos^2(pi / k).
+void smooth_periodic(std::vector<double>& f, int passes) {
+  const std::size_t n = f.size();
+  std::vector<double> g(n);
+  for (int pass = 0; pass < passes; ++pass) {
+    for (std::size_t j = 0; j < n; ++j) g[j] = 0.25 * f[(j + n - 1) % n] + 0.5 * f[j] + 0.25 * f[(j + 1) % n];
+    f.swap(g);
+  }
+}
+
 }  // namespace
+
+int gap_smoothing_passes(double step_deg) {
+  // Each pass adds a variance of half a step squared.
+  return static_cast<int>(std::lround(2 * gap_smoothing_deg * gap_smoothing_deg / (step_deg * step_deg)));
+}
 
 struct GeometryModel::Impl {
   int zo = 0, zi = 0;
@@ -179,6 +196,11 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
             default: curve[j] = (*data)[i] * sources[f].scale;
           }
         }
+        // The lubrication integrals of a polyline profile wiggle by a few per cent as the seal
+        // passes its vertices (about 3 deg apart on G78's STL), and the integrator resolved the
+        // wiggles (17 % of its steps on G78): smoothed over gap_smoothing_deg they keep their
+        // cycle mean. The paper's h_t and l_t stay as read, so that form still reproduces it.
+        if (f >= Impl::gap_k && f <= Impl::hm) smooth_periodic(curve, gap_smoothing_passes(m.step));
         const std::size_t o = m.offset(p, k, f);
         std::copy(curve.begin(), curve.end(), m.value.begin() + static_cast<std::ptrdiff_t>(o));
         if (f == Impl::volume) {
@@ -193,7 +215,9 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
           throw InputError(fmt::format("table: chamber {} has a non-positive volume", k));
       }
   // Displacement at the grid point nearest the nominal position (the table's own for a fixed one).
-  const table::Table nominal = table::nominal_position(t);
+  // (A fixed-position table is its own nominal position: no copy of its megabytes.)
+  std::optional<table::Table> nominal_copy;
+  const table::Table& nominal = t.position_axes.empty() ? t : nominal_copy.emplace(table::nominal_position(t));
   if (const table::Column* shear = nominal.find_column("gap_shear_integral"); shear && m.lubrication) {
     const auto& rate_n = nominal.column("contact_rotation_rate").data;
     const auto& ui = nominal.column("gap_inner_wall_speed").data;

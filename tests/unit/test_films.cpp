@@ -302,6 +302,49 @@ TEST(FaceFilms, NoPressureDifferenceAndNoMotionMeansNoFlowAndNoDrag) {
   for (int k = 0; k < 8; ++k) EXPECT_NEAR(b[static_cast<std::size_t>(k)], 8 * a[static_cast<std::size_t>(k)], 1e-9 * std::abs(b[static_cast<std::size_t>(k)]) + 1e-20);
 }
 
+TEST(GapModels, TheSolverSmoothsTheLubricationColumnsLikeItsBinomialFilter) {
+  // small_g78 resampled to 1440 angles (each column periodic-linearly between its own 360), its
+  // conductance replaced by c0 (1 + a sin(2 pi j / 4) + b sin(2 pi j / n)): the filter's P passes
+  // of (1/4, 1/2, 1/4) damp a wave of k steps by cos^2P(pi / k), exactly, and keep the mean.
+  const gerosim::table::Table& coarse = small_g78();
+  const std::size_t n0 = coarse.angle.values.size(), n = 4 * n0;
+  gerosim::table::Table fine = coarse;
+  fine.angle.values.clear();
+  for (std::size_t j = 0; j < n; ++j) fine.angle.values.push_back(coarse.angle.period * static_cast<double>(j) / static_cast<double>(n));
+  for (gerosim::table::Column& c : fine.columns) {
+    const std::vector<double>& from = coarse.column(c.name).data;
+    c.data.assign(fine.values_per_column(), 0.0);
+    for (std::size_t j = 0; j < n; ++j)
+      for (int k = 0; k < fine.chambers; ++k) {
+        const double w = static_cast<double>(j % 4) / 4;
+        c.data[fine.index(0, j, k)] = (1 - w) * from[coarse.index(0, j / 4, k)] + w * from[coarse.index(0, (j / 4 + 1) % n0, k)];
+      }
+  }
+  const double c0 = 5e-5, a = 0.03, b = 0.5;  // mm2
+  auto& conductance = fine.columns[static_cast<std::size_t>(&fine.column("gap_film_conductance") - fine.columns.data())].data;
+  for (std::size_t j = 0; j < n; ++j)
+    for (int k = 0; k < fine.chambers; ++k)
+      conductance[fine.index(0, j, k)] = c0 * (1 + a * std::sin(2 * pi * static_cast<double>(j) / 4) +
+                                               b * std::sin(2 * pi * static_cast<double>(j) / static_cast<double>(n) + k));
+  const double step = fine.angle.period / static_cast<double>(n);
+  const int passes = solver::gap_smoothing_passes(step);
+  ASSERT_EQ(passes, 4) << "0.4 deg over steps of " << step << " deg";
+  EXPECT_EQ(solver::gap_smoothing_passes(coarse.angle.period / static_cast<double>(n0)), 0) << "coarse tables are read as they are";
+  const double short_gain = std::pow(std::cos(pi / 4), 2 * passes), long_gain = std::pow(std::cos(pi / static_cast<double>(n)), 2 * passes);
+  const solver::GeometryModel model(fine);
+  double worst = 0, mean = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double smoothed = model.at(2, fine.angle.values[j], 0, 0, solver::GeometryModel::Coefficients::none,
+                                     solver::GapForm::lubrication_relative).gap_conductance_m2 * 1e6;
+    const double expected = c0 * (1 + a * short_gain * std::sin(2 * pi * static_cast<double>(j) / 4) +
+                                  b * long_gain * std::sin(2 * pi * static_cast<double>(j) / static_cast<double>(n) + 2));
+    worst = std::max(worst, std::abs(smoothed - expected));
+    mean += smoothed / static_cast<double>(n);
+  }
+  EXPECT_LT(worst, 1e-12 * c0);
+  EXPECT_NEAR(mean, c0, 1e-12 * c0);
+}
+
 TEST(GapModels, ThePaperModelIgnoresTheNewColumnsExactly) {
   // The paper's tip-gap law and slot: the same numbers on a 1.1-style table without the
   // lubrication and film columns as on the full table.

@@ -164,6 +164,12 @@ struct Result {
   std::vector<Sample> last_cycle;
 };
 
+/// The lubrication gap columns (1/I3, h_m and the Couette flows) are read through a periodic
+/// binomial filter of this standard deviation (shaft degrees; docs/theory-solver.md): as many
+/// (1/4, 1/2, 1/4) passes as make up its variance on the table's angle step (none below it).
+inline constexpr double gap_smoothing_deg = 0.4;
+int gap_smoothing_passes(double step_deg);
+
 /// The solver's view of a geometry table: checked columns and periodic C1 interpolation in
 /// angle; over the outer-rotor position axes of a micro-motion table, C1 (Catmull-Rom) cubic
 /// interpolation in each direction.

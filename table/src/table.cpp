@@ -12,6 +12,13 @@
 #include <sstream>
 #include <zlib.h>
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <string_view>
+
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 
@@ -34,14 +41,43 @@ void put(std::string& out, T value) {
 void put_double(std::string& out, double value) { put(out, std::bit_cast<std::uint64_t>(value)); }
 
 template <class T>
-T get(const std::string& in, std::size_t offset) {
+T get(std::string_view in, std::size_t offset) {
   T value;
   std::memcpy(&value, in.data() + offset, sizeof value);
   return boost::endian::little_to_native(value);
 }
-double get_double(const std::string& in, std::size_t offset) {
+double get_double(std::string_view in, std::size_t offset) {
   return std::bit_cast<double>(get<std::uint64_t>(in, offset));
 }
+
+// A table file mapped read-only: the solver reads megabytes per process, and a mapping spares
+// the zero-filled buffer and the copy into it (about a tenth of a one-point run on G78).
+class MappedFile {
+public:
+  MappedFile(const std::filesystem::path& path, std::size_t size, const std::string& where) : size_(size) {
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw IoError(fmt::format("{}: cannot open table file: {}", where, std::strerror(errno)));
+    if (size_ > 0) {
+      data_ = ::mmap(nullptr, size_, PROT_READ, MAP_PRIVATE, fd, 0);
+      if (data_ == MAP_FAILED) {
+        const int error = errno;
+        ::close(fd);
+        throw IoError(fmt::format("{}: cannot map the table file: {}", where, std::strerror(error)));
+      }
+    }
+    ::close(fd);
+  }
+  ~MappedFile() {
+    if (size_ > 0) ::munmap(data_, size_);
+  }
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  std::string_view bytes() const { return {static_cast<const char*>(data_), size_}; }
+
+private:
+  void* data_ = nullptr;
+  std::size_t size_;
+};
 
 // CRC-32 (ISO-HDLC, as Boost's crc_32_type) by zlib: several times faster than a table per
 // byte on the megabytes of a table, which every solver process reads.
@@ -171,17 +207,14 @@ void write_table(const std::filesystem::path& path, const Table& table) {
 Table read_table(const std::filesystem::path& path) {
   const std::string where = path.string();
   require_input_file(path, "table");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: cannot open table file", where));
-  // In one read: the file's size is known (a regular file, require_input_file), and checked
-  // before it is allocated (a 1440-angle table over 25 positions is about 140 MB).
+  // The file's size is known (a regular file, require_input_file), and checked before the
+  // columns are allocated (a 1440-angle table over 25 positions is about 140 MB).
   const std::uintmax_t size = std::filesystem::file_size(path);
   constexpr std::uintmax_t largest = std::uintmax_t{4} << 30;
   if (size > largest)
     throw InputError(fmt::format("{}: the table file has {} bytes: expected at most {} (4 GiB)", where, size, largest));
-  std::string bytes(static_cast<std::size_t>(size), '\0');
-  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (static_cast<std::size_t>(in.gcount()) != bytes.size()) throw IoError(fmt::format("{}: cannot read the whole table file", where));
+  const MappedFile file(path, static_cast<std::size_t>(size), where);
+  const std::string_view bytes = file.bytes();
   auto fail = [&](const std::vector<std::string>& problems) {
     std::string joined;
     for (const auto& p : problems) joined += "\n  - " + p;
@@ -283,9 +316,14 @@ Table read_table(const std::filesystem::path& path) {
     fail(problems);
   }
   auto read_values = [&](std::vector<double>& values) {
-    for (double& v : values) {
-      v = get_double(bytes, offset);
-      offset += 8;
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(values.data(), bytes.data() + offset, 8 * values.size());
+      offset += 8 * values.size();
+    } else {
+      for (double& v : values) {
+        v = get_double(bytes, offset);
+        offset += 8;
+      }
     }
   };
   read_values(table.angle.values);

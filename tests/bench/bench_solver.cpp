@@ -1,7 +1,8 @@
-// Solver benchmarks (Google Benchmark; not timed in CI). The issue's targets on 2 cores: one
-// G78 operating point (1000 rpm, 10 bar fixed delivery) from start to periodic steady state
-// under 0.3 s, a 4 speeds x 6 loads sweep under 5 s; with micro-motion and the delivery line,
-// within 3x the fixed-position run (Mechanics/3 against Mechanics/0; 1: line only, 2: motion only).
+// Solver benchmarks (Google Benchmark; not timed in CI). Issue 12's targets on 2 cores: one
+// G78 operating point (1000 rpm, 10 bar fixed delivery) from start to periodic steady state in
+// 80 ms, a 4 speeds x 6 loads sweep in 1 s; with the delivery line within 1.5x and with
+// micro-motion within 1.2x the fixed-position run (Mechanics/1 and /2 against Mechanics/0, all
+// against a load orifice; 3: both). Where they stand: docs/performance.md.
 //   bench_solver --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 

@@ -238,10 +238,7 @@ public:
     t.check("--");
     const PortPlate plate = design_port_plate(c.design, t);
     for (const auto& note : plate.notes) std::cerr << "gerosim-geom ports: " << note << '\n';
-    PumpDesign designed = c.design;
-    designed.suction = plate.suction, designed.delivery = plate.delivery;
-    designed.grooves = plate.grooves;
-    const Pump pump(designed);
+    const Pump pump(with_port_plate(c.design, plate));
     BuildOptions options;
     options.angle_steps = steps_.value_or(c.angle_steps);
     options.threads = threads_;

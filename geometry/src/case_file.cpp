@@ -81,14 +81,7 @@ PortTiming read_port_timing(const Section& s, const fs::path& file) {
       t.grooves.push_back(spec);
     }
   }
-  t.land_tdc_deg = s.number("land_tdc_deg", t.land_tdc_deg, 0, 90);
-  t.land_bdc_deg = s.number("land_bdc_deg", t.land_bdc_deg, 0, 90);
-  t.precompression_deg = s.number("precompression_deg", t.precompression_deg, -90, 90);
-  t.predecompression_deg = s.number("predecompression_deg", t.predecompression_deg, -90, 90);
-  t.min_land_width_mm = s.number("min_land_width_mm", t.min_land_width_mm, 0, 100);
-  t.inner_margin_mm = s.number("inner_margin_mm", t.inner_margin_mm, 0, 100);
-  t.outer_margin_mm = s.number("outer_margin_mm", t.outer_margin_mm, 0, 100);
-  t.end_radius_mm = s.number("end_radius_mm", t.end_radius_mm, 0, 20);
+  for (const PortTimingField& f : port_timing_fields()) t.*f.value = s.number(f.key, t.*f.value, f.lower, f.upper);
   return t;
 }
 constexpr std::initializer_list<const char*> port_timing_keys = {
@@ -342,8 +335,7 @@ Case load_case(const fs::path& path) {
     } catch (const GeometryError& e) {
       throw GeometryError(fmt::format("{}: {}", path.string(), e.what()));
     }
-    d.suction = plate.suction, d.delivery = plate.delivery;
-    d.grooves = plate.grooves;
+    d = with_port_plate(d, plate);
     c.port_plate = plate;
   }
 
@@ -381,18 +373,11 @@ std::string case_with_designed_ports(const Case& c, const PortTiming& timing, co
       if (toml::table* r = (*rotors)[which].as_table())
         if (auto file = (*r)["file"].value<std::string>())
           r->insert_or_assign("file", (case_dir / *file).lexically_normal().lexically_relative(out_dir).generic_string());
-  toml::table keys{{"land_tdc_deg", timing.land_tdc_deg},
-                   {"land_bdc_deg", timing.land_bdc_deg},
-                   {"precompression_deg", timing.precompression_deg},
-                   {"predecompression_deg", timing.predecompression_deg},
-                   {"min_land_width_mm", timing.min_land_width_mm},
-                   {"inner_margin_mm", timing.inner_margin_mm},
-                   {"outer_margin_mm", timing.outer_margin_mm},
-                   {"end_radius_mm", timing.end_radius_mm}};
+  toml::table keys;
+  for (const PortTimingField& f : port_timing_fields()) keys.insert(f.key, timing.*f.value);
   if (!timing.grooves.empty()) {
     toml::array grooves;
-    for (const GrooveSpec& g : timing.grooves)
-    {
+    for (const GrooveSpec& g : timing.grooves) {
       toml::table t{{"port", g.port}, {"end", g.end}, {"shape", g.shape}, {"length_mm", g.length_mm}, {"width_mm", g.width_mm}};
       if (g.shape == "law") {
         toml::array law;

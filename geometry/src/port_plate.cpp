@@ -25,11 +25,7 @@ double wrap_positive(double a) {  // into [0, 2 pi)
 }
 
 double segment_distance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
-  auto point_segment = [](Vec2 p, Vec2 s0, Vec2 s1) {
-    const Vec2 ab = s1 - s0;
-    const double t = norm2(ab) > 0 ? std::clamp(dot(p - s0, ab) / norm2(ab), 0.0, 1.0) : 0.0;
-    return norm(p - (s0 + t * ab));
-  };
+  auto point_segment = [](Vec2 p, Vec2 s0, Vec2 s1) { return norm(p - closest_on_segment(p, s0, s1)); };
   const double d1 = cross(b - a, c - a), d2 = cross(b - a, d - a), d3 = cross(d - c, a - c), d4 = cross(d - c, b - c);
   if ((d1 > 0) != (d2 > 0) && (d3 > 0) != (d4 > 0)) return 0;  // they cross
   return std::min({point_segment(a, c, d), point_segment(b, c, d), point_segment(c, a, b), point_segment(d, a, b)});
@@ -82,7 +78,7 @@ public:
     plate.timing = timing_;
     plate.tdc_deg = tdc_, plate.bdc_deg = bdc_, plate.period_deg = period_;
     plate.inner_radius_mm = r_in_, plate.outer_radius_mm = r_out_;
-    check_room(timing_.land_tdc_deg, timing_.land_bdc_deg);
+    events(timing_.land_tdc_deg, timing_.land_bdc_deg);  // the asked timing must leave room already
     // The land at each dead centre is widened (the earlier port closes earlier, the pre-angles
     // stay) until the material between the kidneys is at least min_land_width_mm.
     const auto [land_bdc, width_bdc] = widened_land(bdc_, timing_.precompression_deg, timing_.land_bdc_deg, "BDC", plate);
@@ -90,11 +86,9 @@ public:
         widened_land(tdc_ + period_, timing_.predecompression_deg, timing_.land_tdc_deg, "TDC", plate);
     plate.land_bdc_deg = land_bdc, plate.land_tdc_deg = land_tdc;
     plate.land_width_bdc_mm = width_bdc, plate.land_width_tdc_mm = width_tdc;
-    plate.suction_opens_deg = tdc_ + timing_.predecompression_deg;
-    plate.suction_closes_deg = bdc_ + timing_.precompression_deg - land_bdc;
-    plate.delivery_opens_deg = bdc_ + timing_.precompression_deg;
-    plate.delivery_closes_deg = tdc_ + period_ + timing_.predecompression_deg - land_tdc;
-    check_room(land_tdc, land_bdc);
+    const Events e = events(land_tdc, land_bdc);
+    plate.suction_opens_deg = e.suction_opens, plate.suction_closes_deg = e.suction_closes;
+    plate.delivery_opens_deg = e.delivery_opens, plate.delivery_closes_deg = e.delivery_closes;
     const Edge ends[2][2] = {{edge(plate.suction_opens_deg, front_seal), edge(plate.suction_closes_deg, rear_seal)},
                              {edge(plate.delivery_opens_deg, front_seal), edge(plate.delivery_closes_deg, rear_seal)}};
     plate.suction = kidney(ends[0][0], ends[0][1], "suction");
@@ -119,9 +113,7 @@ private:
   // 12 deg either side; the table's audit checks every table angle): no angle may open it to both
   // ports. Each groove's advance is measured to 0.1 deg.
   void check_grooves(PortPlate& plate, const Edge (&ends)[2][2]) const {
-    PumpDesign d = pump_.design();
-    d.suction = plate.suction, d.delivery = plate.delivery, d.grooves = plate.grooves;
-    const Pump grooved(d);
+    const Pump grooved(with_port_plate(pump_.design(), plate));
     auto areas = [&](double shaft_deg) {
       const ChamberFeatures f = grooved.evaluate_ports(shaft_deg).chambers.front();
       return std::array<double, 4>{f.port_area_mm2[0], f.port_area_mm2[1], f.groove_area_mm2[0], f.groove_area_mm2[1]};
@@ -149,18 +141,21 @@ private:
     }
   }
 
-  // Both kidneys need a positive shaft-angle span between their opening and closing.
-  void check_room(double land_tdc, double land_bdc) const {
-    const double suction_opens = tdc_ + timing_.predecompression_deg;
-    const double suction_closes = bdc_ + timing_.precompression_deg - land_bdc;
-    const double delivery_opens = bdc_ + timing_.precompression_deg;
-    const double delivery_closes = tdc_ + period_ + timing_.predecompression_deg - land_tdc;
-    if (!(suction_closes > suction_opens) || !(delivery_closes > delivery_opens))
+  // DC 0's port events (shaft deg) for these lands and the asked pre-angles. Both kidneys need a
+  // positive span between their opening and closing.
+  struct Events {
+    double suction_opens, suction_closes, delivery_opens, delivery_closes;
+  };
+  Events events(double land_tdc, double land_bdc) const {
+    const Events e{tdc_ + timing_.predecompression_deg, bdc_ + timing_.precompression_deg - land_bdc,
+                   bdc_ + timing_.precompression_deg, tdc_ + period_ + timing_.predecompression_deg - land_tdc};
+    if (!(e.suction_closes > e.suction_opens) || !(e.delivery_closes > e.delivery_opens))
       throw InputError(fmt::format(
           "port plate: the lands ({:.2f} deg at TDC, {:.2f} deg at BDC) and pre-angles leave no shaft angle for a kidney "
           "(suction {:.2f} to {:.2f} deg, delivery {:.2f} to {:.2f} deg; BDC at {:.2f}, TDC at {:.2f} deg): shorten the "
           "lands or the minimum land width",
-          land_tdc, land_bdc, suction_opens, suction_closes, delivery_opens, delivery_closes, bdc_, tdc_));
+          land_tdc, land_bdc, e.suction_opens, e.suction_closes, e.delivery_opens, e.delivery_closes, bdc_, tdc_));
+    return e;
   }
 
   static PumpDesign nominal(PumpDesign d) {
@@ -314,7 +309,8 @@ private:
     double gap = 1e300;
     for (Vec2 p : outline)
       for (std::size_t i = 0; i < other_kidney.points.size(); ++i)
-        gap = std::min(gap, segment_distance(p, p, other_kidney.points[i], other_kidney.points[(i + 1) % other_kidney.points.size()]));
+        gap = std::min(gap, norm(p - closest_on_segment(p, other_kidney.points[i],
+                                                        other_kidney.points[(i + 1) % other_kidney.points.size()])));
     if (!(gap >= timing_.min_land_width_mm))
       throw InputError(fmt::format("port plate: {} ({} mm long) comes within {:.3f} mm of the other kidney, less than "
                                    "min_land_width_mm = {} mm: shorten it",
@@ -414,20 +410,25 @@ private:
 
 }  // namespace
 
+const std::array<PortTimingField, 8>& port_timing_fields() {
+  static const std::array<PortTimingField, 8> fields{{{"land_tdc_deg", &PortTiming::land_tdc_deg, 0, 90},
+                                                      {"land_bdc_deg", &PortTiming::land_bdc_deg, 0, 90},
+                                                      {"precompression_deg", &PortTiming::precompression_deg, -90, 90},
+                                                      {"predecompression_deg", &PortTiming::predecompression_deg, -90, 90},
+                                                      {"min_land_width_mm", &PortTiming::min_land_width_mm, 0, 100},
+                                                      {"inner_margin_mm", &PortTiming::inner_margin_mm, 0, 100},
+                                                      {"outer_margin_mm", &PortTiming::outer_margin_mm, 0, 100},
+                                                      {"end_radius_mm", &PortTiming::end_radius_mm, 0, 20}}};
+  return fields;
+}
+
 void PortTiming::check(const std::string& prefix) const {
   auto in = [&](const char* key, double value, double lo, double hi) {
     if (!(value >= lo && value <= hi))
       throw InputError(fmt::format("'{}{}' = {} is out of range: expected {} to {}", prefix, key, value, lo, hi));
   };
-  in("land_tdc_deg", land_tdc_deg, 0, 90);
-  in("land_bdc_deg", land_bdc_deg, 0, 90);
-  in("precompression_deg", precompression_deg, -90, 90);
-  in("predecompression_deg", predecompression_deg, -90, 90);
-  in("min_land_width_mm", min_land_width_mm, 0, 100);
-  in("inner_margin_mm", inner_margin_mm, 0, 100);
-  in("outer_margin_mm", outer_margin_mm, 0, 100);
+  for (const PortTimingField& f : port_timing_fields()) in(f.key, this->*f.value, f.lower, f.upper);
   in("resolution_mm", resolution_mm, 1e-3, 10);
-  in("end_radius_mm", end_radius_mm, 0, 20);
   for (std::size_t i = 0; i < grooves.size(); ++i) {
     const GrooveSpec& g = grooves[i];
     const std::string at = fmt::format("{}grooves[{}].", prefix, i);
@@ -460,6 +461,12 @@ PortPlate design_port_plate(const PumpDesign& design, const PortTiming& timing) 
   return Designer(design, timing).design();
 }
 
+PumpDesign with_port_plate(PumpDesign design, const PortPlate& plate) {
+  design.suction = plate.suction, design.delivery = plate.delivery;
+  design.grooves = plate.grooves;
+  return design;
+}
+
 void write_port_plate_files(const std::filesystem::path& folder, const PortPlate& plate, const std::string& about) {
   write_txt(folder / "suction.txt", plate.suction, about + "\nsuction kidney, housing frame, mm");
   write_txt(folder / "delivery.txt", plate.delivery, about + "\ndelivery kidney, housing frame, mm");
@@ -475,14 +482,8 @@ void write_port_plate_files(const std::filesystem::path& folder, const PortPlate
 
 std::string port_plate_json(const PortPlate& p) {
   nlohmann::json j;
-  j["timing_asked"] = {{"land_tdc_deg", p.timing.land_tdc_deg},
-                       {"land_bdc_deg", p.timing.land_bdc_deg},
-                       {"precompression_deg", p.timing.precompression_deg},
-                       {"predecompression_deg", p.timing.predecompression_deg},
-                       {"min_land_width_mm", p.timing.min_land_width_mm},
-                       {"inner_margin_mm", p.timing.inner_margin_mm},
-                       {"outer_margin_mm", p.timing.outer_margin_mm},
-                       {"end_radius_mm", p.timing.end_radius_mm}};
+  j["timing_asked"] = nlohmann::json::object();
+  for (const PortTimingField& f : port_timing_fields()) j["timing_asked"][f.key] = p.timing.*f.value;
   auto wrapped = [&](double a) { return p.period_deg > 0 ? std::fmod(std::fmod(a, p.period_deg) + p.period_deg, p.period_deg) : a; };
   j["period_deg"] = p.period_deg;
   j["dc0_min_volume_deg"] = wrapped(p.tdc_deg);

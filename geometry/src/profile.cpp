@@ -249,18 +249,14 @@ std::string describe_crossing(const std::vector<Vec2>& pts) {
   double x_min = pts[0].x, x_max = pts[0].x, y_min = pts[0].y, y_max = pts[0].y;
   for (Vec2 p : pts) x_min = std::min(x_min, p.x), x_max = std::max(x_max, p.x), y_min = std::min(y_min, p.y), y_max = std::max(y_max, p.y);
   const double near = 1e-6 * std::hypot(x_max - x_min, y_max - y_min);
-  auto point_segment = [](Vec2 p, Vec2 a, Vec2 b) {
-    const Vec2 ab = b - a;
-    const double t = norm2(ab) > 0 ? std::clamp(dot(p - a, ab) / norm2(ab), 0.0, 1.0) : 0.0;
-    return std::make_pair(norm(p - (a + t * ab)), a + t * ab);
-  };
   double best = std::numeric_limits<double>::infinity();
   std::size_t bi = 0, bj = 0;
   Vec2 where;
   sweep_edge_pairs(pts, near, kCrossingSearchBudget, [&](std::size_t i, std::size_t j) {
     const Vec2 a = pts[i], b = pts[(i + 1) % n], c = pts[j], d = pts[(j + 1) % n];
     for (auto [p, s0, s1] : {std::tuple{a, c, d}, std::tuple{b, c, d}, std::tuple{c, a, b}, std::tuple{d, a, b}}) {
-      const auto [distance, foot] = point_segment(p, s0, s1);
+      const Vec2 foot = closest_on_segment(p, s0, s1);
+      const double distance = norm(p - foot);
       if (distance < best || (distance == best && std::pair(i, j) < std::pair(bi, bj)))
         best = distance, bi = i, bj = j, where = 0.5 * (p + foot);
     }

@@ -26,6 +26,11 @@ double port_pressure(const std::string& state, const TimingConditions& c) {
   return 0.5 * (c.suction_pressure_bar + c.delivery_pressure_bar);  // cross-connected: in between
 }
 
+// A leak-free trapped chamber, from the stretch's start: p = p0 + K ln(V0 / V).
+double trapped_pressure(const ConnectionInterval& s, double volume_mm3, const TimingConditions& c) {
+  return s.start_pressure_bar + c.bulk_modulus_bar * std::log(s.volume_from_mm3 / volume_mm3);
+}
+
 const char* state_colour(const std::string& state) {
   if (state == "suction") return "#1f77b4";
   if (state == "delivery") return "#d62728";
@@ -80,10 +85,9 @@ std::vector<ConnectionInterval> connection_intervals(const table::Table& t, cons
         const double v = volume[t.index(0, j % n, k)];
         v_min = std::min(v_min, v), v_max = std::max(v_max, v);
       }
-      auto pressure = [&](double v) { return s.start_pressure_bar + c.bulk_modulus_bar * std::log(s.volume_from_mm3 / v); };
-      s.end_pressure_bar = pressure(s.volume_to_mm3);
-      s.peak_pressure_bar = pressure(v_min);
-      s.lowest_pressure_bar = pressure(v_max);
+      s.end_pressure_bar = trapped_pressure(s, s.volume_to_mm3, c);
+      s.peak_pressure_bar = trapped_pressure(s, v_min, c);
+      s.lowest_pressure_bar = trapped_pressure(s, v_max, c);
     }
     out.insert(out.end(), dc.begin(), dc.end());
   }
@@ -155,8 +159,7 @@ void write_timing_chart(const std::filesystem::path& path, const table::Table& t
       double a = t.angle.values[j];
       if (a < s.from_deg - 1e-9) a += period;
       if (a < s.from_deg - 1e-9 || a > s.to_deg + 1e-9) continue;
-      pressure[j] = s.state == "trapped" ? s.start_pressure_bar + c.bulk_modulus_bar * std::log(s.volume_from_mm3 / volume[j])
-                                         : port_pressure(s.state, c);
+      pressure[j] = s.state == "trapped" ? trapped_pressure(s, volume[j], c) : port_pressure(s.state, c);
     }
   }
   plot::LineChart vol{fmt::format("DC {}: volume and port connection (timing chart)", dc), "shaft angle [deg]",

@@ -232,18 +232,13 @@ PyTable build(const fs::path& case_path, std::optional<int> angle_steps, int thr
 py::dict design_ports(const fs::path& case_path, const py::kwargs& timing) {
   const geometry::Case c = geometry::load_case(case_path);
   geometry::PortTiming t = c.port_plate ? c.port_plate->timing : geometry::PortTiming{};
-  const std::pair<const char*, double*> fields[] = {
-      {"land_tdc_deg", &t.land_tdc_deg},         {"land_bdc_deg", &t.land_bdc_deg},
-      {"precompression_deg", &t.precompression_deg}, {"predecompression_deg", &t.predecompression_deg},
-      {"min_land_width_mm", &t.min_land_width_mm}, {"inner_margin_mm", &t.inner_margin_mm},
-      {"outer_margin_mm", &t.outer_margin_mm},   {"end_radius_mm", &t.end_radius_mm},
-      {"resolution_mm", &t.resolution_mm}};
   for (const auto& [key, value] : timing) {
     const std::string name = py::str(key);
-    bool known = false;
-    for (const auto& [field, target] : fields)
-      if (name == field) *target = value.cast<double>(), known = true;
-    if (!known) throw InputError(fmt::format("design_ports: unknown timing value '{}'", name));
+    double* target = name == "resolution_mm" ? &t.resolution_mm : nullptr;
+    for (const geometry::PortTimingField& f : geometry::port_timing_fields())
+      if (name == f.key) target = &(t.*f.value);
+    if (!target) throw InputError(fmt::format("design_ports: unknown timing value '{}'", name));
+    *target = value.cast<double>();
   }
   t.check();
   geometry::PortPlate plate;

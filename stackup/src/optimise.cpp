@@ -270,13 +270,10 @@ void write_optimisation_outputs(const fs::path& folder, const Study& study, cons
   if (result.best >= 0 && !result.history.empty()) {
     const OptimisationStep& b = result.history[static_cast<std::size_t>(result.best)];
     const std::vector<double>& start_x = result.history.front().outcome.inputs;
-    // The best design's port files and a case that uses them.
-    if (study.base_case.port_plate) {
-      geometry::PortTiming timing = study.base_case.port_plate->timing;
-      for (std::size_t i = 0; i < study.parameters.size(); ++i)
-        if (study.parameters[i].kind == ParameterKind::port_timing)
-          set_port_timing_value(timing, study.parameters[i].port_field, b.outcome.inputs[i]);
-      const geometry::PortPlate plate = geometry::design_port_plate(perturbed_design(study, b.outcome.inputs), timing);
+    // The best design's port files and a case that uses them: the plate it was evaluated with.
+    if (const std::optional<geometry::PortPlate> best_plate = perturbed_sample_design(study, b.outcome.inputs).port_plate) {
+      const geometry::PortPlate& plate = *best_plate;
+      const geometry::PortTiming& timing = plate.timing;
       const fs::path dir = folder / "best";
       fs::create_directories(dir);
       const std::string about = fmt::format("best design of {} (evaluation {})", study.name, b.outcome.index);

@@ -46,8 +46,9 @@ SampleStatus sample_status_from_string(const std::string& text) {
   throw InputError(fmt::format("sample status '{}' is not known: expected ok, invalid_geometry or failed", text));
 }
 
-geometry::PumpDesign perturbed_design(const Study& study, const std::vector<double>& values) {
-  geometry::PumpDesign design = study.base_case.design;
+SampleDesign perturbed_sample_design(const Study& study, const std::vector<double>& values) {
+  SampleDesign sample{study.base_case.design, study.base_case.port_plate};
+  geometry::PumpDesign& design = sample.design;
   geometry::Placement& placement = design.placement;
   std::optional<geometry::GerotorParameters> generator = study.base_case.generator;
   bool regenerate = false, redesign_ports = false;
@@ -86,16 +87,17 @@ geometry::PumpDesign perturbed_design(const Study& study, const std::vector<doub
     redesign_ports = redesign_ports || timing.has_value();  // designed kidneys follow the rotors they are designed for
   }
   // The plate belongs to the housing: designed on the rotors as drawn, before the profile errors.
-  if (redesign_ports) {
-    const geometry::PortPlate plate = geometry::design_port_plate(design, *timing);
-    design.suction = plate.suction, design.delivery = plate.delivery;
-    design.grooves = plate.grooves;
-  }
+  if (redesign_ports)
+    design = geometry::with_port_plate(design, sample.port_plate.emplace(geometry::design_port_plate(design, *timing)));
   // More material on either rotor closes the clearance: the inner outline grows outward, the
   // outer rotor's working outline (the pocket boundary) moves inward.
   design.inner = geometry::with_material_offset(design.inner, inner_offset, false, "inner rotor");
   design.outer = geometry::with_material_offset(design.outer, outer_offset, true, "outer rotor");
-  return design;
+  return sample;
+}
+
+geometry::PumpDesign perturbed_design(const Study& study, const std::vector<double>& values) {
+  return perturbed_sample_design(study, values).design;
 }
 
 solver::ModelParameters perturbed_model(const Study& study, const std::vector<double>& values) {

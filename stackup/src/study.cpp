@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <stdexcept>
 
 #include "gerosim/core/sha256.hpp"
 #include "gerosim/core/toml_section.hpp"
@@ -135,13 +136,12 @@ void for_each_table(const Section& top, const fs::path& file, const char* key, b
   }
 }
 
-}  // namespace
-
-namespace {
-
-// "groove<i>.<length_mm|width_mm|depth_mm>" of a designed plate's grooves, or nullptr.
+// A timing value of a designed plate by its study name: "land_bdc_deg" and the like, or
+// "groove<i>.<length_mm|width_mm|depth_mm>" of its grooves; nullptr for any other name.
 template <class Timing>  // PortTiming or const PortTiming: a pointer of the same constness
-auto groove_field(Timing& t, const std::string& field) -> decltype(&t.grooves[0].length_mm) {
+auto timing_field(Timing& t, const std::string& field) -> decltype(&t.land_tdc_deg) {
+  for (const geometry::PortTimingField& f : geometry::port_timing_fields())
+    if (field == f.key) return &(t.*f.value);
   if (field.rfind("groove", 0) != 0) return nullptr;
   const std::size_t dot = field.find('.');
   if (dot == std::string::npos || dot == 6) return nullptr;
@@ -155,24 +155,20 @@ auto groove_field(Timing& t, const std::string& field) -> decltype(&t.grooves[0]
   return nullptr;
 }
 
-}  // namespace
-
-double port_timing_value(const geometry::PortTiming& t, const std::string& field) {
-  if (const double* g = groove_field(t, field)) return *g;
-  if (field == "land_tdc_deg") return t.land_tdc_deg;
-  if (field == "land_bdc_deg") return t.land_bdc_deg;
-  if (field == "precompression_deg") return t.precompression_deg;
-  if (field == "predecompression_deg") return t.predecompression_deg;
-  return t.min_land_width_mm;
+// The field must exist: load_study admits only names it finds.
+template <class Timing>
+auto existing_timing_field(Timing& t, const std::string& field) {
+  const auto value = timing_field(t, field);
+  if (!value) throw std::logic_error("no port timing value '" + field + "'");
+  return value;
 }
 
+}  // namespace
+
+double port_timing_value(const geometry::PortTiming& t, const std::string& field) { return *existing_timing_field(t, field); }
+
 void set_port_timing_value(geometry::PortTiming& t, const std::string& field, double value) {
-  if (double* g = groove_field(t, field)) *g = value;
-  else if (field == "land_tdc_deg") t.land_tdc_deg = value;
-  else if (field == "land_bdc_deg") t.land_bdc_deg = value;
-  else if (field == "precompression_deg") t.precompression_deg = value;
-  else if (field == "predecompression_deg") t.predecompression_deg = value;
-  else t.min_land_width_mm = value;
+  *existing_timing_field(t, field) = value;
 }
 
 double Distribution::quantile(double u) const {
@@ -340,7 +336,7 @@ Study load_study(const fs::path& path) {
       parameter.kind = ParameterKind::port_timing;
       parameter.port_field = parameter.name.substr(6);
       const geometry::PortTiming& probe = s.base_case.port_plate->timing;
-      if (parameter.port_field.rfind("groove", 0) == 0 && !groove_field(probe, parameter.port_field))
+      if (parameter.port_field.rfind("groove", 0) == 0 && !timing_field(probe, parameter.port_field))
         p.fail(p.table().get("name"), fmt::format("'{}' names no groove of the base case: expected ports.groove<i>.length_mm, "
                                                   "width_mm or depth_mm with i from 0 to {} (its [[ports.designed.grooves]])",
                                                   parameter.name, static_cast<int>(probe.grooves.size()) - 1));

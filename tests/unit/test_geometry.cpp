@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "analytic_gerotor.hpp"
+#include "generated_pump.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/geometry/audit.hpp"
 #include "gerosim/geometry/generator.hpp"
@@ -25,20 +26,10 @@ GerotorParameters g78(double resolution = 0.1) {
   return p;
 }
 
-PumpDesign design_of(const GerotorParameters& p) {
-  const GerotorProfiles rotors = generate_rotors(p);
-  GerotorParameters port_p = p;
-  port_p.resolution_mm = 2 * p.resolution_mm;
-  const PortProfiles ports = generate_ports(port_p, {});
-  PumpDesign d{rotors.inner, rotors.outer, ports.suction, ports.delivery, p.inner_teeth, p.width_mm, {}, 0.1};
-  d.placement.eccentricity_mm = p.eccentricity_mm;
-  return d;
-}
-
 // One shared table of the nominal G78 (built once: it is the expensive part).
 const gerosim::table::Table& nominal_table() {
   static const gerosim::table::Table table = [] {
-    const Pump pump(design_of(g78()));
+    const Pump pump(gerosim::test::generated_design(g78()));
     return build_table(pump, {1440, 0, {}});
   }();
   return table;
@@ -118,7 +109,7 @@ TEST(Geometry, ChambersAreCopiesAtNominalPlacement) {
 
 TEST(Geometry, ChambersPartitionTheFreeArea) {
   const GerotorParameters p = g78();
-  const Pump pump(design_of(p));
+  const Pump pump(gerosim::test::generated_design(p));
   const double free_area = signed_area(pump.design().outer.points) - signed_area(pump.design().inner.points);
   for (double angle : {0.0, 3.3, 17.0, 101.7, 250.0, 400.0}) {
     const Snapshot s = pump.evaluate(angle);
@@ -190,7 +181,7 @@ TEST(Geometry, NominalGapEqualsTipClearance) {
 }
 
 TEST(Geometry, ContactRotationClosesTheDrivingFlank) {
-  PumpDesign d = design_of(g78(0.2));
+  PumpDesign d = gerosim::test::generated_design(g78(0.2));
   d.placement.contact_rotation = true;
   d.placement.outer_offset_mm = {0.015, -0.01};
   const Pump pump(d);
@@ -211,7 +202,7 @@ TEST(Geometry, ContactRotationClosesTheDrivingFlank) {
 }
 
 TEST(Geometry, InterferenceIsReportedWithAngleAndDepth) {
-  PumpDesign d = design_of(g78(0.2));
+  PumpDesign d = gerosim::test::generated_design(g78(0.2));
   d.placement.outer_offset_mm = {0.05, 0.0};  // more than the 0.03 mm clearance
   const Pump pump(d);
   bool thrown = false;
@@ -244,7 +235,7 @@ TEST(Geometry, InterferenceIsReportedWithAngleAndDepth) {
 }
 
 TEST(Geometry, CentringErrorsMakeChambersDifferOnlyInPhaseForSymmetricRotors) {
-  PumpDesign d = design_of(g78(0.2));
+  PumpDesign d = gerosim::test::generated_design(g78(0.2));
   d.placement.outer_offset_mm = {0.01, 0.005};
   const Pump pump(d);
   const auto t = build_table(pump, {560, 0, {}});
@@ -259,14 +250,14 @@ TEST(Geometry, CentringErrorsMakeChambersDifferOnlyInPhaseForSymmetricRotors) {
 }
 
 TEST(Geometry, ResultsDoNotDependOnThreadCount) {
-  const Pump pump(design_of(g78(0.2)));
+  const Pump pump(gerosim::test::generated_design(g78(0.2)));
   const auto one = build_table(pump, {64, 1, {}});
   const auto two = build_table(pump, {64, 2, {}});
   for (std::size_t c = 0; c < one.columns.size(); ++c) EXPECT_EQ(one.columns[c].data, two.columns[c].data);
 }
 
 TEST(Geometry, PredicatePortOverlapsMatchExactConstructionBooleans) {
-  PumpDesign fast_design = design_of(g78(0.2));
+  PumpDesign fast_design = gerosim::test::generated_design(g78(0.2));
   PumpDesign exact_design = fast_design;
   exact_design.exact_port_booleans = true;
   const Pump fast(fast_design), exact(exact_design);
@@ -289,7 +280,7 @@ TEST(Geometry, PredicatePortOverlapsMatchExactConstructionBooleans) {
 TEST(Geometry, DegenerateContactFallsBackToExactBooleans) {
   // A port whose edge runs exactly along a chamber edge: the predicate path must detect the
   // collinear overlap and hand over to the Epeck boolean.
-  PumpDesign d = design_of(g78(0.2));
+  PumpDesign d = gerosim::test::generated_design(g78(0.2));
   const Pump probe(d);
   const Snapshot s = probe.evaluate(10.0);
   const auto& chamber = s.chamber_polygons[1];
@@ -309,7 +300,7 @@ TEST(Geometry, DegenerateContactFallsBackToExactBooleans) {
 // (the chord between the seal points, times b); and virtual work ties the torque coefficients
 // to the volume change: dV/dangle = T_inner + T_outer z_i / z_o per radian.
 TEST(Forces, UniformPressureGivesNoNetForceAndOneChamberItsProjectedArea) {
-  const Pump pump(design_of(g78()));
+  const Pump pump(gerosim::test::generated_design(g78()));
   for (double angle : {0.0, 17.3, 101.0, 250.5}) {
     const Snapshot s = pump.evaluate(angle);
     Vec2 inner{}, outer{};
@@ -355,7 +346,7 @@ TEST(Forces, TorqueCoefficientsDoTheVirtualWorkOfTheVolumeChange) {
 // A micro-motion table: every grid point is the outer rotor displaced; an off-grid position
 // computed directly matches the cubic interpolation of the grid (what the solver does).
 TEST(Positions, GridPointsAreDisplacedPumpsAndInterpolateToAnOffGridPump) {
-  PumpDesign design = design_of(g78(0.2));
+  PumpDesign design = gerosim::test::generated_design(g78(0.2));
   const Pump pump(design);
   BuildOptions options{96, 0, {-0.02, -0.01, 0.0, 0.01, 0.02}, {-0.02, -0.01, 0.0, 0.01, 0.02}, {}};
   const gerosim::table::Table t = build_table(pump, options);
@@ -388,7 +379,7 @@ TEST(Positions, GridPointsAreDisplacedPumpsAndInterpolateToAnOffGridPump) {
 }
 
 TEST(Positions, AnInterferingGridPointIsNamed) {
-  const Pump pump(design_of(g78(0.2)));
+  const Pump pump(gerosim::test::generated_design(g78(0.2)));
   try {
     build_table(pump, {32, 0, {0.0, 0.05}, {0.0, 0.01}, {}});
     ADD_FAILURE() << "a 50 um displacement against a 30 um clearance was accepted";
@@ -417,7 +408,7 @@ TEST(Symmetry, ATableFromOnePitchIsTheFullyEvaluatedTable) {
   // The generator's rotors repeat tooth by tooth to rounding: the table from the first chamber
   // pitch's snapshots, renumbered, must be the table evaluated at every angle (independently:
   // BuildOptions::full_evaluation), with centring errors, contact rotation and the faces' films.
-  PumpDesign design = design_of(g78(0.2));
+  PumpDesign design = gerosim::test::generated_design(g78(0.2));
   design.placement.outer_offset_mm = {0.012, -0.007};
   design.placement.inner_offset_mm = {-0.004, 0.009};
   design.placement.contact_rotation = true;
@@ -440,7 +431,7 @@ TEST(Symmetry, ATableFromOnePitchIsTheFullyEvaluatedTable) {
 TEST(Symmetry, AnOutlineThatDoesNotRepeatIsEvaluatedInFull) {
   // One vertex of one tooth moved by 0.1 um: no longer z-fold, so every angle is evaluated and
   // the table is bit for bit the fully evaluated one.
-  PumpDesign design = design_of(g78(0.2));
+  PumpDesign design = gerosim::test::generated_design(g78(0.2));
   design.outer.points[3] = design.outer.points[3] * (1 + 1e-4 / norm(design.outer.points[3]));
   const Pump pump(design);
   BuildOptions options{96, 0, {}, {}, {}};

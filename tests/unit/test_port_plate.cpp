@@ -17,22 +17,13 @@
 #include "gerosim/geometry/generator.hpp"
 #include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/table_build.hpp"
+#include "generated_pump.hpp"
 #include "gerosim_test_paths.hpp"
 
 using namespace gerosim::geometry;
 namespace fs = std::filesystem;
 
 namespace {
-
-PumpDesign rotors_of(const GerotorParameters& p) {
-  const GerotorProfiles rotors = generate_rotors(p);
-  GerotorParameters port_p = p;
-  port_p.resolution_mm = 2 * p.resolution_mm;
-  const PortProfiles ports = generate_ports(port_p, {});
-  PumpDesign d{rotors.inner, rotors.outer, ports.suction, ports.delivery, p.inner_teeth, p.width_mm, {}, 0.1};
-  d.placement.eccentricity_mm = p.eccentricity_mm;
-  return d;
-}
 
 double wrapped(double a, double period) {
   a = std::fmod(a, period);
@@ -91,7 +82,7 @@ TEST(PortPlate, TimingOfRandomGerotorsMatchesTheClosedFormAndTheTable) {
     t.land_bdc_deg = 6, t.precompression_deg = 4;
     t.land_tdc_deg = 8, t.predecompression_deg = 3;
     t.min_land_width_mm = 0;
-    const PortPlate plate = design_port_plate(rotors_of(p), t);
+    const PortPlate plate = design_port_plate(gerosim::test::generated_design(p), t);
     const double period = 360.0 * zo / p.inner_teeth;
     SCOPED_TRACE(fmt::format("z_i = {}, e = {:.3f}, r = {:.3f}", p.inner_teeth, p.eccentricity_mm, p.arc_radius_mm));
     EXPECT_NEAR(difference(plate.bdc_deg, (180 - 180.0 / zo) * zo / p.inner_teeth, period), 0, 0.02);
@@ -99,7 +90,7 @@ TEST(PortPlate, TimingOfRandomGerotorsMatchesTheClosedFormAndTheTable) {
     EXPECT_DOUBLE_EQ(plate.land_bdc_deg, 6);
     EXPECT_DOUBLE_EQ(plate.land_tdc_deg, 8);
 
-    PumpDesign designed = rotors_of(p);
+    PumpDesign designed = gerosim::test::generated_design(p);
     designed.suction = plate.suction, designed.delivery = plate.delivery;
     const int steps = 3600;
     const double step = period / steps;
@@ -129,13 +120,13 @@ TEST(PortPlate, NarrowLandsAreWidenedToTheMinimumWidth) {
   t.land_tdc_deg = 0, t.predecompression_deg = 0;
   t.land_bdc_deg = 0, t.precompression_deg = 0;
   t.min_land_width_mm = 0;
-  const PortPlate sharp = design_port_plate(rotors_of(p), t);
+  const PortPlate sharp = design_port_plate(gerosim::test::generated_design(p), t);
   EXPECT_TRUE(sharp.notes.empty());
   EXPECT_NEAR(polygon_distance(sharp.suction.points, sharp.delivery.points),
               std::min(sharp.land_width_tdc_mm, sharp.land_width_bdc_mm), 1e-6);
   // Ask for 1 mm more than a zero land gives at TDC: the land grows until the material is that wide.
   t.min_land_width_mm = sharp.land_width_tdc_mm + 1;
-  const PortPlate plate = design_port_plate(rotors_of(p), t);
+  const PortPlate plate = design_port_plate(gerosim::test::generated_design(p), t);
   EXPECT_GT(plate.land_tdc_deg, 0.5);
   EXPECT_FALSE(plate.notes.empty());
   EXPECT_NEAR(plate.land_width_tdc_mm, t.min_land_width_mm, 1e-3);
@@ -147,7 +138,7 @@ TEST(PortPlate, NarrowLandsAreWidenedToTheMinimumWidth) {
 }
 
 TEST(PortPlate, ImpossibleTimingsAreRefusedNamingTheValue) {
-  const PumpDesign d = rotors_of(GerotorParameters{});
+  const PumpDesign d = gerosim::test::generated_design(GerotorParameters{});
   auto message = [&](PortTiming t) {
     try {
       design_port_plate(d, t);
@@ -264,16 +255,14 @@ TEST(Groove, ReliefGrooveShortensTheTrappedStretchAndCrossPortingIsRefused) {
   GerotorParameters p;
   PortTiming t;
   t.land_bdc_deg = 8, t.precompression_deg = 8;  // suction closes at BDC, delivery opens 8 deg later
-  const PortPlate plain = design_port_plate(rotors_of(p), t);
+  const PortPlate plain = design_port_plate(gerosim::test::generated_design(p), t);
   t.grooves.push_back({"delivery", "opening", "v", 1.0, 1.0, 0.3});
-  const PortPlate grooved = design_port_plate(rotors_of(p), t);
+  const PortPlate grooved = design_port_plate(gerosim::test::generated_design(p), t);
   ASSERT_EQ(grooved.grooves.size(), 1u);
   EXPECT_GT(grooved.grooves[0].advance_deg, 1.0);
   EXPECT_LT(grooved.grooves[0].advance_deg, 8.0);
   auto bdc_trapped_end = [&](const PortPlate& plate) {
-    PumpDesign d = rotors_of(p);
-    d.suction = plate.suction, d.delivery = plate.delivery, d.grooves = plate.grooves;
-    const auto table = build_table(Pump(d), {2880, 0, {}});
+    const auto table = build_table(Pump(with_port_plate(gerosim::test::generated_design(p), plate)), {2880, 0, {}});
     for (const auto& i : connection_intervals(table, {}))
       if (i.dc == 0 && i.state == "trapped" && std::abs(difference(i.from_deg, plate.suction_closes_deg, table.angle.period)) < 1)
         return i.to_deg;
@@ -283,7 +272,7 @@ TEST(Groove, ReliefGrooveShortensTheTrappedStretchAndCrossPortingIsRefused) {
   const double shift = bdc_trapped_end(plain) - bdc_trapped_end(grooved);
   EXPECT_NEAR(shift, grooved.grooves[0].advance_deg, 2 * step + 0.1);
   // The table has the groove's own columns, included in the port's.
-  PumpDesign d = rotors_of(p);
+  PumpDesign d = gerosim::test::generated_design(p);
   d.suction = grooved.suction, d.delivery = grooved.delivery, d.grooves = grooved.grooves;
   const auto table = build_table(Pump(d), {720, 0, {}});
   const auto& groove_area = table.column("area_groove_delivery").data;
@@ -297,14 +286,14 @@ TEST(Groove, ReliefGrooveShortensTheTrappedStretchAndCrossPortingIsRefused) {
   cross.land_tdc_deg = 2, cross.predecompression_deg = 2;
   cross.grooves.push_back({"suction", "opening", "u", 4.0, 0.6, 0.2});
   try {
-    design_port_plate(rotors_of(p), cross);
+    design_port_plate(gerosim::test::generated_design(p), cross);
     ADD_FAILURE() << "no error";
   } catch (const gerosim::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("open to both ports"), std::string::npos) << e.what();
   }
   PortTiming bad;
   bad.grooves.push_back({"delivery", "opening", "w", 1.0, 1.0, 0.3});
-  EXPECT_THROW(design_port_plate(rotors_of(p), bad), gerosim::InputError);
+  EXPECT_THROW(design_port_plate(gerosim::test::generated_design(p), bad), gerosim::InputError);
 }
 
 // A section law: the narrowest section between the kidney and the entry limits the flow, even
@@ -327,9 +316,9 @@ TEST(Groove, SectionLawUsesTheNarrowestSectionOnTheWay) {
 TEST(PortPlate, RoundedEndsKeepTheTiming) {
   GerotorParameters p;
   PortTiming t;
-  const PortPlate sharp = design_port_plate(rotors_of(p), t);
+  const PortPlate sharp = design_port_plate(gerosim::test::generated_design(p), t);
   t.end_radius_mm = 1.0;
-  const PortPlate round = design_port_plate(rotors_of(p), t);
+  const PortPlate round = design_port_plate(gerosim::test::generated_design(p), t);
   for (const auto& [r, s] : {std::pair{&round.suction, &sharp.suction}, std::pair{&round.delivery, &sharp.delivery}}) {
     EXPECT_LT(signed_area(r->points), signed_area(s->points) - 0.1);
     EXPECT_GT(signed_area(r->points), signed_area(s->points) - 4.0);  // four corners of at most 1 mm2 each
@@ -338,7 +327,7 @@ TEST(PortPlate, RoundedEndsKeepTheTiming) {
     for (Vec2 v : r->points) EXPECT_TRUE(contains(s->points, v) || polygon_distance({v}, s->points) < 4e-4);
   }
   auto intervals = [&](const PortPlate& plate) {
-    PumpDesign d = rotors_of(p);
+    PumpDesign d = gerosim::test::generated_design(p);
     d.suction = plate.suction, d.delivery = plate.delivery;
     return connection_intervals(build_table(Pump(d), {1440, 0, {}}), {});
   };
@@ -350,5 +339,5 @@ TEST(PortPlate, RoundedEndsKeepTheTiming) {
     EXPECT_DOUBLE_EQ(a[i].to_deg, b[i].to_deg);
   }
   t.end_radius_mm = 15;
-  EXPECT_THROW(design_port_plate(rotors_of(p), t), gerosim::InputError);
+  EXPECT_THROW(design_port_plate(gerosim::test::generated_design(p), t), gerosim::InputError);
 }

@@ -13,6 +13,7 @@
 #include <random>
 
 #include "analytic_gerotor.hpp"
+#include "generated_pump.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/geometry/audit.hpp"
 #include "gerosim/geometry/cad_io.hpp"
@@ -34,14 +35,6 @@ GerotorParameters arc67() {
   p.inner_teeth = 6, p.eccentricity_mm = 2.0, p.arc_radius_mm = 6.0, p.arc_centre_radius_mm = 18.0;
   p.root_radius_mm = 16.5, p.width_mm = 10.0, p.tip_clearance_mm = 0.02;
   return p;
-}
-
-PumpDesign generated(const GerotorParameters& p) {
-  const GerotorProfiles rotors = generate_rotors(p);
-  const PortProfiles ports = generate_ports(p, {});
-  PumpDesign d{rotors.inner, rotors.outer, ports.suction, ports.delivery, p.inner_teeth, p.width_mm, {}, 0.1};
-  d.placement.eccentricity_mm = p.eccentricity_mm;
-  return d;
 }
 
 double wrap_to_pitch(double angle_deg, double pitch_deg) {
@@ -85,7 +78,7 @@ TEST(ThirdPartyCad, OneStlWithBothPartsDrawnAnywhereRunsAtTheClearanceOfItsCase)
 TEST(ThirdPartyCad, ZeroClearanceOverlapIsReportedAtItsTrueDepth) {
   // The arc67 pair with 3 um more material on the inner rotor: it overlaps the outer rotor by
   // 3 um where they are conjugate (closed form: growth minus clearance), all along the contact.
-  PumpDesign d = generated(arc67());
+  PumpDesign d = gerosim::test::generated_design(arc67(), 1);
   d.inner = with_material_offset(d.inner, 0.02 + 0.003, false, "inner rotor");
   const Pump pump(d);
   const auto ranges = pump.scan_interference(360);
@@ -100,7 +93,7 @@ TEST(Contact, TheSameContactFromInsideThePlayAndFromOverlapOnEitherFlank) {
     double pose_angle[3];
     int i = 0;
     for (double start_deg : {0.0, 0.3, -0.3}) {
-      PumpDesign d = generated(GerotorParameters{});
+      PumpDesign d = gerosim::test::generated_design(GerotorParameters{}, 1);
       d.placement.contact_rotation = true;
       d.placement.relative_rotation_deg = start_deg;
       pose_angle[i++] = Pump(d).seals(shaft_deg).inner_pose.angle_rad;
@@ -111,7 +104,7 @@ TEST(Contact, TheSameContactFromInsideThePlayAndFromOverlapOnEitherFlank) {
 }
 
 TEST(Contact, ACentringErrorLargerThanTheClearanceStillFindsTheDrivingContact) {
-  PumpDesign d = generated(GerotorParameters{});  // 30 um tip clearance
+  PumpDesign d = gerosim::test::generated_design(GerotorParameters{}, 1);  // 30 um tip clearance
   d.placement.inner_offset_mm = {0.0, 0.06};
   d.placement.contact_rotation = true;
   const Pump pump(d);
@@ -128,7 +121,7 @@ TEST(Contact, ACentringErrorLargerThanTheClearanceStillFindsTheDrivingContact) {
 TEST(Contact, AnOuterRotorDriveClosesTheOtherFlankByMirrorSymmetry) {
   // At shaft angle 0 the nominal pump is symmetric about the x axis: the outer-drive contact is
   // the mirror image of the inner-drive one.
-  PumpDesign d = generated(GerotorParameters{});
+  PumpDesign d = gerosim::test::generated_design(GerotorParameters{}, 1);
   d.placement.contact_rotation = true;
   const double inner_drive = Pump(d).seals(0).contact_rotation_deg;
   d.placement.outer_drives = true;
@@ -214,7 +207,7 @@ TEST(Property, RandomAdmissibleGerotorsBuildOnRandomGrids) {
     p.width_mm = 10;
     p.resolution_mm = std::min(0.1, r / 20);
     const bool nominal = sample % 2 == 0;
-    PumpDesign d = generated(p);
+    PumpDesign d = gerosim::test::generated_design(p, 1);
     const double tolerance = star_tolerance_mm(d.inner);
     for (Profile* outline : {&d.inner, &d.outer})
       for (Vec2& q : outline->points) q = q + perp(q) * (uniform(-0.4, 0.4) * tolerance / norm(q));
@@ -327,7 +320,7 @@ TEST(ThirdPartyCad, NearConformalContactAtOneMicrometreBuildsOnEveryGrid) {
   // The ARC67 pair offset to 1 um of clearance: long stretches of almost constant gap.
   GerotorParameters p = arc67();
   p.resolution_mm = 0.05;
-  PumpDesign d = generated(p);
+  PumpDesign d = gerosim::test::generated_design(p, 1);
   d.inner = with_material_offset(d.inner, 0.02 - 0.001, false, "inner rotor");
   const Pump pump(d);
   for (int steps : {180, 240, 480, 600, 720, 1440, 2880}) {

@@ -21,10 +21,10 @@ struct Case {
   /// a fixed-position table).
   std::vector<double> outer_dx_mm, outer_dy_mm;
   std::vector<std::filesystem::path> cad_files;  ///< sources, for provenance hashes
-  std::optional<GerotorParameters> generator;
+  std::optional<GerotorParameters> generator;  ///< set when the rotors come from parameters
   /// Set when the kidneys were designed from the rotors ([ports.designed] or timing keys in
   /// [generator]): what the designer made and why.
-  std::optional<PortPlate> port_plate;  ///< set when the rotors come from parameters
+  std::optional<PortPlate> port_plate;
   /// What `axis = "auto"` / `rotation_deg = "auto"` found, one line per profile, in case-file
   /// syntax so that the user can pin it.
   std::vector<std::string> found_placements;

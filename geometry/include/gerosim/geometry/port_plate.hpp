@@ -10,6 +10,7 @@
 // through the seal that opens or closes the chamber at that instant, so the timing holds to the
 // geometry's resolution; the kidneys' sides are circles about the rotor centres, a margin inside
 // the chambers' swept band (inner-rotor root circle, outer-rotor root circle).
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -46,6 +47,16 @@ struct PortTiming {
   void check(const std::string& prefix = "") const;
 };
 
+/// The timing's scalar values by their case-file keys, with the ranges check() admits: the one
+/// list that the case file, its writer, the JSON report, Python's keywords and the study's
+/// parameters read and write them by (resolution_mm, a drawing setting, is not among them).
+struct PortTimingField {
+  const char* key;
+  double PortTiming::*value;
+  double lower, upper;
+};
+const std::array<PortTimingField, 8>& port_timing_fields();
+
 /// What the designer made and why.
 struct PortPlate {
   Profile suction, delivery;  ///< housing frame, CCW
@@ -66,6 +77,9 @@ struct PortPlate {
 /// (centring errors and phase errors set to zero: the plate belongs to the housing). Throws
 /// InputError / GeometryError saying which timing value cannot be met and why.
 PortPlate design_port_plate(const PumpDesign& design, const PortTiming& timing);
+
+/// `design` with the plate's kidneys and grooves in place of its ports.
+PumpDesign with_port_plate(PumpDesign design, const PortPlate& plate);
 
 /// Writes the plate's outlines into `folder`: suction and delivery kidneys (.txt, .dxf) and each
 /// groove's plan outline (groove_<i>.txt, .dxf); `about` heads the TXT files' comments.

@@ -1,5 +1,6 @@
 #pragma once
 // Plain 2-D vector for profile arithmetic (millimetres unless a name says otherwise).
+#include <algorithm>
 #include <cmath>
 
 namespace gerosim::geometry {
@@ -18,6 +19,12 @@ inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
 inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
 inline double norm2(Vec2 a) { return a.x * a.x + a.y * a.y; }
 inline Vec2 perp(Vec2 a) { return {-a.y, a.x}; }  ///< rotated +90 degrees
+/// The point of the segment from a to b nearest to p (a itself for a zero-length segment).
+inline Vec2 closest_on_segment(Vec2 p, Vec2 a, Vec2 b) {
+  const Vec2 ab = b - a;
+  const double t = norm2(ab) > 0 ? std::clamp(dot(p - a, ab) / norm2(ab), 0.0, 1.0) : 0.0;
+  return a + t * ab;
+}
 inline Vec2 rotate(Vec2 a, double angle_rad) {
   const double c = std::cos(angle_rad), s = std::sin(angle_rad);
   return {c * a.x - s * a.y, s * a.x + c * a.y};

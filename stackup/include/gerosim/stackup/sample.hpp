@@ -1,9 +1,11 @@
 #pragma once
 // One sample of a study, built and solved in-process: the perturbed design and model, the
 // geometry table (in memory), every operating point, the outputs of interest.
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/pump.hpp"
 #include "gerosim/solver/pump_model.hpp"
 #include "gerosim/stackup/study.hpp"
@@ -23,8 +25,16 @@ struct SampleOutcome {
   double geometry_s = 0, solve_s = 0;  ///< wall time per stage
 };
 
-/// The base design with the geometric parameters of `values` applied (Sampler::values order).
+/// The base design with the geometric parameters of `values` applied (Sampler::values order),
+/// and the port plate it uses: designed anew for the sample (port-timing parameters, or rotors
+/// regenerated under a designed plate), else the base case's (none for kidneys from files).
 /// Throws InputError/GeometryError when the perturbed profiles are unusable.
+struct SampleDesign {
+  geometry::PumpDesign design;
+  std::optional<geometry::PortPlate> port_plate;
+};
+SampleDesign perturbed_sample_design(const Study& study, const std::vector<double>& values);
+/// Its design alone.
 geometry::PumpDesign perturbed_design(const Study& study, const std::vector<double>& values);
 /// The base model with the fluid and leakage parameters of `values` applied.
 solver::ModelParameters perturbed_model(const Study& study, const std::vector<double>& values);

@@ -5,6 +5,7 @@ add_library(gerosim_geometry
   src/generator.cpp
   src/pump.cpp
   src/exact.cpp
+  src/closest_point.cpp
   src/cad_txt.cpp
   src/cad_stl.cpp
   src/cad_dxf.cpp

@@ -1,8 +1,5 @@
 #include "exact.hpp"
 
-#include <CGAL/AABB_segment_primitive.h>
-#include <CGAL/AABB_traits.h>
-#include <CGAL/AABB_tree.h>
 #include <CGAL/Boolean_set_operations_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -70,6 +67,130 @@ bool is_simple(const std::vector<Vec2>& polygon) {
   points.reserve(polygon.size());
   for (Vec2 p : polygon) points.emplace_back(p.x, p.y);
   return points.size() >= 3 && CGAL::is_simple_2(points.begin(), points.end(), Epick());
+}
+
+namespace {
+
+// Sign of the turn a -> b -> c, exact (CGAL's filtered predicate).
+int orientation(Vec2 a, Vec2 b, Vec2 c) {
+  return static_cast<int>(CGAL::orientation(Epick::Point_2(a.x, a.y), Epick::Point_2(b.x, b.y), Epick::Point_2(c.x, c.y)));
+}
+// For c collinear with a and b: does c lie on the closed segment ab? Coordinate comparisons only.
+bool within(Vec2 a, Vec2 b, Vec2 c) {
+  return std::min(a.x, b.x) <= c.x && c.x <= std::max(a.x, b.x) && std::min(a.y, b.y) <= c.y && c.y <= std::max(a.y, b.y);
+}
+bool closed_segments_meet(Vec2 p1, Vec2 p2, Vec2 q1, Vec2 q2) {
+  const int o1 = orientation(p1, p2, q1), o2 = orientation(p1, p2, q2), o3 = orientation(q1, q2, p1), o4 = orientation(q1, q2, p2);
+  if (o1 * o2 < 0 && o3 * o4 < 0) return true;
+  return (o1 == 0 && within(p1, p2, q1)) || (o2 == 0 && within(p1, p2, q2)) || (o3 == 0 && within(q1, q2, p1)) ||
+         (o4 == 0 && within(q1, q2, p2));
+}
+// Edges (v, a) and (v, b) of a polygon meeting at v overlap if a and b lie on the same ray from v.
+bool folds_back(Vec2 v, Vec2 a, Vec2 b) {
+  if (orientation(a, v, b) != 0) return false;
+  auto side = [](double from, double to) { return (to > from) - (to < from); };
+  return side(v.x, a.x) == side(v.x, b.x) && side(v.y, a.y) == side(v.y, b.y);
+}
+
+}  // namespace
+
+bool is_simple_by_box_tree(const std::vector<Vec2>& polygon) {
+  const std::size_t n = polygon.size();
+  if (n < 3) return false;
+  auto vertex = [&](std::size_t i) { return polygon[i % n]; };
+  for (std::size_t i = 0; i < n; ++i)
+    if (polygon[i] == vertex(i + 1)) return false;  // a repeated vertex, as CGAL::is_simple_2 sees it
+  // Boxes over runs of consecutive edges (edge i from vertex i to i + 1), halved down to 4. A run
+  // whose edges all head into one quadrant (dx of one sign or 0, dy too) is monotone in x and y
+  // and cannot cross itself: such runs, and neighbouring runs that are monotone together, need
+  // no tests. Chamber walls are a few long monotone arcs.
+  struct Direction {
+    bool monotone = true;
+    int sx = 0, sy = 0;  // the common signs (0: none yet)
+  };
+  auto combine = [](Direction a, Direction b) {
+    Direction c;
+    c.monotone = a.monotone && b.monotone && (a.sx == 0 || b.sx == 0 || a.sx == b.sx) && (a.sy == 0 || b.sy == 0 || a.sy == b.sy);
+    c.sx = a.sx ? a.sx : b.sx, c.sy = a.sy ? a.sy : b.sy;
+    return c;
+  };
+  struct Node {
+    Vec2 lo, hi;
+    std::uint32_t first, count, left, right;
+    Direction direction;
+  };
+  std::vector<Node> nodes;
+  nodes.reserve(n / 2 + 4);
+  auto build = [&](auto&& self, std::uint32_t first, std::uint32_t count) -> std::uint32_t {
+    const auto index = static_cast<std::uint32_t>(nodes.size());
+    nodes.push_back({polygon[first], polygon[first], first, count, 0, 0, {}});
+    if (count <= 4) {
+      Vec2 lo = polygon[first], hi = lo;
+      Direction d;
+      for (std::uint32_t i = first; i < first + count; ++i) {
+        const Vec2 a = polygon[i], b = vertex(i + 1);
+        d = combine(d, {true, (b.x > a.x) - (b.x < a.x), (b.y > a.y) - (b.y < a.y)});
+        lo = {std::min(lo.x, b.x), std::min(lo.y, b.y)}, hi = {std::max(hi.x, b.x), std::max(hi.y, b.y)};
+      }
+      nodes[index].lo = lo, nodes[index].hi = hi, nodes[index].direction = d;
+      return index;
+    }
+    const std::uint32_t left = self(self, first, count / 2), right = self(self, first + count / 2, count - count / 2);
+    Node& node = nodes[index];
+    node.left = left, node.right = right;
+    node.lo = {std::min(nodes[left].lo.x, nodes[right].lo.x), std::min(nodes[left].lo.y, nodes[right].lo.y)};
+    node.hi = {std::max(nodes[left].hi.x, nodes[right].hi.x), std::max(nodes[left].hi.y, nodes[right].hi.y)};
+    node.direction = combine(nodes[left].direction, nodes[right].direction);
+    return index;
+  };
+  build(build, 0, static_cast<std::uint32_t>(n));
+  auto boxes_meet = [](Vec2 alo, Vec2 ahi, Vec2 blo, Vec2 bhi) {
+    return alo.x <= bhi.x && blo.x <= ahi.x && alo.y <= bhi.y && blo.y <= ahi.y;
+  };
+  // Edges (v, a) and (v, b) meeting at v overlap only if they head the same way from v: not
+  // when the angle between them is over 60 degrees (in floating point, far from any doubt).
+  auto adjacent_fold = [](Vec2 v, Vec2 a, Vec2 b) {
+    const Vec2 u = a - v, w = b - v;
+    if (dot(u, w) <= 0.5 * std::sqrt(norm2(u) * norm2(w))) return false;
+    return folds_back(v, a, b);
+  };
+  // Edges i < j: neighbours may only share their common vertex, others nothing.
+  auto edges_clash = [&](std::size_t i, std::size_t j) {
+    const Vec2 a = polygon[i], b = vertex(i + 1), c = polygon[j], d = vertex(j + 1);
+    if (!boxes_meet({std::min(a.x, b.x), std::min(a.y, b.y)}, {std::max(a.x, b.x), std::max(a.y, b.y)},
+                    {std::min(c.x, d.x), std::min(c.y, d.y)}, {std::max(c.x, d.x), std::max(c.y, d.y)}))
+      return false;
+    if (j == i + 1) return adjacent_fold(b, a, d);
+    if (i == 0 && j == n - 1) return adjacent_fold(a, b, c);
+    return closed_segments_meet(a, b, c, d);
+  };
+  // Every pair of edges whose boxes meet, from the pairs of tree nodes whose boxes meet; x
+  // precedes y in the polygon's order.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> pending = {{0, 0}};
+  while (!pending.empty()) {
+    const auto [x, y] = pending.back();
+    pending.pop_back();
+    const Node& a = nodes[x];
+    const Node& b = nodes[y];
+    if (x == y ? a.direction.monotone
+               : !boxes_meet(a.lo, a.hi, b.lo, b.hi) || (a.first + a.count == b.first && combine(a.direction, b.direction).monotone))
+      continue;
+    const bool a_leaf = a.count <= 4, b_leaf = b.count <= 4;
+    if (a_leaf && b_leaf) {
+      for (std::uint32_t i = a.first; i < a.first + a.count; ++i)
+        for (std::uint32_t j = x == y ? i + 1 : b.first; j < b.first + b.count; ++j)
+          if (edges_clash(i, j)) return false;
+      continue;
+    }
+    if (x == y) {
+      pending.push_back({a.left, a.left}), pending.push_back({a.right, a.right}), pending.push_back({a.left, a.right});
+    } else if (b_leaf || (!a_leaf && a.count >= b.count)) {
+      pending.push_back({a.left, y}), pending.push_back({a.right, y});
+    } else {
+      pending.push_back({x, b.left}), pending.push_back({x, b.right});
+    }
+  }
+  return true;
 }
 
 // Uniform grid of a fixed polygon's edges, for finding the edges near a query segment.
@@ -230,45 +351,6 @@ Overlap Clipper::intersect(std::size_t which, const std::vector<Vec2>& polygon) 
     }
   }
   return overlap;
-}
-
-// The AABB tree is 3-D in CGAL 5.5; the polyline lives in the plane z = 0.
-struct ClosestPoint::Impl {
-  using Segment = Epick::Segment_3;
-  using Primitive = CGAL::AABB_segment_primitive<Epick, std::vector<Segment>::const_iterator>;
-  using Tree = CGAL::AABB_tree<CGAL::AABB_traits<Epick, Primitive>>;
-  std::vector<Segment> segments;
-  Tree tree;
-};
-
-ClosestPoint::ClosestPoint(const std::vector<Vec2>& closed) : impl_(std::make_unique<Impl>()) {
-  const std::size_t n = closed.size();
-  impl_->segments.reserve(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 a = closed[i], b = closed[(i + 1) % n];
-    impl_->segments.emplace_back(Epick::Point_3(a.x, a.y, 0), Epick::Point_3(b.x, b.y, 0));
-  }
-  impl_->tree.insert(impl_->segments.cbegin(), impl_->segments.cend());
-  impl_->tree.build();
-  impl_->tree.accelerate_distance_queries();
-}
-ClosestPoint::~ClosestPoint() = default;
-ClosestPoint::ClosestPoint(ClosestPoint&&) noexcept = default;
-
-ClosestPoint::Hit ClosestPoint::closest(Vec2 query, const Hit* hint) const {
-  const Epick::Point_3 q(query.x, query.y, 0);
-  const auto [point, primitive] =
-      hint ? impl_->tree.closest_point_and_primitive(
-                 q, {Epick::Point_3(hint->point.x, hint->point.y, 0),
-                     impl_->segments.cbegin() + static_cast<std::ptrdiff_t>(hint->segment)})
-           : impl_->tree.closest_point_and_primitive(q);
-  const std::size_t segment = static_cast<std::size_t>(primitive - impl_->segments.cbegin());
-  const auto& s = impl_->segments[segment];
-  const Vec2 a{s.source().x(), s.source().y()}, b{s.target().x(), s.target().y()};
-  const Vec2 c{point.x(), point.y()};
-  const double length2 = norm2(b - a);
-  const double t = length2 > 0 ? std::clamp(dot(c - a, b - a) / length2, 0.0, 1.0) : 0.0;
-  return {c, segment, t, norm(query - c)};
 }
 
 }  // namespace gerosim::geometry::exact

@@ -11,6 +11,11 @@ namespace gerosim::geometry::exact {
 
 /// CGAL::is_simple_2 with exact predicates.
 bool is_simple(const std::vector<Vec2>& polygon);
+/// The same answer by a tree of boxes over runs of consecutive edges: only edges whose boxes
+/// meet are tested (exact predicates). 8x faster than the sweep on a chamber, whose two walls
+/// come close only at the seals, but quadratic where many boxes overlap: for the pump's own
+/// polygons, not for outlines from files.
+bool is_simple_by_box_tree(const std::vector<Vec2>& polygon);
 
 /// Area and boundary length of the intersection of a polygon with a fixed one.
 struct Overlap {
@@ -31,28 +36,6 @@ public:
   Clipper(Clipper&&) noexcept;
   /// Intersection of `polygon` (simple, CCW) with fixed polygon `which`.
   Overlap intersect(std::size_t which, const std::vector<Vec2>& polygon) const;
-
-private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
-};
-
-/// Closest-point queries on a closed polyline (AABB tree of its segments).
-class ClosestPoint {
-public:
-  explicit ClosestPoint(const std::vector<Vec2>& closed_polyline);
-  ~ClosestPoint();
-  ClosestPoint(ClosestPoint&&) noexcept;
-
-  struct Hit {
-    Vec2 point;            ///< closest point on the polyline
-    std::size_t segment;   ///< segment i runs from vertex i to vertex i+1 (mod n)
-    double t;              ///< position along that segment, [0, 1]
-    double distance;       ///< >= 0
-  };
-  /// `hint`, a hit of a nearby earlier query, spares the search for a starting point (the
-  /// result is the same: the hint only bounds the first traversal).
-  Hit closest(Vec2 query, const Hit* hint = nullptr) const;
 
 private:
   struct Impl;

@@ -278,6 +278,11 @@ std::vector<std::string> profile_problems(const Profile& profile) {
       problems.push_back(fmt::format("point {} is not finite", i));
       return problems;
     }
+    // A kilometre: beyond any pump in any unit, and far from where lengths and areas overflow.
+    if (std::abs(pts[i].x) > 1e6 || std::abs(pts[i].y) > 1e6) {
+      problems.push_back(fmt::format("point {} ({}, {}) lies beyond 1e6 mm of the origin: check the units", i, pts[i].x, pts[i].y));
+      return problems;
+    }
     if (pts[i] == pts[(i + 1) % pts.size()])
       problems.push_back(fmt::format("point {} ({}, {}) repeats the next one", i, pts[i].x, pts[i].y));
   }

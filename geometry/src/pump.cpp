@@ -11,6 +11,7 @@
 #include <optional>
 #include <tuple>
 
+#include "closest_point.hpp"
 #include "exact.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/roots.hpp"
@@ -47,7 +48,7 @@ struct Pump::Impl {
   const std::vector<Vec2>* inner = nullptr;
   const std::vector<Vec2>* outer = nullptr;
   std::vector<Vec2> inner_normals, outer_normals;  // outward pseudo-normal at each vertex
-  std::unique_ptr<exact::ClosestPoint> inner_index, outer_index;
+  std::unique_ptr<ClosestPoint> inner_index, outer_index;
   std::vector<double> tooth_angles_deg;
   // Tooth k's window: outer vertices window_start[k], ... (window_size[k] of them, mod n),
   // with cumulative arc length from the window start.
@@ -74,8 +75,8 @@ struct Pump::Impl {
   // outside it; the side is decided by the segment's normal or, at a vertex, by the bisector of
   // the two edge normals (the pseudo-normal), so it is right for any point, near or far.
   static double signed_distance_to(const std::vector<Vec2>& outline, const std::vector<Vec2>& vertex_normals,
-                                   const exact::ClosestPoint& index, Vec2 q, exact::ClosestPoint::Hit* out,
-                                   const exact::ClosestPoint::Hit* hint) {
+                                   const ClosestPoint& index, Vec2 q, ClosestPoint::Hit* out,
+                                   const ClosestPoint::Hit* hint) {
     const auto hit = index.closest(q, hint);
     if (out) *out = hit;
     const std::size_t n = outline.size();
@@ -91,14 +92,14 @@ struct Pump::Impl {
     return dot(q - hit.point, normal) >= 0 ? hit.distance : -hit.distance;
   }
   // Distance from a point (inner-rotor frame) to the inner outline, negative inside the rotor.
-  double signed_distance(Vec2 q, exact::ClosestPoint::Hit* out = nullptr,
-                         const exact::ClosestPoint::Hit* hint = nullptr) const {
+  double signed_distance(Vec2 q, ClosestPoint::Hit* out = nullptr,
+                         const ClosestPoint::Hit* hint = nullptr) const {
     return signed_distance_to(*inner, inner_normals, *inner_index, q, out, hint);
   }
   // Distance from a point (outer-rotor frame) to the outer working outline, negative inside the
   // outer rotor's material (outside the CCW outline).
-  double outer_signed_distance(Vec2 q, exact::ClosestPoint::Hit* out = nullptr,
-                               const exact::ClosestPoint::Hit* hint = nullptr) const {
+  double outer_signed_distance(Vec2 q, ClosestPoint::Hit* out = nullptr,
+                               const ClosestPoint::Hit* hint = nullptr) const {
     return -signed_distance_to(*outer, outer_normals, *outer_index, q, out, hint);
   }
 
@@ -112,7 +113,7 @@ struct Pump::Impl {
     Pose inner_pose, outer_pose;
     std::vector<double> d;  // cached signed distance per window offset (NaN = not yet)
     // The last query's hit: queries of one tooth are close together, so it is a good hint.
-    exact::ClosestPoint::Hit last{};
+    ClosestPoint::Hit last{};
     bool has_last = false;
 
     double distance_at(std::size_t i) {
@@ -243,7 +244,7 @@ struct Pump::Impl {
     const auto [i, u] = search.locate(s_star);
     const Vec2 q_outer = search.point_at(s_star);
     const Vec2 q_house = op.apply(q_outer);
-    exact::ClosestPoint::Hit hit;
+    ClosestPoint::Hit hit;
     const double gap = signed_distance(ip.inverse(q_house), &hit);
     Seal seal;
     seal.outer_point = q_house;
@@ -269,7 +270,7 @@ struct Pump::Impl {
     constexpr long reach = 6;
     const auto ni = static_cast<long>(inner->size()), no = static_cast<long>(outer->size());
     double best = std::numeric_limits<double>::infinity();
-    exact::ClosestPoint::Hit hit{};
+    ClosestPoint::Hit hit{};
     bool has_hit = false;
     for (long dj = -reach; dj <= reach + 1; ++dj) {
       const long j = ((static_cast<long>(seal.inner_segment) + dj) % ni + ni) % ni;
@@ -359,20 +360,35 @@ struct Pump::Impl {
   // in a neighbouring local minimum and miss a tighter spot, and the root search only follows the
   // teeth that could be tightest. If the check finds an overlap, the polyline contact is solved
   // again from there with the fresh seals.
-  double contact_rotation(double shaft_rad) const {
+  // `seals_there`, if given, receives the seals at the answer, searched afresh: the check's own,
+  // so that the caller need not search them again.
+  double contact_rotation(double shaft_rad, std::vector<Seal>* seals_there = nullptr) const {
     std::vector<Seal> seals;
     const double sense = design.placement.outer_drives ? -1.0 : 1.0;
     double x = contact_rotation(shaft_rad, true, seals, 0.0);
     std::vector<Seal> fresh;
-    if (min_gap(shaft_rad, x, false, fresh) > 0) return x;
+    auto accept = [&] {
+      if (seals_there) *seals_there = std::move(fresh);
+      return x;
+    };
+    if (min_gap(shaft_rad, x, false, fresh) > 0) return accept();
     seals.clear();
     x = contact_rotation(shaft_rad, false, seals, 0.0);
     for (int attempt = 0; attempt < 4; ++attempt) {
       fresh.clear();
-      if (min_gap(shaft_rad, x, false, fresh) > 0) return x;
+      if (min_gap(shaft_rad, x, false, fresh) > 0) return accept();
       x = contact_rotation(shaft_rad, false, fresh, sense * x);
     }
-    return x;  // the interference check reports what is left
+    fresh.clear();
+    min_gap(shaft_rad, x, false, fresh);
+    return accept();  // the interference check reports what is left
+  }
+  // The drive rotor's rotation at a shaft angle (the contact rotation, or none) and the seals there.
+  std::pair<double, std::vector<Seal>> placed_seals(double shaft_rad) const {
+    std::vector<Seal> seals;
+    const double extra = design.placement.contact_rotation ? contact_rotation(shaft_rad, &seals) : 0.0;
+    if (seals.empty()) min_gap(shaft_rad, extra, false, seals);
+    return {extra, std::move(seals)};
   }
 
   // Drive-rotor rotation that leaves exactly contact_gap at the tightest seal of the driving
@@ -613,8 +629,8 @@ Pump::Pump(PumpDesign design) : impl_(std::make_unique<Impl>()) {
   };
   m.inner_normals = pseudo_normals(*m.inner);
   m.outer_normals = pseudo_normals(*m.outer);
-  m.inner_index = std::make_unique<exact::ClosestPoint>(*m.inner);
-  m.outer_index = std::make_unique<exact::ClosestPoint>(*m.outer);
+  m.inner_index = std::make_unique<ClosestPoint>(*m.inner);
+  m.outer_index = std::make_unique<ClosestPoint>(*m.outer);
   m.outer_spacing = perimeter(*m.outer) / static_cast<double>(no);
   for (const Vec2& p : *m.inner) m.inner_radius_max = std::max(m.inner_radius_max, norm(p));
   // The faces' films need rotor material: the bore inside the inner rotor, the rim outside the
@@ -689,11 +705,11 @@ Snapshot Pump::seals(double shaft_angle_deg) const {
   Snapshot snap;
   snap.shaft_angle_deg = shaft_angle_deg;
   const double shaft = shaft_angle_deg * deg;
-  const double extra = m.design.placement.contact_rotation ? m.contact_rotation(shaft) : 0.0;
+  const auto [extra, seals] = m.placed_seals(shaft);
   snap.contact_rotation_deg = extra / deg;
   snap.inner_pose = m.inner_pose(shaft, extra);
   snap.outer_pose = m.outer_pose(shaft);
-  for (int k = 0; k < m.zo; ++k) snap.seals.push_back(m.seal(k, snap.inner_pose, snap.outer_pose));
+  snap.seals = seals;
   for (int k = 0; k < m.zo; ++k) {
     const Seal& s = snap.seals[k];
     if (s.clearance_mm <= 0)
@@ -716,10 +732,9 @@ std::vector<Interference> Pump::scan_interference(int steps) const {
     bool bad = false;
     try {
       const double shaft = angle * deg;
-      const double extra = m.design.placement.contact_rotation ? m.contact_rotation(shaft) : 0.0;
-      const Pose ip = m.inner_pose(shaft, extra), op = m.outer_pose(shaft);
+      const std::vector<Seal> seals = m.placed_seals(shaft).second;
       for (int k = 0; k < m.zo; ++k) {
-        const Seal s = m.seal(k, ip, op);
+        const Seal& s = seals[static_cast<std::size_t>(k)];
         if (s.clearance_mm <= 0 && -s.clearance_mm > here.depth_mm)
           bad = true, here.depth_mm = -s.clearance_mm, here.tooth = k, here.location_mm = s.outer_point;
       }
@@ -812,7 +827,7 @@ Snapshot Pump::evaluate_chambers(double shaft_angle_deg, bool all_features) cons
     }
     push(a.inner_point);
     if (norm2(poly.front() - poly.back()) <= 1e-24) poly.pop_back();
-    if (!exact::is_simple(poly))
+    if (!exact::is_simple_by_box_tree(poly))
       throw GeometryError(fmt::format(
           "chamber {} at shaft angle {:.4f} deg is not a simple polygon: {} (housing frame; {} outer-wall and {} "
           "inner-wall points); its seals: tooth {} gap {:.5f} mm at ({:.4f}, {:.4f}) mm, tooth {} gap {:.5f} mm "

@@ -52,6 +52,35 @@ void EvaluateOneAngle(benchmark::State& state) {
 }
 BENCHMARK(EvaluateOneAngle)->Unit(benchmark::kMicrosecond);
 
+// The stack-up's sample: G78 with centring errors and contact rotation, 720 angles
+// (meshes/g78/g78_stackup.toml), its pump set up from the design and its table built.
+const gerosim::geometry::PumpDesign& g78_centring_errors() {
+  static const gerosim::geometry::PumpDesign design =
+      gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_centring_errors.toml").design;
+  return design;
+}
+
+void StackupSamplePump(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(gerosim::geometry::Pump(g78_centring_errors()));
+}
+BENCHMARK(StackupSamplePump)->Unit(benchmark::kMillisecond);
+
+void StackupSampleOneAngle(benchmark::State& state) {
+  static const gerosim::geometry::Pump pump(g78_centring_errors());
+  double angle = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(pump.evaluate(angle += 0.37));
+}
+BENCHMARK(StackupSampleOneAngle)->Unit(benchmark::kMicrosecond);
+
+void StackupSampleTable(benchmark::State& state) {
+  for (auto _ : state) {
+    const gerosim::geometry::Pump pump(g78_centring_errors());
+    auto table = gerosim::geometry::build_table(pump, {720, 1, {}});
+    benchmark::DoNotOptimize(table.columns.data());
+  }
+}
+BENCHMARK(StackupSampleTable)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void LoadCaseFromStl(benchmark::State& state) {
   for (auto _ : state)
     benchmark::DoNotOptimize(gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml"));

@@ -8,6 +8,10 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include <random>
+
+#include "../../geometry/src/closest_point.hpp"
+#include "../../geometry/src/exact.hpp"
 #include "analytic_gerotor.hpp"
 #include "generated_pump.hpp"
 #include "gerosim/core/error.hpp"
@@ -299,6 +303,91 @@ TEST(Geometry, DegenerateContactFallsBackToExactBooleans) {
 // force on each rotor vanishes to round-off; one DC's force is p times its projected area
 // (the chord between the seal points, times b); and virtual work ties the torque coefficients
 // to the volume change: dV/dangle = T_inner + T_outer z_i / z_o per radian.
+// The closest-point index against a scan of every segment: random star-shaped polylines from 3
+// to 3000 vertices (with some long and some zero-length segments), queries on vertices, near the
+// outline, inside, and far outside its box, with and without a (possibly bad) hint.
+TEST(ClosestPoint, AgreesWithAScanOfEverySegment) {
+  std::mt19937 rng(20261217);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = trial < 5 ? 3 + trial : static_cast<int>(3 + unit(rng) * 3000);
+    std::vector<gerosim::geometry::Vec2> outline;
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * std::acos(-1.0) * (i + 0.3 * unit(rng)) / n, r = 10 + 5 * unit(rng);
+      outline.push_back({r * std::cos(a), r * std::sin(a)});
+      if (unit(rng) < 0.02) outline.push_back(outline.back());  // a zero-length segment
+    }
+    const gerosim::geometry::ClosestPoint index(outline);
+    const std::size_t m = outline.size();
+    for (int q = 0; q < 200; ++q) {
+      gerosim::geometry::Vec2 p;
+      const double kind = unit(rng);
+      if (kind < 0.2) p = outline[static_cast<std::size_t>(unit(rng) * static_cast<double>(m)) % m];
+      else if (kind < 0.6) p = outline[static_cast<std::size_t>(unit(rng) * static_cast<double>(m)) % m] + gerosim::geometry::Vec2{0.3 * unit(rng) - 0.15, 0.3 * unit(rng) - 0.15};
+      else if (kind < 0.8) p = {30 * unit(rng) - 15, 30 * unit(rng) - 15};
+      else p = {2000 * unit(rng) - 1000, 2000 * unit(rng) - 1000};
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < m; ++i) {
+        const gerosim::geometry::Vec2 a = outline[i], b = outline[(i + 1) % m];
+        best = std::min(best, gerosim::geometry::norm(p - gerosim::geometry::closest_on_segment(p, a, b)));
+      }
+      gerosim::geometry::ClosestPoint::Hit hint{outline[0], static_cast<std::size_t>(unit(rng) * static_cast<double>(m)) % m, 0.5, 0};
+      const gerosim::geometry::ClosestPoint::Hit* hints[] = {nullptr, &hint};
+      for (const auto* h : hints) {
+        const auto hit = index.closest(p, h);
+        ASSERT_NEAR(hit.distance, best, 1e-12 * (1 + best)) << "trial " << trial << " n " << n << " query " << q;
+        ASSERT_LT(hit.segment, m);
+        // The hit is on its segment, at the parameter it reports, at the distance it reports.
+        const gerosim::geometry::Vec2 a = outline[hit.segment], b = outline[(hit.segment + 1) % m];
+        EXPECT_NEAR(gerosim::geometry::norm(hit.point - (a + hit.t * (b - a))), 0, 1e-12 * (1 + best));
+        EXPECT_NEAR(gerosim::geometry::norm(p - hit.point), hit.distance, 1e-12 * (1 + best));
+      }
+      EXPECT_EQ(index.closest(p).segment, index.closest(p, &hint).segment) << "the hint changed the answer";
+    }
+  }
+}
+
+// The box-tree simplicity test against CGAL's sweep (is_simple_2): random polygons on a small
+// integer grid (vertices on edges, collinear overlaps, repeated points, folds: every
+// degeneracy), random star-shaped ones of up to 400 vertices with a few vertices moved, and
+// gerotor chambers.
+TEST(SimplePolygon, TheBoxTreeAgreesWithCgalsSweep) {
+  using gerosim::geometry::Vec2;
+  std::mt19937 rng(1217);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int simple = 0, not_simple = 0;
+  for (int trial = 0; trial < 20000; ++trial) {
+    std::vector<Vec2> polygon;
+    if (trial % 2 == 0) {
+      const int n = 3 + static_cast<int>(unit(rng) * 8);
+      for (int i = 0; i < n; ++i) polygon.push_back({std::floor(unit(rng) * 5), std::floor(unit(rng) * 5)});
+    } else {
+      const int n = 3 + static_cast<int>(unit(rng) * 400);
+      for (int i = 0; i < n; ++i) {
+        const double a = 2 * std::acos(-1.0) * i / n, r = 10 + 2 * unit(rng);
+        polygon.push_back({r * std::cos(a), r * std::sin(a)});
+      }
+      const int moves = static_cast<int>(unit(rng) * 3);
+      for (int m = 0; m < moves; ++m) {
+        Vec2& p = polygon[static_cast<std::size_t>(unit(rng) * n) % polygon.size()];
+        p = unit(rng) < 0.5 ? polygon[static_cast<std::size_t>(unit(rng) * n) % polygon.size()]  // onto another vertex
+                            : p + Vec2{8 * unit(rng) - 4, 8 * unit(rng) - 4};
+      }
+    }
+    const bool expected = gerosim::geometry::exact::is_simple(polygon);
+    ASSERT_EQ(gerosim::geometry::exact::is_simple_by_box_tree(polygon), expected) << "trial " << trial;
+    (expected ? simple : not_simple) += 1;
+  }
+  EXPECT_GT(simple, 3000);  // both answers are exercised
+  EXPECT_GT(not_simple, 3000);
+  const gerosim::geometry::Pump pump(gerosim::test::generated_design({}));
+  for (double angle : {0.0, 3.7, 11.0, 25.3}) {
+    const auto snap = pump.evaluate(angle);
+    for (const auto& chamber : snap.chamber_polygons)
+      EXPECT_EQ(gerosim::geometry::exact::is_simple_by_box_tree(chamber), gerosim::geometry::exact::is_simple(chamber));
+  }
+}
+
 TEST(Forces, UniformPressureGivesNoNetForceAndOneChamberItsProjectedArea) {
   const Pump pump(gerosim::test::generated_design(g78()));
   for (double angle : {0.0, 17.3, 101.0, 250.5}) {

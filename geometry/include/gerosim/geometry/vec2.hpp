@@ -16,7 +16,8 @@ struct Vec2 {
 
 inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 inline double cross(Vec2 a, Vec2 b) { return a.x * b.y - a.y * b.x; }
-inline double norm(Vec2 a) { return std::hypot(a.x, a.y); }
+// Not std::hypot: its overflow care costs 10 % of a snapshot, and no length here nears 1e154 mm.
+inline double norm(Vec2 a) { return std::sqrt(a.x * a.x + a.y * a.y); }
 inline double norm2(Vec2 a) { return a.x * a.x + a.y * a.y; }
 inline Vec2 perp(Vec2 a) { return {-a.y, a.x}; }  ///< rotated +90 degrees
 /// The point of the segment from a to b nearest to p (a itself for a zero-length segment).

@@ -5,8 +5,10 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sundials/sundials_dense.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <numeric>
 
@@ -14,6 +16,58 @@
 #include "gerosim/solver/ode.hpp"
 
 namespace gerosim::solver {
+
+namespace {
+
+// The dense Newton matrix M = I - gamma J of a system whose last n - active states are passive
+// (zero Jacobian columns) is block lower triangular, [[A, 0], [C, I]]: LU of the active block A
+// only, then x_tail = b_tail - C x_active. On the pump, 10 of 15 states: the factorisation costs
+// a third, and the difference quotients two thirds, of the full matrix's.
+struct PassiveTailSolver {
+  sunindextype n = 0, active = 0, last_flag = 0;
+  std::vector<sunindextype> pivots;
+};
+
+PassiveTailSolver& content(SUNLinearSolver s) { return *static_cast<PassiveTailSolver*>(s->content); }
+
+SUNLinearSolver passive_tail_solver(sunindextype n, sunindextype active, SUNContext context) {
+  SUNLinearSolver s = SUNLinSolNewEmpty(context);
+  if (!s) return nullptr;
+  s->content = new PassiveTailSolver{n, active, 0, std::vector<sunindextype>(static_cast<std::size_t>(active))};
+  s->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  s->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+  s->ops->initialize = [](SUNLinearSolver) { return SUNLS_SUCCESS; };
+  s->ops->setup = [](SUNLinearSolver self, SUNMatrix a) {
+    PassiveTailSolver& c = content(self);
+    c.last_flag = SUNDlsMat_denseGETRF(SUNDenseMatrix_Cols(a), c.active, c.active, c.pivots.data());
+    return c.last_flag > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;  // a zero pivot: CVODE retries with a new matrix
+  };
+  s->ops->solve = [](SUNLinearSolver self, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
+    PassiveTailSolver& c = content(self);
+    N_VScale(1.0, b, x);
+    double* v = N_VGetArrayPointer(x);
+    double** m = SUNDenseMatrix_Cols(a);
+    SUNDlsMat_denseGETRS(m, c.active, c.pivots.data(), v);
+    for (sunindextype i = c.active; i < c.n; ++i) {
+      double sum = v[i];
+      for (sunindextype j = 0; j < c.active; ++j) sum -= m[j][i] * v[j];
+      v[i] = sum / m[i][i];  // the tail's diagonal is 1 (zero Jacobian columns)
+    }
+    c.last_flag = 0;
+    return SUNLS_SUCCESS;
+  };
+  s->ops->lastflag = [](SUNLinearSolver self) { return content(self).last_flag; };
+  s->ops->free = [](SUNLinearSolver self) {
+    if (!self) return SUNLS_SUCCESS;
+    delete static_cast<PassiveTailSolver*>(self->content);
+    self->content = nullptr;
+    SUNLinSolFreeEmpty(self);
+    return SUNLS_SUCCESS;
+  };
+  return s;
+}
+
+}  // namespace
 
 struct CvodeIntegrator::Impl {
   OdeSystem& system;
@@ -24,6 +78,9 @@ struct CvodeIntegrator::Impl {
   void* cvode = nullptr;
   double t = 0;
   std::vector<double> state, quadratures;
+  sunindextype active = 0;            // states with Jacobian columns (all but a passive tail)
+  N_Vector weights = nullptr;         // CVODE's error weights, for the difference quotients
+  long jacobian_rhs_evaluations = 0;  // ours, with a passive tail (CVODE counts its own)
 
   explicit Impl(OdeSystem& s) : system(s) {}
   ~Impl() {
@@ -33,6 +90,7 @@ struct CvodeIntegrator::Impl {
     if (abstol) N_VDestroy(abstol);
     if (quad) N_VDestroy(quad);
     if (quad_abstol) N_VDestroy(quad_abstol);
+    if (weights) N_VDestroy(weights);
     if (y) N_VDestroy(y);
     if (context) SUNContext_Free(&context);
   }
@@ -51,6 +109,39 @@ struct CvodeIntegrator::Impl {
     auto* self = static_cast<Impl*>(user);
     try {
       return self->system.quadrature_rhs(t, N_VGetArrayPointer(y), N_VGetArrayPointer(qdot));
+    } catch (...) {
+      return -1;
+    }
+  }
+
+  // CVODE's dense difference-quotient Jacobian (cvLsDenseDQJac: the same increments, min_inc
+  // from the full size), for the active columns only; the passive ones stay zero.
+  static int passive_tail_jacobian(realtype t, N_Vector y, N_Vector fy, SUNMatrix jacobian, void* user, N_Vector,
+                                   N_Vector, N_Vector) {
+    auto* self = static_cast<Impl*>(user);
+    try {
+      const sunindextype n = SUNDenseMatrix_Columns(jacobian);
+      if (CVodeGetErrWeights(self->cvode, self->weights) != CV_SUCCESS) return -1;
+      realtype h = 0;
+      CVodeGetCurrentStep(self->cvode, &h);
+      double* yd = N_VGetArrayPointer(y);
+      const double* f = N_VGetArrayPointer(fy);
+      const double* w = N_VGetArrayPointer(self->weights);
+      const double srur = std::sqrt(DBL_EPSILON), fnorm = N_VWrmsNorm(fy, self->weights);
+      const double min_inc = fnorm != 0 ? 1000 * std::abs(h) * DBL_EPSILON * static_cast<double>(n) * fnorm : 1.0;
+      SUNMatZero(jacobian);
+      for (sunindextype j = 0; j < self->active; ++j) {
+        double* column = SUNDenseMatrix_Column(jacobian, j);
+        const double saved = yd[j], inc = std::max(srur * std::abs(saved), min_inc / w[j]);
+        yd[j] += inc;
+        const int flag = self->system.rhs(t, yd, column);
+        ++self->jacobian_rhs_evaluations;
+        yd[j] = saved;
+        if (flag != 0) return flag;
+        const double inverse = 1 / inc;
+        for (sunindextype i = 0; i < n; ++i) column[i] = inverse * column[i] - inverse * f[i];
+      }
+      return 0;
     } catch (...) {
       return -1;
     }
@@ -84,15 +175,21 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector
           "CVodeSetErrHandlerFn");
   m.check(CVodeSVtolerances(m.cvode, options.relative_tolerance, m.abstol), "CVodeSVtolerances");
   const sunindextype band = std::min<sunindextype>(options.band_half_width, n - 1);
+  m.active = n;
   if (band > 0) {
     m.matrix = SUNBandMatrix(n, band, band, m.context);
     m.linear_solver = SUNLinSol_Band(m.y, m.matrix, m.context);
   } else {
     m.matrix = SUNDenseMatrix(n, n, m.context);
-    m.linear_solver = SUNLinSol_Dense(m.y, m.matrix, m.context);
+    const auto passive = static_cast<sunindextype>(std::min(system.passive_tail(), system.size() - 1));
+    m.active = n - passive;
+    m.linear_solver = passive > 0 ? passive_tail_solver(n, m.active, m.context) : SUNLinSol_Dense(m.y, m.matrix, m.context);
+    if (passive > 0) m.weights = N_VClone(m.y);
   }
-  if (!m.matrix || !m.linear_solver) throw NumericalError("SUNDIALS could not allocate the linear solver");
+  if (!m.matrix || !m.linear_solver || (m.active < n && !m.weights))
+    throw NumericalError("SUNDIALS could not allocate the linear solver");
   m.check(CVodeSetLinearSolver(m.cvode, m.linear_solver, m.matrix), "CVodeSetLinearSolver");
+  if (m.active < n) m.check(CVodeSetJacFn(m.cvode, &Impl::passive_tail_jacobian), "CVodeSetJacFn");
   m.check(CVodeSetMaxNumSteps(m.cvode, options.max_steps), "CVodeSetMaxNumSteps");
   if (options.max_step > 0) m.check(CVodeSetMaxStep(m.cvode, options.max_step), "CVodeSetMaxStep");
   m.check(CVodeSetMaxErrTestFails(m.cvode, 20), "CVodeSetMaxErrTestFails");
@@ -176,7 +273,7 @@ IntegratorStatistics CvodeIntegrator::statistics() const {
   CVodeGetNumRhsEvals(c, &s.rhs_evaluations);
   long lin_rhs = 0;
   CVodeGetNumLinRhsEvals(c, &lin_rhs);
-  s.rhs_evaluations += lin_rhs;  // the difference-quotient Jacobian's evaluations count too
+  s.rhs_evaluations += lin_rhs + impl_->jacobian_rhs_evaluations;  // the difference-quotient Jacobian's evaluations count too
   CVodeGetNumJacEvals(c, &s.jacobian_evaluations);
   CVodeGetNumLinSolvSetups(c, &s.linear_setups);
   CVodeGetNumErrTestFails(c, &s.error_test_failures);

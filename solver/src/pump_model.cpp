@@ -112,6 +112,8 @@ public:
   /// Half-bandwidth of the coupled states, 0 for a dense Newton matrix (no line).
   long band() const { return band_; }
   std::size_t quadrature_size() const override { return quadratures_ ? integral_count : 0; }
+  // Without a line the integrals are the last states, and nothing reads them.
+  std::size_t passive_tail() const override { return quadratures_ ? 0 : integral_count; }
   int quadrature_rhs(double t, const double* y, double* qdot) override {
     try {
       const Flows f = evaluate(t, y, nullptr);

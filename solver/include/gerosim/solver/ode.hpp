@@ -24,6 +24,11 @@ public:
   /// but outside the Newton iteration (CVODES quadratures). None by default.
   virtual std::size_t quadrature_size() const { return 0; }
   virtual int quadrature_rhs(double /*t*/, const double* /*y*/, double* /*qdot*/) { return 0; }
+  /// How many trailing states no right-hand side reads (running integrals kept as states so
+  /// that the Newton iteration controls them): their Jacobian columns are zero, so the dense
+  /// Newton systems are factorised on the other states only and the tail follows by
+  /// substitution. None by default.
+  virtual std::size_t passive_tail() const { return 0; }
 };
 
 struct IntegratorOptions {
@@ -44,7 +49,8 @@ struct IntegratorStatistics {
 };
 
 /// BDF, Newton iteration, dense (or banded) direct linear solver with CVODE's difference-quotient
-/// Jacobian.
+/// Jacobian (with a passive tail: the same quotients for the other states only, and the block
+/// lower-triangular solve).
 class CvodeIntegrator {
 public:
   CvodeIntegrator(OdeSystem& system, double t0, const std::vector<double>& y0, const IntegratorOptions& options);

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <utility>
 #include <array>
 #include <cmath>
 #include <optional>
@@ -61,11 +62,15 @@ struct GeometryModel::Impl {
   enum Feature { volume, area_s, area_d, dh_s, dh_d, gap_h, gap_l, wall, wall_printed, gap_k, lub_rel, lub_printed, hm, dirx,
                  diry, fox, foy, fix, fiy, ti, to, count };
   bool lubrication = false;  // the table has the lubrication gap columns (format 1.2)
-  // value and slope (per degree) for [position][chamber][feature][angle]
-  std::vector<double> value, slope;
-  std::size_t offset(std::size_t position, int k, int f) const {
-    return ((position * static_cast<std::size_t>(zo) + static_cast<std::size_t>(k)) * count + static_cast<std::size_t>(f)) * angles;
+  // Per [position][chamber][angle], a knot: the values of all features, then their slopes (per
+  // degree). One interpolation reads two neighbouring knots (11 cache lines) and runs one loop
+  // over the features, instead of gathering 4 numbers from each feature's own array.
+  std::vector<double> knots;
+  static constexpr std::size_t knot_size = 2 * count;
+  const double* knot(std::size_t position, int k, std::size_t j) const {
+    return knots.data() + ((position * static_cast<std::size_t>(zo) + static_cast<std::size_t>(k)) * angles + j) * knot_size;
   }
+  double* knot(std::size_t position, int k, std::size_t j) { return const_cast<double*>(std::as_const(*this).knot(position, k, j)); }
   std::size_t positions() const { return dx.empty() ? 1 : dx.size() * dy.size(); }
 };
 
@@ -167,9 +172,8 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   const std::vector<double>* ht = &t.column("gap_height").data;
   const double gear = static_cast<double>(m.zi) / m.zo;
   const std::size_t positions = m.positions();
-  m.value.assign(positions * m.zo * Impl::count * n, 0.0);
-  m.slope.assign(m.value.size(), 0.0);
-  std::vector<double> curve(n);
+  m.knots.assign(positions * static_cast<std::size_t>(m.zo) * n * Impl::knot_size, 0.0);
+  std::vector<double> curve(n), slope(n);
   for (std::size_t p = 0; p < positions; ++p)
     for (int k = 0; k < m.zo; ++k)
       for (int f = 0; f < Impl::count; ++f) {
@@ -201,15 +205,16 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
         // wiggles (17 % of its steps on G78): smoothed over gap_smoothing_deg they keep their
         // cycle mean. The paper's h_t and l_t stay as read, so that form still reproduces it.
         if (f >= Impl::gap_k && f <= Impl::hm) smooth_periodic(curve, gap_smoothing_passes(m.step));
-        const std::size_t o = m.offset(p, k, f);
-        std::copy(curve.begin(), curve.end(), m.value.begin() + static_cast<std::ptrdiff_t>(o));
         if (f == Impl::volume) {
-          for (std::size_t j = 0; j < n; ++j) m.slope[o + j] = dv[t.index(p, j, k)] * 1e-9;
+          for (std::size_t j = 0; j < n; ++j) slope[j] = dv[t.index(p, j, k)] * 1e-9;
         } else if (f >= Impl::fox || computed || f == Impl::dirx || f == Impl::diry) {  // signed and smooth: plain central differences
-          for (std::size_t j = 0; j < n; ++j) m.slope[o + j] = (curve[(j + 1) % n] - curve[(j + n - 1) % n]) / (2 * m.step);
+          for (std::size_t j = 0; j < n; ++j) slope[j] = (curve[(j + 1) % n] - curve[(j + n - 1) % n]) / (2 * m.step);
         } else {
-          const std::vector<double> d = monotone_slopes(curve, m.step);
-          std::copy(d.begin(), d.end(), m.slope.begin() + static_cast<std::ptrdiff_t>(o));
+          slope = monotone_slopes(curve, m.step);
+        }
+        for (std::size_t j = 0; j < n; ++j) {
+          double* knot = m.knot(p, k, j);
+          knot[f] = curve[j], knot[Impl::count + f] = slope[j];
         }
         if (f == Impl::volume && !(*std::min_element(curve.begin(), curve.end()) > 0))
           throw InputError(fmt::format("table: chamber {} has a non-positive volume", k));
@@ -306,56 +311,48 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
   const double s2 = s * s, s3 = s2 * s, h = m.step;
   const double b[4] = {2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * h, -2 * s3 + 3 * s2, (s3 - s2) * h};
   const double db[4] = {(6 * s2 - 6 * s) / h, 3 * s2 - 4 * s + 1, (-6 * s2 + 6 * s) / h, 3 * s2 - 2 * s};
-  // Only the features this gap form needs (each costs a Hermite interpolation per grid node).
-  int selected[Impl::count];
-  int count = 0;
-  for (int f : {Impl::area_s, Impl::area_d, Impl::dh_s, Impl::dh_d, Impl::gap_h}) selected[count++] = f;
+  // The features this gap form and these coefficients need; the others read as 0. Interpolating
+  // all of them in one loop costs less than choosing.
+  bool wanted[Impl::count] = {};
+  for (int f : {Impl::volume, Impl::area_s, Impl::area_d, Impl::dh_s, Impl::dh_d, Impl::gap_h}) wanted[f] = true;
   const bool lubrication = uses_lubrication_columns(gaps);
   if (lubrication && !m.lubrication)
     throw InputError("the table has no lubrication gap columns (format 1.1): rebuild it with this gerosim-geom, or set "
                      "[gaps] model = \"paper\" in the operating file");
   switch (gaps) {
-    case GapForm::paper_relative: selected[count++] = Impl::gap_l, selected[count++] = Impl::wall; break;
-    case GapForm::paper_printed: selected[count++] = Impl::gap_l, selected[count++] = Impl::wall_printed; break;
-    case GapForm::lubrication_relative: selected[count++] = Impl::gap_k, selected[count++] = Impl::lub_rel; break;
-    case GapForm::lubrication_printed: selected[count++] = Impl::gap_k, selected[count++] = Impl::lub_printed; break;
+    case GapForm::paper_relative: wanted[Impl::gap_l] = wanted[Impl::wall] = true; break;
+    case GapForm::paper_printed: wanted[Impl::gap_l] = wanted[Impl::wall_printed] = true; break;
+    case GapForm::lubrication_relative: wanted[Impl::gap_k] = wanted[Impl::lub_rel] = true; break;
+    case GapForm::lubrication_printed: wanted[Impl::gap_k] = wanted[Impl::lub_printed] = true; break;
   }
-  if (lubrication && moving) selected[count++] = Impl::hm, selected[count++] = Impl::dirx, selected[count++] = Impl::diry;
+  if (lubrication && moving) wanted[Impl::hm] = wanted[Impl::dirx] = wanted[Impl::diry] = true;
   if (m.forces && coefficients != Coefficients::none) {
-    for (int f : {Impl::fox, Impl::foy}) selected[count++] = f;
+    wanted[Impl::fox] = wanted[Impl::foy] = true;
     if (coefficients == Coefficients::all)
-      for (int f : {Impl::fix, Impl::fiy, Impl::ti, Impl::to}) selected[count++] = f;
+      for (int f : {Impl::fix, Impl::fiy, Impl::ti, Impl::to}) wanted[f] = true;
   }
+  constexpr int n_features = Impl::count;
   double value[Impl::count] = {}, dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
-  auto curve = [&](std::size_t position, int f) {
-    const std::size_t o = m.offset(position, k, f);
-    return b[0] * m.value[o + j] + b[1] * m.slope[o + j] + b[2] * m.value[o + jn] + b[3] * m.slope[o + jn];
+  // w times the Hermite interpolant of every feature at one grid position, added to value.
+  auto add_curves = [&](std::size_t position, double w) {
+    const double* a = m.knot(position, k, j);
+    const double* c = m.knot(position, k, jn);
+    for (int f = 0; f < n_features; ++f)
+      value[f] += w * (b[0] * a[f] + b[1] * a[n_features + f] + b[2] * c[f] + b[3] * c[n_features + f]);
   };
-  auto volume_slope = [&](std::size_t position) {
-    const std::size_t o = m.offset(position, k, Impl::volume);
-    return db[0] * m.value[o + j] + db[1] * m.slope[o + j] + db[2] * m.value[o + jn] + db[3] * m.slope[o + jn];
+  auto volume_and_slope = [&](std::size_t position) {
+    const double* a = m.knot(position, k, j);
+    const double* c = m.knot(position, k, jn);
+    const int v = Impl::volume, sv = n_features + Impl::volume;
+    return std::pair{b[0] * a[v] + b[1] * a[sv] + b[2] * c[v] + b[3] * c[sv], db[0] * a[v] + db[1] * a[sv] + db[2] * c[v] + db[3] * c[sv]};
   };
   if (m.dx.empty()) {
-    value[Impl::volume] = curve(0, Impl::volume);
-    for (int i = 0; i < count; ++i) value[selected[i]] = curve(0, selected[i]);
-    dvalue_dangle = volume_slope(0);
+    add_curves(0, 1.0);
+    dvalue_dangle = volume_and_slope(0).second;
   } else {
     const int nx = static_cast<int>(m.dx.size()), ny = static_cast<int>(m.dy.size());
-    // Volume: bicubic (Catmull-Rom) over the 4 x 4 nodes around the cell.
-    const AxisWeights wx = axis_weights(m.dx, dx_m), wy = axis_weights(m.dy, dy_m);
-    for (int a = 0; a < 4; ++a)
-      for (int c = 0; c < 4; ++c) {
-        const int ix = wx.first + a, iy = wy.first + c;
-        if (ix < 0 || ix >= nx || iy < 0 || iy >= ny) continue;
-        const double w = wx.w[a] * wy.w[c], wdx = wx.dw[a] * wy.w[c], wdy = wx.w[a] * wy.dw[c];
-        if (w == 0 && wdx == 0 && wdy == 0) continue;
-        const std::size_t position = static_cast<std::size_t>(ix * ny + iy);
-        const double v = curve(position, Impl::volume);
-        value[Impl::volume] += w * v;
-        dvalue_dangle += w * volume_slope(position);
-        dvolume_dpos[0] += wdx * v, dvolume_dpos[1] += wdy * v;
-      }
     // The rest: bilinear in the cell.
+    const AxisWeights wx = axis_weights(m.dx, dx_m), wy = axis_weights(m.dy, dy_m);
     const int ix = wx.first + 1, iy = wy.first + 1;
     const double sx = std::clamp((dx_m - m.dx[ix]) / (m.dx[ix + 1] - m.dx[ix]), 0.0, 1.0);
     const double sy = std::clamp((dy_m - m.dy[iy]) / (m.dy[iy + 1] - m.dy[iy]), 0.0, 1.0);
@@ -363,9 +360,23 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
         {static_cast<std::size_t>(ix * ny + iy), (1 - sx) * (1 - sy)}, {static_cast<std::size_t>((ix + 1) * ny + iy), sx * (1 - sy)},
         {static_cast<std::size_t>(ix * ny + iy + 1), (1 - sx) * sy}, {static_cast<std::size_t>((ix + 1) * ny + iy + 1), sx * sy}};
     for (const auto& [position, w] : corners)
-      if (w != 0)
-        for (int i = 0; i < count; ++i) value[selected[i]] += w * curve(position, selected[i]);
+      if (w != 0) add_curves(position, w);
+    // Volume: bicubic (Catmull-Rom) over the 4 x 4 nodes around the cell.
+    value[Impl::volume] = 0;
+    for (int a = 0; a < 4; ++a)
+      for (int c = 0; c < 4; ++c) {
+        const int jx = wx.first + a, jy = wy.first + c;
+        if (jx < 0 || jx >= nx || jy < 0 || jy >= ny) continue;
+        const double w = wx.w[a] * wy.w[c], wdx = wx.dw[a] * wy.w[c], wdy = wx.w[a] * wy.dw[c];
+        if (w == 0 && wdx == 0 && wdy == 0) continue;
+        const auto [v, slope] = volume_and_slope(static_cast<std::size_t>(jx * ny + jy));
+        value[Impl::volume] += w * v;
+        dvalue_dangle += w * slope;
+        dvolume_dpos[0] += wdx * v, dvolume_dpos[1] += wdy * v;
+      }
   }
+  for (int f = 0; f < n_features; ++f)
+    if (!wanted[f]) value[f] = 0;
   At a{};
   a.volume_m3 = value[Impl::volume];
   a.dvolume_dangle_m3_per_rad = dvalue_dangle / deg;

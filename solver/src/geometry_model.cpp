@@ -66,6 +66,8 @@ struct GeometryModel::Impl {
   // degree). One interpolation reads two neighbouring knots (11 cache lines) and runs one loop
   // over the features, instead of gathering 4 numbers from each feature's own array.
   std::vector<double> knots;
+  // wanted[coefficients][gap form][moving][feature]: 1 where at() interpolates the feature.
+  std::array<std::array<std::array<std::array<double, count>, 2>, 4>, 3> wanted{};
   static constexpr std::size_t knot_size = 2 * count;
   const double* knot(std::size_t position, int k, std::size_t j) const {
     return knots.data() + ((position * static_cast<std::size_t>(zo) + static_cast<std::size_t>(k)) * angles + j) * knot_size;
@@ -173,6 +175,24 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
   const double gear = static_cast<double>(m.zi) / m.zo;
   const std::size_t positions = m.positions();
   m.knots.assign(positions * static_cast<std::size_t>(m.zo) * n * Impl::knot_size, 0.0);
+  for (auto coefficients : {Coefficients::none, Coefficients::outer_force, Coefficients::all})
+    for (auto gaps : {GapForm::paper_relative, GapForm::paper_printed, GapForm::lubrication_relative, GapForm::lubrication_printed})
+      for (bool moving : {false, true}) {
+        auto& w = m.wanted[static_cast<std::size_t>(coefficients)][static_cast<std::size_t>(gaps)][moving ? 1 : 0];
+        for (int f : {Impl::volume, Impl::area_s, Impl::area_d, Impl::dh_s, Impl::dh_d, Impl::gap_h}) w[f] = 1;
+        switch (gaps) {
+          case GapForm::paper_relative: w[Impl::gap_l] = w[Impl::wall] = 1; break;
+          case GapForm::paper_printed: w[Impl::gap_l] = w[Impl::wall_printed] = 1; break;
+          case GapForm::lubrication_relative: w[Impl::gap_k] = w[Impl::lub_rel] = 1; break;
+          case GapForm::lubrication_printed: w[Impl::gap_k] = w[Impl::lub_printed] = 1; break;
+        }
+        if (uses_lubrication_columns(gaps) && moving) w[Impl::hm] = w[Impl::dirx] = w[Impl::diry] = 1;
+        if (m.forces && coefficients != Coefficients::none) {
+          w[Impl::fox] = w[Impl::foy] = 1;
+          if (coefficients == Coefficients::all)
+            for (int f : {Impl::fix, Impl::fiy, Impl::ti, Impl::to}) w[f] = 1;
+        }
+      }
   std::vector<double> curve(n), slope(n);
   for (std::size_t p = 0; p < positions; ++p)
     for (int k = 0; k < m.zo; ++k)
@@ -311,34 +331,21 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
   const double s2 = s * s, s3 = s2 * s, h = m.step;
   const double b[4] = {2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * h, -2 * s3 + 3 * s2, (s3 - s2) * h};
   const double db[4] = {(6 * s2 - 6 * s) / h, 3 * s2 - 4 * s + 1, (-6 * s2 + 6 * s) / h, 3 * s2 - 2 * s};
-  // The features this gap form and these coefficients need; the others read as 0. Interpolating
-  // all of them in one loop costs less than choosing.
-  bool wanted[Impl::count] = {};
-  for (int f : {Impl::volume, Impl::area_s, Impl::area_d, Impl::dh_s, Impl::dh_d, Impl::gap_h}) wanted[f] = true;
   const bool lubrication = uses_lubrication_columns(gaps);
   if (lubrication && !m.lubrication)
     throw InputError("the table has no lubrication gap columns (format 1.1): rebuild it with this gerosim-geom, or set "
                      "[gaps] model = \"paper\" in the operating file");
-  switch (gaps) {
-    case GapForm::paper_relative: wanted[Impl::gap_l] = wanted[Impl::wall] = true; break;
-    case GapForm::paper_printed: wanted[Impl::gap_l] = wanted[Impl::wall_printed] = true; break;
-    case GapForm::lubrication_relative: wanted[Impl::gap_k] = wanted[Impl::lub_rel] = true; break;
-    case GapForm::lubrication_printed: wanted[Impl::gap_k] = wanted[Impl::lub_printed] = true; break;
-  }
-  if (lubrication && moving) wanted[Impl::hm] = wanted[Impl::dirx] = wanted[Impl::diry] = true;
-  if (m.forces && coefficients != Coefficients::none) {
-    wanted[Impl::fox] = wanted[Impl::foy] = true;
-    if (coefficients == Coefficients::all)
-      for (int f : {Impl::fix, Impl::fiy, Impl::ti, Impl::to}) wanted[f] = true;
-  }
+  // 1 for the features this gap form and these coefficients need, 0 for the others (they read
+  // as 0): interpolating all of them in one loop costs less than choosing.
+  const double* mask = m.wanted[static_cast<std::size_t>(coefficients)][static_cast<std::size_t>(gaps)][moving ? 1 : 0].data();
   constexpr int n_features = Impl::count;
-  double value[Impl::count] = {}, dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
-  // w times the Hermite interpolant of every feature at one grid position, added to value.
+  double value[Impl::count], dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
+  // The Hermite interpolant of every feature at one grid position, times w, added to value.
   auto add_curves = [&](std::size_t position, double w) {
     const double* a = m.knot(position, k, j);
     const double* c = m.knot(position, k, jn);
     for (int f = 0; f < n_features; ++f)
-      value[f] += w * (b[0] * a[f] + b[1] * a[n_features + f] + b[2] * c[f] + b[3] * c[n_features + f]);
+      value[f] += w * mask[f] * (b[0] * a[f] + b[1] * a[n_features + f] + b[2] * c[f] + b[3] * c[n_features + f]);
   };
   auto volume_and_slope = [&](std::size_t position) {
     const double* a = m.knot(position, k, j);
@@ -346,6 +353,7 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
     const int v = Impl::volume, sv = n_features + Impl::volume;
     return std::pair{b[0] * a[v] + b[1] * a[sv] + b[2] * c[v] + b[3] * c[sv], db[0] * a[v] + db[1] * a[sv] + db[2] * c[v] + db[3] * c[sv]};
   };
+  std::fill(std::begin(value), std::end(value), 0.0);
   if (m.dx.empty()) {
     add_curves(0, 1.0);
     dvalue_dangle = volume_and_slope(0).second;
@@ -375,8 +383,6 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
         dvolume_dpos[0] += wdx * v, dvolume_dpos[1] += wdy * v;
       }
   }
-  for (int f = 0; f < n_features; ++f)
-    if (!wanted[f]) value[f] = 0;
   At a{};
   a.volume_m3 = value[Impl::volume];
   a.dvolume_dangle_m3_per_rad = dvalue_dangle / deg;

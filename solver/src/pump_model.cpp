@@ -434,7 +434,33 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // one only confirms it (the check below). A line, a delivery volume, an inlet restriction or a
   // moving rotor carry slower modes: they start at the cycle and converge on the cycle means.
   const bool chambers_only = point.delivery_pressure_Pa && !point.inlet_orifice_area_m2 && !ode.line() && !ode.moving();
-  const double t_start = chambers_only ? -cycle_s / zo : 0.0;
+  // A delivery volume behind a load orifice (no line, no inlet restriction, the rotor held) adds
+  // one memory, of time constant tau = C R: C the compliance of the volume and of the chambers
+  // that may open to it, R = 2 (pd - ps) / Q the resistance of the turbulent orifice (its
+  // laminar law and the leakage only make it faster). Such a run starts 10 tau before the cycle
+  // (tau estimated from the start: the theoretical flow and the pressure it needs, an upper
+  // bound, and the compliance at the suction pressure, the softest), which leaves e^-10 of the
+  // start's error, and is accepted like the pump between fixed pressures when its pressures end
+  // within the tolerance times (1 - e^(-T/tau)) of where they began: an error that decays by that
+  // ratio per cycle then has less than the tolerance left, at the start and after (G78 at 1000
+  // rpm: tau = T/48, 1.37 shaft revolutions instead of 3.43). A start longer than 1.5 cycles
+  // (a slow delivery volume) is not worth it: then the cycle means decide.
+  bool orifice_node = !point.delivery_pressure_Pa && point.load_orifice_area_m2 && !point.inlet_orifice_area_m2 &&
+                      !ode.line() && !ode.moving();
+  double chamber_volumes_m3 = 0;  // each chamber's largest volume, summed
+  double t_start = chambers_only ? -cycle_s / zo : 0.0;
+  if (orifice_node) {
+    for (int k = 0; k < zo; ++k) {
+      double largest = 0;
+      for (int i = 0; i < 64; ++i) largest = std::max(largest, geometry.at(k, geometry.period_deg() * i / 64).volume_m3);
+      chamber_volumes_m3 += largest;
+    }
+    const double tau = (model.delivery_port_volume_m3 + chamber_volumes_m3) / fluid.bulk_modulus(point.suction_pressure_Pa) *
+                       2 * (y[ode.delivery_index()] - point.suction_pressure_Pa) / std::max(q_theoretical, 1e-15);
+    const double start = std::max(cycle_s / zo, 10 * tau);
+    orifice_node = start <= 1.5 * cycle_s;
+    if (orifice_node) t_start = -start;
+  }
   // A chamber open to the delivery at the start begins at its pressure (the periodic state is
   // near it), the others at the suction's.
   for (int k = 0; k < zo; ++k) {
@@ -545,10 +571,18 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     flow_history.push_back(mean_mass_out);
     pressure_history.push_back(mean_pd);
     r.cycles = cycle + 1;
-    if (chambers_only) {  // the cycle ended where it began: the next one would repeat it
-      double mismatch = std::abs(end[ode.suction_index()] - cycle_start[ode.suction_index()]);
+    if (chambers_only || orifice_node) {  // the cycle ended where it began: the next one would repeat it
+      double mismatch = std::max(std::abs(end[ode.suction_index()] - cycle_start[ode.suction_index()]),
+                                 std::abs(end[ode.delivery_index()] - cycle_start[ode.delivery_index()]));
       for (int k = 0; k < zo; ++k) mismatch = std::max(mismatch, std::abs(end[ode.chamber(k)] - cycle_start[ode.chamber(k)]));
-      converged = mismatch < periodic_Pa;
+      double decay = 0;  // of an error in the delivery volume, per cycle
+      if (orifice_node) {
+        const double flow_m3_s = mean_mass_out / fluid.density(mean_pd);
+        const double compliance = (model.delivery_port_volume_m3 + chamber_volumes_m3) / fluid.bulk_modulus(mean_pd);
+        const double resistance = 2 * std::max(mean_pd - point.suction_pressure_Pa, 0.0) / std::max(flow_m3_s, 1e-15);
+        decay = compliance * resistance > 0 ? std::exp(-cycle_s / (compliance * resistance)) : 0.0;
+      }
+      converged = mismatch < periodic_Pa * (1 - decay);
       cycle_start = end;
     }
     const std::size_t n = flow_history.size();

@@ -258,6 +258,27 @@ TEST(Solver, OrificeLoadSettlesWhereTheOrificePassesTheDeliveredFlow) {
   EXPECT_NEAR(r.delivery_pressure_mean_bar, dp / 1e5, 0.01 * dp / 1e5);
 }
 
+TEST(Solver, AnOrificeLoadAcceptedAfterOneCycleIsPeriodicToTheTolerance) {
+  // A delivery volume of 200 cm3 discharges through the orifice with a time constant of about
+  // a twelfth of a cycle at 1000 rpm: started ten of them early, the run ends its first cycle
+  // where it began and is accepted. Were that cycle not periodic, a 100 times tighter steady
+  // tolerance would run on and land elsewhere.
+  OperatingPoint p;
+  p.speed_rpm = 1000;
+  p.load_orifice_area_m2 = 1.8e-6;
+  ModelParameters m = g78_model();
+  m.delivery_port_volume_m3 = 200e-6;
+  SolveOptions tight;
+  tight.steady_tolerance = 1e-7;
+  const Result r = solve(g78(), m, p, {}), t = solve(g78(), m, p, tight);
+  EXPECT_LT(r.revolutions, 2.5);  // the cycle means need 3.43
+  EXPECT_NEAR(r.delivery_flow_lpm, t.delivery_flow_lpm, 1e-5 * t.delivery_flow_lpm);
+  const double dp_bar = t.delivery_pressure_mean_bar;
+  EXPECT_NEAR(r.delivery_pressure_mean_bar, dp_bar, 1e-5 * dp_bar);
+  EXPECT_NEAR(r.max_chamber_pressure_bar, t.max_chamber_pressure_bar, 3e-5 * dp_bar);
+  EXPECT_NEAR(r.ripple_pp_bar, t.ripple_pp_bar, 3e-5 * dp_bar);
+}
+
 TEST(Solver, InletRestrictionLowersTheSuctionPortPressure) {
   OperatingPoint free = fixed(1500, 5), restricted = free;
   restricted.inlet_orifice_area_m2 = 3e-6;

@@ -431,9 +431,14 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // A pump held between fixed port pressures remembers nothing but its chamber pressures, and a
   // chamber forgets its start as soon as it opens to a port (in a fraction of a degree): started
   // one chamber pitch before the cycle, the first cycle is then the periodic one, and a second
-  // one only confirms it (the check below). A line, a delivery volume, an inlet restriction or a
-  // moving rotor carry slower modes: they start at the cycle and converge on the cycle means.
-  const bool chambers_only = point.delivery_pressure_Pa && !point.inlet_orifice_area_m2 && !ode.line() && !ode.moving();
+  // one only confirms it (the check below). A line or an inlet restriction carry slower modes:
+  // they start at the cycle and converge on the cycle means. A moving rotor settles on its orbit
+  // within a cycle or two (G78 at 1000 rpm: 0.5 nm from the bearing's quasi-static start after
+  // one, 3 pm after two), at a rate with no closed form here: it is measured, as the ratio of
+  // the last two cycles' mismatches, and the run is accepted when the last mismatch, divided by
+  // (1 - that ratio), is within the tolerance (1 nm, or the tolerance times the bearing's
+  // clearance, on the centre): at the earliest after two cycles.
+  const bool chambers_only = point.delivery_pressure_Pa && !point.inlet_orifice_area_m2 && !ode.line();
   // A delivery volume behind a load orifice (no line, no inlet restriction, the rotor held) adds
   // one memory, of time constant tau = C R: C the compliance of the volume and of the chambers
   // that may open to it, R = 2 (pd - ps) / Q the resistance of the turbulent orifice (its
@@ -445,10 +450,11 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // ratio per cycle then has less than the tolerance left, at the start and after (G78 at 1000
   // rpm: tau = T/48, 1.37 shaft revolutions instead of 3.43). A start longer than 1.5 cycles
   // (a slow delivery volume) is not worth it: then the cycle means decide.
-  bool orifice_node = !point.delivery_pressure_Pa && point.load_orifice_area_m2 && !point.inlet_orifice_area_m2 &&
-                      !ode.line() && !ode.moving();
+  bool orifice_node = !point.delivery_pressure_Pa && point.load_orifice_area_m2 && !point.inlet_orifice_area_m2 && !ode.line();
   double chamber_volumes_m3 = 0;  // each chamber's largest volume, summed
-  double t_start = chambers_only ? -cycle_s / zo : 0.0;
+  // (A moving rotor between fixed pressures starts at the cycle: a pitch early does not settle its
+  // centre, which then needs as many cycles as before.)
+  double t_start = chambers_only && !ode.moving() ? -cycle_s / zo : 0.0;
   if (orifice_node) {
     for (int k = 0; k < zo; ++k) {
       double largest = 0;
@@ -552,6 +558,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // Periodicity of the pressures (chambers, ports): how far a cycle may end from where it began.
   const double periodic_Pa = options.steady_tolerance * std::max(y[ode.delivery_index()] - point.suction_pressure_Pa, 1e5);
   std::vector<double> cycle_start = y;
+  double previous_mismatch = 0;  // the last cycle's, in tolerances (a moving rotor's decay)
   for (int cycle = 0; cycle < options.max_cycles && !converged; ++cycle) {
     // The states of this cycle's output times; only the last cycle's become samples (with
     // loads and the bearing's quasi-static position each), once it is known to be the last.
@@ -575,14 +582,22 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       double mismatch = std::max(std::abs(end[ode.suction_index()] - cycle_start[ode.suction_index()]),
                                  std::abs(end[ode.delivery_index()] - cycle_start[ode.delivery_index()]));
       for (int k = 0; k < zo; ++k) mismatch = std::max(mismatch, std::abs(end[ode.chamber(k)] - cycle_start[ode.chamber(k)]));
-      double decay = 0;  // of an error in the delivery volume, per cycle
+      mismatch /= periodic_Pa;  // in tolerances from here
+      double decay = 0;  // of an error in the delivery volume or the rotor's position, per cycle
+      if (ode.moving()) {
+        const double position_tolerance_m = std::max(options.steady_tolerance * (model.bearing ? model.bearing->clearance_m : 0.0), 1e-9);
+        for (int i = 0; i < 2; ++i)
+          mismatch = std::max(mismatch, std::abs(end[ode.position_index() + i] - cycle_start[ode.position_index() + i]) / position_tolerance_m);
+        decay = previous_mismatch > 0 ? std::min(mismatch / previous_mismatch, 1.0) : 1.0;
+        previous_mismatch = mismatch;
+      }
       if (orifice_node) {
         const double flow_m3_s = mean_mass_out / fluid.density(mean_pd);
         const double compliance = (model.delivery_port_volume_m3 + chamber_volumes_m3) / fluid.bulk_modulus(mean_pd);
         const double resistance = 2 * std::max(mean_pd - point.suction_pressure_Pa, 0.0) / std::max(flow_m3_s, 1e-15);
-        decay = compliance * resistance > 0 ? std::exp(-cycle_s / (compliance * resistance)) : 0.0;
+        decay = std::max(decay, compliance * resistance > 0 ? std::exp(-cycle_s / (compliance * resistance)) : 0.0);
       }
-      converged = mismatch < periodic_Pa * (1 - decay);
+      converged = mismatch < 1 - decay;
       cycle_start = end;
     }
     const std::size_t n = flow_history.size();

@@ -272,6 +272,30 @@ TEST(MicroMotion, TheOuterRotorSettlesOnAnOrbitInsideItsClearanceAndChangesTheLe
   EXPECT_THROW(solve(g78_table(), m, point, operating().options), gerosim::InputError);
 }
 
+TEST(MicroMotion, ARunAcceptedOnItsRepeatingStateIsPeriodicToTheTolerance) {
+  // A moving rotor is accepted when its pressures and centre repeat from cycle to cycle, the
+  // last mismatch extrapolated over the decay measured between the last two cycles. A 100 times
+  // tighter steady tolerance runs on and must land within the default's tolerances.
+  // Against a load orifice the run starts ten delivery-volume time constants early; the centre
+  // settles by a tenth per cycle here, and the run is accepted after three cycles (on the cycle
+  // means alone it took four: 4.57 shaft revolutions).
+  const GeometryModel model(position_table());
+  ModelParameters m = operating().model;
+  m.micro_motion = true;
+  OperatingPoint point = operating().point;
+  point.delivery_pressure_Pa.reset();
+  point.load_orifice_area_m2 = 1.8e-6;
+  SolveOptions tight = operating().options;
+  tight.steady_tolerance = operating().options.steady_tolerance / 100;
+  const Result r = solve(model, m, point, operating().options), t = solve(model, m, point, tight);
+  EXPECT_LT(r.revolutions, 4.0);
+  EXPECT_GT(t.revolutions, r.revolutions);
+  EXPECT_NEAR(r.delivery_flow_lpm, t.delivery_flow_lpm, 2e-5 * t.delivery_flow_lpm);
+  const double dp_bar = t.delivery_pressure_mean_bar;
+  EXPECT_NEAR(r.max_chamber_pressure_bar, t.max_chamber_pressure_bar, 3e-5 * dp_bar);
+  for (int i = 0; i < 2; ++i) EXPECT_NEAR(r.mean_outer_position_um[i], t.mean_outer_position_um[i], 0.002);  // 2 nm
+}
+
 TEST(MicroMotion, TheDynamicPartIsSmallAgainstTheSettledPosition) {
   // The fair baseline of a micro-motion run is the rotor held at its settled position: most of
   // the change against the nominal position is that static offset (issue 16).

@@ -360,15 +360,15 @@ struct Pump::Impl {
   // in a neighbouring local minimum and miss a tighter spot, and the root search only follows the
   // teeth that could be tightest. If the check finds an overlap, the polyline contact is solved
   // again from there with the fresh seals.
-  // `seals_there`, if given, receives the seals at the answer, searched afresh: the check's own,
-  // so that the caller need not search them again.
-  double contact_rotation(double shaft_rad, std::vector<Seal>* seals_there = nullptr) const {
+  // `seals_there` receives the seals at the answer, searched afresh: the check's own, so that the
+  // caller need not search them again.
+  double contact_rotation(double shaft_rad, std::vector<Seal>& seals_there) const {
     std::vector<Seal> seals;
     const double sense = design.placement.outer_drives ? -1.0 : 1.0;
     double x = contact_rotation(shaft_rad, true, seals, 0.0);
     std::vector<Seal> fresh;
     auto accept = [&] {
-      if (seals_there) *seals_there = std::move(fresh);
+      seals_there = std::move(fresh);
       return x;
     };
     if (min_gap(shaft_rad, x, false, fresh) > 0) return accept();
@@ -386,7 +386,7 @@ struct Pump::Impl {
   // The drive rotor's rotation at a shaft angle (the contact rotation, or none) and the seals there.
   std::pair<double, std::vector<Seal>> placed_seals(double shaft_rad) const {
     std::vector<Seal> seals;
-    const double extra = design.placement.contact_rotation ? contact_rotation(shaft_rad, &seals) : 0.0;
+    const double extra = design.placement.contact_rotation ? contact_rotation(shaft_rad, seals) : 0.0;
     if (seals.empty()) min_gap(shaft_rad, extra, false, seals);
     return {extra, std::move(seals)};
   }
@@ -705,11 +705,11 @@ Snapshot Pump::seals(double shaft_angle_deg) const {
   Snapshot snap;
   snap.shaft_angle_deg = shaft_angle_deg;
   const double shaft = shaft_angle_deg * deg;
-  const auto [extra, seals] = m.placed_seals(shaft);
+  double extra = 0;
+  std::tie(extra, snap.seals) = m.placed_seals(shaft);
   snap.contact_rotation_deg = extra / deg;
   snap.inner_pose = m.inner_pose(shaft, extra);
   snap.outer_pose = m.outer_pose(shaft);
-  snap.seals = seals;
   for (int k = 0; k < m.zo; ++k) {
     const Seal& s = snap.seals[k];
     if (s.clearance_mm <= 0)

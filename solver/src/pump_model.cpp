@@ -438,7 +438,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // the last two cycles' mismatches, and the run is accepted when the last mismatch, divided by
   // (1 - that ratio), is within the tolerance (1 nm, or the tolerance times the bearing's
   // clearance, on the centre): at the earliest after two cycles.
-  const bool chambers_only = point.delivery_pressure_Pa && !point.inlet_orifice_area_m2 && !ode.line();
+  const bool fixed_pressures = point.delivery_pressure_Pa && !point.inlet_orifice_area_m2 && !ode.line();
   // A delivery volume behind a load orifice (no line, no inlet restriction, the rotor held) adds
   // one memory, of time constant tau = C R: C the compliance of the volume and of the chambers
   // that may open to it, R = 2 (pd - ps) / Q the resistance of the turbulent orifice (its
@@ -454,7 +454,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   double chamber_volumes_m3 = 0;  // each chamber's largest volume, summed
   // (A moving rotor between fixed pressures starts at the cycle: a pitch early does not settle its
   // centre, which then needs as many cycles as before.)
-  double t_start = chambers_only && !ode.moving() ? -cycle_s / zo : 0.0;
+  double t_start = fixed_pressures && !ode.moving() ? -cycle_s / zo : 0.0;
   if (orifice_node) {
     for (int k = 0; k < zo; ++k) {
       double largest = 0;
@@ -578,7 +578,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     flow_history.push_back(mean_mass_out);
     pressure_history.push_back(mean_pd);
     r.cycles = cycle + 1;
-    if (chambers_only || orifice_node) {  // the cycle ended where it began: the next one would repeat it
+    if (fixed_pressures || orifice_node) {  // the cycle ended where it began: the next one would repeat it
       double mismatch = std::max(std::abs(end[ode.suction_index()] - cycle_start[ode.suction_index()]),
                                  std::abs(end[ode.delivery_index()] - cycle_start[ode.delivery_index()]));
       for (int k = 0; k < zo; ++k) mismatch = std::max(mismatch, std::abs(end[ode.chamber(k)] - cycle_start[ode.chamber(k)]));

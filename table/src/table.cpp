@@ -43,9 +43,6 @@ T get(std::string_view in, std::size_t offset) {
   std::memcpy(&value, in.data() + offset, sizeof value);
   return boost::endian::little_to_native(value);
 }
-double get_double(std::string_view in, std::size_t offset) {
-  return std::bit_cast<double>(get<std::uint64_t>(in, offset));
-}
 
 // A table file mapped read-only: the solver reads megabytes per process, and a mapping spares
 // the zero-filled buffer and the copy into it (about a tenth of a one-point run on G78).
@@ -318,7 +315,7 @@ Table read_table(const std::filesystem::path& path) {
       offset += 8 * values.size();
     } else {
       for (double& v : values) {
-        v = get_double(bytes, offset);
+        v = std::bit_cast<double>(get<std::uint64_t>(bytes, offset));
         offset += 8;
       }
     }

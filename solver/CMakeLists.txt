@@ -1,14 +1,13 @@
 # gerosim::solver: the lumped-parameter fluid model on geometry tables, integrated with
 # SUNDIALS CVODE. Links the table library only: never geometry or CGAL.
-add_library(gerosim_solver src/fluid.cpp src/cvode_integrator.cpp src/geometry_model.cpp src/pump_model.cpp
+add_library(gerosim_solver src/fluid.cpp src/cvode_integrator.cpp src/sundials_kernels.cpp src/geometry_model.cpp src/pump_model.cpp
   src/solver_case.cpp src/report.cpp src/journal_bearing.cpp src/delivery_line.cpp src/face_films.cpp src/efficiency_map.cpp)
 add_library(gerosim::solver ALIAS gerosim_solver)
 target_include_directories(gerosim_solver PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gerosim_solver
   PUBLIC gerosim::core gerosim::table
   PRIVATE SUNDIALS::cvodes_shared SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
-          SUNDIALS::sunlinsoldense_shared
-          SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsolband_shared gerosim::plot fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
+          SUNDIALS::sunmatrixband_shared gerosim::plot fmt::fmt nlohmann_json::nlohmann_json Threads::Threads)
 gerosim_warnings(gerosim_solver)
 
 # Installed with its public headers as gerosim::solver (cmake/gerosimConfig.cmake.in, docs/api.md).

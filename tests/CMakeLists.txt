@@ -41,6 +41,10 @@ target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 gerosim_test(test_solver unit/test_solver.cpp)
 target_link_libraries(test_solver PRIVATE gerosim::solver gerosim::geometry nlohmann_json::nlohmann_json)
 
+gerosim_test(test_sundials_kernels unit/test_sundials_kernels.cpp)
+target_link_libraries(test_sundials_kernels PRIVATE gerosim::solver SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsoldense_shared SUNDIALS::sunlinsolband_shared)
+
 gerosim_test(test_mechanics unit/test_mechanics.cpp)
 target_link_libraries(test_mechanics PRIVATE gerosim::solver gerosim::geometry Eigen3::Eigen)
 

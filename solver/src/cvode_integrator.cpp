@@ -1,11 +1,7 @@
 #include <cvodes/cvodes.h>
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_band.h>
-#include <sunlinsol/sunlinsol_dense.h>
-#include <sunmatrix/sunmatrix_band.h>
 #include <sunmatrix/sunmatrix_dense.h>
-#include <sundials/sundials_dense.h>
 
 #include <algorithm>
 #include <cfloat>
@@ -14,60 +10,9 @@
 
 #include "gerosim/core/error.hpp"
 #include "gerosim/solver/ode.hpp"
+#include "sundials_kernels.hpp"
 
 namespace gerosim::solver {
-
-namespace {
-
-// The dense Newton matrix M = I - gamma J of a system whose last n - active states are passive
-// (zero Jacobian columns) is block lower triangular, [[A, 0], [C, I]]: LU of the active block A
-// only, then x_tail = b_tail - C x_active. On the pump, 10 of 15 states: the factorisation costs
-// a third, and the difference quotients two thirds, of the full matrix's.
-struct PassiveTailSolver {
-  sunindextype n = 0, active = 0, last_flag = 0;
-  std::vector<sunindextype> pivots;
-};
-
-PassiveTailSolver& content(SUNLinearSolver s) { return *static_cast<PassiveTailSolver*>(s->content); }
-
-SUNLinearSolver passive_tail_solver(sunindextype n, sunindextype active, SUNContext context) {
-  SUNLinearSolver s = SUNLinSolNewEmpty(context);
-  if (!s) return nullptr;
-  s->content = new PassiveTailSolver{n, active, 0, std::vector<sunindextype>(static_cast<std::size_t>(active))};
-  s->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
-  s->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
-  s->ops->initialize = [](SUNLinearSolver) { return SUNLS_SUCCESS; };
-  s->ops->setup = [](SUNLinearSolver self, SUNMatrix a) {
-    PassiveTailSolver& c = content(self);
-    c.last_flag = SUNDlsMat_denseGETRF(SUNDenseMatrix_Cols(a), c.active, c.active, c.pivots.data());
-    return c.last_flag > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;  // a zero pivot: CVODE retries with a new matrix
-  };
-  s->ops->solve = [](SUNLinearSolver self, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
-    PassiveTailSolver& c = content(self);
-    N_VScale(1.0, b, x);
-    double* v = N_VGetArrayPointer(x);
-    double** m = SUNDenseMatrix_Cols(a);
-    SUNDlsMat_denseGETRS(m, c.active, c.pivots.data(), v);
-    for (sunindextype i = c.active; i < c.n; ++i) {
-      double sum = v[i];
-      for (sunindextype j = 0; j < c.active; ++j) sum -= m[j][i] * v[j];
-      v[i] = sum / m[i][i];  // the tail's diagonal is 1 (zero Jacobian columns)
-    }
-    c.last_flag = 0;
-    return SUNLS_SUCCESS;
-  };
-  s->ops->lastflag = [](SUNLinearSolver self) { return content(self).last_flag; };
-  s->ops->free = [](SUNLinearSolver self) {
-    if (!self) return SUNLS_SUCCESS;
-    delete static_cast<PassiveTailSolver*>(self->content);
-    self->content = nullptr;
-    SUNLinSolFreeEmpty(self);
-    return SUNLS_SUCCESS;
-  };
-  return s;
-}
-
-}  // namespace
 
 struct CvodeIntegrator::Impl {
   OdeSystem& system;
@@ -163,6 +108,8 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector
   m.y = N_VNew_Serial(n, m.context);
   m.abstol = N_VNew_Serial(n, m.context);
   if (!m.y || !m.abstol) throw NumericalError("SUNDIALS could not allocate vectors");
+  sundials_kernels::install(m.y);  // CVODE's own vectors are clones of y and inherit the kernels
+  sundials_kernels::install(m.abstol);
   std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(m.y));
   for (sunindextype i = 0; i < n; ++i)
     NV_Ith_S(m.abstol, i) = options.absolute_tolerance.empty() ? 1e-3 : options.absolute_tolerance.at(i);
@@ -177,13 +124,13 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector
   const sunindextype band = std::min<sunindextype>(options.band_half_width, n - 1);
   m.active = n;
   if (band > 0) {
-    m.matrix = SUNBandMatrix(n, band, band, m.context);
-    m.linear_solver = SUNLinSol_Band(m.y, m.matrix, m.context);
+    m.matrix = sundials_kernels::band_matrix(n, band, m.context);
+    m.linear_solver = sundials_kernels::band_solver(m.context);
   } else {
-    m.matrix = SUNDenseMatrix(n, n, m.context);
+    m.matrix = sundials_kernels::dense_matrix(n, m.context);
     const auto passive = static_cast<sunindextype>(std::min(system.passive_tail(), system.size() - 1));
     m.active = n - passive;
-    m.linear_solver = passive > 0 ? passive_tail_solver(n, m.active, m.context) : SUNLinSol_Dense(m.y, m.matrix, m.context);
+    m.linear_solver = sundials_kernels::dense_solver(n, m.active, m.context);
     if (passive > 0) m.weights = N_VClone(m.y);
   }
   if (!m.matrix || !m.linear_solver || (m.active < n && !m.weights))
@@ -198,6 +145,8 @@ CvodeIntegrator::CvodeIntegrator(OdeSystem& system, double t0, const std::vector
     m.quad = N_VNew_Serial(nq, m.context);
     m.quad_abstol = N_VNew_Serial(nq, m.context);
     if (!m.quad || !m.quad_abstol) throw NumericalError("SUNDIALS could not allocate the quadrature vectors");
+    sundials_kernels::install(m.quad);
+    sundials_kernels::install(m.quad_abstol);
     for (sunindextype i = 0; i < nq; ++i) {
       NV_Ith_S(m.quad, i) = 0;
       NV_Ith_S(m.quad_abstol, i) =

@@ -241,7 +241,7 @@ SUNMatrix with_band_kernels(SUNMatrix m) {
 // ---- direct solvers ----
 
 struct DirectSolver {
-  sunindextype n = 0, active = 0, last_flag = 0;
+  sunindextype n = 0, active = 0, last_flag = 0, upper = 0;  // upper: a band factor's upper bandwidth
   std::vector<sunindextype> pivots;
 };
 DirectSolver& solver_of(SUNLinearSolver s) { return *static_cast<DirectSolver*>(s->content); }
@@ -249,7 +249,7 @@ DirectSolver& solver_of(SUNLinearSolver s) { return *static_cast<DirectSolver*>(
 SUNLinearSolver new_direct_solver(sunindextype n, sunindextype active, SUNContext context) {
   SUNLinearSolver s = SUNLinSolNewEmpty(context);
   if (!s) return nullptr;
-  s->content = new DirectSolver{n, active, 0, std::vector<sunindextype>(static_cast<std::size_t>(std::max<sunindextype>(n, 1)))};
+  s->content = new DirectSolver{n, active, 0, 0, std::vector<sunindextype>(static_cast<std::size_t>(std::max<sunindextype>(n, 1)))};
   s->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
   s->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
   s->ops->initialize = [](SUNLinearSolver) { return SUNLS_SUCCESS; };
@@ -309,50 +309,56 @@ void dense_substitute(const double* m, sunindextype lda, sunindextype a, const s
 
 // Band LU with partial pivoting (LAPACK's dgbtf2 in SUNDIALS's storage): column j holds rows
 // j - s_mu .. j + ml at offsets 0 .. s_mu + ml, the diagonal at s_mu; the rows above mu are the
-// room the interchanges fill. Stores the negated multipliers below the diagonal.
-struct BandView {
-  sunindextype n, ml, smu;
-  double** columns;
-  explicit BandView(SUNMatrix a) : n(SM_COLUMNS_B(a)), ml(SM_LBAND_B(a)), smu(SM_SUBAND_B(a)), columns(SM_COLS_B(a)) {}
-  double& operator()(sunindextype i, sunindextype j) const { return columns[j][i - j + smu]; }
-};
-
-sunindextype band_factor(SUNMatrix matrix, sunindextype* pivots) {
-  const BandView a(matrix);
-  for (sunindextype k = 0; k < a.n; ++k) {
-    const sunindextype last_row = std::min(a.n - 1, k + a.ml);
-    sunindextype p = k;
-    for (sunindextype i = k + 1; i <= last_row; ++i)
-      if (std::abs(a(i, k)) > std::abs(a(p, k))) p = i;
-    pivots[k] = p;
-    if (a(p, k) == 0) return k + 1;
-    if (p != k) std::swap(a(p, k), a(k, k));
-    const double negative_inverse = -1.0 / a(k, k);
-    for (sunindextype i = k + 1; i <= last_row; ++i) a(i, k) *= negative_inverse;
-    const sunindextype last_column = std::min(a.n - 1, k + a.smu);
+// room the interchanges fill. Stores the negated multipliers below the diagonal. Returns 0, or
+// k + 1 for a zero pivot in column k; `upper` receives U's actual upper bandwidth: mu without
+// interchanges (CVODE's I - gamma J nearly always), so the substitution skips the empty rows.
+sunindextype band_factor(SUNMatrix matrix, sunindextype* pivots, sunindextype& upper) {
+  const sunindextype n = SM_COLUMNS_B(matrix), ml = SM_LBAND_B(matrix), smu = SM_SUBAND_B(matrix),
+                     ldim = SM_LDIM_B(matrix);
+  double* data = SM_DATA_B(matrix);
+  upper = std::min(SM_UBAND_B(matrix), n - 1);
+  for (sunindextype k = 0; k < n; ++k) {
+    double* diagonal_k = data + k * ldim + smu;  // diagonal_k[i - k] is row i of column k
+    const sunindextype below = std::min(n - 1, k + ml) - k;
+    sunindextype p = 0;
+    for (sunindextype i = 1; i <= below; ++i)
+      if (std::abs(diagonal_k[i]) > std::abs(diagonal_k[p])) p = i;
+    pivots[k] = k + p;
+    if (diagonal_k[p] == 0) return k + 1;
+    // Row k + p becomes row k: its entries reach column k + p + mu.
+    upper = std::min(std::max(upper, p + SM_UBAND_B(matrix)), smu);
+    if (p != 0) std::swap(diagonal_k[p], diagonal_k[0]);
+    const double negative_inverse = -1.0 / diagonal_k[0];
+    for (sunindextype i = 1; i <= below; ++i) diagonal_k[i] *= negative_inverse;
+    const sunindextype last_column = std::min(n - 1, k + upper);
     for (sunindextype j = k + 1; j <= last_column; ++j) {
-      if (p != k) std::swap(a(p, j), a(k, j));
-      const double t = a(k, j);
+      double* row_k_of_j = data + j * ldim + smu - (j - k);  // row_k_of_j[i - k] is row i of column j
+      if (p != 0) std::swap(row_k_of_j[p], row_k_of_j[0]);
+      const double t = row_k_of_j[0];
       if (t == 0) continue;
-      for (sunindextype i = k + 1; i <= last_row; ++i) a(i, j) += t * a(i, k);
+      for (sunindextype i = 1; i <= below; ++i) row_k_of_j[i] += t * diagonal_k[i];
     }
   }
   return 0;
 }
 
-void band_substitute(SUNMatrix matrix, const sunindextype* pivots, double* b) {
-  const BandView a(matrix);
-  for (sunindextype k = 0; k < a.n; ++k) {
+void band_substitute(SUNMatrix matrix, const sunindextype* pivots, sunindextype upper, double* b) {
+  const sunindextype n = SM_COLUMNS_B(matrix), ml = SM_LBAND_B(matrix), smu = SM_SUBAND_B(matrix),
+                     ldim = SM_LDIM_B(matrix);
+  const double* data = SM_DATA_B(matrix);
+  for (sunindextype k = 0; k < n; ++k) {
     if (pivots[k] != k) std::swap(b[k], b[pivots[k]]);
     const double bk = b[k];
-    if (bk == 0) continue;
-    for (sunindextype i = k + 1, last = std::min(a.n - 1, k + a.ml); i <= last; ++i) b[i] += a(i, k) * bk;
+    const double* diagonal_k = data + k * ldim + smu;
+    const sunindextype below = std::min(n - 1, k + ml) - k;
+    for (sunindextype i = 1; i <= below; ++i) b[k + i] += diagonal_k[i] * bk;
   }
-  for (sunindextype k = a.n - 1; k >= 0; --k) {
-    b[k] /= a(k, k);
+  for (sunindextype k = n - 1; k >= 0; --k) {
+    const double* diagonal_k = data + k * ldim + smu;
+    b[k] /= diagonal_k[0];
     const double bk = b[k];
-    if (bk == 0) continue;
-    for (sunindextype i = std::max<sunindextype>(0, k - a.smu); i < k; ++i) b[i] -= a(i, k) * bk;
+    const sunindextype above = std::min(k, upper);
+    for (sunindextype i = 1; i <= above; ++i) b[k - i] -= diagonal_k[-i] * bk;
   }
 }
 
@@ -435,14 +441,14 @@ SUNLinearSolver band_solver(SUNContext context) {
       return SUNLS_ILL_INPUT;  // no room for the interchanges' fill
     c.n = SM_COLUMNS_B(a);
     c.pivots.resize(static_cast<std::size_t>(c.n));
-    c.last_flag = band_factor(a, c.pivots.data());
+    c.last_flag = band_factor(a, c.pivots.data(), c.upper);
     return c.last_flag > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
   };
   s->ops->solve = [](SUNLinearSolver self, SUNMatrix a, N_Vector x, N_Vector b, realtype) {
     DirectSolver& c = solver_of(self);
     double* v = N_VGetArrayPointer(x);
     if (const double* from = N_VGetArrayPointer(b); from != v) std::copy_n(from, c.n, v);
-    band_substitute(a, c.pivots.data(), v);
+    band_substitute(a, c.pivots.data(), c.upper, v);
     c.last_flag = 0;
     return SUNLS_SUCCESS;
   };

@@ -131,29 +131,32 @@ TEST(SundialsKernels, EveryVectorOperationAgreesWithTheSerialVector) {
   }
 }
 
-// A random band matrix with small diagonal entries (so that the LU must interchange rows).
-void fill_band(SUNMatrix a, sunindextype n, sunindextype width, std::mt19937& rng) {
+// A random band matrix, with small diagonal entries (so that the LU must interchange rows) or
+// with a dominant diagonal (no interchanges: the factor keeps the matrix's upper bandwidth).
+void fill_band(SUNMatrix a, sunindextype n, sunindextype width, bool dominant, std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
   for (sunindextype j = 0; j < n; ++j)
     for (sunindextype i = std::max<sunindextype>(0, j - width); i <= std::min(n - 1, j + width); ++i)
-      SM_ELEMENT_B(a, i, j) = i == j ? 0.01 * u(rng) : u(rng);
+      SM_ELEMENT_B(a, i, j) = i == j ? (dominant ? 30 + u(rng) : 0.01 * u(rng)) : u(rng);
 }
 
 TEST(SundialsKernels, TheBandSolverSolvesWhatSundialsBandSolverSolves) {
   Context c;
   std::mt19937 rng(11);
   for (sunindextype n : {1, 2, 7, 60, 110}) {
-    for (sunindextype width : {1, 5}) {
+    for (auto [width, dominant] : {std::pair<sunindextype, bool>{1, false}, {5, false}, {1, true}, {5, true}}) {
       const sunindextype w = std::min(width, n - 1);
       SUNMatrix ours = kernels::band_matrix(n, w, c.context), reference = SUNBandMatrix(n, w, w, c.context);
       SUNMatrix original = SUNMatClone(ours);
       ASSERT_EQ(original->ops->scaleaddi, ours->ops->scaleaddi);  // a clone keeps the kernels
-      fill_band(original, n, w, rng);
-      // M = I - gamma J, formed as CVODE forms it: a copy of the saved J, then scale and add I.
+      fill_band(original, n, w, dominant, rng);
+      // M = I + c J, formed as CVODE forms it: a copy of the saved J, then scale and add I.
       ASSERT_EQ(SUNMatCopy(original, ours), SUNMAT_SUCCESS);
       ASSERT_EQ(SUNMatCopy_Band(original, reference), SUNMAT_SUCCESS);
-      ASSERT_EQ(SUNMatScaleAddI(-0.3, ours), SUNMAT_SUCCESS);
-      ASSERT_EQ(SUNMatScaleAddI_Band(-0.3, reference), SUNMAT_SUCCESS);
+      // gamma large enough that I - gamma J keeps J's small diagonal, or J's dominant diagonal.
+      const double scale_J = dominant ? 0.3 : -30;
+      ASSERT_EQ(SUNMatScaleAddI(scale_J, ours), SUNMAT_SUCCESS);
+      ASSERT_EQ(SUNMatScaleAddI_Band(scale_J, reference), SUNMAT_SUCCESS);
       for (sunindextype j = 0; j < n; ++j)
         for (sunindextype i = std::max<sunindextype>(0, j - w); i <= std::min(n - 1, j + w); ++i)
           ASSERT_DOUBLE_EQ(SM_ELEMENT_B(ours, i, j), SM_ELEMENT_B(reference, i, j));
@@ -171,7 +174,7 @@ TEST(SundialsKernels, TheBandSolverSolvesWhatSundialsBandSolverSolves) {
       double scale = 0;
       for (sunindextype i = 0; i < n; ++i) scale = std::max(scale, std::abs(NV_Ith_S(x_reference, i)));
       for (sunindextype i = 0; i < n; ++i) {
-        EXPECT_NEAR(NV_Ith_S(x, i), NV_Ith_S(x_reference, i), 1e-10 * scale) << "n " << n << ", width " << w << ", row " << i;
+        EXPECT_NEAR(NV_Ith_S(x, i), NV_Ith_S(x_reference, i), 1e-10 * scale) << "n " << n << ", width " << w << (dominant ? ", dominant" : "") << ", row " << i;
         double residual = -NV_Ith_S(b, i);
         for (sunindextype j = std::max<sunindextype>(0, i - w); j <= std::min(n - 1, i + w); ++j)
           residual += SM_ELEMENT_B(m, i, j) * NV_Ith_S(x, j);

@@ -98,6 +98,14 @@ void DeliveryLine::steady_state(double q, double outlet_pressure, double* y) con
   }
 }
 
+void DeliveryLine::shift_steady(double dp_inlet, double dq, double* y) const {
+  for (int i = 0; i < p_.segments; ++i) {
+    double* s = y + states_per_segment * i;
+    s[0] += dq;
+    s[4] += dp_inlet - resistance_ * dq * (i + 1);
+  }
+}
+
 std::string DeliveryLine::component_name(std::size_t i) const {
   const std::size_t segment = i / states_per_segment, part = i % states_per_segment;
   static const char* names[] = {"q", "friction0", "friction1", "friction2", "p"};

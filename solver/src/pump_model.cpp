@@ -452,20 +452,51 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // (a slow delivery volume) is not worth it: then the cycle means decide.
   bool orifice_node = !point.delivery_pressure_Pa && point.load_orifice_area_m2 && !point.inlet_orifice_area_m2 && !ode.line();
   double chamber_volumes_m3 = 0;  // each chamber's largest volume, summed
-  // (A moving rotor between fixed pressures starts at the cycle: a pitch early does not settle its
-  // centre, which then needs as many cycles as before.)
-  double t_start = fixed_pressures && !ode.moving() ? -cycle_s / zo : 0.0;
-  if (orifice_node) {
+  auto sum_largest_chamber_volumes = [&] {
     for (int k = 0; k < zo; ++k) {
       double largest = 0;
       for (int i = 0; i < 64; ++i) largest = std::max(largest, geometry.at(k, geometry.period_deg() * i / 64).volume_m3);
       chamber_volumes_m3 += largest;
     }
-    const double tau = (model.delivery_port_volume_m3 + chamber_volumes_m3) / fluid.bulk_modulus(point.suction_pressure_Pa) *
-                       2 * (y[ode.delivery_index()] - point.suction_pressure_Pa) / std::max(q_theoretical, 1e-15);
-    const double start = std::max(cycle_s / zo, 10 * tau);
+  };
+  // The time constant C R of the delivery side's mean pressure behind the load orifice, estimated
+  // at the start (an upper bound, see above), with the compliance of what lies before it.
+  auto delivery_time_constant = [&](double compliance_m3_per_Pa) {
+    return compliance_m3_per_Pa * 2 * (y[ode.delivery_index()] - point.suction_pressure_Pa) / std::max(q_theoretical, 1e-15);
+  };
+  // (A moving rotor between fixed pressures starts at the cycle: a pitch early does not settle its
+  // centre, which then needs as many cycles as before.)
+  const double pitch_s = cycle_s / zo;
+  double t_start = fixed_pressures && !ode.moving() ? -pitch_s : 0.0;
+  if (orifice_node) {
+    sum_largest_chamber_volumes();
+    const double tau = delivery_time_constant((model.delivery_port_volume_m3 + chamber_volumes_m3) /
+                                              fluid.bulk_modulus(point.suction_pressure_Pa));
+    const double start = std::max(pitch_s, 10 * tau);
     orifice_node = start <= 1.5 * cycle_s;
     if (orifice_node) t_start = -start;
+  }
+  // With a delivery line the run is accepted on its cycle means, two consecutive cycles agreeing
+  // (its pressures do not repeat to the tolerance at a single instant: the line's integration
+  // noise is of that size). The first cycle is then wasted when it starts far from the periodic
+  // state, and at the start the mean delivery pressure is off by the leakage (the guess assumes
+  // the theoretical flow: G78 at 1000 rpm starts at 57 bar and settles at 40). That error decays
+  // by the mean pressure's time constant C R, nearly alone after a few pitches: the pitch means
+  // (a pitch is one period of the flow ripple) then fall geometrically, and their Aitken limit
+  // gives the error at the pitch's end, which is taken off the delivery port and the line's
+  // pressures. So the run starts before the cycle, by enough pitches for e^-9 of the guess's
+  // error (at most 1.25 cycles), jumping wherever the last three ratios of the pitch means agree
+  // (G78 at 1000 rpm: once, after five pitches, from 94 kPa above the periodic state to 1 kPa;
+  // 3.71 shaft revolutions instead of 4.57). Jumps that miss only cost cycles: the acceptance
+  // is the same.
+  int line_pitches = 0;
+  if (const DeliveryLine* line = ode.line(); line && !point.inlet_orifice_area_m2) {
+    sum_largest_chamber_volumes();
+    const double tau = delivery_time_constant((model.delivery_port_volume_m3 + chamber_volumes_m3) /
+                                                  fluid.bulk_modulus(point.suction_pressure_Pa) +
+                                              line->compliance_m3_per_Pa(point.suction_pressure_Pa));
+    line_pitches = std::clamp(static_cast<int>(std::ceil(9 * tau / pitch_s)), 3, zo + zo / 4);
+    t_start = -line_pitches * pitch_s;
   }
   // A chamber open to the delivery at the start begins at its pressure (the periodic state is
   // near it), the others at the suction's.
@@ -503,7 +534,40 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       io.absolute_tolerance[ode.integral_index(i)] = integral_tolerance[static_cast<std::size_t>(i)];
   io.max_step = cycle_s / (4.0 * zo);  // never step over a port event
   CvodeIntegrator integrator(ode, t_start, y, io);
-  if (t_start < 0) y = integrator.advance(0.0);
+  if (line_pitches > 0) {
+    std::vector<double> means;  // of the delivery pressure per pitch, since the start or the last jump
+    double integral = ode.integrals(y, integrator)[3];
+    for (int k = 1; k <= line_pitches; ++k) {
+      const double tk = k == line_pitches ? 0.0 : t_start + k * pitch_s;
+      y = integrator.advance(tk);
+      const double integral_now = ode.integrals(y, integrator)[3];
+      means.push_back((integral_now - integral) / pitch_s);
+      integral = integral_now;
+      const std::size_t n = means.size();
+      if (n < 5) continue;
+      const double d0 = means[n - 4] - means[n - 5], d1 = means[n - 3] - means[n - 4], d2 = means[n - 2] - means[n - 3],
+                   d3 = means[n - 1] - means[n - 2];
+      const double r0 = d1 / d0, r1 = d2 / d1, r2 = d3 / d2;
+      if (!(r2 > 0.02 && r2 < 0.9 && std::abs(r2 - r1) < 0.15 * r2 && std::abs(r1 - r0) < 0.15 * r2))
+        continue;  // not one geometric mode (yet)
+      // Aitken's limit of the means, and the error at the pitch's end of a mode decaying by r2 per pitch.
+      const double limit = means[n - 1] + d3 * r2 / (1 - r2), decay = -std::log(r2);
+      const double error_Pa = (means[n - 1] - limit) * decay / std::expm1(decay);
+      if (std::abs(error_Pa) < options.steady_tolerance * std::max(limit - point.suction_pressure_Pa, 1e5)) continue;
+      // Along the mode: the orifice's flow follows the pressure (turbulent: dq / q = dp / 2 (p - p_s)),
+      // and with it the line's flows and its Hagen-Poiseuille gradient.
+      const DeliveryLine& line = *ode.line();
+      const double p_end = line.outlet_pressure(y.data() + ode.line_index());
+      const double q_end = y[ode.line_index() + line.size() - DeliveryLine::states_per_segment];
+      const double dq = p_end > point.suction_pressure_Pa ? -error_Pa * q_end / (2 * (p_end - point.suction_pressure_Pa)) : 0.0;
+      y[ode.delivery_index()] -= error_Pa;
+      line.shift_steady(-error_Pa, dq, y.data() + ode.line_index());
+      integrator.reinitialize(tk, y);
+      means.clear();
+    }
+  } else if (t_start < 0) {
+    y = integrator.advance(0.0);
+  }
 
   Result r;
   r.point = point;

@@ -383,3 +383,24 @@ TEST(DeliveryLineOnThePump, MeanPressureFallsAlongTheLineByHagenPoiseuille) {
   EXPECT_LT(std::abs(at_end.mass_balance_error), 1e-4);
   EXPECT_GT(at_end.sensor_ripple_pp_bar, 0.0);
 }
+
+TEST(DeliveryLineOnThePump, StartedBeforeTheCycleItIsAcceptedSoonerAndAgreesWithATighterRun) {
+  // G78 at 1000 rpm through the ripple set-up's line starts 17 bar above its periodic mean (the
+  // guess assumes the theoretical flow). The pre-roll's Aitken jumps on the pitch means take
+  // that off before the first cycle, so that the first two cycles agree; from the guess the
+  // first cycle is a transient and the cycle means need 4.57 shaft revolutions. Were the jumps
+  // wrong, the same acceptance would simply take longer; a 10 times tighter steady tolerance
+  // shows that what is accepted is the periodic state.
+  const SolverCase c = load_solver_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_ripple.toml");
+  OperatingPoint point = c.point;
+  point.speed_rpm = 1000;
+  SolveOptions tight = c.options;
+  tight.steady_tolerance = 0.1 * c.options.steady_tolerance;
+  const Result r = solve(g78_table(), c.model, point, c.options), t = solve(g78_table(), c.model, point, tight);
+  EXPECT_LT(r.revolutions, 4.5);  // 3.71 on this table
+  EXPECT_NEAR(r.delivery_flow_lpm, t.delivery_flow_lpm, 1e-5 * t.delivery_flow_lpm);
+  const double dp_bar = t.delivery_pressure_mean_bar;
+  EXPECT_NEAR(r.delivery_pressure_mean_bar, dp_bar, 1e-5 * dp_bar);
+  EXPECT_NEAR(r.sensor_pressure_mean_bar, t.sensor_pressure_mean_bar, 1e-5 * dp_bar);
+  EXPECT_NEAR(r.sensor_ripple_pp_bar, t.sensor_ripple_pp_bar, 1e-3 * t.sensor_ripple_pp_bar);
+}

@@ -44,6 +44,12 @@ public:
   /// pressure (1 bar abs).
   double wave_speed_m_s() const { return wave_speed_; }
   double wave_speed_m_s(double pressure_Pa) const;
+  /// Moves a state along the line's steady states: every flow by dq, the pressures so that the
+  /// inlet's changes by dp_inlet and the Hagen-Poiseuille gradient follows the flow.
+  void shift_steady(double dp_inlet_Pa, double dq_m3_s, double* y) const;
+  /// The line's compliance (m3/Pa) at a uniform pressure: its nodes' (the far end's half node
+  /// included, the inlet node being the delivery port's).
+  double compliance_m3_per_Pa(double pressure_Pa) const { return node_compliance(pressure_Pa) * (p_.segments - 0.5); }
   /// Laminar steady pressure drop for a flow: 128 mu L q / (pi D^4).
   double poiseuille_drop_Pa(double q_m3_s) const;
   const LineParameters& parameters() const { return p_; }

@@ -254,7 +254,7 @@ public:
                                    "'sample' recomputes stack-up samples", study_));
     if (index_ >= study.samples)
       throw InputError(fmt::format("sample {} does not exist: the study has {} (0 to {})", index_, study.samples, study.samples - 1));
-    const SampleOutcome o = evaluate_sample(study, index_, Sampler(study).values(index_), table_);
+    const SampleOutcome o = evaluate_sample(study, index_, Sampler(study).values(index_), table_, 1, nominal_film_orders(study));
     json inputs = json::object(), outputs = json::object();
     for (std::size_t j = 0; j < study.parameters.size(); ++j) inputs[study.parameters[j].name] = o.inputs[j];
     const std::vector<std::string> columns = study.output_columns();

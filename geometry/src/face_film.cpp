@@ -6,6 +6,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "gerosim/core/error.hpp"
@@ -150,6 +151,28 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
   int unknowns = 0;
   for (std::size_t c = 0; c < label.size(); ++c)
     if (is_film(label[c])) unknown[c] = unknowns++;
+  const bool ordered = L.elimination_rank && L.elimination_rank->size() == label.size();
+  if (ordered) {  // number the unknowns in the given elimination order
+    const std::vector<int>& rank = *L.elimination_rank;
+    std::vector<std::pair<double, int>> keys;
+    keys.reserve(static_cast<std::size_t>(unknowns));
+    for (int c = 0; c < n * n; ++c) {
+      if (unknown[static_cast<std::size_t>(c)] < 0) continue;
+      double key = rank[static_cast<std::size_t>(c)];
+      if (key < 0) {  // new to this layout: right after its earliest ranked neighbour, or last
+        key = std::numeric_limits<double>::infinity();
+        const int ci = c % n, cj = c / n;
+        for (auto [di, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+          const int ni = ci + di, nj = cj + dj;
+          if (ni < 0 || nj < 0 || ni >= n || nj >= n) continue;
+          if (const int r = rank[static_cast<std::size_t>(nj * n + ni)]; r >= 0) key = std::min(key, r + 0.5);
+        }
+      }
+      keys.emplace_back(key, c);
+    }
+    std::sort(keys.begin(), keys.end());  // ties (and unranked cells) by cell index
+    for (std::size_t r = 0; r < keys.size(); ++r) unknown[static_cast<std::size_t>(keys[r].second)] = static_cast<int>(r);
+  }
   if (unknowns == 0)
     throw GeometryError("face film: no rotor material between the bore and the rim carries a film (check the bore and rim "
                         "radii against the rotors)");
@@ -227,11 +250,25 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
     }
   Eigen::SparseMatrix<double> A(unknowns, unknowns);
   A.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
-  if (solver.info() != Eigen::Success) throw GeometryError("face film: the finite-volume matrix could not be factorised");
-  const Eigen::MatrixXd phi = solver.solve(rhs);
-
+  Eigen::MatrixXd phi;
   FaceNetwork net;
+  net.elimination_rank.assign(label.size(), -1);
+  auto failed = [] { return GeometryError("face film: the finite-volume matrix could not be factorised"); };
+  if (ordered) {
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> solver(A);
+    if (solver.info() != Eigen::Success) throw failed();
+    phi = solver.solve(rhs);
+    for (std::size_t c = 0; c < label.size(); ++c) net.elimination_rank[c] = unknown[c];
+  } else {
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+    if (solver.info() != Eigen::Success) throw failed();
+    phi = solver.solve(rhs);
+    // P A P^-1 is factorised: unknown u is eliminated P(u)-th.
+    const auto& P = solver.permutationP().indices();
+    for (std::size_t c = 0; c < label.size(); ++c)
+      if (unknown[c] >= 0) net.elimination_rank[c] = P(unknown[c]);
+  }
+
   net.regions = regions;
   net.cell_mm = cell;
   net.film_cells = unknowns;

@@ -96,16 +96,17 @@ FaceNetwork renumbered(const FaceNetwork& f, int zo, int by) {
   return out;
 }
 
-void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces, int threads,
-                      const std::function<void(int, int)>& progress, int shift) {
+void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces, const BuildOptions& options, int shift) {
   const auto& d = pump.design();
   const int zo = pump.chambers(), n = static_cast<int>(t.angle.values.size());
   const int steps = faces.angle_steps > 0 ? faces.angle_steps : 4 * zo;
   const int sides = faces.cover_kidneys ? 1 : 2;  // with kidneys on both, the cover's film is the port plate's
   const int unique = shift != 0 && steps % zo == 0 ? steps / zo : steps;
   std::vector<FaceNetwork> nets(static_cast<std::size_t>(steps * sides));
+  auto order_index = [&](int step, int side) { return static_cast<std::size_t>(step * 2 + side); };
+  if (options.film_orders_out) options.film_orders_out->ranks.assign(static_cast<std::size_t>(steps * 2), {});
   parallel_for(
-      unique * sides, threads,
+      unique * sides, options.threads,
       [&](int i) {
         const int step = i / sides, side = i % sides;
         const Snapshot snap = pump.evaluate(pump.period_deg() * step / steps);
@@ -118,9 +119,14 @@ void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces
         if (side == 0) layout.kidneys = {d.suction.points, d.delivery.points};
         layout.inner_speed = 1, layout.outer_speed = static_cast<double>(d.inner_teeth) / zo;
         layout.cells_across = faces.cells_across;
-        nets[static_cast<std::size_t>(i)] = solve_face_film(layout);
+        if (options.film_orders && order_index(step, side) < options.film_orders->ranks.size())
+          layout.elimination_rank = &options.film_orders->ranks[order_index(step, side)];
+        FaceNetwork& net = nets[static_cast<std::size_t>(i)];
+        net = solve_face_film(layout);
+        if (options.film_orders_out) options.film_orders_out->ranks[order_index(step, side)] = net.elimination_rank;
+        net.elimination_rank = {};  // (the renumbered copies need none)
       },
-      progress);
+      options.progress);
   for (int i = unique * sides; i < steps * sides; ++i) {
     const int step = i / sides, side = i % sides, m = step / unique;
     nets[static_cast<std::size_t>(i)] = renumbered(nets[static_cast<std::size_t>((step - m * unique) * sides + side)], zo, m * shift);
@@ -371,7 +377,7 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
         gx.data[t.index(p, j, k)] = chamber(p, j, k).gap_direction.x;
         gy.data[t.index(p, j, k)] = chamber(p, j, k).gap_direction.y;
       }
-  if (d.faces) add_face_columns(t, pump, *d.faces, options.threads, options.progress, symmetric ? shifts.front() : 0);
+  if (d.faces) add_face_columns(t, pump, *d.faces, options, symmetric ? shifts.front() : 0);
   return t;
 }
 

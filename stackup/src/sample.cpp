@@ -130,8 +130,22 @@ solver::ModelParameters perturbed_model(const Study& study, const std::vector<do
   return model;
 }
 
+std::shared_ptr<const geometry::FilmOrders> nominal_film_orders(const Study& study) {
+  if (!study.base_case.design.faces) return {};
+  auto orders = std::make_shared<geometry::FilmOrders>();
+  try {
+    geometry::BuildOptions o{study.angle_steps, 0, {}};
+    o.film_orders_out = orders.get();
+    geometry::build_table(geometry::Pump(study.base_case.design), o);
+  } catch (const std::exception&) {  // the samples report what is wrong with the design
+    return {};
+  }
+  return orders;
+}
+
 SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<double>& values,
-                              const std::string& table_path, int geometry_threads) {
+                              const std::string& table_path, int geometry_threads,
+                              std::shared_ptr<const geometry::FilmOrders> film_orders) {
   SampleOutcome outcome;
   outcome.index = index;
   outcome.inputs = values;
@@ -152,7 +166,9 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
   std::optional<solver::GeometryModel> geometry;
   try {
     const geometry::Pump pump(perturbed_design(study, values));
-    table::Table table = geometry::build_table(pump, {study.angle_steps, geometry_threads, {}});
+    geometry::BuildOptions build{study.angle_steps, geometry_threads, {}};
+    build.film_orders = std::move(film_orders);
+    table::Table table = geometry::build_table(pump, build);
     if (!table_path.empty()) table::write_table(table_path, table);
     geometry.emplace(table);
     if (wants("displacement_cm3_per_rev")) column("displacement_cm3_per_rev") = geometry->displacement_m3_per_rev() * 1e6;

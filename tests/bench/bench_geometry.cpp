@@ -81,6 +81,28 @@ void StackupSampleTable(benchmark::State& state) {
 }
 BENCHMARK(StackupSampleTable)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same sample as a stack-up builds it: its face films factorised in the elimination orders
+// of the study's nominal design (here the sample's centring error 8 um off, as a sample's is).
+void StackupSampleTableNominalFilmOrders(benchmark::State& state) {
+  static const auto orders = [] {
+    gerosim::geometry::PumpDesign nominal = g78_centring_errors();
+    nominal.placement.outer_offset_mm.x += 0.008;
+    auto o = std::make_shared<gerosim::geometry::FilmOrders>();
+    gerosim::geometry::BuildOptions b{720, 1, {}};
+    b.film_orders_out = o.get();
+    gerosim::geometry::build_table(gerosim::geometry::Pump(nominal), b);
+    return o;
+  }();
+  for (auto _ : state) {
+    const gerosim::geometry::Pump pump(g78_centring_errors());
+    gerosim::geometry::BuildOptions b{720, 1, {}};
+    b.film_orders = orders;
+    auto table = gerosim::geometry::build_table(pump, b);
+    benchmark::DoNotOptimize(table.columns.data());
+  }
+}
+BENCHMARK(StackupSampleTableNominalFilmOrders)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void LoadCaseFromStl(benchmark::State& state) {
   for (auto _ : state)
     benchmark::DoNotOptimize(gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml"));

@@ -427,3 +427,39 @@ TEST(Faces, BoreAndRimComeFromTheCadFilesOwnLoops) {
     EXPECT_NEAR(c.design.faces->rim_radius_mm, 30.0, 1e-3) << name;
   }
 }
+
+TEST(FaceFilm, AGivenEliminationOrderIsFollowedAndChangesTheNetworkByRoundOffOnly) {
+  // The stack-up factorises each sample's films in its nominal design's order. Any order gives
+  // the same solution: here the film of an annulus moved by 0.3 mm (cells enter and leave it)
+  // in the reverse of the grid's natural order, which AMD would never choose.
+  FaceLayout moved = annulus(100);
+  for (auto* outline : {&moved.inner_outline, &moved.outer_outline})
+    for (Vec2& p : *outline) p.x += 0.3;
+  for (auto& c : moved.chambers)
+    for (Vec2& p : c) p.x += 0.3;
+  moved.inner_centre.x += 0.3;
+  const FaceNetwork fresh = solve_face_film(moved);
+  const int cells = 102 * 102;
+  std::vector<int> reverse(static_cast<std::size_t>(cells));
+  for (int c = 0; c < cells; ++c) reverse[static_cast<std::size_t>(c)] = cells - 1 - c;
+  moved.elimination_rank = &reverse;
+  const FaceNetwork given = solve_face_film(moved);
+  // Followed: film cells are eliminated in decreasing cell index.
+  int previous_rank = -1, followed = 0;
+  for (int c = cells - 1; c >= 0; --c)
+    if (const int r = given.elimination_rank[static_cast<std::size_t>(c)]; r >= 0) {
+      EXPECT_EQ(r, previous_rank + 1) << "cell " << c;
+      previous_rank = r, ++followed;
+    }
+  EXPECT_EQ(followed, given.film_cells);
+  EXPECT_NE(fresh.elimination_rank, given.elimination_rank);
+  // Same network.
+  ASSERT_EQ(fresh.conductance.size(), given.conductance.size());
+  for (std::size_t i = 0; i < fresh.conductance.size(); ++i)
+    EXPECT_NEAR(given.conductance[i], fresh.conductance[i], 1e-9 * (1 + std::abs(fresh.conductance[i])));
+  for (std::size_t i = 0; i < fresh.force_mm2.size(); ++i) {
+    EXPECT_NEAR(given.force_mm2[i], fresh.force_mm2[i], 1e-9 * (1 + std::abs(fresh.force_mm2[i])));
+    EXPECT_NEAR(given.couette_mm2[i], fresh.couette_mm2[i], 1e-9 * (1 + std::abs(fresh.couette_mm2[i])));
+  }
+  EXPECT_NEAR(given.couette_force_mm4, fresh.couette_force_mm4, 1e-9 * (1 + std::abs(fresh.couette_force_mm4)));
+}

@@ -27,6 +27,12 @@ struct FaceLayout {
   std::vector<std::vector<Vec2>> kidneys;
   double inner_speed = 1, outer_speed = 0;         ///< rotor angular speeds per unit shaft speed
   int cells_across = 160;                          ///< grid cells across the rim diameter
+  /// If given (cells_across + 2 squared entries, row-major), the rank of each grid cell in the
+  /// elimination order of a nearly equal layout's film (FaceNetwork::elimination_rank of the
+  /// nominal pump at the same angle): the film is factorised in that order instead of one
+  /// computed afresh (the ordering costs as much as the factorisation). Any order is exact; cells
+  /// it does not rank go next to a ranked neighbour.
+  const std::vector<int>* elimination_rank = nullptr;
 };
 
 /// The film of one side at one angle as a network between its regions: chambers 0 .. n-1, then
@@ -51,6 +57,9 @@ struct FaceNetwork {
   double film_area_mm2 = 0;
   int film_cells = 0;
   double cell_mm = 0;
+  /// Rank of each grid cell in the factorisation's elimination order (-1: not a film cell), for
+  /// FaceLayout::elimination_rank of nearly equal layouts.
+  std::vector<int> elimination_rank;
 };
 
 /// Solves the film of one side (finite volumes on a Cartesian grid over the rim's square,

@@ -1,6 +1,7 @@
 #pragma once
 // Builds the geometry table (gerosim::table) of a pump over one outer-rotor revolution.
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,12 @@
 #include "gerosim/table/table.hpp"
 
 namespace gerosim::geometry {
+
+/// Elimination orders of a table's face films, [film angle step * 2 + side] (FaceNetwork::
+/// elimination_rank; empty where that table did not solve the film itself).
+struct FilmOrders {
+  std::vector<std::vector<int>> ranks;
+};
 
 struct BuildOptions {
   int angle_steps = 1440;  ///< grid points over 360 z_o / z_i shaft degrees (end excluded)
@@ -22,6 +29,12 @@ struct BuildOptions {
   /// Evaluate every angle even when the rotors repeat tooth by tooth (by default such a pump's
   /// table comes from the first chamber pitch's snapshots, renumbered: a z_o-th of the work).
   bool full_evaluation = false;
+  /// The face films factorised in the elimination orders of a nearly equal pump's films (a
+  /// stack-up's nominal design) instead of each ordered afresh: the ordering is a seventh of a
+  /// stack-up sample's table. Any order is exact; the films differ by round-off.
+  std::shared_ptr<const FilmOrders> film_orders;
+  /// If set, receives this table's film orders.
+  FilmOrders* film_orders_out = nullptr;
 };
 
 /// Table columns (name, unit) in the order written; docs/table-format.md explains each.

@@ -1,12 +1,14 @@
 #pragma once
 // One sample of a study, built and solved in-process: the perturbed design and model, the
 // geometry table (in memory), every operating point, the outputs of interest.
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/pump.hpp"
+#include "gerosim/geometry/table_build.hpp"
 #include "gerosim/solver/pump_model.hpp"
 #include "gerosim/stackup/study.hpp"
 
@@ -44,7 +46,14 @@ solver::ModelParameters perturbed_model(const Study& study, const std::vector<do
 /// runs on the calling thread, so that samples can run side by side. `table_path`, if not
 /// empty, receives the sample's geometry table. The table build uses `geometry_threads` (1: the
 /// calling thread alone; 0: all cores, for a sequential optimisation).
+/// `film_orders`: the face films' elimination orders of the study's base design
+/// (nominal_film_orders), reused by every sample instead of ordering its films afresh; a run and
+/// a sample recomputed alone use the same, so their results agree to the last digit.
 SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<double>& values,
-                              const std::string& table_path = {}, int geometry_threads = 1);
+                              const std::string& table_path = {}, int geometry_threads = 1,
+                              std::shared_ptr<const geometry::FilmOrders> film_orders = {});
+/// The face films' elimination orders of the study's base design at its angle steps (none when
+/// the design has no films or does not build: the samples then order their own).
+std::shared_ptr<const geometry::FilmOrders> nominal_film_orders(const Study& study);
 
 }  // namespace gerosim::stackup

@@ -362,10 +362,14 @@ struct Pump::Impl {
   // again from there with the fresh seals.
   // `seals_there` receives the seals at the answer, searched afresh: the check's own, so that the
   // caller need not search them again.
-  double contact_rotation(double shaft_rad, std::vector<Seal>& seals_there) const {
-    std::vector<Seal> seals;
+  // `near`, a snapshot at a nearby shaft angle, starts the smooth search from its rotation and its
+  // seals instead of from the nominal phase and a scan of every tooth: the root is the same (to
+  // the search's 1e-13), found in fewer and cheaper evaluations. The cold check stays.
+  double contact_rotation(double shaft_rad, std::vector<Seal>& seals_there, const Snapshot* near) const {
     const double sense = design.placement.outer_drives ? -1.0 : 1.0;
-    double x = contact_rotation(shaft_rad, true, seals, 0.0);
+    const bool warm = near && near->seals.size() == static_cast<std::size_t>(zo);
+    std::vector<Seal> seals = warm ? near->seals : std::vector<Seal>{};
+    double x = contact_rotation(shaft_rad, true, seals, warm ? sense * near->contact_rotation_deg * deg : 0.0);
     std::vector<Seal> fresh;
     auto accept = [&] {
       seals_there = std::move(fresh);
@@ -384,9 +388,9 @@ struct Pump::Impl {
     return accept();  // the interference check reports what is left
   }
   // The drive rotor's rotation at a shaft angle (the contact rotation, or none) and the seals there.
-  std::pair<double, std::vector<Seal>> placed_seals(double shaft_rad) const {
+  std::pair<double, std::vector<Seal>> placed_seals(double shaft_rad, const Snapshot* near = nullptr) const {
     std::vector<Seal> seals;
-    const double extra = design.placement.contact_rotation ? contact_rotation(shaft_rad, seals) : 0.0;
+    const double extra = design.placement.contact_rotation ? contact_rotation(shaft_rad, seals, near) : 0.0;
     if (seals.empty()) min_gap(shaft_rad, extra, false, seals);
     return {extra, std::move(seals)};
   }
@@ -700,13 +704,13 @@ int Pump::chambers() const { return impl_->zo; }
 double Pump::period_deg() const { return 360.0 * impl_->zo / impl_->zi; }
 const std::vector<double>& Pump::outer_tooth_angles_deg() const { return impl_->tooth_angles_deg; }
 
-Snapshot Pump::seals(double shaft_angle_deg) const {
+Snapshot Pump::seals(double shaft_angle_deg, const Snapshot* near) const {
   const Impl& m = *impl_;
   Snapshot snap;
   snap.shaft_angle_deg = shaft_angle_deg;
   const double shaft = shaft_angle_deg * deg;
   double extra = 0;
-  std::tie(extra, snap.seals) = m.placed_seals(shaft);
+  std::tie(extra, snap.seals) = m.placed_seals(shaft, near);
   snap.contact_rotation_deg = extra / deg;
   snap.inner_pose = m.inner_pose(shaft, extra);
   snap.outer_pose = m.outer_pose(shaft);
@@ -777,13 +781,15 @@ void Pump::check_no_interference(int steps) const {
                                       : "\n  (enable contact_rotation, or check clearances, centring errors and placement)"));
 }
 
-Snapshot Pump::evaluate(double shaft_angle_deg) const { return evaluate_chambers(shaft_angle_deg, true); }
+Snapshot Pump::evaluate(double shaft_angle_deg, const Snapshot* near) const {
+  return evaluate_chambers(shaft_angle_deg, true, near);
+}
 
-Snapshot Pump::evaluate_ports(double shaft_angle_deg) const { return evaluate_chambers(shaft_angle_deg, false); }
+Snapshot Pump::evaluate_ports(double shaft_angle_deg) const { return evaluate_chambers(shaft_angle_deg, false, nullptr); }
 
-Snapshot Pump::evaluate_chambers(double shaft_angle_deg, bool all_features) const {
+Snapshot Pump::evaluate_chambers(double shaft_angle_deg, bool all_features, const Snapshot* near) const {
   const Impl& m = *impl_;
-  Snapshot snap = seals(shaft_angle_deg);
+  Snapshot snap = seals(shaft_angle_deg, near);
   const auto& inner = *m.inner;
   const auto& outer = *m.outer;
   const std::size_t ni = inner.size(), no = outer.size();

@@ -220,10 +220,23 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
                                repeats_tooth_by_tooth(design.outer.points, zo);
   const int evaluated = outlines_repeat ? pitch + 2 * halo + 1 : per_position;
   std::vector<Snapshot> snaps(static_cast<std::size_t>(positions * evaluated));
+  // In runs of consecutive angles, each snapshot starting its contact-rotation search from the
+  // previous one's. The runs are fixed by the angle grid alone, so the table does not depend on
+  // the thread count to the last digit.
+  constexpr int run_length = 8;
+  const int runs_per_position = (evaluated + run_length - 1) / run_length;
   try {
     parallel_for(
-        positions * evaluated, options.threads,
-        [&](int i) { snaps[static_cast<std::size_t>(i)] = pump_at(i / evaluated).evaluate((i % evaluated - halo) * step_deg); },
+        positions * runs_per_position, options.threads,
+        [&](int r) {
+          const int position = r / runs_per_position, first = r % runs_per_position * run_length;
+          const Snapshot* previous = nullptr;
+          for (int j = first; j < std::min(first + run_length, evaluated); ++j) {
+            Snapshot& snap = snaps[static_cast<std::size_t>(position * evaluated + j)];
+            snap = pump_at(position).evaluate((j - halo) * step_deg, previous);
+            previous = &snap;
+          }
+        },
         options.progress);
   } catch (const GeometryError& e) {
     // Report every interfering angle range at once, not just the first bad angle a worker hit

@@ -205,6 +205,34 @@ TEST(Geometry, ContactRotationClosesTheDrivingFlank) {
   EXPECT_NO_THROW(pump.evaluate(11.0));
 }
 
+// A snapshot started from a neighbour's contact rotation and seals (as the table build chains
+// them) lands on the same placement as one searched from the nominal phase: the neighbour only
+// moves the search's start. Checked with either rotor driving, from the previous grid angle and
+// from angles far away (a poor start must still find the same contact, not a nearby local one).
+TEST(Geometry, AContactSearchStartedFromANeighbourFindsTheSamePlacement) {
+  for (bool outer_drives : {false, true}) {
+    PumpDesign d = gerosim::test::generated_design(g78(0.2));
+    d.placement.contact_rotation = true;
+    d.placement.outer_drives = outer_drives;
+    d.placement.outer_offset_mm = {0.012, 0.008};
+    const Pump pump(d);
+    Snapshot previous = pump.evaluate(-0.5);
+    for (double angle = 0; angle < 52; angle += 2.5) {
+      const Snapshot cold = pump.evaluate(angle);
+      const Snapshot far = pump.evaluate(angle + 23.0);
+      for (const Snapshot* near : {static_cast<const Snapshot*>(&previous), &far}) {
+        const Snapshot warm = pump.evaluate(angle, near);
+        EXPECT_NEAR(warm.contact_rotation_deg, cold.contact_rotation_deg, 1e-9) << angle << " outer drives " << outer_drives;
+        for (std::size_t k = 0; k < cold.chambers.size(); ++k) {
+          EXPECT_NEAR(warm.chambers[k].volume_mm3, cold.chambers[k].volume_mm3, 1e-8 * cold.chambers[k].volume_mm3) << angle;
+          EXPECT_NEAR(warm.seals[k].gap_mm, cold.seals[k].gap_mm, 1e-9) << angle << " seal " << k;
+        }
+      }
+      previous = cold;
+    }
+  }
+}
+
 TEST(Geometry, InterferenceIsReportedWithAngleAndDepth) {
   PumpDesign d = gerosim::test::generated_design(g78(0.2));
   d.placement.outer_offset_mm = {0.05, 0.0};  // more than the 0.03 mm clearance
@@ -254,7 +282,11 @@ TEST(Geometry, CentringErrorsMakeChambersDifferOnlyInPhaseForSymmetricRotors) {
 }
 
 TEST(Geometry, ResultsDoNotDependOnThreadCount) {
-  const Pump pump(gerosim::test::generated_design(g78(0.2)));
+  // With contact rotation: its searches are chained from angle to angle in runs.
+  PumpDesign d = gerosim::test::generated_design(g78(0.2));
+  d.placement.contact_rotation = true;
+  d.placement.outer_offset_mm = {0.01, 0.005};
+  const Pump pump(d);
   const auto one = build_table(pump, {64, 1, {}});
   const auto two = build_table(pump, {64, 2, {}});
   for (std::size_t c = 0; c < one.columns.size(); ++c) EXPECT_EQ(one.columns[c].data, two.columns[c].data);

@@ -182,9 +182,11 @@ public:
 
   /// Seals, chambers and all features at one shaft angle. Thread-safe (const).
   /// Throws GeometryError if the rotors interfere at this angle (angle, place, depth).
-  Snapshot evaluate(double shaft_angle_deg) const;
+  /// `near`, this pump's snapshot at a nearby angle (the previous one of a scan), starts the
+  /// contact-rotation search there: the same result to round-off, sooner.
+  Snapshot evaluate(double shaft_angle_deg, const Snapshot* near = nullptr) const;
   /// Like evaluate() but only placement and seals (cheap; no booleans).
-  Snapshot seals(double shaft_angle_deg) const;
+  Snapshot seals(double shaft_angle_deg, const Snapshot* near = nullptr) const;
   /// Like evaluate() but of the features only area, volume and the port connections (kidneys
   /// and grooves): what port timing needs, without the gap films and force coefficients.
   Snapshot evaluate_ports(double shaft_angle_deg) const;
@@ -196,7 +198,7 @@ public:
   void check_no_interference(int steps) const;
 
 private:
-  Snapshot evaluate_chambers(double shaft_angle_deg, bool all_features) const;
+  Snapshot evaluate_chambers(double shaft_angle_deg, bool all_features, const Snapshot* near) const;
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -215,8 +215,21 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
     double sweep;    // what a chamber's moving wall takes away: (U . e) times the face length
   };
   std::vector<Link> boundary;
-  std::vector<Eigen::Triplet<double>> triplets;
-  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(unknowns, regions + 1);
+  // The large buffers are kept per thread and only grow: a stack-up builds thousands of films
+  // of nearly the same size, and fresh buffers of a megabyte each cost their first-touch page
+  // faults every time (14 % of a stack-up sample's table before).
+  thread_local struct {
+    std::vector<Eigen::Triplet<double>> triplets;
+    std::vector<double> rhs, y;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> in_given_order;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> by_amd;
+  } work;
+  const Eigen::Index columns = regions + 2;  // the last column: see below
+  std::vector<Eigen::Triplet<double>>& triplets = work.triplets;
+  triplets.clear();
+  work.rhs.assign(static_cast<std::size_t>(unknowns * columns), 0.0);
+  work.y.resize(work.rhs.size());
+  Eigen::Map<Eigen::MatrixXd> rhs(work.rhs.data(), unknowns, columns), y(work.y.data(), unknowns, columns);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const int la = at(i, j);
@@ -250,21 +263,36 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
     }
   Eigen::SparseMatrix<double> A(unknowns, unknowns);
   A.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::MatrixXd phi;
+  // Everything wanted is a product b^T A^-1 c of the right-hand sides and the cells' indicator:
+  // a region's inflow for unit pressure on region m is the sum of its links' g phi_m, and
+  // rhs_r holds exactly those g, so it is rhs_r^T A^-1 rhs_m; the force on the face is the
+  // indicator's. With P A P^T = L D L^T these are Y^T D^-1 Y with Y = L^-1 P [rhs | 1]: the
+  // forward substitution only, never the pressure fields themselves.
+  rhs.col(regions + 1).setOnes();
+  const int ones = regions + 1;
+  Eigen::MatrixXd gram;
   FaceNetwork net;
   net.elimination_rank.assign(label.size(), -1);
-  auto failed = [] { return GeometryError("face film: the finite-volume matrix could not be factorised"); };
+  auto project = [&](auto& solver) {
+    solver.compute(A);
+    // A is a nonsingular M-matrix (every film island touches a boundary value), so D > 0.
+    if (solver.info() != Eigen::Success || !(solver.vectorD().minCoeff() > 0))
+      throw GeometryError("face film: the finite-volume matrix could not be factorised");
+    if (solver.permutationP().size() > 0)
+      y.noalias() = solver.permutationP() * rhs;
+    else
+      y = rhs;
+    solver.matrixL().solveInPlace(y);
+    y.array().colwise() *= solver.vectorD().array().rsqrt();  // Y^T D^-1 Y as Z^T Z
+    gram.noalias() = y.transpose() * y;
+  };
   if (ordered) {
-    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> solver(A);
-    if (solver.info() != Eigen::Success) throw failed();
-    phi = solver.solve(rhs);
+    project(work.in_given_order);
     for (std::size_t c = 0; c < label.size(); ++c) net.elimination_rank[c] = unknown[c];
   } else {
-    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
-    if (solver.info() != Eigen::Success) throw failed();
-    phi = solver.solve(rhs);
+    project(work.by_amd);
     // P A P^-1 is factorised: unknown u is eliminated P(u)-th.
-    const auto& P = solver.permutationP().indices();
+    const auto& P = work.by_amd.permutationP().indices();
     for (std::size_t c = 0; c < label.size(); ++c)
       if (unknown[c] >= 0) net.elimination_rank[c] = P(unknown[c]);
   }
@@ -275,17 +303,12 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
   net.conductance.assign(static_cast<std::size_t>(regions * regions), 0.0);
   net.couette_mm2.assign(static_cast<std::size_t>(regions), 0.0);
   net.force_mm2.assign(static_cast<std::size_t>(regions), 0.0);
-  // Flow into region r for unit pressure on region m: sum over r's links of g (phi_m(a) - [r == m]).
-  std::vector<double> flux(static_cast<std::size_t>(regions * regions), 0.0);
-  for (const Link& l : boundary) {
-    for (int m = 0; m < regions; ++m) flux[static_cast<std::size_t>(l.region * regions + m)] += l.g * phi(l.cell, m);
-    net.couette_mm2[static_cast<std::size_t>(l.region)] += l.g * phi(l.cell, regions) + l.couette - l.sweep;
-  }
-  for (int r = 0; r < regions; ++r)
+  for (const Link& l : boundary) net.couette_mm2[static_cast<std::size_t>(l.region)] += l.couette - l.sweep;
+  for (int r = 0; r < regions; ++r) {
+    net.couette_mm2[static_cast<std::size_t>(r)] += gram(r, regions);
     for (int m = 0; m < regions; ++m)
-      if (r != m)
-        net.conductance[static_cast<std::size_t>(r * regions + m)] =
-            0.5 * (flux[static_cast<std::size_t>(r * regions + m)] + flux[static_cast<std::size_t>(m * regions + r)]);
+      if (r != m) net.conductance[static_cast<std::size_t>(r * regions + m)] = 0.5 * (gram(r, m) + gram(m, r));
+  }
   const double area = cell * cell;
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
@@ -294,15 +317,13 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
       const bool on_rotor = norm(x - L.inner_centre) >= L.bore_radius_mm && norm(x - L.outer_centre) <= L.rim_radius_mm &&
                             (inner_rows.inside(j, x.x) || !outer_rows.inside(j, x.x));
       if ((l == suction || l == delivery) && on_rotor) net.force_mm2[static_cast<std::size_t>(l)] += area;
-      if (!is_film(l)) continue;
-      const int a = unknown[static_cast<std::size_t>(j * n + i)];
-      if (a < 0) continue;
-      for (int m = 0; m < regions; ++m) net.force_mm2[static_cast<std::size_t>(m)] += phi(a, m) * area;
-      net.couette_force_mm4 += phi(a, regions) * area;
+      if (!is_film(l) || unknown[static_cast<std::size_t>(j * n + i)] < 0) continue;
       net.film_area_mm2 += area;
       (l == film_inner ? net.drag_inner_mm4 : net.drag_outer_mm4) +=
           norm2(x - (l == film_inner ? L.inner_centre : L.outer_centre)) * area;
     }
+  for (int m = 0; m < regions; ++m) net.force_mm2[static_cast<std::size_t>(m)] += gram(ones, m) * area;
+  net.couette_force_mm4 = gram(ones, regions) * area;
   return net;
 }
 

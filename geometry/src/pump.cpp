@@ -364,7 +364,8 @@ struct Pump::Impl {
   // caller need not search them again.
   // `near`, a snapshot at a nearby shaft angle, starts the smooth search from its rotation and its
   // seals instead of from the nominal phase and a scan of every tooth: the root is the same (to
-  // the search's 1e-13), found in fewer and cheaper evaluations. The cold check stays.
+  // the search's tolerance, 1e-10 mm of gap: G78 with centring errors moves by 4e-10 deg), found
+  // in fewer and cheaper evaluations. The cold check stays.
   double contact_rotation(double shaft_rad, std::vector<Seal>& seals_there, const Snapshot* near) const {
     const double sense = design.placement.outer_drives ? -1.0 : 1.0;
     const bool warm = near && near->seals.size() == static_cast<std::size_t>(zo);
@@ -888,7 +889,7 @@ Snapshot Pump::evaluate_chambers(double shaft_angle_deg, bool all_features, cons
     std::tie(f.gap_film_conductance_mm2, f.gap_mean_height_mm, f.gap_shear_integral) = m.gap_film(lead, b, ip, op);
     f.gap_inner_radius_mm = norm(b.inner_point - ip.origin);
     f.gap_outer_radius_mm = norm(b.outer_point - op.origin);
-    const Vec2 along = unit(rotate(outer[(b.outer_segment + 1) % no] - outer[b.outer_segment], op.angle_rad));
+    const Vec2 along = unit(rotate(outer[(b.outer_segment + 1) % no] - outer[b.outer_segment], op.angle_rad()));
     f.gap_inner_wall_speed_mm_per_rad = dot(perp(b.inner_point - ip.origin), along);
     f.gap_outer_wall_speed_mm_per_rad = dot(perp(b.outer_point - op.origin), along) * m.zi / m.zo;
     f.gap_direction = along;

@@ -188,7 +188,7 @@ TEST(TipGap, LubricationIntegralsMatchADenseIntegrationOnTheExactArcGerotor) {
     };
     for (int k : {0, 3}) {
       const int tooth = (k + 1) % zo;  // the chamber's leading seal
-      const double a0 = snap.outer_pose.angle_rad + 2 * pi * tooth / zo;
+      const double a0 = snap.outer_pose.angle_rad() + 2 * pi * tooth / zo;
       const Vec2 centre = p.arc_centre_radius_mm * Vec2{std::cos(a0), std::sin(a0)};
       // The arc point nearest the inner rotor, then +-2.5 mm of arc either side (h < 20 h_t).
       const Vec2 seal = snap.seals[static_cast<std::size_t>(tooth)].outer_point;

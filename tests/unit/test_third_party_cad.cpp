@@ -96,7 +96,7 @@ TEST(Contact, TheSameContactFromInsideThePlayAndFromOverlapOnEitherFlank) {
       PumpDesign d = gerosim::test::generated_design(GerotorParameters{}, 1);
       d.placement.contact_rotation = true;
       d.placement.relative_rotation_deg = start_deg;
-      pose_angle[i++] = Pump(d).seals(shaft_deg).inner_pose.angle_rad;
+      pose_angle[i++] = Pump(d).seals(shaft_deg).inner_pose.angle_rad();
     }
     EXPECT_NEAR(pose_angle[1], pose_angle[0], 1e-9) << "from overlap on the driving flank at " << shaft_deg;
     EXPECT_NEAR(pose_angle[2], pose_angle[0], 1e-9) << "from overlap on the trailing flank at " << shaft_deg;

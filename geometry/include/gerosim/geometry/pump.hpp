@@ -183,7 +183,7 @@ public:
   /// Seals, chambers and all features at one shaft angle. Thread-safe (const).
   /// Throws GeometryError if the rotors interfere at this angle (angle, place, depth).
   /// `near`, this pump's snapshot at a nearby angle (the previous one of a scan), starts the
-  /// contact-rotation search there: the same result to round-off, sooner.
+  /// contact-rotation search there: the same result to the search's tolerance, sooner.
   Snapshot evaluate(double shaft_angle_deg, const Snapshot* near = nullptr) const;
   /// Like evaluate() but only placement and seals (cheap; no booleans).
   Snapshot seals(double shaft_angle_deg, const Snapshot* near = nullptr) const;

@@ -32,11 +32,21 @@ inline Vec2 rotate(Vec2 a, double angle_rad) {
 }
 
 /// Rigid motion p -> origin + R(angle) p, the placement of a rotor frame in the housing frame.
+/// The rotation's cosine and sine are kept: a snapshot maps outline points between the frames
+/// hundreds of thousands of times, and recomputing them took 8 % of a stack-up sample.
 struct Pose {
   Vec2 origin;
-  double angle_rad = 0;
-  Vec2 apply(Vec2 p) const { return origin + rotate(p, angle_rad); }
-  Vec2 inverse(Vec2 p) const { return rotate(p - origin, -angle_rad); }
+  Pose() = default;
+  Pose(Vec2 origin_mm, double angle_rad) : origin(origin_mm), angle_(angle_rad), cos_(std::cos(angle_rad)), sin_(std::sin(angle_rad)) {}
+  double angle_rad() const { return angle_; }
+  Vec2 apply(Vec2 p) const { return origin + Vec2{cos_ * p.x - sin_ * p.y, sin_ * p.x + cos_ * p.y}; }
+  Vec2 inverse(Vec2 p) const {
+    const Vec2 d = p - origin;
+    return {cos_ * d.x + sin_ * d.y, cos_ * d.y - sin_ * d.x};
+  }
+
+private:
+  double angle_ = 0, cos_ = 1, sin_ = 0;
 };
 
 }  // namespace gerosim::geometry

@@ -384,6 +384,30 @@ TEST(DeliveryLineOnThePump, MeanPressureFallsAlongTheLineByHagenPoiseuille) {
   EXPECT_GT(at_end.sensor_ripple_pp_bar, 0.0);
 }
 
+TEST(DeliveryLineOnThePump, ItsCycleMeansAreQuietEnoughThatRoundOffDoesNotMoveTheAcceptance) {
+  // The line's runs are accepted when two cycle means agree to the steady tolerance (6 Pa at
+  // 300 rpm). Were the integration's noise on those means near that, the acceptance would
+  // come by chance, and a table that differs in the last digits would take other revolutions
+  // (2.71 against 11.9 shaft revolutions before the line's friction states were integrated
+  // more tightly). The same table with every face-film column scaled by 1 + 1e-12 must be
+  // accepted after as many revolutions, and soon.
+  const SolverCase c = load_solver_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_ripple.toml");
+  const auto design = gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78.toml").design;
+  gerosim::table::Table table = gerosim::geometry::build_table(gerosim::geometry::Pump(design), {720, 0, {}});
+  for (auto& column : table.columns)
+    if (column.name.rfind("film_", 0) == 0)
+      for (double& v : column.data) v *= 1 + 1e-12;
+  const GeometryModel perturbed(std::move(table));
+  for (double rpm : {300.0, 400.0, 500.0}) {
+    OperatingPoint point = c.point;
+    point.speed_rpm = rpm;
+    const Result a = solve(g78_table(), c.model, point, c.options), b = solve(perturbed, c.model, point, c.options);
+    EXPECT_EQ(a.revolutions, b.revolutions) << rpm << " rpm";
+    EXPECT_LT(std::max(a.revolutions, b.revolutions), 4.0) << rpm << " rpm";
+    EXPECT_NEAR(a.delivery_pressure_mean_bar, b.delivery_pressure_mean_bar, 1e-5 * a.delivery_pressure_mean_bar) << rpm << " rpm";
+  }
+}
+
 TEST(DeliveryLineOnThePump, StartedBeforeTheCycleItIsAcceptedSoonerAndAgreesWithATighterRun) {
   // G78 at 1000 rpm through the ripple set-up's line starts 17 bar above its periodic mean (the
   // guess assumes the theoretical flow). The pre-roll's Aitken jumps on the pitch means take

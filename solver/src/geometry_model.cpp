@@ -76,7 +76,12 @@ struct GeometryModel::Impl {
   std::size_t positions() const { return dx.empty() ? 1 : dx.size() * dy.size(); }
 };
 
-GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Impl>()) {
+GeometryModel::GeometryModel(const table::Table& t) : GeometryModel(t, nullptr) {}
+
+GeometryModel::GeometryModel(table::Table&& t) : GeometryModel(t, &t) {}
+
+// `owned`: the same table, when the caller gives it up (its film columns are moved, not copied).
+GeometryModel::GeometryModel(const table::Table& t, table::Table* owned) : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   const auto& angles = t.angle.values;
   const std::size_t n = angles.size();
@@ -256,8 +261,15 @@ GeometryModel::GeometryModel(const table::Table& t) : impl_(std::make_unique<Imp
     m.films.header_json = nominal.header_json;
     m.films.angle = nominal.angle;
     m.films.chambers = nominal.chambers;
-    for (const table::Column& c : nominal.columns)
-      if (c.name.rfind("film_", 0) == 0) m.films.columns.push_back(c);
+    // Our own nominal copy, or a table the caller gave up, is moved from; the caller's is copied.
+    table::Table* movable = nominal_copy ? &*nominal_copy : owned;
+    if (movable) {
+      for (table::Column& c : movable->columns)
+        if (c.name.rfind("film_", 0) == 0) m.films.columns.push_back(std::move(c));
+    } else {
+      for (const table::Column& c : nominal.columns)
+        if (c.name.rfind("film_", 0) == 0) m.films.columns.push_back(c);
+    }
   }
   double swing = 0;
   for (int k = 0; k < m.zo; ++k) {

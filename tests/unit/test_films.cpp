@@ -388,6 +388,22 @@ TEST(GapModels, LubricationFilmsConserveMassAndFrictionMakesTheShaftTorqueExceed
   EXPECT_NEAR(t.friction.face_drag_outer_Nm / r.friction.face_drag_outer_Nm, 2.0, 1e-9);
 }
 
+TEST(GapModels, AModelThatTakesOverItsTableSolvesAsOneThatCopiesIt) {
+  // The rvalue constructor moves the film columns out of the table instead of copying them; the
+  // const one must leave the caller's table whole.
+  const gerosim::table::Table& table = small_g78();
+  const std::size_t film_values = table.column("film_port_couette").data.size();
+  const solver::GeometryModel copied(table);
+  const solver::GeometryModel moved{gerosim::table::Table(table)};
+  EXPECT_EQ(table.column("film_port_couette").data.size(), film_values);
+  const auto a = solver::solve(copied, solver::ModelParameters{}, point(1000, 10));
+  const auto b = solver::solve(moved, solver::ModelParameters{}, point(1000, 10));
+  EXPECT_GT(a.drain_flow_lpm, 0.0);
+  EXPECT_EQ(a.delivery_flow_lpm, b.delivery_flow_lpm);
+  EXPECT_EQ(a.drain_flow_lpm, b.drain_flow_lpm);
+  EXPECT_EQ(a.friction.face_drag_outer_Nm, b.friction.face_drag_outer_Nm);
+}
+
 TEST(EfficiencyMap, SmoothAndTheHydromechanicalEfficiencyRisesWithPressureAsInMeasuredPumps) {
   // Friction barely depends on pressure while the ideal torque grows with it: at fixed speed
   // eta_hm rises with pressure, eta_v falls; at fixed pressure eta_hm falls with speed (drag ~ omega).

@@ -176,6 +176,8 @@ int gap_smoothing_passes(double step_deg);
 class GeometryModel {
 public:
   explicit GeometryModel(const table::Table& table);
+  /// The same, taking over the table's face-film columns instead of copying their megabytes.
+  explicit GeometryModel(table::Table&& table);
   ~GeometryModel();
   GeometryModel(GeometryModel&&) noexcept;
   int chambers() const;
@@ -225,6 +227,7 @@ public:
   FaceFilms face_films(double port_side_m, double cover_side_m, double viscosity_Pa_s) const;
 
 private:
+  GeometryModel(const table::Table& table, table::Table* owned);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -208,7 +208,14 @@ void write_table(const std::filesystem::path& path, const Table& table) {
   std::string header_text = header.dump(1);
   while ((fixed_header_bytes + header_text.size()) % 8 != 0) header_text.push_back(' ');
 
-  std::string bytes(magic, sizeof magic);
+  // The whole file is assembled in one buffer of its final size (growing it value by value
+  // copied a G78 table's 5.5 MB about twenty times over).
+  std::size_t values = table.angle.values.size();
+  for (const Axis& axis : table.position_axes) values += axis.values.size();
+  for (const Column& column : table.columns) values += column.data.size();
+  std::string bytes;
+  bytes.reserve(fixed_header_bytes + header_text.size() + 8 * values + 4);
+  bytes.append(magic, sizeof magic);
   put<std::uint16_t>(bytes, format_major);
   put<std::uint16_t>(bytes, format_minor);
   put<std::uint32_t>(bytes, byte_order_mark);

@@ -216,8 +216,9 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
   };
   std::vector<Link> boundary;
   // The large buffers are kept per thread and only grow: a stack-up builds thousands of films
-  // of nearly the same size, and fresh buffers of a megabyte each cost their first-touch page
-  // faults every time (14 % of a stack-up sample's table before).
+  // of nearly the same size, and fresh buffers of a megabyte each can cost their first-touch
+  // page faults every time (14 % of a one-thread table build; inside a long stack-up run malloc
+  // mostly reuses them anyway).
   thread_local struct {
     std::vector<Eigen::Triplet<double>> triplets;
     std::vector<double> rhs, y;

@@ -451,13 +451,17 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // rpm: tau = T/48, 1.37 shaft revolutions instead of 3.43). A start longer than 1.5 cycles
   // (a slow delivery volume) is not worth it: then the cycle means decide.
   bool orifice_node = !point.delivery_pressure_Pa && point.load_orifice_area_m2 && !point.inlet_orifice_area_m2 && !ode.line();
-  double chamber_volumes_m3 = 0;  // each chamber's largest volume, summed
-  auto sum_largest_chamber_volumes = [&] {
+  // The compliance of the delivery volume and of the chambers that may open to it (each at its
+  // largest volume), at a pressure: the C of the delivery side's time constant.
+  double chamber_volumes_m3 = 0;
+  if (orifice_node || ode.line())
     for (int k = 0; k < zo; ++k) {
       double largest = 0;
       for (int i = 0; i < 64; ++i) largest = std::max(largest, geometry.at(k, geometry.period_deg() * i / 64).volume_m3);
       chamber_volumes_m3 += largest;
     }
+  auto delivery_side_compliance = [&](double pressure_Pa) {
+    return (model.delivery_port_volume_m3 + chamber_volumes_m3) / fluid.bulk_modulus(pressure_Pa);
   };
   // The time constant C R of the delivery side's mean pressure behind the load orifice, estimated
   // at the start (an upper bound, see above), with the compliance of what lies before it.
@@ -469,9 +473,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   const double pitch_s = cycle_s / zo;
   double t_start = fixed_pressures && !ode.moving() ? -pitch_s : 0.0;
   if (orifice_node) {
-    sum_largest_chamber_volumes();
-    const double tau = delivery_time_constant((model.delivery_port_volume_m3 + chamber_volumes_m3) /
-                                              fluid.bulk_modulus(point.suction_pressure_Pa));
+    const double tau = delivery_time_constant(delivery_side_compliance(point.suction_pressure_Pa));
     const double start = std::max(pitch_s, 10 * tau);
     orifice_node = start <= 1.5 * cycle_s;
     if (orifice_node) t_start = -start;
@@ -491,9 +493,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // is the same.
   int line_pitches = 0;
   if (const DeliveryLine* line = ode.line(); line && !point.inlet_orifice_area_m2) {
-    sum_largest_chamber_volumes();
-    const double tau = delivery_time_constant((model.delivery_port_volume_m3 + chamber_volumes_m3) /
-                                                  fluid.bulk_modulus(point.suction_pressure_Pa) +
+    const double tau = delivery_time_constant(delivery_side_compliance(point.suction_pressure_Pa) +
                                               line->compliance_m3_per_Pa(point.suction_pressure_Pa));
     line_pitches = std::clamp(static_cast<int>(std::ceil(9 * tau / pitch_s)), 3, zo + zo / 4);
     t_start = -line_pitches * pitch_s;
@@ -659,7 +659,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       }
       if (orifice_node) {
         const double flow_m3_s = mean_mass_out / fluid.density(mean_pd);
-        const double compliance = (model.delivery_port_volume_m3 + chamber_volumes_m3) / fluid.bulk_modulus(mean_pd);
+        const double compliance = delivery_side_compliance(mean_pd);
         const double resistance = 2 * std::max(mean_pd - point.suction_pressure_Pa, 0.0) / std::max(flow_m3_s, 1e-15);
         decay = std::max(decay, compliance * resistance > 0 ? std::exp(-cycle_s / (compliance * resistance)) : 0.0);
       }

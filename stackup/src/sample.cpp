@@ -170,8 +170,6 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
     build.film_orders = std::move(film_orders);
     table::Table table = geometry::build_table(pump, build);
     if (!table_path.empty()) table::write_table(table_path, table);
-    geometry.emplace(table);
-    if (wants("displacement_cm3_per_rev")) column("displacement_cm3_per_rev") = geometry->displacement_m3_per_rev() * 1e6;
     // Tip gaps h_t over the revolution: the smallest is the contact (or the closest approach
     // without contact rotation), the largest the play that the leakage goes through.
     const std::vector<double>& h = table.column("gap_height").data;
@@ -189,6 +187,8 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
       }
       column("cross_connected_deg") = most;
     }
+    geometry.emplace(std::move(table));  // (takes over its film columns: read the others first)
+    if (wants("displacement_cm3_per_rev")) column("displacement_cm3_per_rev") = geometry->displacement_m3_per_rev() * 1e6;
   } catch (const InputError& e) {
     outcome.status = SampleStatus::invalid_geometry, outcome.reason = e.what();
   } catch (const GeometryError& e) {

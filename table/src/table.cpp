@@ -341,31 +341,24 @@ Table read_table(const std::filesystem::path& path) {
                                    bytes.size(), expected));
     fail(problems);
   }
-  auto read_values = [&](std::vector<double>& values) {
+  // Straight from the file on little-endian hosts, without first zero-filling megabytes that are
+  // then overwritten (7 % of a one-point run on G78).
+  auto read_values = [&](std::vector<double>& values, std::size_t count) {
     if constexpr (std::endian::native == std::endian::little) {
-      std::memcpy(values.data(), bytes.data() + offset, 8 * values.size());
-      offset += 8 * values.size();
+      const char* first = bytes.data() + offset;
+      values.assign(LittleEndianDoubles{first}, LittleEndianDoubles{first + 8 * count});
+      offset += 8 * count;
     } else {
+      values.resize(count);
       for (double& v : values) {
         v = std::bit_cast<double>(get<std::uint64_t>(bytes, offset));
         offset += 8;
       }
     }
   };
-  read_values(table.angle.values);
-  for (Axis& axis : table.position_axes) read_values(axis.values);
-  for (Column& column : table.columns) {
-    if constexpr (std::endian::native == std::endian::little) {
-      // Straight from the file, without first zero-filling megabytes that are then overwritten
-      // (7 % of a one-point run on G78).
-      const char* first = bytes.data() + offset;
-      column.data.assign(LittleEndianDoubles{first}, LittleEndianDoubles{first + 8 * table.values_per_column()});
-      offset += 8 * table.values_per_column();
-    } else {
-      column.data.resize(table.values_per_column());
-      read_values(column.data);
-    }
-  }
+  read_values(table.angle.values, table.angle.values.size());
+  for (Axis& axis : table.position_axes) read_values(axis.values, axis.values.size());
+  for (Column& column : table.columns) read_values(column.data, table.values_per_column());
   for (auto& p : table.validate()) problems.push_back(p);
   if (!problems.empty()) fail(problems);
   return table;

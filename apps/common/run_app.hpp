@@ -5,6 +5,10 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -28,6 +32,14 @@ public:
 
 inline int run_app(int argc, char** argv, const std::string& name, const std::string& description,
                    const std::vector<std::unique_ptr<Command>>& commands) {
+#if defined(__GLIBC__)
+  // Freed memory stays with the process: glibc gives blocks above 128 kB back to the kernel at
+  // every free until its adaptive threshold has grown, and a short process (a table build) then
+  // page-faults the same megabytes in again and again: 16 % fewer page faults and 0.25 -> 0.22 s
+  // for G78's table. Only above 64 MB is memory mapped and unmapped per block.
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   CLI::App app{description, name};
   app.set_version_flag("--version", fmt::format("{} {} (git {})\nLicence: GPL-3.0-or-later (LICENSE; the dependencies' licences: "
                                                  "docs/licences.md). There is no warranty.",

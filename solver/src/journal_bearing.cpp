@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <vector>
@@ -92,8 +93,9 @@ struct JournalBearing::Table {
   std::vector<Vec> f;          // [row * betas + column]
 
   // f at (eps, beta): Catmull-Rom in eps, periodic Catmull-Rom in beta.
-  Vec at(double e, double beta) const {
-    const AxisWeights weights = axis_weights(eps, e);
+  Vec at(double e, double beta) const { return at(axis_weights(eps, e), beta).first; }
+  // The same with eps's weights given (they stay while beta is searched), and df / dbeta.
+  std::pair<Vec, Vec> at(const AxisWeights& weights, double beta) const {
     const int first = weights.first;
     const double* w = weights.w;
     const double x = wrap(beta) < 0 ? wrap(beta) + 2 * pi : wrap(beta);
@@ -102,16 +104,19 @@ struct JournalBearing::Table {
     const double s = u - std::floor(u);
     const double wb[4] = {(-s + 2 * s * s - s * s * s) / 2, (2 - 5 * s * s + 3 * s * s * s) / 2,
                           (s + 4 * s * s - 3 * s * s * s) / 2, (-s * s + s * s * s) / 2};
-    Vec out{0, 0};
+    const double dwb[4] = {(-1 + 4 * s - 3 * s * s) / (2 * step), (-10 * s + 9 * s * s) / (2 * step),
+                           (1 + 8 * s - 9 * s * s) / (2 * step), (-2 * s + 3 * s * s) / (2 * step)};
+    Vec out{0, 0}, slope{0, 0};
     for (int a = 0; a < 4; ++a) {
       const int row = std::clamp(first + a, 0, static_cast<int>(eps.size()) - 1);
       if (w[a] == 0) continue;
       for (int b = 0; b < 4; ++b) {
         const Vec& v = f[static_cast<std::size_t>(row * betas + (j - 1 + b + betas) % betas)];
         out[0] += w[a] * wb[b] * v[0], out[1] += w[a] * wb[b] * v[1];
+        slope[0] += w[a] * dwb[b] * v[0], slope[1] += w[a] * dwb[b] * v[1];
       }
     }
-    return out;
+    return {out, slope};
   }
 };
 
@@ -267,34 +272,56 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, 
   const Vec local = rotate(film_force, -theta_e);
   const double target = std::atan2(local[1], local[0]);
   // The squeeze force opposes the squeeze velocity up to a rotation: find the direction beta
-  // whose force -f(eps, beta) points along the load, first on the table's columns, then by
-  // bisection on the smooth interpolant.
+  // whose force -f(eps, beta) points along the load. The mismatch of directions rises through
+  // its root as beta does.
+  const AxisWeights weights = axis_weights(table_->eps, eps);  // eps stays while beta is searched
   auto mismatch = [&](double beta) {
-    const Vec f = table_->at(eps, beta);
+    const Vec f = table_->at(weights, beta).first;
     return wrap(std::atan2(-f[1], -f[0]) - target);
   };
-  const int columns = table_->betas;
-  const double step = 2 * pi / columns;
-  double lo = 0, hi = 0, g_lo = 0;
-  bool found = false;
-  if (beta_hint && std::isfinite(*beta_hint)) {  // a bracket around the earlier direction
-    for (double width = 0.002; width < 0.5 && !found; width *= 4) {
-      const double a = *beta_hint - width, b = *beta_hint + width;
-      const double g_a = mismatch(a), g_b = mismatch(b);
-      if (g_a <= 0 && g_b > 0 && g_b - g_a < pi) lo = a, hi = b, g_lo = g_a, found = true;
+  double beta = std::numeric_limits<double>::quiet_NaN();
+  if (beta_hint && std::isfinite(*beta_hint)) {
+    // From the earlier direction (the rotor moves little between calls): Newton's method on the
+    // interpolant, whose slope in beta is exact, converges in three or four evaluations where
+    // bracketing and regula falsi took eight to ten (a fifth of a micro-motion run). A step
+    // that is large or goes the wrong way leaves it to the bracketing search below.
+    double b = *beta_hint;
+    for (int it = 0; it < 8; ++it) {
+      const auto [f, df] = table_->at(weights, b);
+      const double g = wrap(std::atan2(-f[1], -f[0]) - target);
+      const double slope = (f[0] * df[1] - f[1] * df[0]) / (f[0] * f[0] + f[1] * f[1]);
+      if (!(slope > 0) || !(std::abs(g) < 0.05 * slope)) break;
+      b -= g / slope;
+      if (std::abs(g) <= 1e-12 * slope || std::abs(g) <= 1e-13) {
+        beta = b;
+        break;
+      }
     }
   }
-  double previous = found ? 0.0 : mismatch(0);  // the scan, only without a usable hint
-  for (int c = 1; c <= columns && !found; ++c) {
-    const double g = mismatch(c * step);
-    if (previous <= 0 && g > 0 && g - previous < pi) lo = (c - 1) * step, hi = c * step, g_lo = previous, found = true;
-    previous = g;
+  if (!std::isfinite(beta)) {
+    const int columns = table_->betas;
+    const double step = 2 * pi / columns;
+    double lo = 0, hi = 0, g_lo = 0;
+    bool found = false;
+    if (beta_hint && std::isfinite(*beta_hint)) {  // a bracket around the earlier direction
+      for (double width = 0.002; width < 0.5 && !found; width *= 4) {
+        const double a = *beta_hint - width, b = *beta_hint + width;
+        const double g_a = mismatch(a), g_b = mismatch(b);
+        if (g_a <= 0 && g_b > 0 && g_b - g_a < pi) lo = a, hi = b, g_lo = g_a, found = true;
+      }
+    }
+    double previous = found ? 0.0 : mismatch(0);  // the scan, only without a usable bracket
+    for (int c = 1; c <= columns && !found; ++c) {
+      const double g = mismatch(c * step);
+      if (previous <= 0 && g > 0 && g - previous < pi) lo = (c - 1) * step, hi = c * step, g_lo = previous, found = true;
+      previous = g;
+    }
+    if (!found) throw NumericalError(fmt::format("journal bearing: no squeeze direction carries a load at eps = {:.3f}", eps));
+    // The mismatch is smooth in beta: regula falsi on the bracket.
+    beta = illinois_root(mismatch, lo, g_lo, hi, mismatch(hi), 1e-12, 1e-13, 60);
   }
-  if (!found) throw NumericalError(fmt::format("journal bearing: no squeeze direction carries a load at eps = {:.3f}", eps));
-  // The mismatch is smooth in beta: regula falsi on the bracket.
-  const double beta = illinois_root(mismatch, lo, g_lo, hi, mismatch(hi), 1e-12, 1e-13, 60);
   if (beta_hint) *beta_hint = beta;
-  const Vec f = table_->at(eps, beta);
+  const Vec f = table_->at(weights, beta).first;
   const double k = 6 * mu * std::pow(p_.radius_m, 3) * p_.width_m / std::pow(p_.clearance_m, 3);
   const double speed = load / (k * norm(f));
   const Vec squeeze = rotate({speed * std::cos(beta), speed * std::sin(beta)}, theta_e);

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <complex>
+#include <limits>
 
 #include "gerosim/core/error.hpp"
 #include "gerosim/geometry/case_file.hpp"
@@ -65,6 +66,34 @@ TEST(JournalBearing, MobilityIsTheInverseOfTheFilmForce) {
   const Vec v = bearing.velocity(e, load, omega, mu);
   EXPECT_LT(std::hypot(v[0], v[1]), 1e-9);
   EXPECT_THROW(bearing.velocity({19.5e-6, 0}, load, omega, mu), gerosim::NumericalError);  // eps 0.975
+}
+
+// The hint (the last squeeze direction, which a moving rotor passes from one call to the next)
+// only starts the search: from a hint near the answer (Newton's method), one far from it and
+// one on the opposite side (the bracketing search), the velocity is the one found without any,
+// and the hint comes back as the direction whose film force carries the load.
+TEST(JournalBearing, AHintedMobilityFindsTheSameVelocityAsAFreshSearch) {
+  const JournalBearing bearing({0.03, 0.01, 20e-6});
+  const double mu = 0.025, omega = 90;
+  for (const auto& [e, v] : std::vector<std::pair<Vec, Vec>>{
+           {{5e-6, 3e-6}, {1e-4, -2e-4}}, {{-12e-6, 4e-6}, {0, 3e-4}}, {{0, -17e-6}, {4e-5, 0}}, {{14e-6, -9e-6}, {-3e-5, -6e-5}}}) {
+    const Vec f = bearing.force(e, v, omega, mu);
+    const Vec fresh = bearing.velocity(e, f, omega, mu);
+    double found = std::numeric_limits<double>::quiet_NaN();
+    bearing.velocity(e, f, omega, mu, &found);
+    ASSERT_TRUE(std::isfinite(found));
+    for (double offset : {0.0, 1e-3, -2e-2, 0.3, 3.0}) {
+      double hint = found + offset;
+      const Vec hinted = bearing.velocity(e, f, omega, mu, &hint);
+      const double scale = std::hypot(fresh[0], fresh[1]);
+      EXPECT_NEAR(hinted[0], fresh[0], 1e-10 * scale) << "hint offset " << offset << " rad";
+      EXPECT_NEAR(hinted[1], fresh[1], 1e-10 * scale) << "hint offset " << offset << " rad";
+      EXPECT_NEAR(std::remainder(hint - found, 2 * M_PI), 0.0, 1e-10) << "hint offset " << offset << " rad";
+      const Vec back = bearing.force(e, hinted, omega, mu);  // the film carries the load
+      EXPECT_NEAR(back[0], f[0], 1e-8 * std::hypot(f[0], f[1]));
+      EXPECT_NEAR(back[1], f[1], 1e-8 * std::hypot(f[0], f[1]));
+    }
+  }
 }
 
 namespace {

@@ -19,6 +19,19 @@ ClosestPoint::ClosestPoint(const std::vector<Vec2>& closed) {
   }
   nodes_.reserve(2 * n / leaf_size + 2);
   build(0, static_cast<std::uint32_t>(n));
+  const Node& root = nodes_[0];
+  rounding_margin_ = 1e-9 * (1 + norm(root.hi - root.lo) + norm(root.hi) + norm(root.lo));
+  clear_radius_.assign(n, std::numeric_limits<double>::infinity());
+  if (n <= 2 * chain_reach + 1) return;
+  for (std::size_t v = 0; v < n; ++v) {
+    double best2 = std::numeric_limits<double>::infinity(), best_t = 0;
+    std::size_t best = 0;
+    search(start_[v], best2, best, best_t, [&](std::size_t i) {
+      const std::size_t ahead = (i + n - v) % n;  // segments v - reach .. v + reach are the chain
+      return ahead <= chain_reach || ahead >= n - chain_reach;
+    });
+    clear_radius_[v] = std::sqrt(best2);
+  }
 }
 
 std::uint32_t ClosestPoint::build(std::uint32_t first, std::uint32_t count) {
@@ -41,15 +54,8 @@ std::uint32_t ClosestPoint::build(std::uint32_t first, std::uint32_t count) {
   return index;
 }
 
-ClosestPoint::Hit ClosestPoint::closest(Vec2 q, const Hit* hint) const {
-  double best2 = std::numeric_limits<double>::infinity(), best_t = 0;
-  std::size_t best = 0;
-  auto consider = [&](std::size_t i) {
-    const double t = std::clamp(dot(q - start_[i], direction_[i]) * inverse_length2_[i], 0.0, 1.0);
-    const double d2 = norm2(q - (start_[i] + t * direction_[i]));
-    if (d2 < best2 || (d2 == best2 && i < best)) best2 = d2, best = i, best_t = t;
-  };
-  if (hint && hint->segment < start_.size()) consider(hint->segment);
+template <class Skip>
+void ClosestPoint::search(Vec2 q, double& best2, std::size_t& best, double& best_t, Skip&& skip) const {
   auto box_distance2 = [&](const Node& node) {
     const double dx = std::max({node.lo.x - q.x, 0.0, q.x - node.hi.x});
     const double dy = std::max({node.lo.y - q.y, 0.0, q.y - node.hi.y});
@@ -64,7 +70,8 @@ ClosestPoint::Hit ClosestPoint::closest(Vec2 q, const Hit* hint) const {
     const Node& node = nodes_[stack[--top]];
     if (box_distance2(node) > best2) continue;
     if (node.count <= leaf_size) {
-      for (std::uint32_t i = node.first; i < node.first + node.count; ++i) consider(i);
+      for (std::uint32_t i = node.first; i < node.first + node.count; ++i)
+        if (!skip(i)) consider(q, i, best2, best, best_t);
       continue;
     }
     const double dl = box_distance2(nodes_[node.left]), dr = box_distance2(nodes_[node.right]);
@@ -73,6 +80,27 @@ ClosestPoint::Hit ClosestPoint::closest(Vec2 q, const Hit* hint) const {
     stack[top++] = left_first ? node.right : node.left;
     stack[top++] = left_first ? node.left : node.right;
   }
+}
+
+ClosestPoint::Hit ClosestPoint::closest(Vec2 q, const Hit* hint) const {
+  double best2 = std::numeric_limits<double>::infinity(), best_t = 0;
+  std::size_t best = 0;
+  const std::size_t n = start_.size();
+  if (hint && hint->segment < n) {
+    const std::size_t h = hint->segment;
+    const double reach = norm(q - start_[h]);
+    if (reach < 0.5 * clear_radius_[h]) {
+      // The chain around the hint's segment, then the certificate that nothing else is as near.
+      const std::size_t count = std::min(n, 2 * chain_reach + 1);
+      for (std::size_t c = 0, i = (h + n - chain_reach % n) % n; c < count; ++c, i = i + 1 == n ? 0 : i + 1)
+        consider(q, i, best2, best, best_t);
+      if (reach + std::sqrt(best2) + rounding_margin_ < clear_radius_[h])
+        return {start_[best] + best_t * direction_[best], best, best_t, std::sqrt(best2)};
+    } else {
+      consider(q, h, best2, best, best_t);  // too far for a certificate: a first bound only
+    }
+  }
+  search(q, best2, best, best_t, [](std::size_t) { return false; });
   return {start_[best] + best_t * direction_[best], best, best_t, std::sqrt(best2)};
 }
 

@@ -379,6 +379,62 @@ TEST(ClosestPoint, AgreesWithAScanOfEverySegment) {
   }
 }
 
+// A hint near the answer lets the segments around it answer alone when nothing else can be as
+// near; the hit must still be the one of a scan of every segment, to the bit the one without a
+// hint. Smooth lobed outlines (the certificate holds for most queries) and a thin slot whose two
+// walls are 0.2 apart but far apart in index, queried close to one wall with the hint on either:
+// a certificate that ignored the opposite wall would answer with the wrong one.
+TEST(ClosestPoint, AHintNearTheAnswerGivesTheHitOfAFullScan) {
+  using gerosim::geometry::Vec2;
+  std::mt19937 rng(20261217);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<std::vector<Vec2>> outlines;
+  for (int n : {40, 400, 3000}) {
+    std::vector<Vec2> lobes;
+    for (int i = 0; i < n; ++i) {
+      const double a = 2 * std::acos(-1.0) * i / n, r = 10 + 2 * std::cos(7 * a);
+      lobes.push_back({r * std::cos(a), r * std::sin(a)});
+    }
+    outlines.push_back(lobes);
+  }
+  std::vector<Vec2> slot;  // 10 x 0.2, counter-clockwise, 0.05 apart
+  for (int i = 0; i <= 200; ++i) slot.push_back({0.05 * i, -0.1});
+  for (int i = 1; i < 4; ++i) slot.push_back({10.0, -0.1 + 0.05 * i});
+  for (int i = 200; i >= 0; --i) slot.push_back({0.05 * i, 0.1});
+  for (int i = 3; i > 0; --i) slot.push_back({0.0, -0.1 + 0.05 * i});
+  outlines.push_back(slot);
+  for (std::size_t o = 0; o < outlines.size(); ++o) {
+    const auto& outline = outlines[o];
+    const gerosim::geometry::ClosestPoint index(outline);
+    const std::size_t m = outline.size();
+    for (int q = 0; q < 400; ++q) {
+      Vec2 p;
+      if (o + 1 == outlines.size()) {  // in the slot, 0.01 from a wall
+        p = {0.2 + 9.6 * unit(rng), (unit(rng) < 0.5 ? -1 : 1) * 0.09};
+      } else {
+        const Vec2 v = outline[static_cast<std::size_t>(unit(rng) * static_cast<double>(m)) % m];
+        p = v + Vec2{unit(rng) - 0.5, unit(rng) - 0.5};
+      }
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t i = 0; i < m; ++i)
+        best = std::min(best, gerosim::geometry::norm(p - gerosim::geometry::closest_on_segment(p, outline[i], outline[(i + 1) % m])));
+      const auto fresh = index.closest(p);
+      ASSERT_NEAR(fresh.distance, best, 1e-12 * (1 + best));
+      std::vector<std::size_t> hints;
+      for (long offset : {0L, 1L, -1L, 3L, -6L, 11L}) hints.push_back((fresh.segment + m + static_cast<std::size_t>(offset + static_cast<long>(m))) % m);
+      if (o + 1 == outlines.size())  // the opposite wall, across the slot
+        hints.push_back(p.y < 0 ? 400 - static_cast<std::size_t>(p.x / 0.05) : static_cast<std::size_t>(p.x / 0.05));
+      for (std::size_t h : hints) {
+        const gerosim::geometry::ClosestPoint::Hit hint{outline[h], h, 0.0, 0.0};
+        const auto hit = index.closest(p, &hint);
+        ASSERT_EQ(hit.segment, fresh.segment) << "outline " << o << " query " << q << " hint " << h;
+        EXPECT_EQ(hit.t, fresh.t);
+        EXPECT_EQ(hit.distance, fresh.distance);
+      }
+    }
+  }
+}
+
 // The box-tree simplicity test against CGAL's sweep (is_simple_2): random polygons on a small
 // integer grid (vertices on edges, collinear overlaps, repeated points, folds: every
 // degeneracy), random star-shaped ones of up to 400 vertices with a few vertices moved, and

@@ -119,8 +119,8 @@ bool is_simple_by_box_tree(const std::vector<Vec2>& polygon) {
     std::uint32_t first, count, left, right;
     Direction direction;
   };
-  std::vector<Node> nodes;
-  nodes.reserve(n / 2 + 4);
+  thread_local std::vector<Node> nodes;  // per thread, reused: every chamber at every angle
+  nodes.clear();
   auto build = [&](auto&& self, std::uint32_t first, std::uint32_t count) -> std::uint32_t {
     const auto index = static_cast<std::uint32_t>(nodes.size());
     nodes.push_back({polygon[first], polygon[first], first, count, 0, 0, {}});
@@ -166,7 +166,8 @@ bool is_simple_by_box_tree(const std::vector<Vec2>& polygon) {
   };
   // Every pair of edges whose boxes meet, from the pairs of tree nodes whose boxes meet; x
   // precedes y in the polygon's order.
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> pending = {{0, 0}};
+  thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> pending;
+  pending.assign(1, {0, 0});
   while (!pending.empty()) {
     const auto [x, y] = pending.back();
     pending.pop_back();
@@ -196,13 +197,14 @@ bool is_simple_by_box_tree(const std::vector<Vec2>& polygon) {
 // Uniform grid of a fixed polygon's edges, for finding the edges near a query segment.
 struct EdgeGrid {
   std::vector<Vec2> points;
+  std::vector<Epick::Point_2> exact_points;  // the same, for CGAL's predicates
+  CGAL::Bbox_2 box;
   double x0 = 0, y0 = 0, cell = 1;
   int nx = 1, ny = 1;
   std::vector<std::vector<std::uint32_t>> cells;
 
   explicit EdgeGrid(const std::vector<Vec2>& polygon) : points(polygon) {
-    CGAL::Bbox_2 box;
-    for (Vec2 p : points) box += CGAL::Bbox_2(p.x, p.y, p.x, p.y);
+    for (Vec2 p : points) box += CGAL::Bbox_2(p.x, p.y, p.x, p.y), exact_points.emplace_back(p.x, p.y);
     const double mean_edge = perimeter_of(points) / static_cast<double>(points.size());
     cell = std::max(2 * mean_edge, 1e-9 * std::max(box.xmax() - box.xmin(), box.ymax() - box.ymin()));
     x0 = box.xmin(), y0 = box.ymin();
@@ -239,15 +241,21 @@ std::optional<Overlap> overlap_by_predicates(const std::vector<Vec2>& a, const E
   const std::vector<Vec2>& b = grid.points;
   auto point = [](Vec2 p) { return Epick::Point_2(p.x, p.y); };
   struct Crossing {
-    double t;  // along the edge it is listed with
+    std::uint32_t edge;  // of the polygon it is listed with
+    double t;            // along that edge
     Vec2 at;
   };
-  std::vector<std::vector<Crossing>> on_a(a.size()), on_b(b.size());
-  std::vector<std::uint32_t> seen(b.size(), UINT32_MAX);
+  // Per thread, reused: this runs for every chamber, port and angle of a table.
+  thread_local std::vector<Crossing> on_a, on_b;
+  thread_local std::vector<std::uint32_t> seen;  // the last edge of a that tested each edge of b
+  thread_local std::vector<Epick::Point_2> pa;
+  on_a.clear(), on_b.clear();
+  seen.assign(b.size(), UINT32_MAX);
   bool degenerate = false;
   for (std::size_t i = 0; i < a.size() && !degenerate; ++i) {
     const Vec2 a0 = a[i], a1 = a[(i + 1) % a.size()];
     const CGAL::Bbox_2 box_a(std::min(a0.x, a1.x), std::min(a0.y, a1.y), std::max(a0.x, a1.x), std::max(a0.y, a1.y));
+    if (!CGAL::do_overlap(box_a, grid.box)) continue;  // (the grid would clamp it onto its border cells)
     grid.visit(a0, a1, [&](std::size_t c) {
       for (std::uint32_t j : grid.cells[c]) {
         if (seen[j] == i || degenerate) continue;
@@ -270,31 +278,31 @@ std::optional<Overlap> overlap_by_predicates(const std::vector<Vec2>& a, const E
         const double t = std::clamp(cross(b0 - a0, db) / denominator, 0.0, 1.0);
         const double u = std::clamp(cross(b0 - a0, da) / denominator, 0.0, 1.0);
         const Vec2 at = a0 + t * da;
-        on_a[i].push_back({t, at});
-        on_b[j].push_back({u, at});
+        on_a.push_back({static_cast<std::uint32_t>(i), t, at});
+        on_b.push_back({j, u, at});
       }
     });
   }
   if (degenerate) return std::nullopt;
-  std::vector<Epick::Point_2> pa, pb;
+  pa.clear();
   for (Vec2 p : a) pa.push_back(point(p));
-  for (Vec2 p : b) pb.push_back(point(p));
-  const auto a_in_b = CGAL::bounded_side_2(pb.begin(), pb.end(), pa[0], Epick());
-  const auto b_in_a = CGAL::bounded_side_2(pa.begin(), pa.end(), pb[0], Epick());
+  const auto a_in_b = CGAL::bounded_side_2(grid.exact_points.begin(), grid.exact_points.end(), pa[0], Epick());
+  const auto b_in_a = CGAL::bounded_side_2(pa.begin(), pa.end(), grid.exact_points[0], Epick());
   if (a_in_b == CGAL::ON_BOUNDARY || b_in_a == CGAL::ON_BOUNDARY) return std::nullopt;
   Overlap overlap;
   // Walks one boundary, toggling inside/outside at each crossing in order along each edge, and
   // adds the shoelace terms and lengths of the pieces inside the other polygon.
-  auto walk = [&](const std::vector<Vec2>& poly, std::vector<std::vector<Crossing>>& crossings, bool inside) {
+  auto walk = [&](const std::vector<Vec2>& poly, std::vector<Crossing>& crossings, bool inside) {
+    std::sort(crossings.begin(), crossings.end(),
+              [](const Crossing& x, const Crossing& y) { return x.edge != y.edge ? x.edge < y.edge : x.t < y.t; });
     const bool start = inside;
+    auto next = crossings.begin();
     for (std::size_t i = 0; i < poly.size(); ++i) {
-      auto& list = crossings[i];
-      std::sort(list.begin(), list.end(), [](const Crossing& x, const Crossing& y) { return x.t < y.t; });
       Vec2 from = poly[i];
-      for (const Crossing& c : list) {
-        if (inside) overlap.area_mm2 += 0.5 * cross(from, c.at), overlap.perimeter_mm += norm(c.at - from);
+      for (; next != crossings.end() && next->edge == i; ++next) {
+        if (inside) overlap.area_mm2 += 0.5 * cross(from, next->at), overlap.perimeter_mm += norm(next->at - from);
         inside = !inside;
-        from = c.at;
+        from = next->at;
       }
       const Vec2 to = poly[(i + 1) % poly.size()];
       if (inside) overlap.area_mm2 += 0.5 * cross(from, to), overlap.perimeter_mm += norm(to - from);
@@ -328,29 +336,37 @@ Clipper::Clipper(const std::vector<std::vector<Vec2>>& fixed_polygons, bool exac
 Clipper::~Clipper() = default;
 Clipper::Clipper(Clipper&&) noexcept = default;
 
-Overlap Clipper::intersect(std::size_t which, const std::vector<Vec2>& polygon) const {
+std::vector<Overlap> Clipper::intersect(const std::vector<Vec2>& polygon) const {
+  // The polygon's box and cone once for all the fixed ones (the cone takes an atan2 per vertex).
   CGAL::Bbox_2 box;
   for (Vec2 p : polygon) box += CGAL::Bbox_2(p.x, p.y, p.x, p.y);
-  if (!CGAL::do_overlap(box, impl_->boxes[which])) return {};
-  if (impl_->cones[which]) {
-    const auto cone = angular_range(polygon);
-    if (cone && cones_disjoint(*cone, *impl_->cones[which])) return {};
-  }
-  if (!impl_->exact_constructions) {
-    if (auto fast = overlap_by_predicates(polygon, impl_->grids[which])) return *fast;
-  }
-  std::vector<ExactPolygonWithHoles> pieces;
-  CGAL::intersection(to_exact(polygon), impl_->fixed[which], std::back_inserter(pieces));
-  Overlap overlap;
-  for (const auto& piece : pieces) {
-    overlap.area_mm2 += CGAL::to_double(piece.outer_boundary().area());
-    overlap.perimeter_mm += boundary_length(piece.outer_boundary());
-    for (auto hole = piece.holes_begin(); hole != piece.holes_end(); ++hole) {
-      overlap.area_mm2 += CGAL::to_double(hole->area());  // holes are clockwise: negative area
-      overlap.perimeter_mm += boundary_length(*hole);
+  std::optional<std::optional<std::pair<double, double>>> cone;
+  std::vector<Overlap> overlaps(impl_->fixed.size());
+  for (std::size_t which = 0; which < overlaps.size(); ++which) {
+    if (!CGAL::do_overlap(box, impl_->boxes[which])) continue;
+    if (impl_->cones[which]) {
+      if (!cone) cone = angular_range(polygon);
+      if (*cone && cones_disjoint(**cone, *impl_->cones[which])) continue;
+    }
+    if (!impl_->exact_constructions) {
+      if (auto fast = overlap_by_predicates(polygon, impl_->grids[which])) {
+        overlaps[which] = *fast;
+        continue;
+      }
+    }
+    std::vector<ExactPolygonWithHoles> pieces;
+    CGAL::intersection(to_exact(polygon), impl_->fixed[which], std::back_inserter(pieces));
+    Overlap& overlap = overlaps[which];
+    for (const auto& piece : pieces) {
+      overlap.area_mm2 += CGAL::to_double(piece.outer_boundary().area());
+      overlap.perimeter_mm += boundary_length(piece.outer_boundary());
+      for (auto hole = piece.holes_begin(); hole != piece.holes_end(); ++hole) {
+        overlap.area_mm2 += CGAL::to_double(hole->area());  // holes are clockwise: negative area
+        overlap.perimeter_mm += boundary_length(*hole);
+      }
     }
   }
-  return overlap;
+  return overlaps;
 }
 
 }  // namespace gerosim::geometry::exact

@@ -34,8 +34,8 @@ public:
   explicit Clipper(const std::vector<std::vector<Vec2>>& fixed_polygons, bool exact_constructions = false);
   ~Clipper();
   Clipper(Clipper&&) noexcept;
-  /// Intersection of `polygon` (simple, CCW) with fixed polygon `which`.
-  Overlap intersect(std::size_t which, const std::vector<Vec2>& polygon) const;
+  /// Intersection of `polygon` (simple, CCW) with each fixed polygon, in their order.
+  std::vector<Overlap> intersect(const std::vector<Vec2>& polygon) const;
 
 private:
   struct Impl;

@@ -861,8 +861,9 @@ Snapshot Pump::evaluate_chambers(double shaft_angle_deg, bool all_features, cons
     f.torque_inner_mm3 = wall_torque(inner_wall_begin, poly.size(), ip.origin);
     f.area_mm2 = signed_area(poly);
     f.volume_mm3 = f.area_mm2 * m.design.width_mm;
+    const std::vector<exact::Overlap> overlaps = clipper.intersect(poly);
     for (std::size_t port = 0; port < 2; ++port) {
-      const exact::Overlap o = clipper.intersect(port, poly);
+      const exact::Overlap& o = overlaps[port];
       f.port_area_mm2[port] = o.area_mm2;
       f.port_perimeter_mm[port] = o.perimeter_mm;
       f.port_dh_mm[port] = o.perimeter_mm > 0 ? 4 * o.area_mm2 / o.perimeter_mm : 0.0;

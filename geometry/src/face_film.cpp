@@ -153,25 +153,29 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
     if (is_film(label[c])) unknown[c] = unknowns++;
   const bool ordered = L.elimination_rank && L.elimination_rank->size() == label.size();
   if (ordered) {  // number the unknowns in the given elimination order
+    // A cell ranked r sorts at 2 r; one new to this layout right after its earliest ranked
+    // neighbour (2 r + 1), or last if it has none; ties go by cell index. A counting sort over
+    // these keys, in cell order: the ranks are integers below the cell count.
     const std::vector<int>& rank = *L.elimination_rank;
-    std::vector<std::pair<double, int>> keys;
-    keys.reserve(static_cast<std::size_t>(unknowns));
+    const int last = 2 * n * n + 1;
+    std::vector<int> key(label.size(), -1), start(static_cast<std::size_t>(last) + 2, 0);
     for (int c = 0; c < n * n; ++c) {
       if (unknown[static_cast<std::size_t>(c)] < 0) continue;
-      double key = rank[static_cast<std::size_t>(c)];
-      if (key < 0) {  // new to this layout: right after its earliest ranked neighbour, or last
-        key = std::numeric_limits<double>::infinity();
+      int k = rank[static_cast<std::size_t>(c)] >= 0 ? 2 * std::min(rank[static_cast<std::size_t>(c)], n * n) : last;
+      if (k == last) {
         const int ci = c % n, cj = c / n;
         for (auto [di, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
           const int ni = ci + di, nj = cj + dj;
           if (ni < 0 || nj < 0 || ni >= n || nj >= n) continue;
-          if (const int r = rank[static_cast<std::size_t>(nj * n + ni)]; r >= 0) key = std::min(key, r + 0.5);
+          if (const int r = rank[static_cast<std::size_t>(nj * n + ni)]; r >= 0) k = std::min(k, 2 * std::min(r, n * n) + 1);
         }
       }
-      keys.emplace_back(key, c);
+      key[static_cast<std::size_t>(c)] = k;
+      ++start[static_cast<std::size_t>(k) + 1];
     }
-    std::sort(keys.begin(), keys.end());  // ties (and unranked cells) by cell index
-    for (std::size_t r = 0; r < keys.size(); ++r) unknown[static_cast<std::size_t>(keys[r].second)] = static_cast<int>(r);
+    for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+    for (int c = 0; c < n * n; ++c)
+      if (const int k = key[static_cast<std::size_t>(c)]; k >= 0) unknown[static_cast<std::size_t>(c)] = start[static_cast<std::size_t>(k)]++;
   }
   if (unknowns == 0)
     throw GeometryError("face film: no rotor material between the bore and the rim carries a film (check the bore and rim "
@@ -222,8 +226,10 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
   thread_local struct {
     std::vector<Eigen::Triplet<double>> triplets;
     std::vector<double> rhs, y;
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> in_given_order;
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> by_amd;
+    // On the upper triangle: in the given order Eigen then factorises A itself instead of a
+    // transposed copy of its lower triangle (9 % of a film).
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>> in_given_order;
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> by_amd;
   } work;
   const Eigen::Index columns = regions + 2;  // the last column: see below
   std::vector<Eigen::Triplet<double>>& triplets = work.triplets;
@@ -249,7 +255,7 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
           if (b < 0) continue;
           const double u = lb == la ? dot(velocity(la, face), e) : 0.5 * (dot(velocity(la, face), e) + dot(velocity(lb, face), e));
           diagonal += 1;
-          triplets.emplace_back(a, b, -1.0);
+          if (a < b) triplets.emplace_back(a, b, -1.0);  // the upper triangle: all the factorisation reads
           rhs(a, regions) -= 0.5 * u * cell;
           continue;
         }

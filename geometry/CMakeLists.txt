@@ -8,6 +8,7 @@ add_library(gerosim_geometry
   src/closest_point.cpp
   src/cad_txt.cpp
   src/cad_stl.cpp
+  src/stl_slice.cpp
   src/cad_dxf.cpp
   src/spline.cpp
   src/case_file.cpp
@@ -27,7 +28,8 @@ target_link_libraries(gerosim_geometry
           gerosim_dxflib Threads::Threads Eigen3::Eigen)
 gerosim_warnings(gerosim_geometry)
 # Boost.Graph inside CGAL's slicer trips GCC 12's flow analysis; not our code.
-set_source_files_properties(src/cad_stl.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+set_source_files_properties(src/cad_stl.cpp
+  src/stl_slice.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
 
 # STEP through OpenCASCADE, optional like MPI (scripts/install-deps.sh installs it, CI builds it).
 # The OpenCASCADE code is a module loaded with dlopen in a child process (src/cad_step.cpp):

@@ -7,7 +7,10 @@
 #include "gerosim/geometry/profile.hpp"
 
 namespace gerosim::geometry {
-std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::optional<double> slice_z);
+/// STL sectioned at z = slice_z (default mid-height). A closed 2-manifold is walked directly
+/// (slice_closed_mesh); anything else, or `general_slicer`, goes through CGAL's repair and slicer.
+std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::optional<double> slice_z,
+                                    bool general_slicer = false);
 /// STEP through OpenCASCADE (only when built with GEROSIM_WITH_STEP): the solids sectioned at
 /// z = slice_z (default mid-height), edges tessellated at `resolution` mm, chained into loops.
 std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::optional<double> slice_z,

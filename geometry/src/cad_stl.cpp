@@ -1,4 +1,4 @@
-// STL input (sliced with CGAL's polygon mesh slicer) and output (extruded profiles, caps by a
+// STL input (sliced by a walk over a clean mesh, else with CGAL's polygon mesh slicer) and output (extruded profiles, caps by a
 // constrained Delaunay triangulation). One of the two CGAL translation units.
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -9,6 +9,7 @@
 #include <CGAL/Surface_mesh.h>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -20,6 +21,7 @@
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/geometry/cad_io.hpp"
+#include "stl_slice.hpp"
 
 namespace gerosim::geometry {
 
@@ -99,25 +101,43 @@ Soup parse_stl(const std::filesystem::path& path) {
 }
 // The slicer also cuts the diagonals of the wall quads of an extruded solid, adding a point
 // half-way along every facet edge: collinear, harmless, but it doubles the work downstream.
+// A point goes when it lies between its two neighbours and on their chord (a test against the
+// loop as sliced, so the points kept do not depend on where a slicer starts the loop or which
+// way it runs it: the walk and CGAL's slicer keep the same ones), and a run of such points only
+// if all of them lie on the chord that replaces them (a dense, gently curved run stays).
 void drop_collinear(std::vector<Vec2>& pts) {
   double extent = 0;
   for (Vec2 p : pts) extent = std::max({extent, std::abs(p.x), std::abs(p.y)});
   const double tolerance = 1e-9 * std::max(extent, 1e-30);
-  std::vector<Vec2> kept;
   const std::size_t n = pts.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec2 prev = kept.empty() ? pts[(i + n - 1) % n] : kept.back(), next = pts[(i + 1) % n];
+  auto on_chord = [&](Vec2 prev, Vec2 p, Vec2 next) {
     const Vec2 chord = next - prev;
     const double length = norm(chord);
-    const bool between = dot(pts[i] - prev, chord) > 0 && dot(next - pts[i], chord) > 0;
-    if (!(length > 0 && between && std::abs(cross(chord, pts[i] - prev)) / length < tolerance))
-      kept.push_back(pts[i]);
+    return length > 0 && dot(p - prev, chord) > 0 && dot(next - p, chord) > 0 && std::abs(cross(chord, p - prev)) / length < tolerance;
+  };
+  std::vector<char> drop(n);
+  std::size_t first_kept = n;
+  for (std::size_t i = 0; i < n; ++i) {
+    drop[i] = on_chord(pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]);
+    if (!drop[i] && first_kept == n) first_kept = i;
   }
+  if (first_kept == n) return;
+  for (std::size_t a = first_kept, steps = 0; steps < n;) {  // each run between kept points a and b
+    std::size_t b = (a + 1) % n, length = 1;
+    while (drop[b]) b = (b + 1) % n, ++length;
+    bool straight = true;
+    for (std::size_t i = (a + 1) % n; i != b && straight; i = (i + 1) % n) straight = on_chord(pts[a], pts[i], pts[b]);
+    for (std::size_t i = (a + 1) % n; i != b && !straight; i = (i + 1) % n) drop[i] = 0;
+    a = b, steps += length;
+  }
+  std::vector<Vec2> kept;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!drop[i]) kept.push_back(pts[i]);
   if (kept.size() >= 3) pts = std::move(kept);
 }
 }  // namespace
 
-std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::optional<double> slice_z) {
+std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::optional<double> slice_z, bool general_slicer) {
   Soup soup = parse_stl(path);
   double z_lo = soup.points[0].z(), z_hi = z_lo;
   for (const auto& p : soup.points) z_lo = std::min(z_lo, p.z()), z_hi = std::max(z_hi, p.z());
@@ -125,6 +145,24 @@ std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::opti
   if (z <= z_lo || z >= z_hi)
     throw InputError(fmt::format("{}: slice plane z = {} lies outside the mesh (z from {} to {})",
                                  path.string(), z, z_lo, z_hi));
+  const std::string source = fmt::format("{} (slice z = {})", path.string(), z);
+  if (!general_slicer) {
+    std::vector<std::array<double, 3>> corners;
+    corners.reserve(3 * soup.triangles.size());
+    for (const auto& t : soup.triangles)
+      for (std::size_t v : t) corners.push_back({soup.points[v].x(), soup.points[v].y(), soup.points[v].z()});
+    if (auto walked = slice_closed_mesh(corners, z); walked && !walked->empty()) {
+      std::vector<Profile> loops;
+      for (auto& points : *walked) {
+        Profile loop;
+        loop.source = source;
+        loop.points = std::move(points);
+        drop_collinear(loop.points);
+        loops.push_back(std::move(loop));
+      }
+      return loops;
+    }
+  }
   // STL repeats every vertex per facet: merge them so that the slicer sees a connected mesh.
   PMP::repair_polygon_soup(soup.points, soup.triangles);
   PMP::orient_polygon_soup(soup.points, soup.triangles);
@@ -141,7 +179,7 @@ std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::opti
       continue;
     }
     Profile loop;
-    loop.source = fmt::format("{} (slice z = {})", path.string(), z);
+    loop.source = source;
     for (std::size_t i = 0; i + 1 < polyline.size(); ++i)
       loop.points.push_back({polyline[i].x(), polyline[i].y()});
     drop_collinear(loop.points);

@@ -13,6 +13,8 @@
 #include "gerosim/geometry/generator.hpp"
 #include "gerosim/geometry/pump.hpp"
 #include "gerosim_test_paths.hpp"
+#include "../../geometry/src/cad_formats.hpp"
+#include "../../geometry/src/stl_slice.hpp"
 
 namespace fs = std::filesystem;
 using namespace gerosim::geometry;
@@ -87,6 +89,98 @@ TEST(CadIo, AsciiAndBinaryStlSliceAlike) {
   ASSERT_EQ(lb.size(), 1u);
   EXPECT_NEAR(std::abs(signed_area(la[0].points)), std::abs(signed_area(rotors.inner.points)), 1e-6);
   EXPECT_NEAR(std::abs(signed_area(lb[0].points)), std::abs(signed_area(rotors.inner.points)), 1e-3);
+}
+
+// The walk over a clean mesh against CGAL's repair and slicer (the general path): the same loops,
+// point for point up to where each starts and which way it runs, on the bundled STL rotors
+// (SolidWorks-style float32 binary), a two-part ASCII file and a rim with a hole, at several
+// heights.
+TEST(StlSlice, AWalkOverACleanMeshGivesTheGeneralSlicersLoops) {
+  const auto rotors = generate_rotors({});
+  Profile rim;  // the outer rotor's outside, round its working profile
+  double reach = 0;
+  for (Vec2 p : rotors.outer.points) reach = std::max(reach, norm(p));
+  for (int i = 0; i < 200; ++i) rim.points.push_back(1.3 * reach * Vec2{std::cos(i * M_PI / 100), std::sin(i * M_PI / 100)});
+  const fs::path ring = scratch_dir() / "ring.stl";
+  write_stl(ring, rim, &rotors.outer, 7.0, true);
+  for (const fs::path& file : {g78 / "g78_inner.stl", g78 / "g78_outer.stl",
+                               fs::path(gerosim::test::meshes_dir) / "arc67" / "arc67_pair.stl", ring}) {
+    for (const auto& slice : std::vector<std::optional<double>>{std::nullopt, 0.3, 2.2}) {
+      std::vector<Profile> walked, general;
+      try {
+        walked = read_stl_slice(file, slice);
+        general = read_stl_slice(file, slice, true);
+      } catch (const gerosim::InputError&) {  // a height outside this part
+        EXPECT_THROW(read_stl_slice(file, slice, true), gerosim::InputError);
+        continue;
+      }
+      ASSERT_EQ(walked.size(), general.size()) << file;
+      std::vector<bool> matched(general.size(), false);
+      for (const Profile& w : walked) {
+        bool found = false;
+        for (std::size_t g = 0; g < general.size() && !found; ++g) {
+          const auto& a = w.points;
+          const auto& b = general[g].points;
+          if (matched[g] || a.size() != b.size()) continue;
+          double extent = 0;
+          for (Vec2 p : b) extent = std::max(extent, norm(p));
+          const std::size_t n = a.size();
+          for (std::size_t shift = 0; shift < n && !found; ++shift)
+            for (int way : {1, -1}) {
+              bool same = true;
+              for (std::size_t i = 0; i < n && same; ++i) {
+                const std::size_t j = way > 0 ? (shift + i) % n : (shift + n - i) % n;
+                same = norm(a[i] - b[j]) <= 1e-12 * extent;
+              }
+              if (same) {
+                found = matched[g] = true;
+                break;
+              }
+            }
+        }
+        EXPECT_TRUE(found) << file << ": a walked loop of " << w.points.size() << " points is not one of the general slicer's";
+      }
+    }
+  }
+}
+
+// What the walk leaves to the general slicer: an open mesh, doubled facets (an edge of four) and a
+// corner in the plane; the file still reads, through CGAL.
+TEST(StlSlice, MeshesThatAreNotClosedManifoldsAreLeftToTheGeneralSlicer) {
+  // An octahedron with corners at z = 0 (the plane) and z = +-1, cut at 0.5 and at 0.
+  const std::array<double, 3> top{0, 0, 1}, bottom{0, 0, -1}, e{1, 0, 0}, n{0, 1, 0}, w{-1, 0, 0}, s{0, -1, 0};
+  std::vector<std::array<double, 3>> octahedron;
+  const std::array<std::array<double, 3>, 4> ring{e, n, w, s};
+  for (int i = 0; i < 4; ++i) {
+    const auto a = ring[static_cast<std::size_t>(i)], b = ring[static_cast<std::size_t>((i + 1) % 4)];
+    for (const auto& c : {a, b, top}) octahedron.push_back(c);
+    for (const auto& c : {b, a, bottom}) octahedron.push_back(c);
+  }
+  const auto cut = slice_closed_mesh(octahedron, 0.5);
+  ASSERT_TRUE(cut.has_value());
+  ASSERT_EQ(cut->size(), 1u);
+  EXPECT_EQ(cut->front().size(), 4u);
+  EXPECT_NEAR(std::abs(signed_area(cut->front())), 0.5, 1e-15);  // the square of half-diagonal 0.5
+  EXPECT_FALSE(slice_closed_mesh(octahedron, 0.0).has_value()) << "a corner in the plane";
+  auto open = octahedron;
+  open.erase(open.begin(), open.begin() + 3);  // a facet the plane cuts (a hole elsewhere would not matter)
+  EXPECT_FALSE(slice_closed_mesh(open, 0.5).has_value()) << "an open mesh";
+  auto doubled = octahedron;
+  doubled.insert(doubled.end(), octahedron.begin(), octahedron.end());
+  EXPECT_FALSE(slice_closed_mesh(doubled, 0.5).has_value()) << "doubled facets";
+  EXPECT_TRUE(slice_closed_mesh(octahedron, 2.0).value().empty()) << "a plane above the mesh";
+  // The file with its corners in the plane still reads (CGAL slices through the corners).
+  std::string text = "solid octahedron\n";
+  for (std::size_t f = 0; f < octahedron.size(); f += 3) {
+    text += " facet normal 0 0 0\n  outer loop\n";
+    for (std::size_t v = f; v < f + 3; ++v)
+      text += fmt::format("   vertex {} {} {}\n", octahedron[v][0], octahedron[v][1], octahedron[v][2]);
+    text += "  endloop\n endfacet\n";
+  }
+  text += "endsolid octahedron\n";
+  const auto loops = read_stl_slice(write_text("octahedron.stl", text), 0.0);
+  ASSERT_EQ(loops.size(), 1u);
+  EXPECT_NEAR(std::abs(signed_area(loops[0].points)), 2.0, 1e-12);
 }
 
 TEST(CadIo, TxtErrorsNameTheLine) {

@@ -513,21 +513,23 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     for (std::size_t i = 0; i < line->size(); ++i) {
       const std::size_t part = i % DeliveryLine::states_per_segment;
       // 1 Pa on the line's pressures (its stored volume enters the mass balance), 1e-6 of the
-      // mean flow on its flows, 0.03 mm/s on the friction states (velocities of the order of
-      // 1 m/s times Trikha's m_j). These are set by the acceptance: a load orifice turns a
-      // relative flow error into twice that in pressure, and the run is accepted on its
-      // cycle-mean pressure to steady_tolerance (1e-5). With 1e-4 on the flows the means
-      // wandered by 20 Pa from cycle to cycle, with 1 mm/s on the friction states by 8-15 Pa
-      // (G78 at 300 rpm, 6 bar: 5-6 Pa of tolerance), and the acceptance came by chance: 2.71 or
-      // 11.9 shaft revolutions on two builds of the same table that differ by round-off. 0.3 mm/s
-      // was enough on one build of G78's table and not on another (its STL loops starting
-      // elsewhere): +-5 Pa, 3.86 or 7.29 revolutions at 300 rpm. With 0.03 mm/s both builds, and
-      // the same tables scaled by 1 + 1e-12, take the same revolutions at every speed from 200
-      // to 3000 rpm (2.71 at 200 and 300 rpm, where 0.3 mm/s took 3.9-7.3), at 3-7 % more steps
-      // per revolution.
-      io.absolute_tolerance[ode.line_index() + i] = part == 0 ? 1e-6 * std::max(q_theoretical, 1e-9)
+      // mean flow on its flows, 0.1 mm/s on the two fast friction states and 0.01 mm/s on the
+      // slow one (velocities of the order of 1 m/s times Trikha's m_j). These are set by the
+      // acceptance: a load orifice turns a relative flow error into twice that in pressure, and
+      // the run is accepted on its cycle-mean pressure to steady_tolerance (1e-5). With 1e-4 on
+      // the flows the means wandered by 20 Pa from cycle to cycle, with 1 mm/s on the friction
+      // states by 8-15 Pa, with 0.3 mm/s by up to 5 Pa (G78 at 300 rpm, 6 bar: 5.2 Pa of
+      // tolerance), and the acceptance came by chance: 3.86 or 7.29 shaft revolutions on two
+      // tables that differ by round-off. The slow state (decay 26.4 x 4 nu / D^2: 41 ms here,
+      // a sixth of a cycle at 300 rpm) carries its error from cycle to cycle; the fast ones
+      // (0.14 and 5 ms) forget theirs. With these both tables, and both scaled by 1 + 1e-12,
+      // take the same revolutions at every speed from 200 to 3000 rpm (2.71 at 200 and 300 rpm);
+      // 0.03 mm/s on all three does too at 10-20 % more right-hand sides (the Newton
+      // iterations), 0.3 and 0.01 mm/s does not at 200 rpm.
+      io.absolute_tolerance[ode.line_index() + i] = part == 0   ? 1e-6 * std::max(q_theoretical, 1e-9)
                                                     : part == 4 ? 1.0
-                                                                : 3e-5;
+                                                    : part == 3 ? 1e-5
+                                                                : 1e-4;
     }
   const double mass_per_cycle = std::max(q_theoretical * cycle_s * fluid.density(1e5), 1e-12);
   const std::array<double, PumpOde::integral_count> integral_tolerance = {

@@ -177,7 +177,8 @@ public:
       flows.centre_velocity = bearing_->velocity(flows.centre, {-outer_force[0], -outer_force[1]}, outer_speed(),
                                                  fluid_.viscosity(), &beta_hint_);
     }
-    std::vector<double> net(zo_, 0.0);
+    std::vector<double>& net = net_scratch_;  // mass flows into each chamber (kg/s)
+    net.assign(static_cast<std::size_t>(zo_), 0.0);
     for (int k = 0; k < zo_; ++k) {
       const double pk = y[chamber(k)];
       const double from_s = orifice(ps, pk, at[k].area_m2[0], at[k].dh_m[0], model_.cd_max);
@@ -358,6 +359,7 @@ private:
   std::size_t suction_index_ = 0, x_index_ = 0, delivery_index_ = 0, line_index_ = 0, integral_index_ = 0;
   std::array<double, 4> range_{};
   mutable std::vector<GeometryModel::At> scratch_;
+  mutable std::vector<double> net_scratch_;  // evaluate()'s, kept: it runs for every right-hand side
   mutable std::string problem_;
   mutable double beta_hint_ = std::numeric_limits<double>::quiet_NaN();  // the bearing's last squeeze direction
 };

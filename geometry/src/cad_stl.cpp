@@ -1,5 +1,6 @@
-// STL input (sliced by a walk over a clean mesh, else with CGAL's polygon mesh slicer) and output (extruded profiles, caps by a
-// constrained Delaunay triangulation). One of the two CGAL translation units.
+// STL input (sliced by a walk over a clean mesh, else with CGAL's polygon mesh slicer) and
+// output (extruded profiles, caps by a constrained Delaunay triangulation). One of the two CGAL
+// translation units.
 #include <CGAL/Constrained_Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -113,7 +114,8 @@ void drop_collinear(std::vector<Vec2>& pts) {
   auto on_chord = [&](Vec2 prev, Vec2 p, Vec2 next) {
     const Vec2 chord = next - prev;
     const double length = norm(chord);
-    return length > 0 && dot(p - prev, chord) > 0 && dot(next - p, chord) > 0 && std::abs(cross(chord, p - prev)) / length < tolerance;
+    return length > 0 && dot(p - prev, chord) > 0 && dot(next - p, chord) > 0 &&
+           std::abs(cross(chord, p - prev)) / length < tolerance;
   };
   std::vector<char> drop(n);
   std::size_t first_kept = n;

@@ -44,14 +44,14 @@ private:
   static constexpr std::uint32_t leaf_size = 4;
   static constexpr std::size_t chain_reach = 8;
   std::uint32_t build(std::uint32_t first, std::uint32_t count);
-  /// Branch and bound from the root, from the bound (best2, best, best_t); segments for which
-  /// skip(i) holds are left out.
   // Segment i against the best so far; ties go to the lower index.
   void consider(Vec2 q, std::size_t i, double& best2, std::size_t& best, double& best_t) const {
     const double t = std::clamp(dot(q - start_[i], direction_[i]) * inverse_length2_[i], 0.0, 1.0);
     const double d2 = norm2(q - (start_[i] + t * direction_[i]));
     if (d2 < best2 || (d2 == best2 && i < best)) best2 = d2, best = i, best_t = t;
   }
+  /// Branch and bound from the root, from the bound (best2, best, best_t); segments for which
+  /// skip(i) holds are left out.
   template <class Skip>
   void search(Vec2 q, double& best2, std::size_t& best, double& best_t, Skip&& skip) const;
 

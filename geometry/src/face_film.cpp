@@ -167,7 +167,8 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
         for (auto [di, dj] : {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
           const int ni = ci + di, nj = cj + dj;
           if (ni < 0 || nj < 0 || ni >= n || nj >= n) continue;
-          if (const int r = rank[static_cast<std::size_t>(nj * n + ni)]; r >= 0) k = std::min(k, 2 * std::min(r, n * n) + 1);
+          if (const int r = rank[static_cast<std::size_t>(nj * n + ni)]; r >= 0)
+            k = std::min(k, 2 * std::min(r, n * n) + 1);
         }
       }
       key[static_cast<std::size_t>(c)] = k;
@@ -175,7 +176,8 @@ FaceNetwork solve_face_film(const FaceLayout& L) {
     }
     for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
     for (int c = 0; c < n * n; ++c)
-      if (const int k = key[static_cast<std::size_t>(c)]; k >= 0) unknown[static_cast<std::size_t>(c)] = start[static_cast<std::size_t>(k)]++;
+      if (const int k = key[static_cast<std::size_t>(c)]; k >= 0)
+        unknown[static_cast<std::size_t>(c)] = start[static_cast<std::size_t>(k)]++;
   }
   if (unknowns == 0)
     throw GeometryError("face film: no rotor material between the bore and the rim carries a film (check the bore and rim "

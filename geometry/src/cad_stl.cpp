@@ -147,21 +147,21 @@ std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::opti
   if (z <= z_lo || z >= z_hi)
     throw InputError(fmt::format("{}: slice plane z = {} lies outside the mesh (z from {} to {})",
                                  path.string(), z, z_lo, z_hi));
-  const std::string source = fmt::format("{} (slice z = {})", path.string(), z);
+  std::vector<Profile> loops;
+  auto add_loop = [&](std::vector<Vec2> points) {
+    Profile loop;
+    loop.source = fmt::format("{} (slice z = {})", path.string(), z);
+    loop.points = std::move(points);
+    drop_collinear(loop.points);
+    loops.push_back(std::move(loop));
+  };
   if (!general_slicer) {
     std::vector<std::array<double, 3>> corners;
     corners.reserve(3 * soup.triangles.size());
     for (const auto& t : soup.triangles)
       for (std::size_t v : t) corners.push_back({soup.points[v].x(), soup.points[v].y(), soup.points[v].z()});
     if (auto walked = slice_closed_mesh(corners, z); walked && !walked->empty()) {
-      std::vector<Profile> loops;
-      for (auto& points : *walked) {
-        Profile loop;
-        loop.source = source;
-        loop.points = std::move(points);
-        drop_collinear(loop.points);
-        loops.push_back(std::move(loop));
-      }
+      for (auto& points : *walked) add_loop(std::move(points));
       return loops;
     }
   }
@@ -173,19 +173,15 @@ std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::opti
   CGAL::Polygon_mesh_slicer<Mesh, K> slicer(mesh);
   std::list<std::vector<Point3>> polylines;
   slicer(K::Plane_3(0, 0, 1, -z), std::back_inserter(polylines));
-  std::vector<Profile> loops;
   int open = 0;
   for (const auto& polyline : polylines) {
     if (polyline.size() < 4 || polyline.front() != polyline.back()) {
       ++open;
       continue;
     }
-    Profile loop;
-    loop.source = source;
-    for (std::size_t i = 0; i + 1 < polyline.size(); ++i)
-      loop.points.push_back({polyline[i].x(), polyline[i].y()});
-    drop_collinear(loop.points);
-    loops.push_back(std::move(loop));
+    std::vector<Vec2> points;
+    for (std::size_t i = 0; i + 1 < polyline.size(); ++i) points.push_back({polyline[i].x(), polyline[i].y()});
+    add_loop(std::move(points));
   }
   if (loops.empty())
     throw InputError(open > 0 ? fmt::format("{}: the slice at z = {} gives no closed loop ({} open polylines): "

@@ -245,13 +245,17 @@ JournalBearing::JournalBearing(JournalBearing&&) noexcept = default;
 
 double JournalBearing::max_eccentricity_ratio() const { return table_->eps.back(); }
 
+double JournalBearing::film_constant(double mu) const {
+  return 6 * mu * std::pow(p_.radius_m, 3) * p_.width_m / std::pow(p_.clearance_m, 3);
+}
+
 Vec JournalBearing::squeeze_force(const Vec& e, const Vec& v_squeeze, double mu) const {
   const double eps = norm(e) / p_.clearance_m, theta_e = norm(e) > 0 ? std::atan2(e[1], e[0]) : 0.0;
   const Vec local = rotate(v_squeeze, -theta_e);
   const double speed = norm(local);
   if (speed == 0) return {0, 0};
   const Vec f = table_->at(std::min(eps, max_eccentricity_ratio()), std::atan2(local[1], local[0]));
-  const double k = 6 * mu * std::pow(p_.radius_m, 3) * p_.width_m / std::pow(p_.clearance_m, 3);
+  const double k = film_constant(mu);
   return rotate({-k * speed * f[0], -k * speed * f[1]}, theta_e);
 }
 
@@ -275,10 +279,8 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, 
   // whose force -f(eps, beta) points along the load. The mismatch of directions rises through
   // its root as beta does.
   const AxisWeights weights = axis_weights(table_->eps, eps);  // eps stays while beta is searched
-  auto mismatch = [&](double beta) {
-    const Vec f = table_->at(weights, beta).first;
-    return wrap(std::atan2(-f[1], -f[0]) - target);
-  };
+  auto off_target = [&](const Vec& f) { return wrap(std::atan2(-f[1], -f[0]) - target); };
+  auto mismatch = [&](double beta) { return off_target(table_->at(weights, beta).first); };
   double beta = std::numeric_limits<double>::quiet_NaN();
   if (beta_hint && std::isfinite(*beta_hint)) {
     // From the earlier direction (the rotor moves little between calls): Newton's method on the
@@ -288,7 +290,7 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, 
     double b = *beta_hint;
     for (int it = 0; it < 8; ++it) {
       const auto [f, df] = table_->at(weights, b);
-      const double g = wrap(std::atan2(-f[1], -f[0]) - target);
+      const double g = off_target(f);
       const double slope = (f[0] * df[1] - f[1] * df[0]) / (f[0] * f[0] + f[1] * f[1]);
       if (!(slope > 0) || !(std::abs(g) < 0.05 * slope)) break;
       b -= g / slope;
@@ -322,7 +324,7 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& film_force, double omega, 
   }
   if (beta_hint) *beta_hint = beta;
   const Vec f = table_->at(weights, beta).first;
-  const double k = 6 * mu * std::pow(p_.radius_m, 3) * p_.width_m / std::pow(p_.clearance_m, 3);
+  const double k = film_constant(mu);
   const double speed = load / (k * norm(f));
   const Vec squeeze = rotate({speed * std::cos(beta), speed * std::sin(beta)}, theta_e);
   return {squeeze[0] + whirl[0], squeeze[1] + whirl[1]};

@@ -64,6 +64,8 @@ private:
   BearingParameters p_;
   std::shared_ptr<const Table> table_;
   Vec squeeze_force(const Vec& e, const Vec& v_squeeze, double mu) const;
+  /// 6 mu R^3 L / c^3: the film force per unit squeeze speed and unit table value (N s/m).
+  double film_constant(double mu) const;
 };
 
 /// Short-bearing (Ocvirk) closed form with the half-Sommerfeld film, for checks: load (N) and

@@ -74,6 +74,31 @@ struct GeometryModel::Impl {
   }
   double* knot(std::size_t position, int k, std::size_t j) { return const_cast<double*>(std::as_const(*this).knot(position, k, j)); }
   std::size_t positions() const { return dx.empty() ? 1 : dx.size() * dy.size(); }
+  // A micro-motion table's volumes and their slopes again, per [chamber][angle][position]: the
+  // bicubic over positions reads 16 of them at two angles, from 14 cache lines instead of 64.
+  std::vector<std::array<double, 2>> volume_knots;
+  const std::array<double, 2>* volume_knot(int k, std::size_t j) const {
+    return volume_knots.data() + (static_cast<std::size_t>(k) * angles + j) * positions();
+  }
+
+  // The cubic Hermite basis at one shaft angle (value and d/d degree), for every chamber and feature.
+  struct AngleBasis {
+    std::size_t j = 0, jn = 0;
+    double b[4] = {}, db[4] = {};
+  };
+  AngleBasis angle_basis(double shaft_angle_deg) const;
+  // The weights of one outer-rotor position: bilinear over the cell's corners, and over the 4 x 4
+  // nodes around it the bicubic (Catmull-Rom) of the volume and of its position derivatives.
+  struct PositionWeights {
+    int corners = 0, nodes = 0;
+    std::pair<std::size_t, double> corner[4];
+    struct Node {
+      std::size_t position;
+      double w, wdx, wdy;
+    } node[16];
+  };
+  PositionWeights position_weights(double dx_m, double dy_m) const;
+  At interpolate(int k, const AngleBasis& angle, const PositionWeights* position, const double* mask, GapForm gaps) const;
 };
 
 GeometryModel::GeometryModel(const table::Table& t) : GeometryModel(t, nullptr) {}
@@ -244,6 +269,15 @@ GeometryModel::GeometryModel(const table::Table& t, table::Table* owned) : impl_
         if (f == Impl::volume && !(*std::min_element(curve.begin(), curve.end()) > 0))
           throw InputError(fmt::format("table: chamber {} has a non-positive volume", k));
       }
+  if (!m.dx.empty()) {
+    m.volume_knots.resize(static_cast<std::size_t>(m.zo) * n * positions);
+    for (int k = 0; k < m.zo; ++k)
+      for (std::size_t j = 0; j < n; ++j)
+        for (std::size_t p = 0; p < positions; ++p) {
+          const double* knot = m.knot(p, k, j);
+          m.volume_knots[(static_cast<std::size_t>(k) * n + j) * positions + p] = {knot[Impl::volume], knot[Impl::count + Impl::volume]};
+        }
+  }
   // Displacement at the grid point nearest the nominal position (the table's own for a fixed one).
   // (A fixed-position table is its own nominal position: no copy of its megabytes.)
   std::optional<table::Table> nominal_copy;
@@ -329,91 +363,130 @@ std::array<double, 4> GeometryModel::position_range_m() const {
   return {m.dx.front(), m.dx.back(), m.dy.front(), m.dy.back()};
 }
 
-GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients,
-                                    GapForm gaps, bool moving) const {
-  const Impl& m = *impl_;
-  double u = std::fmod(shaft_angle_deg, m.period);
-  if (u < 0) u += m.period;
-  // Cubic Hermite basis in angle, shared by every feature and grid point.
-  const double x = u / m.step;
-  std::size_t j = static_cast<std::size_t>(std::floor(x));
-  const double s = x - static_cast<double>(j);
-  j %= m.angles;
-  const std::size_t jn = (j + 1) % m.angles;
-  const double s2 = s * s, s3 = s2 * s, h = m.step;
+GeometryModel::Impl::AngleBasis GeometryModel::Impl::angle_basis(double shaft_angle_deg) const {
+  double u = std::fmod(shaft_angle_deg, period);
+  if (u < 0) u += period;
+  const double x = u / step;
+  AngleBasis a;
+  a.j = static_cast<std::size_t>(std::floor(x));
+  const double s = x - static_cast<double>(a.j);
+  a.j %= angles;
+  a.jn = (a.j + 1) % angles;
+  const double s2 = s * s, s3 = s2 * s, h = step;
   const double b[4] = {2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * h, -2 * s3 + 3 * s2, (s3 - s2) * h};
   const double db[4] = {(6 * s2 - 6 * s) / h, 3 * s2 - 4 * s + 1, (-6 * s2 + 6 * s) / h, 3 * s2 - 2 * s};
-  const bool lubrication = uses_lubrication_columns(gaps);
-  if (lubrication && !m.lubrication)
+  std::copy(std::begin(b), std::end(b), a.b);
+  std::copy(std::begin(db), std::end(db), a.db);
+  return a;
+}
+
+GeometryModel::Impl::PositionWeights GeometryModel::Impl::position_weights(double dx_m, double dy_m) const {
+  PositionWeights p;
+  const int nx = static_cast<int>(dx.size()), ny = static_cast<int>(dy.size());
+  const AxisWeights wx = axis_weights(dx, dx_m), wy = axis_weights(dy, dy_m);
+  const int ix = wx.first + 1, iy = wy.first + 1;
+  const double sx = std::clamp((dx_m - dx[ix]) / (dx[ix + 1] - dx[ix]), 0.0, 1.0);
+  const double sy = std::clamp((dy_m - dy[iy]) / (dy[iy + 1] - dy[iy]), 0.0, 1.0);
+  const std::pair<std::size_t, double> corners[4] = {
+      {static_cast<std::size_t>(ix * ny + iy), (1 - sx) * (1 - sy)}, {static_cast<std::size_t>((ix + 1) * ny + iy), sx * (1 - sy)},
+      {static_cast<std::size_t>(ix * ny + iy + 1), (1 - sx) * sy}, {static_cast<std::size_t>((ix + 1) * ny + iy + 1), sx * sy}};
+  for (const auto& corner : corners)
+    if (corner.second != 0) p.corner[p.corners++] = corner;
+  for (int a = 0; a < 4; ++a)
+    for (int c = 0; c < 4; ++c) {
+      const int jx = wx.first + a, jy = wy.first + c;
+      if (jx < 0 || jx >= nx || jy < 0 || jy >= ny) continue;
+      const double w = wx.w[a] * wy.w[c], wdx = wx.dw[a] * wy.w[c], wdy = wx.w[a] * wy.dw[c];
+      if (w == 0 && wdx == 0 && wdy == 0) continue;
+      p.node[p.nodes++] = {static_cast<std::size_t>(jx * ny + jy), w, wdx, wdy};
+    }
+  return p;
+}
+
+GeometryModel::At GeometryModel::Impl::interpolate(int k, const AngleBasis& angle, const PositionWeights* position,
+                                                   const double* mask, GapForm gaps) const {
+  const double* b = angle.b;
+  const double* db = angle.db;
+  constexpr int n_features = count;
+  double value[count], dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
+  // The Hermite interpolant of every feature at one grid position, times w, added to value.
+  auto add_curves = [&](std::size_t p, double w) {
+    const double* a = knot(p, k, angle.j);
+    const double* c = knot(p, k, angle.jn);
+    for (int f = 0; f < n_features; ++f)
+      value[f] += w * mask[f] * (b[0] * a[f] + b[1] * a[n_features + f] + b[2] * c[f] + b[3] * c[n_features + f]);
+  };
+  std::fill(std::begin(value), std::end(value), 0.0);
+  if (!position) {
+    add_curves(0, 1.0);
+    const double* a = knot(0, k, angle.j);
+    const double* c = knot(0, k, angle.jn);
+    const int v = volume, sv = n_features + volume;
+    dvalue_dangle = db[0] * a[v] + db[1] * a[sv] + db[2] * c[v] + db[3] * c[sv];
+  } else {
+    // The rest: bilinear in the cell.
+    for (int i = 0; i < position->corners; ++i) add_curves(position->corner[i].first, position->corner[i].second);
+    // Volume: bicubic over the 4 x 4 nodes around the cell.
+    value[volume] = 0;
+    const std::array<double, 2>* a = volume_knot(k, angle.j);
+    const std::array<double, 2>* c = volume_knot(k, angle.jn);
+    for (int i = 0; i < position->nodes; ++i) {
+      const PositionWeights::Node& node = position->node[i];
+      const std::array<double, 2>& ka = a[node.position];
+      const std::array<double, 2>& kc = c[node.position];
+      const double v = b[0] * ka[0] + b[1] * ka[1] + b[2] * kc[0] + b[3] * kc[1];
+      const double slope = db[0] * ka[0] + db[1] * ka[1] + db[2] * kc[0] + db[3] * kc[1];
+      value[volume] += node.w * v;
+      dvalue_dangle += node.w * slope;
+      dvolume_dpos[0] += node.wdx * v, dvolume_dpos[1] += node.wdy * v;
+    }
+  }
+  At r{};
+  r.volume_m3 = value[volume];
+  r.dvolume_dangle_m3_per_rad = dvalue_dangle / deg;
+  r.area_m2[0] = std::max(0.0, value[area_s]);
+  r.area_m2[1] = std::max(0.0, value[area_d]);
+  r.dh_m[0] = std::max(0.0, value[dh_s]);
+  r.dh_m[1] = std::max(0.0, value[dh_d]);
+  r.gap_height_m = std::max(0.0, value[gap_h]);
+  r.gap_length_m = std::max(1e-6, value[gap_l]);
+  r.wall_speed_m_per_rad = gaps == GapForm::paper_printed ? value[wall_printed] : value[wall];
+  r.gap_conductance_m2 = std::max(0.0, value[gap_k]);
+  r.couette_m2_per_rad = gaps == GapForm::lubrication_printed ? value[lub_printed] : value[lub_rel];
+  r.gap_mean_height_m = std::max(0.0, value[hm]);
+  r.gap_direction[0] = value[dirx], r.gap_direction[1] = value[diry];
+  r.force_inner_m2[0] = value[fix], r.force_inner_m2[1] = value[fiy];
+  r.force_outer_m2[0] = value[fox], r.force_outer_m2[1] = value[foy];
+  r.torque_inner_m3 = value[ti], r.torque_outer_m3 = value[to];
+  r.dvolume_dposition_m2[0] = dvolume_dpos[0], r.dvolume_dposition_m2[1] = dvolume_dpos[1];
+  return r;
+}
+
+GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients,
+                                    GapForm gaps, bool moving) const {
+  At a;
+  at_every_chamber(shaft_angle_deg, dx_m, dy_m, coefficients, gaps, moving, &a, k);
+  return a;
+}
+
+void GeometryModel::at_every_chamber(double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients, GapForm gaps,
+                                     bool moving, At* out, int only) const {
+  const Impl& m = *impl_;
+  if (uses_lubrication_columns(gaps) && !m.lubrication)
     throw InputError("the table has no lubrication gap columns (format 1.1): rebuild it with this gerosim-geom, or set "
                      "[gaps] model = \"paper\" in the operating file");
   // 1 for the features this gap form and these coefficients need, 0 for the others (they read
   // as 0): interpolating all of them in one loop costs less than choosing.
   const double* mask = m.wanted[static_cast<std::size_t>(coefficients)][static_cast<std::size_t>(gaps)][moving ? 1 : 0].data();
-  constexpr int n_features = Impl::count;
-  double value[Impl::count], dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
-  // The Hermite interpolant of every feature at one grid position, times w, added to value.
-  auto add_curves = [&](std::size_t position, double w) {
-    const double* a = m.knot(position, k, j);
-    const double* c = m.knot(position, k, jn);
-    for (int f = 0; f < n_features; ++f)
-      value[f] += w * mask[f] * (b[0] * a[f] + b[1] * a[n_features + f] + b[2] * c[f] + b[3] * c[n_features + f]);
-  };
-  auto volume_and_slope = [&](std::size_t position) {
-    const double* a = m.knot(position, k, j);
-    const double* c = m.knot(position, k, jn);
-    const int v = Impl::volume, sv = n_features + Impl::volume;
-    return std::pair{b[0] * a[v] + b[1] * a[sv] + b[2] * c[v] + b[3] * c[sv], db[0] * a[v] + db[1] * a[sv] + db[2] * c[v] + db[3] * c[sv]};
-  };
-  std::fill(std::begin(value), std::end(value), 0.0);
-  if (m.dx.empty()) {
-    add_curves(0, 1.0);
-    dvalue_dangle = volume_and_slope(0).second;
-  } else {
-    const int nx = static_cast<int>(m.dx.size()), ny = static_cast<int>(m.dy.size());
-    // The rest: bilinear in the cell.
-    const AxisWeights wx = axis_weights(m.dx, dx_m), wy = axis_weights(m.dy, dy_m);
-    const int ix = wx.first + 1, iy = wy.first + 1;
-    const double sx = std::clamp((dx_m - m.dx[ix]) / (m.dx[ix + 1] - m.dx[ix]), 0.0, 1.0);
-    const double sy = std::clamp((dy_m - m.dy[iy]) / (m.dy[iy + 1] - m.dy[iy]), 0.0, 1.0);
-    const std::pair<std::size_t, double> corners[4] = {
-        {static_cast<std::size_t>(ix * ny + iy), (1 - sx) * (1 - sy)}, {static_cast<std::size_t>((ix + 1) * ny + iy), sx * (1 - sy)},
-        {static_cast<std::size_t>(ix * ny + iy + 1), (1 - sx) * sy}, {static_cast<std::size_t>((ix + 1) * ny + iy + 1), sx * sy}};
-    for (const auto& [position, w] : corners)
-      if (w != 0) add_curves(position, w);
-    // Volume: bicubic (Catmull-Rom) over the 4 x 4 nodes around the cell.
-    value[Impl::volume] = 0;
-    for (int a = 0; a < 4; ++a)
-      for (int c = 0; c < 4; ++c) {
-        const int jx = wx.first + a, jy = wy.first + c;
-        if (jx < 0 || jx >= nx || jy < 0 || jy >= ny) continue;
-        const double w = wx.w[a] * wy.w[c], wdx = wx.dw[a] * wy.w[c], wdy = wx.w[a] * wy.dw[c];
-        if (w == 0 && wdx == 0 && wdy == 0) continue;
-        const auto [v, slope] = volume_and_slope(static_cast<std::size_t>(jx * ny + jy));
-        value[Impl::volume] += w * v;
-        dvalue_dangle += w * slope;
-        dvolume_dpos[0] += wdx * v, dvolume_dpos[1] += wdy * v;
-      }
+  const Impl::AngleBasis angle = m.angle_basis(shaft_angle_deg);
+  std::optional<Impl::PositionWeights> position;
+  if (!m.dx.empty()) position = m.position_weights(dx_m, dy_m);
+  const Impl::PositionWeights* weights = position ? &*position : nullptr;
+  if (only >= 0) {
+    *out = m.interpolate(only, angle, weights, mask, gaps);
+    return;
   }
-  At a{};
-  a.volume_m3 = value[Impl::volume];
-  a.dvolume_dangle_m3_per_rad = dvalue_dangle / deg;
-  a.area_m2[0] = std::max(0.0, value[Impl::area_s]);
-  a.area_m2[1] = std::max(0.0, value[Impl::area_d]);
-  a.dh_m[0] = std::max(0.0, value[Impl::dh_s]);
-  a.dh_m[1] = std::max(0.0, value[Impl::dh_d]);
-  a.gap_height_m = std::max(0.0, value[Impl::gap_h]);
-  a.gap_length_m = std::max(1e-6, value[Impl::gap_l]);
-  a.wall_speed_m_per_rad = gaps == GapForm::paper_printed ? value[Impl::wall_printed] : value[Impl::wall];
-  a.gap_conductance_m2 = std::max(0.0, value[Impl::gap_k]);
-  a.couette_m2_per_rad = gaps == GapForm::lubrication_printed ? value[Impl::lub_printed] : value[Impl::lub_rel];
-  a.gap_mean_height_m = std::max(0.0, value[Impl::hm]);
-  a.gap_direction[0] = value[Impl::dirx], a.gap_direction[1] = value[Impl::diry];
-  a.force_inner_m2[0] = value[Impl::fix], a.force_inner_m2[1] = value[Impl::fiy];
-  a.force_outer_m2[0] = value[Impl::fox], a.force_outer_m2[1] = value[Impl::foy];
-  a.torque_inner_m3 = value[Impl::ti], a.torque_outer_m3 = value[Impl::to];
-  a.dvolume_dposition_m2[0] = dvolume_dpos[0], a.dvolume_dposition_m2[1] = dvolume_dpos[1];
-  return a;
+  for (int k = 0; k < m.zo; ++k) out[k] = m.interpolate(k, angle, weights, mask, gaps);
 }
 
 }  // namespace gerosim::solver

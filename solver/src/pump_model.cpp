@@ -165,8 +165,12 @@ public:
                               : motion_ ? GeometryModel::Coefficients::outer_force
                                         : GeometryModel::Coefficients::none;
     std::vector<GeometryModel::At>& at = scratch_;
-    at.resize(static_cast<std::size_t>(zo_));
-    for (int k = 0; k < zo_; ++k) at[k] = geometry_.at(k, angle, flows.centre[0], flows.centre[1], coefficients, gap_form_, motion_);
+    const AtKey key{angle, flows.centre[0], flows.centre[1], coefficients};
+    if (!(key == at_key_)) {
+      at.resize(static_cast<std::size_t>(zo_));
+      geometry_.at_every_chamber(angle, flows.centre[0], flows.centre[1], coefficients, gap_form_, motion_, at.data());
+      at_key_ = key;
+    }
     // A moving rotor's centre velocity (the film must balance the pressure force on the outer
     // rotor; the mobility method gives the velocity at which it does): the pressures are known,
     // so it comes first, for the tip gaps' wall speeds.
@@ -358,7 +362,16 @@ private:
   long band_ = 0;
   std::size_t suction_index_ = 0, x_index_ = 0, delivery_index_ = 0, line_index_ = 0, integral_index_ = 0;
   std::array<double, 4> range_{};
+  // The chambers' features at the last angle, rotor position and coefficients (evaluate()'s,
+  // kept): the Newton iterations and the difference-quotient Jacobians evaluate the pump again
+  // and again at one time, mostly at one position.
   mutable std::vector<GeometryModel::At> scratch_;
+  struct AtKey {
+    double angle = std::numeric_limits<double>::quiet_NaN(), dx = 0, dy = 0;  // NaN: none yet
+    GeometryModel::Coefficients coefficients = GeometryModel::Coefficients::none;
+    bool operator==(const AtKey& o) const { return angle == o.angle && dx == o.dx && dy == o.dy && coefficients == o.coefficients; }
+  };
+  mutable AtKey at_key_;
   mutable std::vector<double> net_scratch_;  // evaluate()'s, kept: it runs for every right-hand side
   mutable std::string problem_;
   mutable double beta_hint_ = std::numeric_limits<double>::quiet_NaN();  // the bearing's last squeeze direction

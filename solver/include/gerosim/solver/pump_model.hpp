@@ -218,6 +218,10 @@ public:
   enum class Coefficients { none, outer_force, all };
   At at(int k, double shaft_angle_deg, double dx_m = 0, double dy_m = 0, Coefficients coefficients = Coefficients::none,
         GapForm gaps = GapForm::paper_relative, bool moving = false) const;
+  /// The same for every chamber at once into out[0 .. chambers() - 1] (the angle's and the
+  /// position's weights computed once), or for chamber `only` into out[0].
+  void at_every_chamber(double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients, GapForm gaps, bool moving,
+                        At* out, int only = -1) const;
   bool has_lubrication_gaps() const;  ///< format 1.2 gap columns (the lubrication forms need them)
   /// Cycle mean over angles of sum_k b int ds/h (u_inner - u_outer)^2 (m3 per rad^2): the tip
   /// gaps' Couette shear torque at the shaft is mu omega times it. Zero without the columns.

@@ -90,15 +90,46 @@ struct GeometryModel::Impl {
   // The weights of one outer-rotor position: bilinear over the cell's corners, and over the 4 x 4
   // nodes around it the bicubic (Catmull-Rom) of the volume and of its position derivatives.
   struct PositionWeights {
-    int corners = 0, nodes = 0;
-    std::pair<std::size_t, double> corner[4];
+    int first_x = 0, first_y = 0;  // the 4 x 4 nodes' first
+    int corners = 0, nodes = 0;    // with a nonzero weight, in the order they are summed
+    struct Corner {
+      int slot;  // 0 .. 3
+      std::size_t position;
+      double w;
+    } corner[4];
     struct Node {
+      int slot;  // 4 a + c for node (first_x + a, first_y + c)
       std::size_t position;
       double w, wdx, wdy;
     } node[16];
+    std::size_t corner_position[4];
   };
   PositionWeights position_weights(double dx_m, double dy_m) const;
-  At interpolate(int k, const AngleBasis& angle, const PositionWeights* position, const double* mask, GapForm gaps) const;
+  // Every feature's Hermite interpolant in angle at one grid position.
+  void features_at(int k, const AngleBasis& angle, std::size_t position, double* out) const {
+    const double* a = knot(position, k, angle.j);
+    const double* c = knot(position, k, angle.jn);
+    for (int f = 0; f < count; ++f)
+      out[f] = angle.b[0] * a[f] + angle.b[1] * a[count + f] + angle.b[2] * c[f] + angle.b[3] * c[count + f];
+  }
+  // The volume's interpolant and its slope in angle (per degree) at one grid position.
+  std::array<double, 2> volume_at(int k, const AngleBasis& angle, std::size_t position) const {
+    const double* b = angle.b;
+    const double* db = angle.db;
+    if (dx.empty()) {
+      const double* a = knot(position, k, angle.j);
+      const double* c = knot(position, k, angle.jn);
+      const int v = volume, sv = count + volume;
+      return {b[0] * a[v] + b[1] * a[sv] + b[2] * c[v] + b[3] * c[sv], db[0] * a[v] + db[1] * a[sv] + db[2] * c[v] + db[3] * c[sv]};
+    }
+    const std::array<double, 2>& ka = volume_knot(k, angle.j)[position];
+    const std::array<double, 2>& kc = volume_knot(k, angle.jn)[position];
+    return {b[0] * ka[0] + b[1] * ka[1] + b[2] * kc[0] + b[3] * kc[1], db[0] * ka[0] + db[1] * ka[1] + db[2] * kc[0] + db[3] * kc[1]};
+  }
+  // Chamber k from its features at the cell's corners ([corner][feature]) and its volumes at the
+  // cell's nodes ([4 a + c]), or, without them, at the one position of a fixed table.
+  At combine(const PositionWeights* position, const double* corner_features, const std::array<double, 2>* node_volumes,
+             const double* mask, GapForm gaps) const;
 };
 
 GeometryModel::GeometryModel(const table::Table& t) : GeometryModel(t, nullptr) {}
@@ -384,58 +415,48 @@ GeometryModel::Impl::PositionWeights GeometryModel::Impl::position_weights(doubl
   PositionWeights p;
   const int nx = static_cast<int>(dx.size()), ny = static_cast<int>(dy.size());
   const AxisWeights wx = axis_weights(dx, dx_m), wy = axis_weights(dy, dy_m);
+  p.first_x = wx.first, p.first_y = wy.first;
   const int ix = wx.first + 1, iy = wy.first + 1;
   const double sx = std::clamp((dx_m - dx[ix]) / (dx[ix + 1] - dx[ix]), 0.0, 1.0);
   const double sy = std::clamp((dy_m - dy[iy]) / (dy[iy + 1] - dy[iy]), 0.0, 1.0);
-  const std::pair<std::size_t, double> corners[4] = {
-      {static_cast<std::size_t>(ix * ny + iy), (1 - sx) * (1 - sy)}, {static_cast<std::size_t>((ix + 1) * ny + iy), sx * (1 - sy)},
-      {static_cast<std::size_t>(ix * ny + iy + 1), (1 - sx) * sy}, {static_cast<std::size_t>((ix + 1) * ny + iy + 1), sx * sy}};
-  for (const auto& corner : corners)
-    if (corner.second != 0) p.corner[p.corners++] = corner;
+  const std::size_t positions[4] = {static_cast<std::size_t>(ix * ny + iy), static_cast<std::size_t>((ix + 1) * ny + iy),
+                                    static_cast<std::size_t>(ix * ny + iy + 1), static_cast<std::size_t>((ix + 1) * ny + iy + 1)};
+  const double weights[4] = {(1 - sx) * (1 - sy), sx * (1 - sy), (1 - sx) * sy, sx * sy};
+  for (int i = 0; i < 4; ++i) {
+    p.corner_position[i] = positions[i];
+    if (weights[i] != 0) p.corner[p.corners++] = {i, positions[i], weights[i]};
+  }
   for (int a = 0; a < 4; ++a)
     for (int c = 0; c < 4; ++c) {
       const int jx = wx.first + a, jy = wy.first + c;
       if (jx < 0 || jx >= nx || jy < 0 || jy >= ny) continue;
       const double w = wx.w[a] * wy.w[c], wdx = wx.dw[a] * wy.w[c], wdy = wx.w[a] * wy.dw[c];
       if (w == 0 && wdx == 0 && wdy == 0) continue;
-      p.node[p.nodes++] = {static_cast<std::size_t>(jx * ny + jy), w, wdx, wdy};
+      p.node[p.nodes++] = {4 * a + c, static_cast<std::size_t>(jx * ny + jy), w, wdx, wdy};
     }
   return p;
 }
 
-GeometryModel::At GeometryModel::Impl::interpolate(int k, const AngleBasis& angle, const PositionWeights* position,
-                                                   const double* mask, GapForm gaps) const {
-  const double* b = angle.b;
-  const double* db = angle.db;
-  constexpr int n_features = count;
+GeometryModel::At GeometryModel::Impl::combine(const PositionWeights* position, const double* corner_features,
+                                               const std::array<double, 2>* node_volumes, const double* mask,
+                                               GapForm gaps) const {
   double value[count], dvalue_dangle = 0, dvolume_dpos[2] = {0, 0};
-  // The Hermite interpolant of every feature at one grid position, times w, added to value.
-  auto add_curves = [&](std::size_t p, double w) {
-    const double* a = knot(p, k, angle.j);
-    const double* c = knot(p, k, angle.jn);
-    for (int f = 0; f < n_features; ++f)
-      value[f] += w * mask[f] * (b[0] * a[f] + b[1] * a[n_features + f] + b[2] * c[f] + b[3] * c[n_features + f]);
-  };
   std::fill(std::begin(value), std::end(value), 0.0);
   if (!position) {
-    add_curves(0, 1.0);
-    const double* a = knot(0, k, angle.j);
-    const double* c = knot(0, k, angle.jn);
-    const int v = volume, sv = n_features + volume;
-    dvalue_dangle = db[0] * a[v] + db[1] * a[sv] + db[2] * c[v] + db[3] * c[sv];
+    for (int f = 0; f < count; ++f) value[f] += 1.0 * mask[f] * corner_features[f];
+    dvalue_dangle = node_volumes[0][1];
   } else {
     // The rest: bilinear in the cell.
-    for (int i = 0; i < position->corners; ++i) add_curves(position->corner[i].first, position->corner[i].second);
+    for (int i = 0; i < position->corners; ++i) {
+      const double w = position->corner[i].w;
+      const double* features = corner_features + position->corner[i].slot * count;
+      for (int f = 0; f < count; ++f) value[f] += w * mask[f] * features[f];
+    }
     // Volume: bicubic over the 4 x 4 nodes around the cell.
     value[volume] = 0;
-    const std::array<double, 2>* a = volume_knot(k, angle.j);
-    const std::array<double, 2>* c = volume_knot(k, angle.jn);
     for (int i = 0; i < position->nodes; ++i) {
       const PositionWeights::Node& node = position->node[i];
-      const std::array<double, 2>& ka = a[node.position];
-      const std::array<double, 2>& kc = c[node.position];
-      const double v = b[0] * ka[0] + b[1] * ka[1] + b[2] * kc[0] + b[3] * kc[1];
-      const double slope = db[0] * ka[0] + db[1] * ka[1] + db[2] * kc[0] + db[3] * kc[1];
+      const auto [v, slope] = node_volumes[node.slot];
       value[volume] += node.w * v;
       dvalue_dangle += node.w * slope;
       dvolume_dpos[0] += node.wdx * v, dvolume_dpos[1] += node.wdy * v;
@@ -462,31 +483,77 @@ GeometryModel::At GeometryModel::Impl::interpolate(int k, const AngleBasis& angl
   return r;
 }
 
-GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients,
-                                    GapForm gaps, bool moving) const {
-  At a;
-  at_every_chamber(shaft_angle_deg, dx_m, dy_m, coefficients, gaps, moving, &a, k);
-  return a;
-}
-
-void GeometryModel::at_every_chamber(double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients, GapForm gaps,
-                                     bool moving, At* out, int only) const {
-  const Impl& m = *impl_;
-  if (uses_lubrication_columns(gaps) && !m.lubrication)
+namespace {
+void require_lubrication_columns(bool has, GapForm gaps) {
+  if (uses_lubrication_columns(gaps) && !has)
     throw InputError("the table has no lubrication gap columns (format 1.1): rebuild it with this gerosim-geom, or set "
                      "[gaps] model = \"paper\" in the operating file");
+}
+}  // namespace
+
+GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients,
+                                    GapForm gaps, bool moving) const {
+  const Impl& m = *impl_;
+  require_lubrication_columns(m.lubrication, gaps);
   // 1 for the features this gap form and these coefficients need, 0 for the others (they read
   // as 0): interpolating all of them in one loop costs less than choosing.
   const double* mask = m.wanted[static_cast<std::size_t>(coefficients)][static_cast<std::size_t>(gaps)][moving ? 1 : 0].data();
   const Impl::AngleBasis angle = m.angle_basis(shaft_angle_deg);
-  std::optional<Impl::PositionWeights> position;
-  if (!m.dx.empty()) position = m.position_weights(dx_m, dy_m);
-  const Impl::PositionWeights* weights = position ? &*position : nullptr;
-  if (only >= 0) {
-    *out = m.interpolate(only, angle, weights, mask, gaps);
+  double features[4 * Impl::count];
+  std::array<double, 2> volumes[16];
+  if (m.dx.empty()) {
+    m.features_at(k, angle, 0, features);
+    volumes[0] = m.volume_at(k, angle, 0);
+    return m.combine(nullptr, features, volumes, mask, gaps);
+  }
+  const Impl::PositionWeights position = m.position_weights(dx_m, dy_m);
+  for (int i = 0; i < position.corners; ++i)
+    m.features_at(k, angle, position.corner[i].position, features + position.corner[i].slot * Impl::count);
+  for (int i = 0; i < position.nodes; ++i) volumes[position.node[i].slot] = m.volume_at(k, angle, position.node[i].position);
+  return m.combine(&position, features, volumes, mask, gaps);
+}
+
+void GeometryModel::at_every_chamber(double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients, GapForm gaps,
+                                     bool moving, At* out, Workspace& workspace) const {
+  const Impl& m = *impl_;
+  require_lubrication_columns(m.lubrication, gaps);
+  const double* mask = m.wanted[static_cast<std::size_t>(coefficients)][static_cast<std::size_t>(gaps)][moving ? 1 : 0].data();
+  const Impl::AngleBasis angle = m.angle_basis(shaft_angle_deg);
+  const std::size_t zo = static_cast<std::size_t>(m.zo);
+  if (m.dx.empty()) {
+    double features[Impl::count];
+    std::array<double, 2> volume[1];
+    for (int k = 0; k < m.zo; ++k) {
+      m.features_at(k, angle, 0, features);
+      volume[0] = m.volume_at(k, angle, 0);
+      out[k] = m.combine(nullptr, features, volume, mask, gaps);
+    }
     return;
   }
-  for (int k = 0; k < m.zo; ++k) out[k] = m.interpolate(k, angle, weights, mask, gaps);
+  const Impl::PositionWeights position = m.position_weights(dx_m, dy_m);
+  // Every corner and every node on the grid of the cell, whatever their weights now: the next
+  // call at this angle may weigh them otherwise.
+  if (workspace.table != &m || workspace.angle_deg != shaft_angle_deg || workspace.first_x != position.first_x ||
+      workspace.first_y != position.first_y) {
+    workspace.corner_features.resize(zo * 4 * Impl::count);
+    workspace.node_volumes.assign(zo * 16, {0.0, 0.0});
+    const int nx = static_cast<int>(m.dx.size()), ny = static_cast<int>(m.dy.size());
+    for (int k = 0; k < m.zo; ++k) {
+      for (int i = 0; i < 4; ++i)
+        m.features_at(k, angle, position.corner_position[i], &workspace.corner_features[(static_cast<std::size_t>(k) * 4 + i) * Impl::count]);
+      for (int a = 0; a < 4; ++a)
+        for (int c = 0; c < 4; ++c) {
+          const int jx = position.first_x + a, jy = position.first_y + c;
+          if (jx < 0 || jx >= nx || jy < 0 || jy >= ny) continue;
+          workspace.node_volumes[static_cast<std::size_t>(k) * 16 + 4 * a + c] = m.volume_at(k, angle, static_cast<std::size_t>(jx * ny + jy));
+        }
+    }
+    workspace.table = &m, workspace.angle_deg = shaft_angle_deg;
+    workspace.first_x = position.first_x, workspace.first_y = position.first_y;
+  }
+  for (int k = 0; k < m.zo; ++k)
+    out[k] = m.combine(&position, &workspace.corner_features[static_cast<std::size_t>(k) * 4 * Impl::count],
+                       &workspace.node_volumes[static_cast<std::size_t>(k) * 16], mask, gaps);
 }
 
 }  // namespace gerosim::solver

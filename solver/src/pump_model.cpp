@@ -168,7 +168,7 @@ public:
     const AtKey key{angle, flows.centre[0], flows.centre[1], coefficients};
     if (!(key == at_key_)) {
       at.resize(static_cast<std::size_t>(zo_));
-      geometry_.at_every_chamber(angle, flows.centre[0], flows.centre[1], coefficients, gap_form_, motion_, at.data());
+      geometry_.at_every_chamber(angle, flows.centre[0], flows.centre[1], coefficients, gap_form_, motion_, at.data(), workspace_);
       at_key_ = key;
     }
     // A moving rotor's centre velocity (the film must balance the pressure force on the outer
@@ -372,6 +372,7 @@ private:
     bool operator==(const AtKey& o) const { return angle == o.angle && dx == o.dx && dy == o.dy && coefficients == o.coefficients; }
   };
   mutable AtKey at_key_;
+  mutable GeometryModel::Workspace workspace_;  // and their interpolants in angle at the rotor's grid cell
   mutable std::vector<double> net_scratch_;  // evaluate()'s, kept: it runs for every right-hand side
   mutable std::string problem_;
   mutable double beta_hint_ = std::numeric_limits<double>::quiet_NaN();  // the bearing's last squeeze direction

@@ -218,10 +218,14 @@ public:
   enum class Coefficients { none, outer_force, all };
   At at(int k, double shaft_angle_deg, double dx_m = 0, double dy_m = 0, Coefficients coefficients = Coefficients::none,
         GapForm gaps = GapForm::paper_relative, bool moving = false) const;
-  /// The same for every chamber at once into out[0 .. chambers() - 1] (the angle's and the
-  /// position's weights computed once), or for chamber `only` into out[0].
+  /// What at_every_chamber keeps between calls at one angle: on a micro-motion table, each
+  /// chamber's features interpolated in angle at the nodes of the rotor's grid cell (a Newton
+  /// iteration moves the rotor at a fixed time). One per caller and thread, for one GeometryModel.
+  struct Workspace;
+  /// The same for every chamber at once into out[0 .. chambers() - 1], the angle's and the
+  /// position's weights computed once. Same results as at(), bit for bit.
   void at_every_chamber(double shaft_angle_deg, double dx_m, double dy_m, Coefficients coefficients, GapForm gaps, bool moving,
-                        At* out, int only = -1) const;
+                        At* out, Workspace& workspace) const;
   bool has_lubrication_gaps() const;  ///< format 1.2 gap columns (the lubrication forms need them)
   /// Cycle mean over angles of sum_k b int ds/h (u_inner - u_outer)^2 (m3 per rad^2): the tip
   /// gaps' Couette shear torque at the shaft is mu omega times it. Zero without the columns.
@@ -234,6 +238,14 @@ private:
   GeometryModel(const table::Table& table, table::Table* owned);
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+struct GeometryModel::Workspace {
+  const void* table = nullptr;  // the Impl the nodes below belong to
+  double angle_deg = 0;
+  int first_x = 0, first_y = 0;  // the cell: its 4 x 4 nodes start here on the grid
+  std::vector<double> corner_features;            // [chamber][corner][feature]
+  std::vector<std::array<double, 2>> node_volumes;  // [chamber][4 x 4 nodes]: volume, its slope in angle
 };
 
 /// Throws InputError naming the table when a port never opens to any chamber (a port outside the

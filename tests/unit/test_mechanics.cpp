@@ -274,6 +274,77 @@ TEST(MicroMotion, InterpolationOverPositionsReproducesADirectlyComputedOffGridPo
   }
 }
 
+TEST(MicroMotion, EveryChamberAtOnceGivesAtsNumbersToTheBitWhereverTheRotorMoves) {
+  // at_every_chamber keeps the features interpolated in angle at the nodes of the rotor's grid
+  // cell between calls: positions within one cell, across cells, on grid lines and outside the
+  // grid, other coefficients and gap forms at one angle, another angle and another table must
+  // all give what a fresh at() gives for each chamber.
+  const GeometryModel moving(position_table());
+  const GeometryModel& fixed = g78_table();
+  gerosim::table::Table scaled = position_table();  // the same grid, other numbers
+  for (auto& column : scaled.columns)
+    if (column.name == "volume" || column.name == "gap_height")
+      for (double& v : column.data) v *= 1.01;
+  const GeometryModel other(std::move(scaled));
+  using C = GeometryModel::Coefficients;
+  struct Call {
+    const GeometryModel* model;
+    double angle_deg, dx_m, dy_m;
+    C coefficients;
+    GapForm gaps;
+    bool moving;
+  };
+  const double a = 37.3, b = 211.05;
+  const std::vector<Call> calls = {
+      {&moving, a, 1.3e-6, -2.2e-6, C::outer_force, GapForm::lubrication_relative, true},
+      {&moving, a, 1.4e-6, -2.1e-6, C::outer_force, GapForm::lubrication_relative, true},   // same cell
+      {&moving, a, 1.4e-6, -2.1e-6, C::all, GapForm::paper_relative, false},                // other features
+      {&moving, a, 0.0, -2.1e-6, C::outer_force, GapForm::lubrication_relative, true},      // on a grid line
+      {&moving, a, 0.0, 0.0, C::outer_force, GapForm::lubrication_relative, true},          // on a node
+      {&moving, a, 12.5e-6, 3e-6, C::outer_force, GapForm::lubrication_relative, true},     // another cell
+      {&moving, a, -19.9e-6, 19.9e-6, C::none, GapForm::lubrication_printed, true},         // a corner cell
+      {&moving, a, 35e-6, -40e-6, C::outer_force, GapForm::lubrication_relative, true},     // clamped
+      {&moving, b, 12.5e-6, 3e-6, C::outer_force, GapForm::lubrication_relative, true},     // another angle
+      {&fixed, b, 0.0, 0.0, C::none, GapForm::lubrication_relative, false},                 // another table
+      {&moving, b, 12.5e-6, 3e-6, C::outer_force, GapForm::lubrication_relative, true},     // and back
+      {&other, b, 12.5e-6, 3e-6, C::outer_force, GapForm::lubrication_relative, true},      // a table like it
+  };
+  GeometryModel::Workspace workspace;
+  for (std::size_t i = 0; i < calls.size(); ++i) {
+    const Call& c = calls[i];
+    std::vector<GeometryModel::At> all(static_cast<std::size_t>(c.model->chambers()));
+    c.model->at_every_chamber(c.angle_deg, c.dx_m, c.dy_m, c.coefficients, c.gaps, c.moving, all.data(), workspace);
+    for (int k = 0; k < c.model->chambers(); ++k) {
+      const GeometryModel::At one = c.model->at(k, c.angle_deg, c.dx_m, c.dy_m, c.coefficients, c.gaps, c.moving);
+      const GeometryModel::At& got = all[static_cast<std::size_t>(k)];
+      const std::vector<double> expected = {one.volume_m3, one.dvolume_dangle_m3_per_rad, one.area_m2[0], one.area_m2[1],
+                                            one.dh_m[0], one.dh_m[1], one.gap_height_m, one.gap_length_m,
+                                            one.wall_speed_m_per_rad, one.gap_conductance_m2, one.couette_m2_per_rad,
+                                            one.gap_mean_height_m, one.gap_direction[0], one.gap_direction[1],
+                                            one.force_inner_m2[0], one.force_inner_m2[1], one.force_outer_m2[0],
+                                            one.force_outer_m2[1], one.torque_inner_m3, one.torque_outer_m3,
+                                            one.dvolume_dposition_m2[0], one.dvolume_dposition_m2[1]};
+      const std::vector<double> actual = {got.volume_m3, got.dvolume_dangle_m3_per_rad, got.area_m2[0], got.area_m2[1],
+                                          got.dh_m[0], got.dh_m[1], got.gap_height_m, got.gap_length_m,
+                                          got.wall_speed_m_per_rad, got.gap_conductance_m2, got.couette_m2_per_rad,
+                                          got.gap_mean_height_m, got.gap_direction[0], got.gap_direction[1],
+                                          got.force_inner_m2[0], got.force_inner_m2[1], got.force_outer_m2[0],
+                                          got.force_outer_m2[1], got.torque_inner_m3, got.torque_outer_m3,
+                                          got.dvolume_dposition_m2[0], got.dvolume_dposition_m2[1]};
+      for (std::size_t f = 0; f < expected.size(); ++f)
+        EXPECT_EQ(actual[f], expected[f]) << "call " << i << ", chamber " << k << ", field " << f;
+    }
+  }
+  // The moving rotor's features do change across those positions (the test would pass on a
+  // workspace that is never refreshed if they did not).
+  std::vector<GeometryModel::At> first(8), second(8);
+  const auto lubrication = GapForm::lubrication_relative;
+  moving.at_every_chamber(a, -15e-6, -15e-6, C::outer_force, lubrication, true, first.data(), workspace);
+  moving.at_every_chamber(a, 15e-6, 15e-6, C::outer_force, lubrication, true, second.data(), workspace);
+  EXPECT_NE(first[0].gap_height_m, second[0].gap_height_m);
+  EXPECT_NE(first[0].dvolume_dposition_m2[0], second[0].dvolume_dposition_m2[0]);
+}
+
 TEST(MicroMotion, TheOuterRotorSettlesOnAnOrbitInsideItsClearanceAndChangesTheLeakage) {
   const GeometryModel model(position_table());
   ModelParameters m = operating().model;

@@ -10,6 +10,7 @@
 
 #include "gerosim/core/error.hpp"
 #include "gerosim/solver/ode.hpp"
+#include "rotor_orbit.hpp"
 
 namespace gerosim::solver {
 
@@ -448,12 +449,11 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   // chamber forgets its start as soon as it opens to a port (in a fraction of a degree): started
   // one chamber pitch before the cycle, the first cycle is then the periodic one, and a second
   // one only confirms it (the check below). A line or an inlet restriction carry slower modes:
-  // they start at the cycle and converge on the cycle means. A moving rotor settles on its orbit
-  // within a cycle or two (G78 at 1000 rpm: 0.5 nm from the bearing's quasi-static start after
-  // one, 3 pm after two), at a rate with no closed form here: it is measured, as the ratio of
-  // the last two cycles' mismatches, and the run is accepted when the last mismatch, divided by
-  // (1 - that ratio), is within the tolerance (1 nm, or the tolerance times the bearing's
-  // clearance, on the centre): at the earliest after two cycles.
+  // they start at the cycle and converge on the cycle means. A moving rotor's centre is accepted
+  // when its change over a cycle, divided by (1 - its decay per cycle), is within the tolerance
+  // (1 nm, or the tolerance times the bearing's clearance). The decay has no closed form: it is
+  // measured, as the ratio of the last two cycles' mismatches, or, for the first cycle, from the
+  // pre-roll (below).
   const bool fixed_pressures = point.delivery_pressure_Pa && !point.inlet_orifice_area_m2 && !ode.line();
   // A delivery volume behind a load orifice (no line, no inlet restriction, the rotor held) adds
   // one memory, of time constant tau = C R: C the compliance of the volume and of the chambers
@@ -484,8 +484,6 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   auto delivery_time_constant = [&](double compliance_m3_per_Pa) {
     return compliance_m3_per_Pa * 2 * (y[ode.delivery_index()] - point.suction_pressure_Pa) / std::max(q_theoretical, 1e-15);
   };
-  // (A moving rotor between fixed pressures starts at the cycle: a pitch early does not settle its
-  // centre, which then needs as many cycles as before.)
   const double pitch_s = cycle_s / zo;
   double t_start = fixed_pressures && !ode.moving() ? -pitch_s : 0.0;
   if (orifice_node) {
@@ -493,6 +491,23 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
     const double start = std::max(pitch_s, 10 * tau);
     orifice_node = start <= 1.5 * cycle_s;
     if (orifice_node) t_start = -start;
+  }
+  // A moving rotor's centre starts at the bearing's steady position under the guessed pressures,
+  // micrometres from its orbit (G78 at 1000 rpm: 1.6 um), and approaches it by a factor of about
+  // 0.3 per chamber pitch, turning as it goes. Its orbit repeats every pitch (the chambers are
+  // alike to far below the tolerance), so the centre sampled at the pitches' ends converges on
+  // one point, by a linear 2 x 2 map once near it: fitted from the last three differences, the
+  // rest of the approach is summed and jumped over, and the map's spectral radius to the power
+  // z_o is the first cycle's decay. Six pitches before the cycle, the jump after the fifth
+  // (after the fourth it is still too far for a linear map: 0.6-5.7 tolerances left instead of
+  // 0.08-0.35 at 300, 1000 and 3000 rpm), and the first cycle is accepted: 2.0 instead of 2.55
+  // shaft revolutions. Where the differences do not decay like one map (chambers that differ,
+  // a slow mode), there is no jump and the decay is measured over two cycles as before.
+  int rotor_pitches = 0;
+  if (ode.moving() && (fixed_pressures || orifice_node)) {
+    rotor_pitches = std::max(6, static_cast<int>(std::ceil(-t_start / pitch_s - 1e-9)));
+    if (fixed_pressures || rotor_pitches * pitch_s <= 1.5 * cycle_s) t_start = -rotor_pitches * pitch_s;
+    else rotor_pitches = 0;
   }
   // With a delivery line the run is accepted on its cycle means, two consecutive cycles agreeing
   // (its pressures do not repeat to the tolerance at a single instant: the line's integration
@@ -519,6 +534,11 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   for (int k = 0; k < zo; ++k) {
     const GeometryModel::At at = geometry.at(k, ode.angle_at(t_start));
     if (at.area_m2[1] > at.area_m2[0]) y[ode.chamber(k)] = y[ode.delivery_index()];
+  }
+  if (ode.moving()) {
+    const Vec centre = steady_start(geometry, *ode.bearing(), point.suction_pressure_Pa, y[ode.delivery_index()],
+                                    ode.outer_speed(), fluid.viscosity());
+    y[ode.position_index()] = centre[0], y[ode.position_index() + 1] = centre[1];
   }
   IntegratorOptions io;
   io.relative_tolerance = options.relative_tolerance;
@@ -588,7 +608,27 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       integrator.reinitialize(tk, y);
       means.clear();
     }
-  } else if (t_start < 0) {
+  }
+  double first_cycle_decay = 1.0;  // of the rotor's centre: unknown unless its pre-roll measures it
+  if (rotor_pitches > 0) {
+    std::vector<Vec> centres{{y[ode.position_index()], y[ode.position_index() + 1]}};
+    auto difference = [&](std::size_t j) {
+      return Vec{centres[j + 1][0] - centres[j][0], centres[j + 1][1] - centres[j][1]};
+    };
+    for (int k = 1; k <= rotor_pitches; ++k) {
+      const double tk = k == rotor_pitches ? 0.0 : t_start + k * pitch_s;
+      y = integrator.advance(tk);
+      centres.push_back({y[ode.position_index()], y[ode.position_index() + 1]});
+      if (k != rotor_pitches - 1) continue;
+      const std::size_t n = centres.size();
+      const auto e = extrapolate_pitch_samples(difference(n - 4), difference(n - 3), difference(n - 2));
+      if (!e) continue;
+      y[ode.position_index()] += e->step[0], y[ode.position_index() + 1] += e->step[1];
+      integrator.reinitialize(tk, y);
+      centres.back() = {y[ode.position_index()], y[ode.position_index() + 1]};
+      first_cycle_decay = std::pow(e->per_pitch, zo);
+    }
+  } else if (t_start < 0 && line_pitches == 0) {
     y = integrator.advance(0.0);
   }
 
@@ -675,7 +715,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
         const double position_tolerance_m = std::max(options.steady_tolerance * (model.bearing ? model.bearing->clearance_m : 0.0), 1e-9);
         for (int i = 0; i < 2; ++i)
           mismatch = std::max(mismatch, std::abs(end[ode.position_index() + i] - cycle_start[ode.position_index() + i]) / position_tolerance_m);
-        decay = previous_mismatch > 0 ? std::min(mismatch / previous_mismatch, 1.0) : 1.0;
+        decay = previous_mismatch > 0 ? std::min(mismatch / previous_mismatch, 1.0) : first_cycle_decay;
         previous_mismatch = mismatch;
       }
       if (orifice_node) {

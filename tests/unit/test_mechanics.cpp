@@ -20,6 +20,7 @@
 #include "gerosim/solver/pump_model.hpp"
 #include "gerosim/solver/solver_case.hpp"
 #include "gerosim_test_paths.hpp"
+#include "../../solver/src/rotor_orbit.hpp"
 
 using namespace gerosim::solver;
 
@@ -376,9 +377,10 @@ TEST(MicroMotion, ARunAcceptedOnItsRepeatingStateIsPeriodicToTheTolerance) {
   // A moving rotor is accepted when its pressures and centre repeat from cycle to cycle, the
   // last mismatch extrapolated over the decay measured between the last two cycles. A 100 times
   // tighter steady tolerance runs on and must land within the default's tolerances.
-  // Against a load orifice the run starts ten delivery-volume time constants early; the centre
-  // settles by a tenth per cycle here, and the run is accepted after three cycles (on the cycle
-  // means alone it took four: 4.57 shaft revolutions).
+  // Against a load orifice the run starts six pitches early; on this coarse table (180 angles)
+  // the centre settles by only a tenth per cycle, too slowly for the pre-roll's extrapolation,
+  // and the run is accepted after two cycles (3.14 shaft revolutions; on the cycle means alone it
+  // took four: 4.57).
   const GeometryModel model(position_table());
   ModelParameters m = operating().model;
   m.micro_motion = true;
@@ -394,6 +396,78 @@ TEST(MicroMotion, ARunAcceptedOnItsRepeatingStateIsPeriodicToTheTolerance) {
   const double dp_bar = t.delivery_pressure_mean_bar;
   EXPECT_NEAR(r.max_chamber_pressure_bar, t.max_chamber_pressure_bar, 3e-5 * dp_bar);
   for (int i = 0; i < 2; ++i) EXPECT_NEAR(r.mean_outer_position_um[i], t.mean_outer_position_um[i], 0.002);  // 2 nm
+}
+
+TEST(MicroMotion, ThePitchSamplesOfALinearApproachExtrapolateToItsFixedPoint) {
+  // X_(j+1) - X* = A (X_j - X*): from X_0 .. X_3 the extrapolation must land on X* and report
+  // A's spectral radius; a real single mode (differences along one line) too; a map that does
+  // not contract enough, or samples that move away, give nothing.
+  const Vec fixed{7.1e-6, -15.3e-6};
+  auto samples = [&](const std::array<double, 4>& a, const Vec& start) {
+    std::vector<Vec> x{start};
+    for (int j = 0; j < 3; ++j) {
+      const Vec e{x.back()[0] - fixed[0], x.back()[1] - fixed[1]};
+      x.push_back({fixed[0] + a[0] * e[0] + a[1] * e[1], fixed[1] + a[2] * e[0] + a[3] * e[1]});
+    }
+    std::vector<Vec> d;
+    for (int j = 0; j < 3; ++j) d.push_back({x[j + 1][0] - x[j][0], x[j + 1][1] - x[j][1]});
+    return std::pair{x, d};
+  };
+  {  // a turning, anisotropic contraction: eigenvalues 0.275 +- 0.171i, modulus 0.3240
+    const std::array<double, 4> a{0.25, -0.2, 0.15, 0.3};
+    const auto [x, d] = samples(a, {fixed[0] + 1.6e-6, fixed[1] - 0.9e-6});
+    const auto e = extrapolate_pitch_samples(d[0], d[1], d[2]);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_NEAR(x[3][0] + e->step[0], fixed[0], 1e-18);
+    EXPECT_NEAR(x[3][1] + e->step[1], fixed[1], 1e-18);
+    EXPECT_NEAR(e->per_pitch, std::sqrt(0.25 * 0.3 + 0.2 * 0.15), 1e-9);
+  }
+  {  // one real mode: the start on an eigenvector of a diagonal map
+    const auto [x, d] = samples({0.4, 0.0, 0.0, 0.1}, {fixed[0] + 2e-6, fixed[1]});
+    const auto e = extrapolate_pitch_samples(d[0], d[1], d[2]);
+    ASSERT_TRUE(e.has_value());
+    EXPECT_NEAR(x[3][0] + e->step[0], fixed[0], 1e-18);
+    EXPECT_NEAR(x[3][1] + e->step[1], fixed[1], 1e-18);
+    EXPECT_NEAR(e->per_pitch, 0.4, 1e-12);
+  }
+  {  // a slow turning decay (modulus 0.9 per pitch): not taken
+    const double c = 0.9 * std::cos(0.5), sn = 0.9 * std::sin(0.5);
+    const auto [x, d] = samples({c, -sn, sn, c}, {fixed[0] + 1e-6, fixed[1]});
+    EXPECT_FALSE(extrapolate_pitch_samples(d[0], d[1], d[2]).has_value());
+  }
+  // growing differences, and no movement at all
+  EXPECT_FALSE(extrapolate_pitch_samples({1e-9, 0}, {2e-9, 1e-10}, {4e-9, 3e-10}).has_value());
+  EXPECT_FALSE(extrapolate_pitch_samples({0, 0}, {0, 0}, {0, 0}).has_value());
+}
+
+TEST(MicroMotion, AFirstCycleAcceptedOnThePreRollsDecayIsAsPeriodicAsATighterRun) {
+  // G78's micro-motion table (720 angles): the centre's pitch samples in the pre-roll decay by
+  // 0.2-0.4 per pitch, the approach is extrapolated and the first cycle accepted (6 pitches and
+  // a cycle: 2 shaft revolutions). A 100 times tighter tolerance runs on; the first-cycle run
+  // must agree with it within the default's tolerances, at 300 and 1000 rpm. (At 3000 rpm the
+  // delivery volume's ten time constants exceed 1.5 cycles: that run starts at the cycle and is
+  // accepted on its means, and must agree too.)
+  const auto c = gerosim::geometry::load_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_micro_motion.toml");
+  gerosim::geometry::BuildOptions o{c.angle_steps, 0, c.outer_dx_mm, c.outer_dy_mm, {}};
+  const GeometryModel model(gerosim::geometry::build_table(gerosim::geometry::Pump(c.design), o));
+  const SolverCase ripple = load_solver_case(std::string(gerosim::test::meshes_dir) + "/g78/g78_ripple.toml");
+  ModelParameters m = ripple.model;
+  m.micro_motion = true;
+  m.line.reset();
+  SolveOptions tight = ripple.options;
+  tight.steady_tolerance = ripple.options.steady_tolerance / 100;
+  for (double rpm : {300.0, 1000.0, 3000.0}) {
+    OperatingPoint point = ripple.point;
+    point.speed_rpm = rpm;
+    const Result r = solve(model, m, point, ripple.options), t = solve(model, m, point, tight);
+    if (rpm < 2000) EXPECT_NEAR(r.revolutions, (6.0 / 8 + 1) * 8 / 7, 1e-12) << rpm << " rpm";
+    EXPECT_GT(t.revolutions, r.revolutions) << rpm << " rpm";
+    EXPECT_NEAR(r.delivery_flow_lpm, t.delivery_flow_lpm, 1e-5 * t.delivery_flow_lpm) << rpm << " rpm";
+    EXPECT_NEAR(r.delivery_pressure_mean_bar, t.delivery_pressure_mean_bar, 1e-5 * t.delivery_pressure_mean_bar) << rpm;
+    EXPECT_NEAR(r.max_chamber_pressure_bar, t.max_chamber_pressure_bar, 3e-5 * t.delivery_pressure_mean_bar) << rpm;
+    for (int i = 0; i < 2; ++i)
+      EXPECT_NEAR(r.mean_outer_position_um[i], t.mean_outer_position_um[i], 0.001) << rpm << " rpm";  // 1 nm
+  }
 }
 
 TEST(MicroMotion, TheDynamicPartIsSmallAgainstTheSettledPosition) {

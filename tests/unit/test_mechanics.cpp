@@ -310,6 +310,13 @@ TEST(MicroMotion, EveryChamberAtOnceGivesAtsNumbersToTheBitWhereverTheRotorMoves
       {&moving, b, 12.5e-6, 3e-6, C::outer_force, GapForm::lubrication_relative, true},     // and back
       {&other, b, 12.5e-6, 3e-6, C::outer_force, GapForm::lubrication_relative, true},      // a table like it
   };
+  auto fields = [](const GeometryModel::At& a) {
+    return std::vector<double>{a.volume_m3, a.dvolume_dangle_m3_per_rad, a.area_m2[0], a.area_m2[1], a.dh_m[0], a.dh_m[1],
+                               a.gap_height_m, a.gap_length_m, a.wall_speed_m_per_rad, a.gap_conductance_m2,
+                               a.couette_m2_per_rad, a.gap_mean_height_m, a.gap_direction[0], a.gap_direction[1],
+                               a.force_inner_m2[0], a.force_inner_m2[1], a.force_outer_m2[0], a.force_outer_m2[1],
+                               a.torque_inner_m3, a.torque_outer_m3, a.dvolume_dposition_m2[0], a.dvolume_dposition_m2[1]};
+  };
   GeometryModel::Workspace workspace;
   for (std::size_t i = 0; i < calls.size(); ++i) {
     const Call& c = calls[i];
@@ -317,21 +324,7 @@ TEST(MicroMotion, EveryChamberAtOnceGivesAtsNumbersToTheBitWhereverTheRotorMoves
     c.model->at_every_chamber(c.angle_deg, c.dx_m, c.dy_m, c.coefficients, c.gaps, c.moving, all.data(), workspace);
     for (int k = 0; k < c.model->chambers(); ++k) {
       const GeometryModel::At one = c.model->at(k, c.angle_deg, c.dx_m, c.dy_m, c.coefficients, c.gaps, c.moving);
-      const GeometryModel::At& got = all[static_cast<std::size_t>(k)];
-      const std::vector<double> expected = {one.volume_m3, one.dvolume_dangle_m3_per_rad, one.area_m2[0], one.area_m2[1],
-                                            one.dh_m[0], one.dh_m[1], one.gap_height_m, one.gap_length_m,
-                                            one.wall_speed_m_per_rad, one.gap_conductance_m2, one.couette_m2_per_rad,
-                                            one.gap_mean_height_m, one.gap_direction[0], one.gap_direction[1],
-                                            one.force_inner_m2[0], one.force_inner_m2[1], one.force_outer_m2[0],
-                                            one.force_outer_m2[1], one.torque_inner_m3, one.torque_outer_m3,
-                                            one.dvolume_dposition_m2[0], one.dvolume_dposition_m2[1]};
-      const std::vector<double> actual = {got.volume_m3, got.dvolume_dangle_m3_per_rad, got.area_m2[0], got.area_m2[1],
-                                          got.dh_m[0], got.dh_m[1], got.gap_height_m, got.gap_length_m,
-                                          got.wall_speed_m_per_rad, got.gap_conductance_m2, got.couette_m2_per_rad,
-                                          got.gap_mean_height_m, got.gap_direction[0], got.gap_direction[1],
-                                          got.force_inner_m2[0], got.force_inner_m2[1], got.force_outer_m2[0],
-                                          got.force_outer_m2[1], got.torque_inner_m3, got.torque_outer_m3,
-                                          got.dvolume_dposition_m2[0], got.dvolume_dposition_m2[1]};
+      const std::vector<double> expected = fields(one), actual = fields(all[static_cast<std::size_t>(k)]);
       for (std::size_t f = 0; f < expected.size(); ++f)
         EXPECT_EQ(actual[f], expected[f]) << "call " << i << ", chamber " << k << ", field " << f;
     }

@@ -1,0 +1,378 @@
+#pragma once
+// The pump as the ODE system that solve() (pump_model.cpp) integrates: its state layout, its
+// right-hand side and what it keeps between right-hand sides. Internal to the solver library.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gerosim/core/error.hpp"
+#include "gerosim/solver/ode.hpp"
+#include "gerosim/solver/pump_model.hpp"
+
+namespace gerosim::solver::detail {
+
+constexpr double pi = 3.14159265358979323846;
+
+// The pump as an ODE system. State: chamber pressures, the suction port pressure, with
+// micro-motion the outer-rotor centre (m, from the bore centre), the delivery port pressure
+// (Pa, absolute), five running integrals for the cycle means: mass from the suction boundary,
+// mass to the delivery boundary, mass through the lateral gap (kg; with films: out of the
+// delivery kidney into them), the time integral of the delivery port pressure (Pa s) and the
+// mass to the drain (kg); then, with a delivery line, its states (DeliveryLine).
+// Everything that couples to the chambers sits next to them so that the Newton matrix of a
+// long line can be banded. With a line the integrals are quadratures instead: kept as states
+// outside the band, the Newton iteration left them errors of the order of its tolerance at every
+// step (mass balance 5e-4), and inside it they widened the band from 11 to 15 (+50 % time).
+class PumpOde : public OdeSystem {
+public:
+  PumpOde(const GeometryModel& g, const ModelParameters& m, const OperatingPoint& op)
+      : geometry_(g), model_(m), point_(op), fluid_(m.fluid), zo_(g.chambers()) {
+    omega_ = 2 * pi * op.speed_rpm / 60;
+    degrees_per_s_ = 6 * op.speed_rpm;
+    lubrication_ = m.radial_leakage && uses_lubrication_columns(m.gap_form);
+    gap_form_ = m.radial_leakage ? m.gap_form : GapForm::paper_relative;  // without tip-gap flow any form will do
+    pressures_.resize(static_cast<std::size_t>(zo_));
+    film_into_.resize(static_cast<std::size_t>(zo_));
+    lateral_conductance_ = m.lateral_leakage && m.lateral == ModelParameters::Lateral::slot
+                               ? std::pow(m.lateral_gap_height_m, 3) * m.lateral_gap_width_m / (12 * m.lateral_gap_length_m)
+                               : 0.0;
+    if (op.load_orifice_area_m2) load_dh_ = std::sqrt(4 * *op.load_orifice_area_m2 / pi);
+    if (op.inlet_orifice_area_m2) inlet_dh_ = std::sqrt(4 * *op.inlet_orifice_area_m2 / pi);
+    if (m.bearing && g.has_forces()) bearing_.emplace(*m.bearing);  // film figures need the rotor loads
+    if (m.line) line_.emplace(*m.line, m.fluid);
+    motion_ = m.micro_motion;
+    if (!motion_ && m.held_position_m) m_held_ = m.held_position_m;
+    // With a line the cycle-mean integrals are CVODES quadratures (outside the Newton matrix,
+    // which is then banded); without one they are states of the dense system.
+    quadratures_ = line_.has_value();
+    const std::size_t hubs = 2 + (motion_ ? 2 : 0);  // suction, (centre x, y), delivery
+    chamber_index_.resize(static_cast<std::size_t>(zo_));
+    if (!line_) {  // dense: chambers first, in order
+      for (int k = 0; k < zo_; ++k) chamber_index_[static_cast<std::size_t>(k)] = static_cast<std::size_t>(k);
+      suction_index_ = zo_;
+    } else {
+      // Banded: the chambers zig-zag round the ring (0, z-1, 1, z-2, ...) so that ring
+      // neighbours sit close, half of them before and half after the ports and the rotor
+      // centre, which every chamber sees: half-bandwidth 7 with micro-motion instead of 11.
+      std::vector<int> zig;
+      for (int a = 0, b = zo_ - 1; a <= b; ++a, --b) {
+        zig.push_back(a);
+        if (a != b) zig.push_back(b);
+      }
+      const std::size_t half = zig.size() / 2;
+      for (std::size_t i = 0; i < zig.size(); ++i)
+        chamber_index_[static_cast<std::size_t>(zig[i])] = i < half ? i : i + hubs;
+      suction_index_ = half;
+    }
+    x_index_ = suction_index_ + 1;
+    delivery_index_ = x_index_ + (motion_ ? 2 : 0);
+    const std::size_t after_chambers = static_cast<std::size_t>(zo_) + hubs;
+    integral_index_ = line_ ? after_chambers : delivery_index_ + 1;
+    line_index_ = after_chambers + (quadratures_ ? 0 : integral_count);
+    if (line_) {  // the widest coupling: any chamber with a hub or a ring neighbour, the port with the line
+      for (int k = 0; k < zo_; ++k) {
+        const long c = static_cast<long>(chamber(k)), next = static_cast<long>(chamber((k + 1) % zo_));
+        band_ = std::max({band_, std::abs(c - static_cast<long>(suction_index_)), std::abs(c - static_cast<long>(delivery_index_)),
+                          std::abs(c - next)});
+        if (motion_) band_ = std::max({band_, std::abs(c - static_cast<long>(x_index_)), std::abs(c - static_cast<long>(x_index_ + 1))});
+      }
+      // The line's own rows reach one segment (flow to its end pressure); its first flow sees the port.
+      band_ = std::max({band_, static_cast<long>(DeliveryLine::states_per_segment - 1),
+                        static_cast<long>(line_index_ - delivery_index_)});
+    }
+    range_ = g.position_range_m();
+    if (m.lateral_leakage && m.lateral == ModelParameters::Lateral::reynolds)
+      films_.emplace(g.face_films(m.film_port_side_m, m.film_cover_side_m, m.fluid.viscosity_Pa_s));
+  }
+  static constexpr int integral_count = 5;
+  const FaceFilms* films() const { return films_ ? &*films_ : nullptr; }
+  double omega() const { return omega_; }
+
+  std::size_t size() const override { return line_index_ + (line_ ? line_->size() : 0); }
+  std::size_t chamber(int k) const { return chamber_index_[static_cast<std::size_t>(k)]; }
+  std::size_t suction_index() const { return suction_index_; }
+  std::size_t delivery_index() const { return delivery_index_; }
+  std::size_t position_index() const { return x_index_; }
+  std::size_t line_index() const { return line_index_; }
+  std::size_t integral_index(int i) const { return integral_index_ + i; }
+  bool moving() const { return motion_; }
+  const DeliveryLine* line() const { return line_ ? &*line_ : nullptr; }
+  const JournalBearing* bearing() const { return bearing_ ? &*bearing_ : nullptr; }
+  double angle_at(double t) const { return degrees_per_s_ * t; }
+  double outer_speed() const { return omega_ * geometry_.inner_teeth() / zo_; }
+  const Fluid& fluid() const { return fluid_; }
+  /// Half-bandwidth of the coupled states, 0 for a dense Newton matrix (no line).
+  long band() const { return band_; }
+  std::size_t quadrature_size() const override { return quadratures_ ? integral_count : 0; }
+  // Without a line the integrals are the last states, and nothing reads them.
+  std::size_t passive_tail() const override { return quadratures_ ? 0 : integral_count; }
+  int quadrature_rhs(double t, const double* y, double* qdot) override {
+    try {
+      const Flows f = evaluate(t, y, nullptr);
+      qdot[0] = f.from_suction_boundary, qdot[1] = f.to_delivery_boundary, qdot[2] = f.lateral, qdot[3] = y[delivery_index_];
+      qdot[4] = f.to_drain;
+    } catch (const NumericalError& e) {
+      problem_ = e.what();
+      return 1;
+    }
+    return 0;
+  }
+  /// The running integrals: from the state, or from the integrator's quadratures.
+  std::array<double, integral_count> integrals(const std::vector<double>& state, const CvodeIntegrator& integrator) const {
+    std::array<double, integral_count> out{};
+    for (int i = 0; i < integral_count; ++i)
+      out[static_cast<std::size_t>(i)] = quadratures_ ? integrator.quadratures()[static_cast<std::size_t>(i)] : state[integral_index_ + i];
+    return out;
+  }
+
+  // Orifice, paper eq. (4), with Cd = cd_max tanh(2 lambda / lambda_crit): the flow number
+  // lambda = D_H / nu sqrt(2 |dp| / rho) makes the flow laminar (linear in dp) near dp = 0, so
+  // there is no 1/sqrt(0) in the Jacobian. Mass flow from a to b.
+  double orifice(double pa, double pb, double area, double dh, double cd_max) const {
+    if (area <= 0 || dh <= 0) return 0;
+    const double dp = pa - pb, rho = fluid_.density(0.5 * (pa + pb));
+    const double speed = std::sqrt(2 * std::abs(dp) / rho);
+    const double lambda = dh * rho / fluid_.viscosity() * speed;
+    const double cd = cd_max * std::tanh(2 * lambda / model_.critical_flow_number);
+    return (dp >= 0 ? 1.0 : -1.0) * rho * cd * area * speed;
+  }
+
+  struct Flows {
+    double from_suction_boundary, to_delivery_boundary, lateral, to_drain = 0;
+    Vec inner_force{0, 0}, outer_force{0, 0};
+    double inner_torque = 0, outer_torque = 0;
+    Vec centre{0, 0}, centre_velocity{0, 0};
+  };
+
+  // Computes ydot (if given); returns the boundary flows and the loads for the outputs.
+  Flows evaluate(double t, const double* y, double* ydot, bool loads = false) const {
+    const double angle = angle_at(t);
+    const double ps = y[suction_index()], pd = y[delivery_index()];
+    Flows flows{};
+    if (motion_) flows.centre = {y[x_index_], y[x_index_ + 1]};
+    else if (m_held_) flows.centre = *m_held_;
+    double into_suction_port = 0, into_delivery_port = 0;
+    const bool with_forces = (motion_ || loads) && geometry_.has_forces();
+    const auto coefficients = loads ? GeometryModel::Coefficients::all
+                              : motion_ ? GeometryModel::Coefficients::outer_force
+                                        : GeometryModel::Coefficients::none;
+    std::vector<GeometryModel::At>& at = scratch_;
+    const AtKey key{angle, flows.centre[0], flows.centre[1], coefficients};
+    if (!(key == at_key_)) {
+      at.resize(static_cast<std::size_t>(zo_));
+      geometry_.at_every_chamber(angle, flows.centre[0], flows.centre[1], coefficients, gap_form_, motion_, at.data(), workspace_);
+      at_key_ = key;
+    }
+    // A moving rotor's centre velocity (the film must balance the pressure force on the outer
+    // rotor; the mobility method gives the velocity at which it does): the pressures are known,
+    // so it comes first, for the tip gaps' wall speeds.
+    if (motion_) {
+      Vec outer_force{0, 0};
+      for (int k = 0; k < zo_; ++k)
+        for (int c = 0; c < 2; ++c) outer_force[c] += y[chamber(k)] * at[k].force_outer_m2[c];
+      flows.centre_velocity = bearing_->velocity(flows.centre, {-outer_force[0], -outer_force[1]}, outer_speed(),
+                                                 fluid_.viscosity(), &beta_hint_);
+    }
+    std::vector<double>& net = net_scratch_;  // mass flows into each chamber (kg/s)
+    net.assign(static_cast<std::size_t>(zo_), 0.0);
+    for (int k = 0; k < zo_; ++k) {
+      const double pk = y[chamber(k)];
+      const double from_s = orifice(ps, pk, at[k].area_m2[0], at[k].dh_m[0], model_.cd_max);
+      const double from_d = orifice(pd, pk, at[k].area_m2[1], at[k].dh_m[1], model_.cd_max);
+      net[k] += from_s + from_d;
+      into_suction_port -= from_s;
+      into_delivery_port -= from_d;
+      if (model_.radial_leakage) {
+        // Towards DC k+1: Poiseuille through the tip gap plus Couette drag (docs/theory-solver.md):
+        // the paper's eq. (5) on h_t and l_t, or the lubrication integrals of the gap's shape.
+        const int next = (k + 1) % zo_;
+        const double p_next = y[chamber(next)];
+        const double rho = fluid_.density(0.5 * (pk + p_next));
+        double q;
+        if (lubrication_) {
+          double couette = at[k].couette_m2_per_rad * omega_;
+          if (motion_)  // the outer wall moves with the rotor's centre too: half of it drags the film
+            couette += 0.5 * at[k].gap_mean_height_m *
+                       (at[k].gap_direction[0] * flows.centre_velocity[0] + at[k].gap_direction[1] * flows.centre_velocity[1]);
+          q = geometry_.width_m() * (at[k].gap_conductance_m2 / (12 * fluid_.viscosity()) * (pk - p_next) + couette);
+        } else {
+          const double h = at[k].gap_height_m;
+          q = geometry_.width_m() * (h * h * h / (12 * fluid_.viscosity() * at[k].gap_length_m) * (pk - p_next) +
+                                     h * at[k].wall_speed_m_per_rad * omega_);
+        }
+        net[k] -= rho * q;
+        net[next] += rho * q;
+      }
+      if (with_forces) {
+        for (int c = 0; c < 2; ++c) {
+          flows.inner_force[c] += pk * at[k].force_inner_m2[c];
+          flows.outer_force[c] += pk * at[k].force_outer_m2[c];
+        }
+        flows.inner_torque += pk * at[k].torque_inner_m3;
+        flows.outer_torque += pk * at[k].torque_outer_m3;
+      }
+    }
+    if (films_) {
+      // The faces' films: every chamber, both kidneys and the drain (at the suction boundary's
+      // pressure) in one linear network; one density for all of it keeps its mass balance exact.
+      double* p = pressures_.data();
+      for (int k = 0; k < zo_; ++k) p[k] = y[chamber(k)];
+      double* into = film_into_.data();
+      const FaceFilms::Flows f = films_->flows(angle, p, ps, pd, point_.suction_pressure_Pa, omega_, into);
+      const double rho = fluid_.density(0.5 * (ps + pd));
+      for (int k = 0; k < zo_; ++k) net[k] += rho * into[k];
+      into_suction_port += rho * f.suction;
+      into_delivery_port += rho * f.delivery;
+      flows.lateral = -rho * f.delivery;
+      flows.to_drain = rho * f.drain;
+    } else {
+      const double lateral = lateral_conductance_ * fluid_.density(0.5 * (ps + pd)) / fluid_.viscosity() * (pd - ps);
+      into_delivery_port -= lateral;
+      into_suction_port += lateral;
+      flows.lateral = lateral;
+    }
+    // Boundaries.
+    if (point_.inlet_orifice_area_m2) {
+      const double inflow = orifice(point_.suction_pressure_Pa, ps, *point_.inlet_orifice_area_m2, inlet_dh_, model_.cd_max);
+      flows.from_suction_boundary = inflow;
+      into_suction_port += inflow;
+    } else {
+      flows.from_suction_boundary = -into_suction_port;  // the boundary supplies what the port gives
+      into_suction_port = 0;
+    }
+    double line_outflow = 0;
+    if (line_) {
+      // The line carries the port's outflow to the load orifice at its far end.
+      const double p_end = line_->outlet_pressure(y + line_index_);
+      const double out = orifice(p_end, point_.suction_pressure_Pa, *point_.load_orifice_area_m2, load_dh_,
+                                 model_.load_discharge_coefficient);
+      flows.to_delivery_boundary = out;
+      line_outflow = out / fluid_.density(p_end);
+      into_delivery_port -= fluid_.density(pd) * line_->inlet_flow(y + line_index_);
+    } else if (point_.load_orifice_area_m2) {
+      const double out = orifice(pd, point_.suction_pressure_Pa, *point_.load_orifice_area_m2, load_dh_,
+                                 model_.load_discharge_coefficient);
+      flows.to_delivery_boundary = out;
+      into_delivery_port -= out;
+    } else {
+      flows.to_delivery_boundary = into_delivery_port;
+      into_delivery_port = 0;
+    }
+    if (ydot) {
+      for (int k = 0; k < zo_; ++k) {
+        double rho, drho;
+        fluid_.density_and_derivative(y[chamber(k)], rho, drho);
+        double dv_dt = at[k].dvolume_dangle_m3_per_rad * omega_;
+        if (motion_)
+          dv_dt += at[k].dvolume_dposition_m2[0] * flows.centre_velocity[0] + at[k].dvolume_dposition_m2[1] * flows.centre_velocity[1];
+        // Paper eq. (3): dp/dt = (sum of mass flows in - rho dV/dt) / (V drho/dp).
+        ydot[chamber(k)] = (net[k] - rho * dv_dt) / (at[k].volume_m3 * drho);
+      }
+      auto port_rate = [&](double p, double volume, double inflow) {
+        double rho, drho;
+        fluid_.density_and_derivative(p, rho, drho);
+        return inflow / (volume * drho);
+      };
+      ydot[suction_index()] = point_.inlet_orifice_area_m2 ? port_rate(ps, model_.suction_port_volume_m3, into_suction_port) : 0;
+      ydot[delivery_index()] = point_.load_orifice_area_m2 ? port_rate(pd, model_.delivery_port_volume_m3, into_delivery_port) : 0;
+      if (motion_) ydot[x_index_] = flows.centre_velocity[0], ydot[x_index_ + 1] = flows.centre_velocity[1];
+      if (line_) line_->rhs(pd, line_outflow, y + line_index_, ydot + line_index_);
+      if (!quadratures_) {
+        ydot[integral_index(0)] = flows.from_suction_boundary;
+        ydot[integral_index(1)] = flows.to_delivery_boundary;
+        ydot[integral_index(2)] = flows.lateral;
+        ydot[integral_index(3)] = pd;
+        ydot[integral_index(4)] = flows.to_drain;
+      }
+    }
+    return flows;
+  }
+
+  int rhs(double t, const double* y, double* ydot) override {
+    for (int k = 0; k < zo_; ++k)
+      if (!(y[chamber(k)] > 0) || !std::isfinite(y[chamber(k)])) return 1;  // recoverable: CVODE retries smaller
+    if (!(y[suction_index_] > 0) || !(y[delivery_index_] > 0)) return 1;
+    if (motion_ && !inside_grid(y[x_index_], y[x_index_ + 1])) {
+      problem_ = fmt::format("the outer-rotor centre reached ({:.2f}, {:.2f}) um, outside the table's position grid "
+                             "[{:.1f}, {:.1f}] x [{:.1f}, {:.1f}] um: widen [positions] in the case",
+                             y[x_index_] * 1e6, y[x_index_ + 1] * 1e6, range_[0] * 1e6, range_[1] * 1e6, range_[2] * 1e6,
+                             range_[3] * 1e6);
+      return 1;
+    }
+    try {
+      evaluate(t, y, ydot);
+    } catch (const NumericalError& e) {  // e.g. the bearing film cannot carry the load
+      problem_ = e.what();
+      return 1;
+    }
+    for (std::size_t i = 0; i < size(); ++i)
+      if (!std::isfinite(ydot[i])) return 1;
+    return 0;
+  }
+
+  bool inside_grid(double x, double y) const {
+    const double slack = 1e-3 * (range_[1] - range_[0]);
+    return x >= range_[0] - slack && x <= range_[1] + slack && y >= range_[2] - slack && y <= range_[3] + slack;
+  }
+
+  std::string describe(double t, const std::vector<double>& y) const override {
+    std::string pressures;
+    for (int k = 0; k < zo_; ++k) pressures += fmt::format("{}{:.4g}", k ? ", " : "", y[chamber(k)] / 1e5);
+    std::string text = fmt::format("t = {:.6g} s (shaft angle {:.3f} deg, {:.0f} rpm), chamber pressures [{}] bar abs, "
+                                   "suction port {:.4g}, delivery port {:.4g} bar abs",
+                                   t, angle_at(t), point_.speed_rpm, pressures, y[suction_index()] / 1e5, y[delivery_index()] / 1e5);
+    if (motion_) text += fmt::format(", outer-rotor centre ({:.3f}, {:.3f}) um", y[x_index_] * 1e6, y[x_index_ + 1] * 1e6);
+    if (!problem_.empty()) text += "; last problem: " + problem_;
+    return text;
+  }
+  std::string component_name(std::size_t i) const override {
+    for (int k = 0; k < zo_; ++k)
+      if (i == chamber(k)) return fmt::format("p_DC{}", k);
+    if (i == suction_index()) return "p_suction_port";
+    if (i == delivery_index()) return "p_delivery_port";
+    if (motion_ && i == x_index_) return "outer_centre_x";
+    if (motion_ && i == x_index_ + 1) return "outer_centre_y";
+    if (line_ && i >= line_index_) return line_->component_name(i - line_index_);
+    return fmt::format("integral{}", i - integral_index_);
+  }
+
+private:
+  const GeometryModel& geometry_;
+  const ModelParameters& model_;
+  const OperatingPoint& point_;
+  Fluid fluid_;
+  int zo_;
+  double omega_ = 0, degrees_per_s_ = 0, lateral_conductance_ = 0, load_dh_ = 0, inlet_dh_ = 0;
+  std::optional<JournalBearing> bearing_;
+  std::optional<DeliveryLine> line_;
+  std::optional<FaceFilms> films_;
+  bool motion_ = false, quadratures_ = false, lubrication_ = false;
+  std::optional<std::array<double, 2>> m_held_;  // a held (not moving) displaced outer rotor
+  GapForm gap_form_ = GapForm::paper_relative;
+  mutable std::vector<double> pressures_, film_into_;
+  std::vector<std::size_t> chamber_index_;  // state index of each chamber's pressure
+  long band_ = 0;
+  std::size_t suction_index_ = 0, x_index_ = 0, delivery_index_ = 0, line_index_ = 0, integral_index_ = 0;
+  std::array<double, 4> range_{};
+  // The chambers' features at the last angle, rotor position and coefficients (evaluate()'s,
+  // kept): the Newton iterations and the difference-quotient Jacobians evaluate the pump again
+  // and again at one time, mostly at one position.
+  mutable std::vector<GeometryModel::At> scratch_;
+  struct AtKey {
+    double angle = std::numeric_limits<double>::quiet_NaN(), dx = 0, dy = 0;  // NaN: none yet
+    GeometryModel::Coefficients coefficients = GeometryModel::Coefficients::none;
+    bool operator==(const AtKey& o) const { return angle == o.angle && dx == o.dx && dy == o.dy && coefficients == o.coefficients; }
+  };
+  mutable AtKey at_key_;
+  mutable GeometryModel::Workspace workspace_;  // and their interpolants in angle at the rotor's grid cell
+  mutable std::vector<double> net_scratch_;  // evaluate()'s, kept: it runs for every right-hand side
+  mutable std::string problem_;
+  mutable double beta_hint_ = std::numeric_limits<double>::quiet_NaN();  // the bearing's last squeeze direction
+};
+
+}  // namespace gerosim::solver::detail

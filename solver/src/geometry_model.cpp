@@ -94,15 +94,15 @@ struct GeometryModel::Impl {
     int corners = 0, nodes = 0;    // with a nonzero weight, in the order they are summed
     struct Corner {
       int slot;  // 0 .. 3
-      std::size_t position;
       double w;
     } corner[4];
     struct Node {
       int slot;  // 4 a + c for node (first_x + a, first_y + c)
-      std::size_t position;
       double w, wdx, wdy;
     } node[16];
-    std::size_t corner_position[4];
+    // Grid positions of every corner and node slot, whatever its weight (off_grid: outside).
+    static constexpr std::size_t off_grid = static_cast<std::size_t>(-1);
+    std::size_t corner_position[4], node_position[16];
   };
   PositionWeights position_weights(double dx_m, double dy_m) const;
   // Every feature's Hermite interpolant in angle at one grid position.
@@ -130,6 +130,13 @@ struct GeometryModel::Impl {
   // cell's nodes ([4 a + c]), or, without them, at the one position of a fixed table.
   At combine(const PositionWeights* position, const double* corner_features, const std::array<double, 2>* node_volumes,
              const double* mask, GapForm gaps) const;
+  // Chamber k of a fixed-position table.
+  At fixed_at(int k, const AngleBasis& angle, const double* mask, GapForm gaps) const {
+    double features[count];
+    features_at(k, angle, 0, features);
+    const std::array<double, 2> volume[1] = {volume_at(k, angle, 0)};
+    return combine(nullptr, features, volume, mask, gaps);
+  }
 };
 
 GeometryModel::GeometryModel(const table::Table& t) : GeometryModel(t, nullptr) {}
@@ -424,15 +431,17 @@ GeometryModel::Impl::PositionWeights GeometryModel::Impl::position_weights(doubl
   const double weights[4] = {(1 - sx) * (1 - sy), sx * (1 - sy), (1 - sx) * sy, sx * sy};
   for (int i = 0; i < 4; ++i) {
     p.corner_position[i] = positions[i];
-    if (weights[i] != 0) p.corner[p.corners++] = {i, positions[i], weights[i]};
+    if (weights[i] != 0) p.corner[p.corners++] = {i, weights[i]};
   }
   for (int a = 0; a < 4; ++a)
     for (int c = 0; c < 4; ++c) {
       const int jx = wx.first + a, jy = wy.first + c;
-      if (jx < 0 || jx >= nx || jy < 0 || jy >= ny) continue;
+      const bool on_grid = jx >= 0 && jx < nx && jy >= 0 && jy < ny;
+      p.node_position[4 * a + c] = on_grid ? static_cast<std::size_t>(jx * ny + jy) : PositionWeights::off_grid;
+      if (!on_grid) continue;
       const double w = wx.w[a] * wy.w[c], wdx = wx.dw[a] * wy.w[c], wdy = wx.w[a] * wy.dw[c];
       if (w == 0 && wdx == 0 && wdy == 0) continue;
-      p.node[p.nodes++] = {4 * a + c, static_cast<std::size_t>(jx * ny + jy), w, wdx, wdy};
+      p.node[p.nodes++] = {4 * a + c, w, wdx, wdy};
     }
   return p;
 }
@@ -499,17 +508,18 @@ GeometryModel::At GeometryModel::at(int k, double shaft_angle_deg, double dx_m, 
   // as 0): interpolating all of them in one loop costs less than choosing.
   const double* mask = m.wanted[static_cast<std::size_t>(coefficients)][static_cast<std::size_t>(gaps)][moving ? 1 : 0].data();
   const Impl::AngleBasis angle = m.angle_basis(shaft_angle_deg);
+  if (m.dx.empty()) return m.fixed_at(k, angle, mask, gaps);
+  const Impl::PositionWeights position = m.position_weights(dx_m, dy_m);
   double features[4 * Impl::count];
   std::array<double, 2> volumes[16];
-  if (m.dx.empty()) {
-    m.features_at(k, angle, 0, features);
-    volumes[0] = m.volume_at(k, angle, 0);
-    return m.combine(nullptr, features, volumes, mask, gaps);
+  for (int i = 0; i < position.corners; ++i) {
+    const int slot = position.corner[i].slot;
+    m.features_at(k, angle, position.corner_position[slot], features + slot * Impl::count);
   }
-  const Impl::PositionWeights position = m.position_weights(dx_m, dy_m);
-  for (int i = 0; i < position.corners; ++i)
-    m.features_at(k, angle, position.corner[i].position, features + position.corner[i].slot * Impl::count);
-  for (int i = 0; i < position.nodes; ++i) volumes[position.node[i].slot] = m.volume_at(k, angle, position.node[i].position);
+  for (int i = 0; i < position.nodes; ++i) {
+    const int slot = position.node[i].slot;
+    volumes[slot] = m.volume_at(k, angle, position.node_position[slot]);
+  }
   return m.combine(&position, features, volumes, mask, gaps);
 }
 
@@ -521,13 +531,7 @@ void GeometryModel::at_every_chamber(double shaft_angle_deg, double dx_m, double
   const Impl::AngleBasis angle = m.angle_basis(shaft_angle_deg);
   const std::size_t zo = static_cast<std::size_t>(m.zo);
   if (m.dx.empty()) {
-    double features[Impl::count];
-    std::array<double, 2> volume[1];
-    for (int k = 0; k < m.zo; ++k) {
-      m.features_at(k, angle, 0, features);
-      volume[0] = m.volume_at(k, angle, 0);
-      out[k] = m.combine(nullptr, features, volume, mask, gaps);
-    }
+    for (int k = 0; k < m.zo; ++k) out[k] = m.fixed_at(k, angle, mask, gaps);
     return;
   }
   const Impl::PositionWeights position = m.position_weights(dx_m, dy_m);
@@ -537,16 +541,13 @@ void GeometryModel::at_every_chamber(double shaft_angle_deg, double dx_m, double
       workspace.first_y != position.first_y) {
     workspace.corner_features.resize(zo * 4 * Impl::count);
     workspace.node_volumes.assign(zo * 16, {0.0, 0.0});
-    const int nx = static_cast<int>(m.dx.size()), ny = static_cast<int>(m.dy.size());
     for (int k = 0; k < m.zo; ++k) {
+      const std::size_t chamber = static_cast<std::size_t>(k);
       for (int i = 0; i < 4; ++i)
-        m.features_at(k, angle, position.corner_position[i], &workspace.corner_features[(static_cast<std::size_t>(k) * 4 + i) * Impl::count]);
-      for (int a = 0; a < 4; ++a)
-        for (int c = 0; c < 4; ++c) {
-          const int jx = position.first_x + a, jy = position.first_y + c;
-          if (jx < 0 || jx >= nx || jy < 0 || jy >= ny) continue;
-          workspace.node_volumes[static_cast<std::size_t>(k) * 16 + 4 * a + c] = m.volume_at(k, angle, static_cast<std::size_t>(jx * ny + jy));
-        }
+        m.features_at(k, angle, position.corner_position[i], &workspace.corner_features[(chamber * 4 + i) * Impl::count]);
+      for (int slot = 0; slot < 16; ++slot)
+        if (const std::size_t p = position.node_position[slot]; p != Impl::PositionWeights::off_grid)
+          workspace.node_volumes[chamber * 16 + slot] = m.volume_at(k, angle, p);
     }
     workspace.table = &m, workspace.angle_deg = shaft_angle_deg;
     workspace.first_x = position.first_x, workspace.first_y = position.first_y;

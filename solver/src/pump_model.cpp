@@ -223,6 +223,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       io.absolute_tolerance[ode.integral_index(i)] = integral_tolerance[static_cast<std::size_t>(i)];
   io.max_step = cycle_s / (4.0 * zo);  // never step over a port event
   CvodeIntegrator integrator(ode, t_start, y, io);
+  double first_cycle_decay = 1.0;  // of the rotor's centre: unknown unless its pre-roll measures it
   if (line_pitches > 0) {
     std::vector<double> means;  // of the delivery pressure per pitch, since the start or the last jump
     double integral = ode.integrals(y, integrator)[3];
@@ -254,9 +255,7 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       integrator.reinitialize(tk, y);
       means.clear();
     }
-  }
-  double first_cycle_decay = 1.0;  // of the rotor's centre: unknown unless its pre-roll measures it
-  if (rotor_pitches > 0) {
+  } else if (rotor_pitches > 0) {
     std::vector<Vec> centres{{y[ode.position_index()], y[ode.position_index() + 1]}};
     auto difference = [&](std::size_t j) {
       return Vec{centres[j + 1][0] - centres[j][0], centres[j + 1][1] - centres[j][1]};
@@ -271,10 +270,9 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
       if (!e) continue;
       y[ode.position_index()] += e->step[0], y[ode.position_index() + 1] += e->step[1];
       integrator.reinitialize(tk, y);
-      centres.back() = {y[ode.position_index()], y[ode.position_index() + 1]};
       first_cycle_decay = std::pow(e->per_pitch, zo);
     }
-  } else if (t_start < 0 && line_pitches == 0) {
+  } else if (t_start < 0) {
     y = integrator.advance(0.0);
   }
 

@@ -39,6 +39,7 @@ if(GEROSIM_STEP_FOUND)
   set_target_properties(gerosim_step PROPERTIES PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib
                         CXX_VISIBILITY_PRESET hidden)
   target_include_directories(gerosim_step SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+  target_include_directories(gerosim_step PRIVATE ${PROJECT_SOURCE_DIR}/core/include)  # caps only
   target_link_libraries(gerosim_step PRIVATE ${GEROSIM_OCCT_LIBRARIES})
   install(TARGETS gerosim_step LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/gerosim)
   target_sources(gerosim_geometry PRIVATE src/cad_step.cpp)

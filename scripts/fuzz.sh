@@ -12,7 +12,7 @@ flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefin
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DGEROSIM_FUZZ=ON \
   -DGEROSIM_BUILD_TESTS=OFF -DGEROSIM_BUILD_BENCHMARKS=OFF -DGEROSIM_WITH_MPI=OFF \
   -DCMAKE_CXX_FLAGS="$flags" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" >/dev/null
-harnesses=(fuzz_table fuzz_journal fuzz_txt fuzz_stl fuzz_dxf fuzz_case fuzz_operating fuzz_study)
+harnesses=(fuzz_table fuzz_journal fuzz_store fuzz_txt fuzz_stl fuzz_dxf fuzz_case fuzz_operating fuzz_study)
 targets="$(cmake --build "$build" --target help)"
 if [[ "$targets" == *fuzz_step* ]]; then  # built with OpenCASCADE
   harnesses+=(fuzz_step)
@@ -47,6 +47,13 @@ done
 # Journal lines of the efficiency map: a solved point, a failed one.
 echo '{"speed_rpm":800.0,"delivery_pressure_bar":2.0,"status":"ok","delivery_flow_lpm":2.9,"volumetric_efficiency":0.97,"hydromechanical_efficiency":0.3,"total_efficiency":0.29,"shaft_torque_Nm":0.4,"friction_torque_Nm":0.3,"shaft_power_W":33.0}' > "$corpus/fuzz_journal/ok.json"
 echo '{"speed_rpm":800.0,"delivery_pressure_bar":2.0,"status":"failed","failure":"no periodic steady state"}' > "$corpus/fuzz_journal/failed.json"
+# A real results database: the G78 study cut to 3 samples on 16 angles (its files beside it).
+seed_study="$build/seed_study"
+rm -rf "$seed_study" && mkdir -p "$seed_study" && cp "$root"/meshes/g78/* "$seed_study/"
+sed -i 's/^samples = .*/samples = 3/' "$seed_study/g78_stackup.toml"
+sed -i 's/angle_steps = 1440/angle_steps = 16/' "$seed_study/g78.toml"
+"$root/build/apps/gerosim-stackup" run "$seed_study/g78_stackup.toml" -o "$seed_study/out" -j 2 >/dev/null 2>&1 || true
+[[ -f "$seed_study/out/results.sqlite" ]] && cp "$seed_study/out/results.sqlite" "$corpus/fuzz_store/g78-3.sqlite"
 # A small real table: G78 on 16 angles.
 seed_case="$build/seed_case.toml"
 sed 's/angle_steps = 1440/angle_steps = 16/; s|file = "g78_|file = "'"$root"'/meshes/g78/g78_|' "$root/meshes/g78/g78.toml" > "$seed_case"

@@ -35,6 +35,9 @@ endif()
 gerosim_test(test_reliability unit/test_reliability.cpp)
 target_link_libraries(test_reliability PRIVATE gerosim::geometry gerosim::table gerosim::core)
 
+gerosim_test(test_safety unit/test_safety.cpp)
+target_link_libraries(test_safety PRIVATE gerosim::geometry gerosim::table gerosim::core ZLIB::ZLIB)
+
 gerosim_test(test_cad_io unit/test_cad_io.cpp)
 target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 
@@ -49,7 +52,7 @@ gerosim_test(test_mechanics unit/test_mechanics.cpp)
 target_link_libraries(test_mechanics PRIVATE gerosim::solver gerosim::geometry Eigen3::Eigen)
 
 gerosim_test(test_stackup unit/test_stackup.cpp)
-target_link_libraries(test_stackup PRIVATE gerosim::stackup Boost::boost)
+target_link_libraries(test_stackup PRIVATE gerosim::stackup Boost::boost SQLite::SQLite3)
 
 gerosim_test(test_cases cases/test_cases.cpp)
 target_link_libraries(test_cases PRIVATE gerosim::geometry gerosim::solver nlohmann_json::nlohmann_json)

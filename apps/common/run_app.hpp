@@ -8,7 +8,13 @@
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
+#include <fcntl.h>
+#include <unistd.h>
 
+#include <csignal>
+#include <cstdio>
+#include <cerrno>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -30,6 +36,27 @@ public:
   virtual void execute() = 0;
 };
 
+/// Results printed on stdout (--json, --csv) are results too: a full device, a closed stdout or
+/// a full disk is an I/O error (exit 5), not a success with truncated output.
+inline void check_standard_output() {
+  std::cout.flush();
+  const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+  if (failed)
+    throw IoError(fmt::format("standard output: writing the results failed ({}): they are incomplete",
+                              errno ? std::strerror(errno) : "stream error"));
+}
+
+/// A closed standard stream would lend its number to the next file opened (a temporary output
+/// would then receive what is printed): each is held by /dev/null, stdout opened read-only so
+/// that printing results to it fails, as it must.
+inline void hold_closed_standard_streams() {
+  for (int fd : {STDIN_FILENO, STDOUT_FILENO, STDERR_FILENO}) {
+    if (::fcntl(fd, F_GETFD) >= 0 || errno != EBADF) continue;
+    const int held = ::open("/dev/null", fd == STDERR_FILENO ? O_WRONLY : O_RDONLY);
+    if (held >= 0 && held != fd) ::dup2(held, fd), ::close(held);
+  }
+}
+
 inline int run_app(int argc, char** argv, const std::string& name, const std::string& description,
                    const std::vector<std::unique_ptr<Command>>& commands) {
 #if defined(__GLIBC__)
@@ -40,6 +67,10 @@ inline int run_app(int argc, char** argv, const std::string& name, const std::st
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
 #endif
+  // A file-size limit makes a write fail with EFBIG and take the ordinary exit-5 path (the
+  // default action of SIGXFSZ kills the process without a word and leaves temporaries).
+  std::signal(SIGXFSZ, SIG_IGN);
+  hold_closed_standard_streams();
   CLI::App app{description, name};
   app.set_version_flag("--version", fmt::format("{} {} (git {})\nLicence: GPL-3.0-or-later (LICENSE; the dependencies' licences: "
                                                  "docs/licences.md). There is no warranty.",
@@ -73,6 +104,7 @@ inline int run_app(int argc, char** argv, const std::string& name, const std::st
         command->validate();
         command->execute();
       }
+    check_standard_output();
     return 0;
   } catch (const Error& e) {
     std::cerr << fmt::format("{}: error: {}\n", name, e.what());

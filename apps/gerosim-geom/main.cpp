@@ -9,6 +9,8 @@
 #include <numbers>
 
 #include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/folder_lock.hpp"
+#include "gerosim/core/ranges.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/geometry/audit.hpp"
 #include "gerosim/geometry/cad_io.hpp"
@@ -63,12 +65,34 @@ public:
   }
   void validate() override {
     p_.check();
-    if (outer_diameter_mm_ / 2 <= p_.root_radius_mm)
-      throw InputError(fmt::format("--outer-diameter-mm {} must exceed 2 x root radius {}", outer_diameter_mm_,
-                                   2 * p_.root_radius_mm));
+    // The prefix names files inside -o: a path ("../../x") would write elsewhere.
+    if (name_.empty() || name_ == "." || name_ == ".." || name_.find_first_of("/\\") != std::string::npos ||
+        name_.find('\0') != std::string::npos || name_.size() > 100)
+      throw InputError(fmt::format("--name '{}': expected a plain file-name prefix (no folders, at most 100 characters); "
+                                   "the files go into -o {}",
+                                   name_, folder_));
+    if (!(std::isfinite(outer_diameter_mm_) && outer_diameter_mm_ / 2 > p_.root_radius_mm && outer_diameter_mm_ <= 1e4))
+      throw InputError(fmt::format("--outer-diameter-mm {} must exceed 2 x root radius {} and be at most 10000",
+                                   outer_diameter_mm_, 2 * p_.root_radius_mm));
+    if (!(std::isfinite(bore_diameter_mm_) && bore_diameter_mm_ >= 0))
+      throw InputError(fmt::format("--bore-diameter-mm {}: expected a finite diameter >= 0 (0: no bore)", bore_diameter_mm_));
+    GerotorParameters ports = p_;
+    ports.resolution_mm = port_resolution_mm_;
+    try {
+      ports.check();  // the same point cap as the rotors'
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("--port-resolution-mm {}: {}", port_resolution_mm_, e.what()));
+    }
   }
   void execute() override {
     const GerotorProfiles rotors = generate_rotors(p_);
+    // The bore must lie inside the inner rotor, with a wall left between it and the valleys.
+    double valley_mm = 1e300;
+    for (Vec2 q : rotors.inner.points) valley_mm = std::min(valley_mm, norm(q));
+    if (bore_diameter_mm_ / 2 >= valley_mm - p_.resolution_mm)
+      throw InputError(fmt::format("--bore-diameter-mm {}: the inner rotor's valleys come within {:.3f} mm of its centre, so "
+                                   "the bore must be smaller than {:.3f} mm (0: no bore)",
+                                   bore_diameter_mm_, valley_mm, 2 * (valley_mm - p_.resolution_mm)));
     GerotorParameters port_p = p_;
     port_p.resolution_mm = port_resolution_mm_;
     const PortProfiles ports = generate_ports(port_p, {});
@@ -229,6 +253,7 @@ public:
   }
   void execute() override {
     const Case c = load_case_noting(case_);
+    const FolderLock lock(folder_, fmt::format("gerosim-geom ports -o {}", folder_));
     PortTiming t = c.port_plate ? c.port_plate->timing : PortTiming{};
     for (auto [value, field] : {std::pair{land_tdc_, &t.land_tdc_deg}, std::pair{land_bdc_, &t.land_bdc_deg},
                                 std::pair{pre_, &t.precompression_deg}, std::pair{pre_de_, &t.predecompression_deg},
@@ -309,11 +334,14 @@ public:
     c->add_option("-o,--output", folder_, "output folder")->required();
     c->add_option("--table", table_, "table of the case (computed if not given)");
     c->add_option("--dc", dc_, "chamber whose features are plotted")->capture_default_str();
-    c->add_option("--vtk-frames", vtk_frames_, "angles in the VTK series (0: no VTK)")->capture_default_str();
+    c->add_option("--vtk-frames", vtk_frames_, "angles in the VTK series (0: no VTK; at most 3600)")
+        ->capture_default_str()
+        ->check(CLI::Range(0, caps::vtk_frames));
     return c;
   }
   void execute() override {
     const Case c = load_case_noting(case_);
+    const FolderLock lock(folder_, fmt::format("gerosim-geom plot -o {}", folder_));
     const Pump pump(c.design);
     if (dc_ < 0 || dc_ >= pump.chambers())
       throw InputError(fmt::format("--dc {} must be between 0 and {}", dc_, pump.chambers() - 1));
@@ -330,7 +358,7 @@ public:
     write_feature_plots(f / "features.svg", table, dc_);
     write_rotor_pictures(f / "rotors.svg", pump);
     if (vtk_frames_ > 0) write_vtk_series(f / "vtk", pump, vtk_frames_);
-    set.commit({"features.svg", "rotors.svg", "vtk"});
+    set.commit();
     std::cerr << fmt::format("wrote {}/features.svg, {}/rotors.svg{}\n", folder_, folder_,
                              vtk_frames_ > 0 ? fmt::format(" and {} VTK frames in {}/vtk", vtk_frames_, folder_) : "");
   }

@@ -13,6 +13,7 @@
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/folder_lock.hpp"
 #include "gerosim/core/parallel.hpp"
 #include "gerosim/core/sha256.hpp"
 #include "gerosim/solver/efficiency_map.hpp"
@@ -27,11 +28,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace gerosim::solver;
-
-// Every file a run may write: what an earlier run left and this one does not write goes, so
-// that a folder never mixes two runs (a run without a bearing writes no orbit.svg).
-const std::vector<std::string> run_outputs{"summary.json", "time_series.csv", "ripple.svg", "pv_loop.svg",
-                                           "loads.svg",    "orbit.svg",       "ripple_sensor.svg"};
 
 // Options shared by run and sweep: the table, the operating file, the output folder.
 struct Common {
@@ -49,6 +45,12 @@ struct Common {
     c->add_flag("--micro-motion", micro_motion, "move the outer rotor in its journal bearing (needs [bearing] and a table over positions)");
     c->add_flag("--line", line, "model the delivery line of the file's [line] (also when it says enabled = false)");
     c->add_flag("--no-line", no_line, "leave out the delivery line of the file");
+  }
+  /// The output folder is this run's from the start (a map's journal included): a second run
+  /// on it fails at once, naming this one, instead of mixing its files with this one's.
+  std::unique_ptr<FolderLock> lock_output(const std::string& command) const {
+    if (output.empty()) return nullptr;
+    return std::make_unique<FolderLock>(output, fmt::format("gerosim-solve {} -o {}", command, output));
   }
   SolverCase load() const {
     if (operating_file.empty()) throw InputError("give the operating file: -c/--operating FILE.toml");
@@ -95,6 +97,7 @@ public:
   }
   void execute() override {
     SolverCase c = common_.load();
+    const auto lock = common_.lock_output("run");
     if (speed_rpm_) set_speed(c.point, *speed_rpm_);
     set_delivery(c.point, pressure_bar_, orifice_mm2_);
     const GeometryModel geometry(table::read_table(*c.table));
@@ -151,7 +154,7 @@ public:
       write_file_atomically(out / "summary.json", result_json(r, geometry, 2, compare, settled) + "\n");
       write_time_series_csv(out / "time_series.csv", r);
       write_result_plots(out, r, geometry, c.model.fluid, settled, {all_chambers_});
-      set.commit(run_outputs);
+      set.commit();
       std::cerr << fmt::format("wrote summary.json, time_series.csv, ripple.svg, pv_loop.svg{}{}{} to {}\n", r.forces ? ", loads.svg" : "",
                                r.bearing ? ", orbit.svg" : "", r.line ? ", ripple_sensor.svg" : "", common_.output);
     }
@@ -181,19 +184,10 @@ public:
   void execute() override {
     SolverCase c = common_.load();
     if (common_.output.empty()) throw InputError("map: give an output folder (-o DIR)");
+    const auto lock = common_.lock_output("map");
     std::vector<double> speeds = speeds_.empty() ? c.map.speeds_rpm : speeds_;
     std::vector<double> pressures = pressures_.empty() ? c.map.delivery_pressures_bar : pressures_;
-    for (double v : speeds) check_override("--speeds-rpm", v, 0, 30000, true);
-    for (double v : pressures) check_override("--delivery-pressures-bar", v, -0.99, 10000);
-    if (speeds.size() < 2 || pressures.size() < 2)
-      throw InputError(fmt::format("map: {} speeds and {} pressures: a map needs at least two of each (give [map] speeds_rpm "
-                                   "and delivery_pressures_bar in {}, or --speeds-rpm and --delivery-pressures-bar)",
-                                   speeds.size(), pressures.size(), common_.operating_file));
-    for (const auto* axis : {&speeds, &pressures})
-      for (std::size_t i = 1; i < axis->size(); ++i)
-        if (!((*axis)[i] > (*axis)[i - 1]))
-          throw InputError(fmt::format("map: {} must increase strictly ({} follows {})", axis == &speeds ? "speeds" : "pressures",
-                                       (*axis)[i], (*axis)[i - 1]));
+    check_map_grid(speeds, pressures, common_.operating_file);
     const GeometryModel geometry(table::read_table(*c.table));
     require_working_ports(geometry, c.table->string());
     {
@@ -275,7 +269,7 @@ public:
           marked = std::pair{rpm, bar};
       }
       write_map_outputs(common_.output, speeds, pressures, rows, marked);
-      set.commit({"map.csv", "map.json", "efficiency_map.svg"});
+      set.commit();
     }
     fs::remove(journal);
     std::cerr << fmt::format("wrote map.csv, map.json and efficiency_map.svg ({} x {} points) to {}\n", speeds.size(),
@@ -309,16 +303,17 @@ public:
   }
   void execute() override {
     SolverCase c = common_.load();
+    const auto lock = common_.lock_output("sweep");
     Sweep s = c.sweep;
     if (!pressures_.empty() && !orifices_.empty())
       throw InputError("give --delivery-pressures-bar or --load-orifices-mm2, not both (a sweep has one kind of load)");
-    for (double v : speeds_) check_override("--speeds-rpm", v, 0, 30000, true);
     if (!speeds_.empty()) s.speeds_rpm = speeds_;
     if (!pressures_.empty()) s.delivery_pressures_bar = pressures_, s.load_orifices_mm2.clear();
     if (!orifices_.empty()) s.load_orifices_mm2 = orifices_, s.delivery_pressures_bar.clear();
     if (s.speeds_rpm.empty()) throw InputError("sweep: no speeds: give --speeds-rpm or [sweep] speeds_rpm");
     if (s.delivery_pressures_bar.empty() == s.load_orifices_mm2.empty())
       throw InputError("sweep: give delivery pressures or load orifice areas (exactly one of them)");
+    check_grid("sweep", s.speeds_rpm, s.delivery_pressures_bar, s.load_orifices_mm2);
     const std::vector<OperatingPoint> points = sweep_points(c.point, s);
     const GeometryModel geometry(table::read_table(*c.table));
     require_working_ports(geometry, c.table->string());
@@ -342,7 +337,7 @@ public:
     if (!common_.output.empty()) {
       ResultSet set(common_.output, "gerosim-solve sweep");
       write_sweep_outputs(common_.output, results, geometry);
-      set.commit({"sweep.csv", "sweep.json", "pq_curves.svg"});
+      set.commit();
       std::cerr << fmt::format("wrote sweep.csv, sweep.json and pq_curves.svg to {}\n", common_.output);
     }
     if (failed)
@@ -371,6 +366,7 @@ public:
   void execute() override {
     Common with_line = common_;
     SolverCase c = with_line.load();
+    const auto lock = common_.lock_output("ripple");
     if (!c.line) throw InputError(fmt::format("{}: the ripple command needs a [line] table", common_.operating_file));
     c.model.line = c.line;
     if (!c.point.load_orifice_area_m2)
@@ -399,7 +395,7 @@ public:
     if (!common_.output.empty()) {
       ResultSet set(common_.output, "gerosim-solve ripple");
       write_sensor_ripple(common_.output, results);
-      set.commit({"ripple_sensor.svg", "ripple_sensor.csv", "ripple_sensor.json"});
+      set.commit();
       std::cerr << fmt::format("wrote ripple_sensor.svg, ripple_sensor.csv and ripple_sensor.json to {}\n", common_.output);
     }
     if (failed) throw NumericalError(fmt::format("{} of {} speeds could not be solved", failed, results.size()));

@@ -29,12 +29,6 @@ fs::path output_folder(const std::string& option, const fs::path& study) {
   return option.empty() ? fs::path("out") / study.stem() : fs::path(option);
 }
 
-// Everything a run writes besides its database: what --fresh removes and a new set replaces.
-std::vector<std::string> study_output_files() {
-  return {"results.csv", "results.json", "summary.json", "histograms.svg", "tornado.svg", "scatter.svg", "run.json",
-          "manifest.json"};
-}
-
 // The outputs beside the database are derived from it: a set whose manifest does not match (a
 // run killed while writing them, or files changed by hand) is not trusted, said so, and written
 // anew from the database.
@@ -95,7 +89,7 @@ public:
       if (fresh_) {
         // The old study's outputs go before the new database exists, so that they can never
         // sit beside it looking valid.
-        for (const auto& name : study_output_files()) fs::remove_all(folder / name);
+        remove_result_set(folder);
         for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
       }
       store = std::make_unique<ResultStore>(db, study, resume_ ? ResultStore::Mode::resume : ResultStore::Mode::create);
@@ -124,7 +118,6 @@ public:
     if (cluster_.rank() != 0) return;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::vector<SampleOutcome> outcomes = store->outcomes();
-    const FolderLock writing(folder, "gerosim-stackup run (writing outputs)", FolderLock::Wait::yes, ".gerosim-outputs.lock");
     ResultSet set(folder, "gerosim-stackup");
     // Timings live apart from the results: a resumed or parallel run has other timings but
     // the same results.
@@ -138,7 +131,7 @@ public:
                       {"threads_per_rank", threads_}};
     write_study_outputs(folder, study, outcomes);
     write_file_atomically(folder / "run.json", run.dump(2) + "\n");
-    set.commit(study_output_files());
+    set.commit();
     print_summary(study, outcomes);
     std::cerr << fmt::format("ran {} samples in {} ({:.2f} samples/s; per sample: geometry {:.2f} s, solve {:.2f} s of one thread); wrote {}\n",
                              finished, duration(wall), finished / std::max(wall, 1e-9),
@@ -155,7 +148,7 @@ private:
     const FolderLock lock(folder, fmt::format("gerosim-stackup run {}", study_));
     const fs::path db = folder / "results.sqlite";
     if (fresh_) {
-      for (const auto& name : optimisation_output_files()) fs::remove_all(folder / name);
+      remove_result_set(folder);
       for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(db.string() + suffix);
     }
     ResultStore store(db, study, resume_ ? ResultStore::Mode::resume : ResultStore::Mode::create);
@@ -172,10 +165,9 @@ private:
                                                                                          : step.outcome.reason.substr(0, 80)),
                                elapsed);
     });
-    const FolderLock writing(folder, "gerosim-stackup run (writing outputs)", FolderLock::Wait::yes, ".gerosim-outputs.lock");
     ResultSet set(folder, "gerosim-stackup optimisation");
     write_optimisation_outputs(folder, study, result);
-    set.commit(optimisation_output_files());
+    set.commit();
     if (result.best < 0) {
       throw NumericalError(fmt::format("{}: no feasible design in {} evaluations (every one failed or cross-connected the "
                                        "ports); see {}/history.csv",
@@ -194,10 +186,6 @@ private:
                                result.history.front().outcome.outputs[c]);
     std::cerr << fmt::format("wrote history.csv, optimisation.json, history.svg, before_after.svg{} to {}\n",
                              study.base_case.port_plate ? " and best/" : "", folder.string());
-  }
-
-  static std::vector<std::string> optimisation_output_files() {
-    return {"history.csv", "optimisation.json", "history.svg", "before_after.svg", "best", "manifest.json"};
   }
 
   const Cluster& cluster_;
@@ -223,14 +211,12 @@ public:
     const ResultStore store(folder / "results.sqlite", study, ResultStore::Mode::resume);
     distrust_mismatched_outputs(folder);
     const std::vector<SampleOutcome> outcomes = store.outcomes();
-    // Export may run beside a run (it reads the database); the two never write the outputs at once.
-    const FolderLock writing(folder, "gerosim-stackup export", FolderLock::Wait::yes, ".gerosim-outputs.lock");
+    // Export may run beside a run (it reads the database); the result set's own lock keeps the
+    // two from writing the outputs at once.
     ResultSet set(folder, "gerosim-stackup export");
     write_study_outputs(folder, study, outcomes);
     if (fs::exists(folder / "run.json")) set.add_existing("run.json");
-    std::vector<std::string> others = study_output_files();
-    std::erase(others, std::string("run.json"));
-    set.commit(others);
+    set.commit();
     print_summary(study, outcomes);
   }
 

@@ -12,11 +12,17 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <random>
 #include <set>
+#include <streambuf>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/folder_lock.hpp"
+#include "gerosim/core/json_limits.hpp"
 #include "gerosim/core/sha256.hpp"
 
 namespace gerosim {
@@ -72,6 +78,8 @@ void drop_pending(int slot) {
 
 // Temporary names: ".NAME.gerosim-tmp.PID.N" beside the target.
 constexpr std::string_view temp_marker = ".gerosim-tmp.";
+// A result set's list of the files it claimed, until its manifest replaces it.
+constexpr const char* claimed_list_name = ".gerosim-set.json";
 
 // Removes temporary files in `folder` left by processes that no longer run.
 void remove_stale_temporaries(const fs::path& folder) {
@@ -161,57 +169,195 @@ void require_input_file(const fs::path& path, const std::string& what) {
   register_input(path);
 }
 
-void write_file_atomically(const fs::path& requested, const std::function<void(std::ostream&)>& write,
-                           bool binary) {
+namespace {
+
+// A stream buffer over a file descriptor that hashes what it writes, so that a result set's
+// manifest records the bytes this process wrote, not whatever is on disk when it is committed.
+class HashingFileBuffer : public std::streambuf {
+public:
+  explicit HashingFileBuffer(int fd) : fd_(fd) { setp(buffer_, buffer_ + sizeof buffer_); }
+  int error() const { return error_; }
+  std::uintmax_t bytes() const { return bytes_; }
+  std::string digest() { return hash_.hex(); }
+
+protected:
+  int_type overflow(int_type c) override {
+    if (!drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) {
+      *pptr() = traits_type::to_char_type(c);
+      pbump(1);
+    }
+    return traits_type::not_eof(c);
+  }
+  int sync() override { return drain() ? 0 : -1; }
+
+private:
+  bool drain() {
+    for (const char* at = pbase(); at < pptr();) {
+      const ssize_t n = ::write(fd_, at, static_cast<std::size_t>(pptr() - at));
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        error_ = n < 0 ? errno : ENOSPC;
+        return false;
+      }
+      hash_.update(at, static_cast<std::size_t>(n));
+      bytes_ += static_cast<std::uintmax_t>(n);
+      at += n;
+    }
+    setp(buffer_, buffer_ + sizeof buffer_);
+    return true;
+  }
+  int fd_;
+  int error_ = 0;
+  std::uintmax_t bytes_ = 0;
+  Sha256 hash_;
+  char buffer_[1 << 16];
+};
+
+// Creates the temporary file beside the target with a name nobody can predict, never through a
+// symlink and never over an existing file (O_EXCL | O_NOFOLLOW), so that a link planted in a
+// shared folder cannot redirect the write.
+int create_temporary(const fs::path& folder, const fs::path& target, fs::path& temporary) {
   static std::atomic<unsigned> counter{0};
+  thread_local std::mt19937 random{std::random_device{}()};
+  for (int attempt = 0; attempt < 64; ++attempt) {
+    temporary = folder / fmt::format(".{}{}{}.{}.{:08x}", target.filename().string(), temp_marker,
+                                     static_cast<long>(::getpid()), counter++, static_cast<unsigned>(random()));
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
+    if (fd >= 0) return fd;
+    if (errno != EEXIST) break;
+  }
+  throw IoError(fmt::format("{}: cannot write here: {}", target.string(), reason()));
+}
+
+struct Written {
+  std::uintmax_t bytes = 0;
+  std::string sha256;
+};
+
+// Writes the temporary file to its end (and onto the disk if `sync`); throws IoError naming `requested`.
+Written write_and_sync(int fd, const fs::path& requested, const std::function<void(std::ostream&)>& write, bool sync) {
+  HashingFileBuffer buffer(fd);
+  std::ostream out(&buffer);
+  write(out);
+  out.flush();
+  if (!out || buffer.error() != 0)
+    throw IoError(fmt::format("{}: write failed: {} (disk full?)", requested.string(),
+                              std::strerror(buffer.error() ? buffer.error() : EIO)));
+  if (sync && ::fsync(fd) != 0)
+    throw IoError(fmt::format("{}: write failed: {} (disk full?)", requested.string(), reason()));
+  return {buffer.bytes(), buffer.digest()};
+}
+
+}  // namespace
+
+namespace {
+
+// What is written: a result file joins the result sets open on its folder (which may refuse it
+// first) and goes onto the disk before its rename; a set's own list of claims only has to survive
+// a killed process, not a power cut, so it skips the fsyncs (a plot of 3600 VTK frames writes it
+// 3600 times) and the fault injection.
+enum class WriteKind { result_file, set_bookkeeping };
+
+void write_atomically(const fs::path& requested, const std::function<void(std::ostream&)>& write, WriteKind what) {
+  const bool in_sets = what == WriteKind::result_file;
   const fs::path path = checked_output_path(requested);
+  if (in_sets) {
+    const std::lock_guard<std::mutex> lock(sets_mutex);
+    for (ResultSet* set : active_sets) set->claim(requested);
+  }
   std::error_code ec;
   const fs::path folder = path.parent_path();
   if (!folder.empty()) fs::create_directories(folder, ec);
   if (ec) throw IoError(fmt::format("{}: cannot create folder: {}", folder.string(), ec.message()));
   remove_stale_temporaries(folder);
-  const fs::path temporary =
-      folder / fmt::format(".{}{}{}.{}", path.filename().string(), temp_marker, static_cast<long>(::getpid()), counter++);
+  fs::path temporary;
+  const int fd = create_temporary(folder, requested, temporary);
   const int slot = add_pending(temporary);
+  Written written;
   try {
-    {
-      std::ofstream out(temporary, binary ? std::ios::binary | std::ios::trunc : std::ios::trunc);
-      if (!out) throw IoError(fmt::format("{}: cannot write here: {}", requested.string(), reason()));
-      write(out);
-      out.flush();
-      if (!out) throw IoError(fmt::format("{}: write failed: {} (disk full?)", requested.string(), reason()));
-    }
-    const int fd = ::open(temporary.c_str(), O_RDONLY);
-    if (fd >= 0) {
-      const int synced = ::fsync(fd);
-      const int saved = errno;
+    try {
+      written = write_and_sync(fd, requested, write, in_sets);
+    } catch (...) {
       ::close(fd);
-      if (synced != 0)
-        throw IoError(fmt::format("{}: write failed: {} (disk full?)", requested.string(), std::strerror(saved)));
+      throw;
     }
-    maybe_killed_at_rename();
+    if (::close(fd) != 0)
+      throw IoError(fmt::format("{}: write failed: {} (disk full?)", requested.string(), reason()));
+    if (in_sets) maybe_killed_at_rename();
     fs::rename(temporary, path, ec);
     if (ec) throw IoError(fmt::format("{}: cannot rename into place: {}", requested.string(), ec.message()));
-    fsync_path(folder, true);
+    if (in_sets) fsync_path(folder, true);
   } catch (...) {
     fs::remove(temporary, ec);
     drop_pending(slot);
     throw;
   }
   drop_pending(slot);
+  if (!in_sets) return;
   const std::lock_guard<std::mutex> lock(sets_mutex);
-  for (ResultSet* set : active_sets) set->record(requested);
+  for (ResultSet* set : active_sets) set->record(requested, written.bytes, written.sha256);
+}
+
+}  // namespace
+
+void write_file_atomically(const fs::path& requested, const std::function<void(std::ostream&)>& write, bool) {
+  write_atomically(requested, write, WriteKind::result_file);
 }
 
 void write_file_atomically(const fs::path& path, std::string_view contents) {
   write_file_atomically(path, [&](std::ostream& out) { out << contents; }, true);
 }
 
+namespace {
+
+// The files an earlier set in `folder` listed: the only ones a new set may remove. Names that
+// leave the folder (absolute, "..") are ignored, so that an edited manifest cannot aim a removal
+// elsewhere; an unreadable manifest lists nothing.
+std::vector<std::string> files_of_manifest(const fs::path& manifest) {
+  std::vector<std::string> names;
+  std::ifstream in(manifest, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!json_depth_within(text, max_json_depth)) return names;
+  const nlohmann::json parsed = nlohmann::json::parse(text, nullptr, false);
+  if (!parsed.is_object() || !parsed.contains("files") || !parsed["files"].is_array()) return names;
+  for (const auto& file : parsed["files"]) {
+    if (!file.is_object() || !file.contains("name") || !file["name"].is_string()) continue;
+    const fs::path name = file["name"].get<std::string>();
+    const bool inside = !name.empty() && name.is_relative() &&
+                        std::none_of(name.begin(), name.end(), [](const fs::path& part) { return part == ".."; });
+    if (inside) names.push_back(name.generic_string());
+  }
+  return names;
+}
+
+// Removes a file an earlier set wrote (never a folder or a link's target) and then its folders
+// below the set's folder if that left them empty.
+void remove_earlier_file(const fs::path& folder, const std::string& name) {
+  std::error_code ec;
+  const fs::path path = folder / name;
+  if (!fs::is_regular_file(fs::symlink_status(path, ec))) return;
+  fs::remove(path, ec);
+  for (fs::path parent = path.parent_path(); parent != folder && fs::is_empty(parent, ec) && !ec;
+       parent = parent.parent_path())
+    fs::remove(parent, ec);
+}
+
+}  // namespace
+
 ResultSet::ResultSet(fs::path folder, std::string kind) : folder_(std::move(folder)), kind_(std::move(kind)) {
   std::error_code ec;
   fs::create_directories(folder_, ec);
   if (ec) throw IoError(fmt::format("{}: cannot create folder: {}", folder_.string(), ec.message()));
-  const fs::path manifest = folder_ / "manifest.json";
+  // One writer of a set per folder at a time (other processes wait), so two runs never mix.
+  lock_ = std::make_unique<FolderLock>(folder_, kind_, FolderLock::Wait::yes, ".gerosim-outputs.lock");
+  // The files gerosim wrote here: the last complete set's, and those a set killed before its
+  // manifest had claimed (its list of what it wrote, kept until its commit).
+  const fs::path manifest = folder_ / "manifest.json", claimed = folder_ / claimed_list_name;
+  earlier_ = files_of_manifest(claimed);
+  for (const std::string& name : files_of_manifest(manifest))
+    if (std::find(earlier_.begin(), earlier_.end(), name) == earlier_.end()) earlier_.push_back(name);
+  save_claims();  // before the manifest goes, so that a kill now loses no name
   if (fs::exists(fs::symlink_status(manifest))) {
     checked_output_path(manifest);
     fs::remove(manifest, ec);
@@ -227,39 +373,70 @@ ResultSet::~ResultSet() {
   std::erase(active_sets, this);
 }
 
-void ResultSet::record(const fs::path& written) {
+std::optional<std::string> ResultSet::name_in_set(const fs::path& written) const {
   std::error_code ec;
   const fs::path relative = fs::relative(fs::weakly_canonical(written, ec), fs::weakly_canonical(folder_, ec), ec);
-  if (ec || relative.empty() || *relative.begin() == "..") return;
+  if (ec || relative.empty() || *relative.begin() == "..") return std::nullopt;
   const std::string name = relative.generic_string();
-  if (name == "manifest.json") return;
-  if (std::find(files_.begin(), files_.end(), name) == files_.end()) files_.push_back(name);
+  if (name == "manifest.json") return std::nullopt;
+  return name;
+}
+
+void ResultSet::record(const fs::path& written, std::uintmax_t bytes, const std::string& sha256) {
+  const std::optional<std::string> name = name_in_set(written);
+  if (!name) return;
+  std::erase_if(files_, [&](const File& f) { return f.name == *name; });
+  files_.push_back({*name, bytes, sha256});
 }
 
 void ResultSet::add_existing(const std::string& name) {
   if (!fs::is_regular_file(folder_ / name))
     throw IoError(fmt::format("{}: missing from the result set", (folder_ / name).string()));
-  if (std::find(files_.begin(), files_.end(), name) == files_.end()) files_.push_back(name);
+  record(folder_ / name, fs::file_size(folder_ / name), sha256_file(folder_ / name));
 }
 
-void ResultSet::commit(const std::vector<std::string>& remove_others) {
-  std::error_code ec;
-  for (const auto& name : remove_others) {
-    const bool written = std::any_of(files_.begin(), files_.end(), [&](const std::string& f) {
-      return f == name || f.rfind(name + "/", 0) == 0;
-    });
-    if (!written) fs::remove_all(folder_ / name, ec);
-  }
+void ResultSet::claim(const fs::path& target) {
+  const std::optional<std::string> name = name_in_set(target);
+  if (!name || std::find(claims_.begin(), claims_.end(), *name) != claims_.end()) return;
+  const bool ours = std::find(earlier_.begin(), earlier_.end(), *name) != earlier_.end();
+  if (!ours && fs::exists(fs::symlink_status(target)))
+    throw IoError(fmt::format("{}: exists and no gerosim result set in {} lists it (a file of yours?): it is left as it "
+                              "is; move it, or choose another output folder",
+                              target.string(), folder_.string()));
+  claims_.push_back(*name);
+  save_claims();
+}
+
+void ResultSet::save_claims() const {
+  nlohmann::json list{{"kind", kind_ + " (being written)"}, {"files", nlohmann::json::array()}};
+  for (const auto* names : {&earlier_, &claims_})
+    for (const std::string& name : *names) list["files"].push_back({{"name", name}});
+  write_atomically(folder_ / claimed_list_name, [&](std::ostream& out) { out << list.dump() << '\n'; }, WriteKind::set_bookkeeping);
+}
+
+void ResultSet::commit() {
+  for (const auto& name : earlier_)
+    if (std::none_of(files_.begin(), files_.end(), [&](const File& f) { return f.name == name; }))
+      remove_earlier_file(folder_, name);
   nlohmann::json manifest{{"kind", kind_}, {"files", nlohmann::json::array()}};
-  for (const auto& name : files_)
-    manifest["files"].push_back({{"name", name},
-                                 {"bytes", fs::file_size(folder_ / name)},
-                                 {"sha256", sha256_file(folder_ / name)}});
+  for (const File& f : files_) manifest["files"].push_back({{"name", f.name}, {"bytes", f.bytes}, {"sha256", f.sha256}});
   {
     const std::lock_guard<std::mutex> lock(sets_mutex);
     std::erase(active_sets, this);  // the manifest is not part of the set
   }
   write_file_atomically(folder_ / "manifest.json", manifest.dump(2) + "\n");
+  std::error_code ec;
+  fs::remove(folder_ / claimed_list_name, ec);  // the manifest says it all now
+}
+
+void remove_result_set(const fs::path& folder) {
+  std::error_code ec;
+  for (const char* list : {"manifest.json", claimed_list_name}) {
+    const fs::path path = folder / list;
+    if (!fs::exists(fs::symlink_status(path))) continue;
+    for (const auto& name : files_of_manifest(path)) remove_earlier_file(folder, name);
+    fs::remove(path, ec);
+  }
 }
 
 std::string verify_result_set(const fs::path& folder) {
@@ -271,7 +448,11 @@ std::string verify_result_set(const fs::path& folder) {
                               folder.string()));
   nlohmann::json manifest;
   try {
-    manifest = nlohmann::json::parse(in);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (!json_depth_within(text, max_json_depth))
+      throw IoError(fmt::format("{}: unreadable manifest (nested deeper than {} levels); run again", path.string(),
+                                max_json_depth));
+    manifest = nlohmann::json::parse(text);
     for (const auto& file : manifest.at("files")) {
       const fs::path f = folder / file.at("name").get<std::string>();
       if (!fs::is_regular_file(f) || fs::file_size(f) != file.at("bytes").get<std::uintmax_t>() ||

@@ -32,6 +32,14 @@ std::string finish(Context& context) {
 
 }  // namespace
 
+struct Sha256::Impl {
+  Context context = start();
+};
+Sha256::Sha256() : impl_(std::make_unique<Impl>()) {}
+Sha256::~Sha256() = default;
+void Sha256::update(const void* data, std::size_t size) { EVP_DigestUpdate(impl_->context.get(), data, size); }
+std::string Sha256::hex() { return finish(impl_->context); }
+
 std::string sha256_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw IoError(fmt::format("{}: cannot open to hash", path.string()));

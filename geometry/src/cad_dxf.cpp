@@ -17,6 +17,7 @@
 #include "cad_formats.hpp"
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/ranges.hpp"
 #include "gerosim/geometry/cad_io.hpp"
 
 namespace gerosim::geometry {
@@ -24,7 +25,8 @@ namespace gerosim::geometry {
 namespace {
 constexpr double pi = std::numbers::pi;
 /// Points that the tessellation of one DXF file may make (arcs, circles, bulges, splines).
-constexpr std::size_t max_dxf_points = 500'000;  // 10 m of outline at 0.02 mm
+constexpr std::size_t max_dxf_points = caps::dxf_points;
+constexpr double max_bulge = caps::dxf_bulge;
 
 class Collector : public DL_CreationAdapter {
 public:
@@ -46,9 +48,12 @@ public:
     if (!(std::isfinite(d.radius) && d.radius > 0 && std::isfinite(d.angle1) && std::isfinite(d.angle2)))
       throw InputError(fmt::format("{}: an ARC has radius {} and angles {}..{} deg: expected finite values, radius > 0",
                                    where_, d.radius, d.angle1, d.angle2));
-    double a0 = d.angle1 * pi / 180, a1 = d.angle2 * pi / 180;
-    while (a1 <= a0) a1 += 2 * pi;
-    arc({d.cx, d.cy}, d.radius, a0, a1);
+    // Angles reduced exactly (fmod) before use: adding 2 pi to 1e20 deg no longer changes it.
+    const double start_deg = std::fmod(d.angle1, 360.0);
+    double sweep_deg = std::fmod(d.angle2, 360.0) - start_deg;
+    if (sweep_deg <= 0) sweep_deg += 360;
+    const double a0 = start_deg * pi / 180;
+    arc({d.cx, d.cy}, d.radius, a0, a0 + sweep_deg * pi / 180);
   }
   void addCircle(const DL_CircleData& d) override {
     flush();
@@ -69,7 +74,12 @@ public:
   void addVertex(const DL_VertexData& d) override {
     if (!in_polyline_) return;
     finite({d.x, d.y}, "polyline vertex");
-    if (!std::isfinite(d.bulge)) throw InputError(fmt::format("{}: a polyline vertex has bulge {}", where_, d.bulge));
+    // |bulge| = tan(angle / 4) reaches 1e8 only 4e-8 rad short of a full circle; beyond it the
+    // arc's centre overflows.
+    if (!(std::abs(d.bulge) <= max_bulge))
+      throw InputError(fmt::format("{}: a polyline vertex has bulge {}: expected a finite number of magnitude at most {:g} "
+                                   "(the tangent of a quarter of the arc's angle)",
+                                   where_, d.bulge, max_bulge));
     vertices_.push_back({{d.x, d.y}, d.bulge});
   }
   void endSequence() override { flush(); }
@@ -176,6 +186,14 @@ private:
 std::vector<Profile> chain_segments(const std::vector<std::pair<Vec2, Vec2>>& segments,
                                     double tolerance, const std::string& source) {
   using Key = std::pair<long long, long long>;
+  // Every reader's segments end here: a point llround cannot take (NaN, or beyond 2^62 grid
+  // cells) is refused before it is keyed.
+  for (const auto& [a, b] : segments)
+    for (Vec2 p : {a, b})
+      if (!(std::abs(p.x) / tolerance < 4e18 && std::abs(p.y) / tolerance < 4e18))
+        throw InputError(fmt::format("{}: a point of the outline is ({}, {}): expected finite coordinates of a size a "
+                                     "rotor can have",
+                                     source, p.x, p.y));
   auto key = [&](Vec2 p) { return Key{std::llround(p.x / tolerance), std::llround(p.y / tolerance)}; };
   std::multimap<Key, std::pair<std::size_t, int>> ends;  // end point -> (segment, which end)
   std::vector<bool> used(segments.size(), false);

@@ -3,6 +3,7 @@
 // pipe and chains them into loops like DXF entities. No OpenCASCADE header here.
 #include <dlfcn.h>
 #include <fmt/format.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -58,10 +59,15 @@ std::vector<Profile> read_step_slice(const std::filesystem::path& path, std::opt
   int fds[2];
   if (::pipe(fds) != 0) throw IoError(fmt::format("{}: cannot create a pipe to read it: {}", where, std::strerror(errno)));
   std::fflush(nullptr);
+  const pid_t parent = ::getpid();
   const pid_t child = ::fork();
   if (child < 0) throw IoError(fmt::format("{}: cannot fork to read it: {}", where, std::strerror(errno)));
   if (child == 0) {
     ::close(fds[0]);
+    // A killed gerosim takes its reader with it instead of leaving it running until its alarm;
+    // the check after it covers a parent that died before the request took effect.
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(1);
     // The host may handle SIGALRM itself (libFuzzer does, so may an embedding program): the
     // child's limit must kill it, so the default action comes back first.
     ::signal(SIGALRM, SIG_DFL);

@@ -4,14 +4,17 @@
 #include <mutex>
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "cad_formats.hpp"
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/text_file.hpp"
 #include "gerosim/geometry/cad_io.hpp"
 
 namespace gerosim::geometry {
@@ -27,9 +30,36 @@ std::string printable(const std::string& text) {
 }
 
 
+// The numbers of one line. Commas, semicolons, tabs and spaces all separate; but a comma between
+// two digits in a line of several space-separated fields is a decimal comma ("12,5 3,25"), which
+// would silently read as extra coordinates: refused.
+std::vector<std::string> line_fields(std::string line, const std::string& where, int line_number) {
+  std::replace(line.begin(), line.end(), ';', ' ');
+  std::replace(line.begin(), line.end(), '\t', ' ');
+  std::istringstream words(line);
+  std::vector<std::string> spaced;
+  for (std::string word; words >> word;) spaced.push_back(word);
+  std::vector<std::string> fields;
+  for (const std::string& word : spaced) {
+    for (std::size_t at = word.find(','); at != std::string::npos; at = word.find(',', at + 1))
+      if (spaced.size() > 1 && at > 0 && at + 1 < word.size() && std::isdigit(static_cast<unsigned char>(word[at - 1])) &&
+          std::isdigit(static_cast<unsigned char>(word[at + 1])))
+        throw InputError(where, line_number, 0,
+                         fmt::format("'{}' has a decimal comma; write numbers with a point ('{}') and separate them "
+                                     "by spaces or commas",
+                                     printable(word), printable(std::string(word).replace(at, 1, "."))));
+    std::istringstream parts(word);
+    for (std::string part; std::getline(parts, part, ',');)
+      if (!part.empty()) fields.push_back(part);
+  }
+  return fields;
+}
+
 std::vector<Profile> read_txt(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(fmt::format("{}: cannot open", path.string()));
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw IoError(fmt::format("{}: cannot open", path.string()));
+  std::istringstream in(normalised_text(
+      std::string((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>()), path.string()));
   Profile profile;
   profile.source = path.string();
   std::string line;
@@ -37,13 +67,8 @@ std::vector<Profile> read_txt(const std::filesystem::path& path) {
   while (std::getline(in, line)) {
     ++line_number;
     if (auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
-    std::replace(line.begin(), line.end(), ',', ' ');
-    std::replace(line.begin(), line.end(), ';', ' ');
-    std::replace(line.begin(), line.end(), '\t', ' ');
-    std::istringstream fields(line);
     std::vector<double> values;
-    std::string token;
-    while (fields >> token) {
+    for (const std::string& token : line_fields(line, path.string(), line_number)) {
       double v = 0;
       const auto [end, ec] = std::from_chars(token.data(), token.data() + token.size(), v);
       if (ec != std::errc() || end != token.data() + token.size() || !std::isfinite(v))

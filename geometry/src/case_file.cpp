@@ -10,9 +10,15 @@
 #include "gerosim/core/toml_section.hpp"
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/ranges.hpp"
 #include "gerosim/geometry/cad_io.hpp"
 
 namespace gerosim::geometry {
+
+namespace {
+/// Displacements per axis of a table over outer-rotor positions (docs/input-ranges.md).
+constexpr std::size_t max_position_values = caps::position_values;
+}  // namespace
 
 namespace {
 
@@ -88,6 +94,11 @@ constexpr std::initializer_list<const char*> port_timing_keys = {
     "land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm", "grooves",
     "end_radius_mm"};
 
+bool is_step_file(const fs::path& file) {
+  const std::string ext = file.extension().string();
+  return ext == ".step" || ext == ".stp" || ext == ".STEP" || ext == ".STP";
+}
+
 // A profile from a CAD file, moved into its own frame (axis at origin) and converted to mm.
 // `teeth` is the rotor's tooth count (0 for a port); rotor outlines are made star-shaped about
 // their axis within its tolerance and then offset by `offset_mm`. What "auto" found goes to
@@ -101,11 +112,17 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
     s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z"});
   const fs::path file = case_dir / s.text("file", std::nullopt);
   const double scale = unit_scale(s);
+  if (is_step_file(file) && scale != 1.0)
+    // OpenCASCADE already converts a STEP file's own length unit to mm; scaling again would
+    // make an inch part 25.4 times too large.
+    s.fail(s.table().get("units"), fmt::format("'{}' = '{}' cannot apply to {}: a STEP file states its own length "
+                                               "unit and is read in mm (remove 'units')",
+                                               s.key("units"), s.text("units", "mm"), file.filename().string()));
   const bool auto_axis = rotor && is_auto(s, "axis"), auto_rotation = rotor && is_auto(s, "rotation_deg");
   CadReadOptions options;
   if (s.has("slice_z")) {
     const std::string ext = file.extension().string();
-    if (ext != ".stl" && ext != ".STL" && ext != ".step" && ext != ".stp" && ext != ".STEP" && ext != ".STP")
+    if (ext != ".stl" && ext != ".STL" && !is_step_file(file))
       s.fail(s.table().get("slice_z"), fmt::format("'{}' applies to STL and STEP files only; {} is not one (remove it)",
                                                    s.key("slice_z"), file.filename().string()));
     options.slice_z = s.number("slice_z", std::nullopt);
@@ -227,6 +244,11 @@ Case load_case(const fs::path& path) {
       std::vector<double> values = positions.numbers(key, -10, 10).value_or(std::vector<double>{});
       if (values.size() < 2)
         positions.fail(positions.table().get(key), fmt::format("'{}' needs at least two strictly increasing displacements (mm)", positions.key(key)));
+      // Each position is a whole table (2.8 MB for G78 at 720 angles): 11 x 11 is 340 MB.
+      if (values.size() > max_position_values)
+        positions.fail(positions.table().get(key), fmt::format("'{}' has {} displacements: at most {} per axis (each "
+                                                               "position is a whole table)",
+                                                               positions.key(key), values.size(), max_position_values));
       for (std::size_t i = 1; i < values.size(); ++i)
         if (!(values[i] > values[i - 1]))
           positions.fail(positions.table().get(key), fmt::format("'{}' must be strictly increasing: {} follows {}", positions.key(key), values[i], values[i - 1]));
@@ -244,12 +266,12 @@ Case load_case(const fs::path& path) {
              "precompression_deg", "predecompression_deg", "min_land_width_mm", "inner_margin_mm", "outer_margin_mm",
              "grooves", "end_radius_mm"});
     GerotorParameters p;
-    p.inner_teeth = g.integer("inner_teeth", std::nullopt, 3, 40);
+    p.inner_teeth = g.integer("inner_teeth", std::nullopt, int(ranges::inner_teeth.lo), int(ranges::inner_teeth.hi));
     p.eccentricity_mm = g.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
     p.arc_radius_mm = g.number("arc_radius_mm", std::nullopt, 0, 1e3, true);
     p.arc_centre_radius_mm = g.number("arc_centre_radius_mm", std::nullopt, 0, 1e4, true);
     p.root_radius_mm = g.number("root_radius_mm", std::nullopt, 0, 1e4, true);
-    p.width_mm = g.number("width_mm", std::nullopt, 0, 1e4, true);
+    p.width_mm = g.number("width_mm", std::nullopt, ranges::rotor_width_mm);
     // The same default as `gerosim-geom generate` (zero clearance makes rotors that touch).
     p.tip_clearance_mm = g.number("tip_clearance_mm", GerotorParameters{}.tip_clearance_mm, 0, 10);
     p.resolution_mm = g.number("resolution_mm", 0.1, 0, 10, true);
@@ -285,8 +307,8 @@ Case load_case(const fs::path& path) {
   } else {
     const Section rotors = top.sub("rotors", true);
     rotors.allow({"inner_teeth", "width_mm", "inner", "outer"});
-    d.inner_teeth = rotors.integer("inner_teeth", std::nullopt, 3, 40);
-    d.width_mm = rotors.number("width_mm", std::nullopt, 0, 1e4, true);
+    d.inner_teeth = rotors.integer("inner_teeth", std::nullopt, int(ranges::inner_teeth.lo), int(ranges::inner_teeth.hi));
+    d.width_mm = rotors.number("width_mm", std::nullopt, ranges::rotor_width_mm);
     d.inner = load_profile(rotors.sub("inner", true), LoopRole::rotor_outline, dir, c.cad_files, d.inner_teeth,
                            c.found_placements, &found_bore_mm);
     const Section outer = rotors.sub("outer", true);

@@ -7,11 +7,15 @@
 #include <numbers>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/ranges.hpp"
 
 namespace gerosim::geometry {
 
 namespace {
 constexpr double pi = std::numbers::pi;
+// Points one generated outline may have (0.1 mm on a 130 mm outline is 8 000; 500 000 is the
+// DXF reader's budget for a whole file).
+constexpr double max_outline_points = double(caps::generated_outline_points);
 
 void require(bool ok, const std::string& message) {
   if (!ok) throw InputError("gerotor parameters: " + message);
@@ -41,12 +45,28 @@ std::vector<Vec2> replicate(const std::vector<Vec2>& period, int z) {
 void GerotorParameters::check() const {
   require(inner_teeth >= 3 && inner_teeth <= 40,
           fmt::format("inner_teeth = {} must be between 3 and 40", inner_teeth));
+  for (const auto& [name, value] : {std::pair{"eccentricity_mm", eccentricity_mm}, std::pair{"arc_radius_mm", arc_radius_mm},
+                                    std::pair{"arc_centre_radius_mm", arc_centre_radius_mm},
+                                    std::pair{"root_radius_mm", root_radius_mm}, std::pair{"width_mm", width_mm},
+                                    std::pair{"tip_clearance_mm", tip_clearance_mm}, std::pair{"resolution_mm", resolution_mm}})
+    require(std::isfinite(value) && std::abs(value) <= 1e4,
+            fmt::format("{} = {}: expected a finite length of at most 10000 mm", name, value));
+  require(ranges::rotor_width_mm.contains(width_mm),
+          fmt::format("width_mm = {}: expected a rotor width {} mm", width_mm, ranges::rotor_width_mm.text()));
   require(eccentricity_mm > 0, fmt::format("eccentricity_mm = {} must be > 0", eccentricity_mm));
   require(arc_radius_mm > 0, fmt::format("arc_radius_mm = {} must be > 0", arc_radius_mm));
   require(width_mm > 0, fmt::format("width_mm = {} must be > 0", width_mm));
   require(tip_clearance_mm >= 0, fmt::format("tip_clearance_mm = {} must be >= 0", tip_clearance_mm));
   require(resolution_mm > 0 && resolution_mm < arc_radius_mm,
           fmt::format("resolution_mm = {} must be > 0 and below the arc radius", resolution_mm));
+  // The outer outline is about 2 pi (R + r) long, the inner one shorter: the point count is
+  // capped before anything is allocated (1e-6 mm asked for gigabytes).
+  const double points = 2 * pi * (arc_centre_radius_mm + arc_radius_mm) / resolution_mm;
+  require(points <= max_outline_points,
+          fmt::format("resolution_mm = {} makes about {:.3g} points per outline, more than the {} allowed: choose at least "
+                      "{:.2g} mm",
+                      resolution_mm, points, max_outline_points,
+                      2 * pi * (arc_centre_radius_mm + arc_radius_mm) / max_outline_points));
   const int zo = inner_teeth + 1;
   require(arc_centre_radius_mm > zo * eccentricity_mm,
           fmt::format("arc_centre_radius_mm = {} must exceed z_o * e = {} (else the arc-centre "

@@ -120,10 +120,21 @@ std::vector<Vec2> tessellate_spline(const SplineInput& s, double resolution, std
   }
   if (!s.weights.empty() && s.weights.size() != n)
     throw InputError(fmt::format("{}: SPLINE has {} weights for {} control points", where, s.weights.size(), n));
+  // Only the weights' ratios shape the curve: scaled by the largest, a weight of 1e308 cannot
+  // overflow the homogeneous points into NaN.
+  double largest = 0;
+  for (std::size_t i = 0; i < s.weights.size(); ++i) {
+    const double w = s.weights[i];
+    if (!(w > 0 && std::isfinite(w))) throw InputError(fmt::format("{}: SPLINE weight {} = {} must be > 0", where, i, w));
+    largest = std::max(largest, w);
+  }
   std::vector<Homogeneous> points(n);
   for (std::size_t i = 0; i < n; ++i) {
-    const double w = s.weights.empty() ? 1.0 : s.weights[i];
-    if (!(w > 0 && std::isfinite(w))) throw InputError(fmt::format("{}: SPLINE weight {} = {} must be > 0", where, i, w));
+    const double w = s.weights.empty() ? 1.0 : s.weights[i] / largest;
+    if (!(w >= 1e-12))
+      throw InputError(fmt::format("{}: SPLINE weight {} = {} is below 1e-12 of the largest ({}): expected weights of "
+                                   "comparable size",
+                                   where, i, s.weights[i], largest));
     points[i] = {w * s.control_points[i].x, w * s.control_points[i].y, w};
   }
   std::vector<Vec2> out;

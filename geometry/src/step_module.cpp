@@ -29,10 +29,12 @@
 #include <string>
 #include <vector>
 
+#include "gerosim/core/ranges.hpp"
+
 namespace {
 
 /// Points that tessellating the section of one STEP file may make.
-constexpr double max_step_points = 2e6;
+constexpr double max_step_points = double(gerosim::caps::step_points);
 
 std::string number(double v) {
   char text[64];

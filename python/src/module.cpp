@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,15 +40,18 @@ constexpr double gauge_bar(double p_Pa) { return p_Pa / 1e5 - 1.0; }
 py::object from_json(const std::string& text) { return py::module_::import("json").attr("loads")(text); }
 
 // A table with the solver's view of it, built once: every solve on it reuses the interpolants.
+// Python threads solve on one table at once with the GIL released, so the model is made under
+// a lock (the GIL is let go first: a thread waiting for the lock must not hold it) and never
+// replaced once made.
 struct PyTable {
   table::Table table;
   std::string source;  // the file it came from, or the case it was built from (for messages)
   std::shared_ptr<solver::GeometryModel> model;
+  std::unique_ptr<std::mutex> model_mutex = std::make_unique<std::mutex>();
   const solver::GeometryModel& geometry() {
-    if (!model) {
-      py::gil_scoped_release release;
-      model = std::make_shared<solver::GeometryModel>(table);
-    }
+    py::gil_scoped_release release;
+    const std::lock_guard<std::mutex> lock(*model_mutex);
+    if (!model) model = std::make_shared<solver::GeometryModel>(table);
     return *model;
   }
 };
@@ -179,6 +183,7 @@ py::list sweep(PyTable& t, const fs::path& operating, std::optional<std::vector<
   if (s.speeds_rpm.empty()) throw InputError(fmt::format("{}: sweep: no speeds: give speeds_rpm or [sweep] speeds_rpm", operating.string()));
   if (s.delivery_pressures_bar.empty() == s.load_orifices_mm2.empty())
     throw InputError("sweep: give delivery pressures or load orifice areas (exactly one of them)");
+  solver::check_grid("sweep", s.speeds_rpm, s.delivery_pressures_bar, s.load_orifices_mm2);
   const solver::GeometryModel& geometry = t.geometry();
   return solve_points(t, c, solver::sweep_points(c.point, s), threads,
                       [&](const solver::Result& r, std::size_t) { return solver::result_json(r, geometry, -1); });
@@ -192,8 +197,7 @@ py::list efficiency_map(PyTable& t, const fs::path& operating, std::optional<std
   if (speeds_rpm) s.speeds_rpm = *speeds_rpm;
   if (delivery_pressures_bar) s.delivery_pressures_bar = *delivery_pressures_bar;
   s.load_orifices_mm2.clear();
-  if (s.speeds_rpm.empty() || s.delivery_pressures_bar.empty())
-    throw InputError(fmt::format("{}: map: give speeds_rpm and delivery_pressures_bar (or [map] in the file)", operating.string()));
+  solver::check_map_grid(s.speeds_rpm, s.delivery_pressures_bar, operating.string());
   return solve_points(t, c, solver::sweep_points(c.point, s), threads, [&](const solver::Result& r, std::size_t i) {
     return solver::map_row_json(solver::map_row(r, s.delivery_pressures_bar[i % s.delivery_pressures_bar.size()]));
   });

@@ -7,6 +7,7 @@
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/json_limits.hpp"
 #include "gerosim/plot/svg.hpp"
 
 namespace gerosim::solver {
@@ -44,7 +45,7 @@ MapRow map_row(const Result& r, double asked_pressure_bar) {
 std::string map_row_json(const MapRow& row) { return to_json(row).dump(); }
 
 MapRow map_row_from_json(const std::string& line) {
-  const json j = json::parse(line, nullptr, false);
+  const json j = json_depth_within(line, max_json_depth) ? json::parse(line, nullptr, false) : json(json::value_t::discarded);
   if (!j.is_object() || !j.contains("speed_rpm") || !j.contains("delivery_pressure_bar") || !j.contains("status"))
     throw InputError(fmt::format("not a map point: '{}'", line.substr(0, 80)));
   MapRow r;

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/ranges.hpp"
 
 namespace gerosim::solver {
 
@@ -19,11 +20,14 @@ double logistic(double x) { return x > 30 ? 1.0 : x < -30 ? std::exp(x) : 1 / (1
 }  // namespace
 
 void FluidProperties::check() const {
-  require(density_kg_m3 > 100 && density_kg_m3 < 3000,
-          fmt::format("density_kg_m3 = {} should be between 100 and 3000", density_kg_m3));
+  // The same ranges as the operating file's (gerosim/core/ranges.hpp): nothing it accepts fails here.
+  require(ranges::density_kg_m3.contains(density_kg_m3),
+          fmt::format("density_kg_m3 = {}: expected {}", density_kg_m3, ranges::density_kg_m3.text()));
   require(reference_pressure_Pa > 0, fmt::format("reference pressure {} Pa must be > 0", reference_pressure_Pa));
-  require(bulk_modulus_Pa > 1e6, fmt::format("bulk_modulus_Pa = {} must be > 1e6", bulk_modulus_Pa));
-  require(viscosity_Pa_s > 0 && viscosity_Pa_s < 100, fmt::format("viscosity_Pa_s = {} must be in (0, 100)", viscosity_Pa_s));
+  require(ranges::bulk_modulus_GPa.contains(bulk_modulus_Pa / 1e9),
+          fmt::format("bulk modulus {} GPa: expected {}", bulk_modulus_Pa / 1e9, ranges::bulk_modulus_GPa.text()));
+  require(ranges::viscosity_Pa_s.contains(viscosity_Pa_s),
+          fmt::format("viscosity_Pa_s = {}: expected {}", viscosity_Pa_s, ranges::viscosity_Pa_s.text()));
   require(air_fraction >= 0 && air_fraction < 0.5, fmt::format("air_fraction = {} must be in [0, 0.5)", air_fraction));
   require(polytropic_exponent >= 1 && polytropic_exponent <= 1.4,
           fmt::format("polytropic_exponent = {} must be in [1, 1.4]", polytropic_exponent));

@@ -6,10 +6,14 @@
 #include <utility>
 #include <array>
 #include <cmath>
+#include <map>
 #include <optional>
+#include <set>
+#include <string>
 #include <nlohmann/json.hpp>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/ranges.hpp"
 #include "gerosim/solver/pump_model.hpp"
 #include "interpolation.hpp"
 
@@ -139,6 +143,53 @@ struct GeometryModel::Impl {
   }
 };
 
+namespace {
+
+// The units gerosim-geom writes; the solver reads the columns in these and no others (a table
+// that says "m3" must not be read as mm3).
+void check_column_units(const table::Table& t) {
+  static const std::map<std::string, std::string> expected{
+      {"volume", "mm3"},           {"dvolume_dangle", "mm3_per_deg"},     {"area_suction", "mm2"},
+      {"area_delivery", "mm2"},    {"dh_suction", "mm"},                  {"dh_delivery", "mm"},
+      {"gap_height", "mm"},        {"gap_length", "mm"},                  {"gap_mean_height", "mm"},
+      {"gap_inner_radius", "mm"},  {"gap_outer_radius", "mm"},            {"gap_inner_wall_speed", "mm_per_rad"},
+      {"gap_outer_wall_speed", "mm_per_rad"}, {"gap_seal_speed", "mm_per_rad"}, {"force_inner_x", "mm2"},
+      {"force_inner_y", "mm2"},    {"force_outer_x", "mm2"},              {"force_outer_y", "mm2"},
+      {"torque_inner", "mm3"},     {"torque_outer", "mm3"},               {"contact_rotation", "deg"},
+      {"contact_rotation_rate", "1"}};
+  static const std::set<std::string> written{"mm", "mm2", "mm3", "mm4", "mm3_per_deg", "mm_per_rad", "deg", "1"};
+  for (const table::Column& c : t.columns) {
+    const auto it = expected.find(c.name);
+    if (it != expected.end() ? c.unit != it->second : !written.count(c.unit))
+      throw InputError(fmt::format("table column '{}' is in '{}': the solver reads it in {} (tables from gerosim-geom "
+                                   "use these units; rebuild the table)",
+                                   c.name, c.unit, it != expected.end() ? "'" + it->second + "'" : "mm, mm2, mm3, mm4, deg or 1"));
+  }
+}
+
+struct PumpData {
+  int inner_teeth = 0;
+  double width_mm = 0;
+};
+
+// The header's pump: whole numbers where whole numbers are meant (7.9 teeth must not become 7)
+// and a width a rotor can have.
+PumpData pump_data(const std::string& header_json) {
+  const auto info = nlohmann::json::parse(header_json, nullptr, false);
+  const bool has = info.is_object() && info.contains("pump") && info["pump"].is_object();
+  const nlohmann::json& teeth = has && info["pump"].contains("inner_teeth") ? info["pump"]["inner_teeth"] : nlohmann::json();
+  const nlohmann::json& width = has && info["pump"].contains("width_mm") ? info["pump"]["width_mm"] : nlohmann::json();
+  if (!teeth.is_number_integer() || !ranges::inner_teeth.contains(teeth.get<double>()))
+    throw InputError(fmt::format("table header: pump.inner_teeth = {}: expected a whole number {}",
+                                 teeth.is_null() ? "missing" : teeth.dump(), ranges::inner_teeth.text()));
+  if (!width.is_number() || !ranges::rotor_width_mm.contains(width.get<double>()))
+    throw InputError(fmt::format("table header: pump.width_mm = {}: expected a rotor width {} mm",
+                                 width.is_null() ? "missing" : width.dump(), ranges::rotor_width_mm.text()));
+  return {teeth.get<int>(), width.get<double>()};
+}
+
+}  // namespace
+
 GeometryModel::GeometryModel(const table::Table& t) : GeometryModel(t, nullptr) {}
 
 GeometryModel::GeometryModel(table::Table&& t) : GeometryModel(t, &t) {}
@@ -164,17 +215,12 @@ GeometryModel::GeometryModel(const table::Table& t, table::Table* owned) : impl_
     for (double v : t.position_axes[1].values) m.dy.push_back(v * 1e-3);
     if (m.dx.size() < 2 || m.dy.size() < 2) throw InputError("table position axes need at least two values each");
   }
-  const auto info = nlohmann::json::parse(t.header_json);
-  try {
-    m.zi = info.at("pump").at("inner_teeth").get<int>();
-    m.width_m = info.at("pump").at("width_mm").get<double>() * 1e-3;
-  } catch (const nlohmann::json::exception& e) {
-    throw InputError(fmt::format("table header lacks pump data (inner_teeth, width_mm): {}", e.what()));
-  }
+  check_column_units(t);
+  const PumpData pump = pump_data(t.header_json);
+  m.zi = pump.inner_teeth;
+  m.width_m = pump.width_mm * 1e-3;
   m.zo = t.chambers;
   if (m.zo != m.zi + 1) throw InputError(fmt::format("table has {} chambers for {} inner teeth", m.zo, m.zi));
-  if (!(m.width_m > 0 && m.width_m < 10))
-    throw InputError(fmt::format("table header: pump.width_mm = {} is not a rotor width (expected > 0 mm)", m.width_m * 1e3));
   // Lengths, areas and heights cannot be negative: a table that says so was not written by a
   // gerosim-geom, or was edited, and would give a leakage-free "result".
   for (const char* name : {"area_suction", "area_delivery", "dh_suction", "dh_delivery", "gap_height", "gap_length"}) {

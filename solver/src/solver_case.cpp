@@ -9,6 +9,7 @@
 
 namespace gerosim::solver {
 
+
 SolverCase load_solver_case(const std::filesystem::path& path) {
   const toml::table root = parse_toml_file(path);
   SolverCase c;
@@ -34,10 +35,9 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
       fluid.fail(fluid.table().get("preset"), e.what());
     }
   } else {
-    f.density_kg_m3 = fluid.number("density_kg_m3", std::nullopt, 100, 3000);
-    // 1e-5 Pa s is a gas; below it the film models of the bearing carry nothing.
-    f.viscosity_Pa_s = fluid.number("viscosity_Pa_s", std::nullopt, 1e-5, 100);
-    f.bulk_modulus_Pa = fluid.number("bulk_modulus_GPa", std::nullopt, 0.001, 100) * 1e9;
+    f.density_kg_m3 = fluid.number("density_kg_m3", std::nullopt, ranges::density_kg_m3);
+    f.viscosity_Pa_s = fluid.number("viscosity_Pa_s", std::nullopt, ranges::viscosity_Pa_s);
+    f.bulk_modulus_Pa = fluid.number("bulk_modulus_GPa", std::nullopt, ranges::bulk_modulus_GPa) * 1e9;
     f.temperature_C = fluid.number("temperature_C", 40.0, -50, 300);
   }
   f.air_fraction = fluid.number("air_fraction", f.air_fraction, 0, 0.49);
@@ -60,15 +60,15 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   if (delivery.has("pressure_bar") && delivery.has("load_orifice_mm2"))
     delivery.fail(delivery.table().get("load_orifice_mm2"), "give pressure_bar or load_orifice_mm2, not both");
   if (delivery.has("load_orifice_mm2"))
-    c.point.load_orifice_area_m2 = delivery.number("load_orifice_mm2", std::nullopt, 0, 1e6, true) * 1e-6;
+    c.point.load_orifice_area_m2 = delivery.number("load_orifice_mm2", std::nullopt, ranges::orifice_mm2) * 1e-6;
   else
-    c.point.delivery_pressure_Pa = (1 + delivery.number("pressure_bar", 10.0, -0.99, 1e4)) * 1e5;
+    c.point.delivery_pressure_Pa = (1 + delivery.number("pressure_bar", 10.0, ranges::pressure_bar)) * 1e5;
   c.model.delivery_port_volume_m3 = delivery.number("volume_cm3", 50.0, 0, 1e6, true) * 1e-6;
   c.model.load_discharge_coefficient = delivery.number("load_cd", 0.62, 0, 1, true);
 
   const Section operating = top.sub("operating", false);
   operating.allow({"speed_rpm"});
-  c.point.speed_rpm = operating.number("speed_rpm", 1000.0, 0, 30000, true);
+  c.point.speed_rpm = operating.number("speed_rpm", 1000.0, ranges::speed_rpm);
 
   const Section leakage = top.sub("leakage", false);
   leakage.allow({"radial", "lateral", "lateral_gap_height_um", "lateral_gap_width_mm", "lateral_gap_length_mm",
@@ -83,8 +83,10 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
       leakage.fail(node, fmt::format("'{}' = '{}': expected \"reynolds\", \"slot\" or false", leakage.key("lateral"), lateral));
     c.model.lateral = lateral == "slot" ? ModelParameters::Lateral::slot : ModelParameters::Lateral::reynolds;
   }
-  c.model.film_port_side_m = leakage.number("film_port_side_um", 20.0, 0, 1e3) * 1e-6;
-  c.model.film_cover_side_m = leakage.number("film_cover_side_um", 20.0, 0, 1e3) * 1e-6;
+  // A face film thinner than 0.1 um is below any machined surface's roughness: the faces touch,
+  // and a film model would report vanishing drag as a better pump.
+  c.model.film_port_side_m = leakage.number("film_port_side_um", 20.0, ranges::film_um) * 1e-6;
+  c.model.film_cover_side_m = leakage.number("film_cover_side_um", 20.0, ranges::film_um) * 1e-6;
   const Section gaps = top.sub("gaps", false);
   gaps.allow({"model", "couette"});
   const std::string gap_model = gaps.text("model", "lubrication"), couette = gaps.text("couette", "relative");
@@ -98,8 +100,8 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   friction.allow({"seals_Nm", "seals_Nm_per_krpm"});
   c.model.seal_drag_Nm = friction.number("seals_Nm", 0.0, 0, 1e4);
   c.model.seal_drag_Nm_per_krpm = friction.number("seals_Nm_per_krpm", 0.0, 0, 1e4);
-  c.model.lateral_gap_height_m = leakage.number("lateral_gap_height_um", 20.0, 0, 1e4) * 1e-6;
-  c.model.lateral_gap_width_m = leakage.number("lateral_gap_width_mm", 2 * 3.141592653589793 * 21, 0, 1e5) * 1e-3;
+  c.model.lateral_gap_height_m = leakage.number("lateral_gap_height_um", 20.0, ranges::film_um) * 1e-6;
+  c.model.lateral_gap_width_m = leakage.number("lateral_gap_width_mm", 2 * 3.141592653589793 * 21, 0, 1e5, true) * 1e-3;
   c.model.lateral_gap_length_m = leakage.number("lateral_gap_length_mm", 3.0, 0, 1e4, true) * 1e-3;
 
   const Section orifices = top.sub("orifices", false);
@@ -117,15 +119,15 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
 
   const Section sweep = top.sub("sweep", false);
   sweep.allow({"speeds_rpm", "delivery_pressures_bar", "load_orifices_mm2"});
-  c.sweep.speeds_rpm = sweep.numbers("speeds_rpm", 1e-3, 30000).value_or(std::vector<double>{});
-  c.sweep.delivery_pressures_bar = sweep.numbers("delivery_pressures_bar", -0.99, 1e4).value_or(std::vector<double>{});
-  c.sweep.load_orifices_mm2 = sweep.numbers("load_orifices_mm2", 1e-9, 1e6).value_or(std::vector<double>{});
+  c.sweep.speeds_rpm = sweep.numbers("speeds_rpm", ranges::speed_rpm).value_or(std::vector<double>{});
+  c.sweep.delivery_pressures_bar = sweep.numbers("delivery_pressures_bar", ranges::pressure_bar).value_or(std::vector<double>{});
+  c.sweep.load_orifices_mm2 = sweep.numbers("load_orifices_mm2", ranges::orifice_mm2).value_or(std::vector<double>{});
   if (!c.sweep.delivery_pressures_bar.empty() && !c.sweep.load_orifices_mm2.empty())
     sweep.fail(sweep.table().get("load_orifices_mm2"), "give delivery_pressures_bar or load_orifices_mm2, not both");
   const Section map = top.sub("map", false);
   map.allow({"speeds_rpm", "delivery_pressures_bar"});
-  c.map.speeds_rpm = map.numbers("speeds_rpm", 1e-3, 30000).value_or(std::vector<double>{});
-  c.map.delivery_pressures_bar = map.numbers("delivery_pressures_bar", -0.99, 1e4).value_or(std::vector<double>{});
+  c.map.speeds_rpm = map.numbers("speeds_rpm", ranges::speed_rpm).value_or(std::vector<double>{});
+  c.map.delivery_pressures_bar = map.numbers("delivery_pressures_bar", ranges::pressure_bar).value_or(std::vector<double>{});
   if (top.has("bearing")) {
     const Section bearing = top.sub("bearing", true);
     bearing.allow({"diameter_mm", "width_mm", "radial_clearance_um", "micro_motion"});
@@ -170,22 +172,44 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   return c;
 }
 
-void check_override(const std::string& name, double value, double lo, double hi, bool exclusive_lo) {
-  if (!std::isfinite(value) || value < lo || value > hi || (exclusive_lo && value == lo))
-    throw InputError(fmt::format("{} {} is out of range: expected {} {} and <= {}", name, value, exclusive_lo ? ">" : ">=",
-                                 lo, hi));
+void check_override(const std::string& name, double value, const Range& range) {
+  if (!range.contains(value)) throw InputError(fmt::format("{} {} is out of range: expected {}", name, value, range.text()));
+}
+
+void check_grid(const std::string& what, const std::vector<double>& speeds_rpm, const std::vector<double>& pressures_bar,
+                const std::vector<double>& orifices_mm2) {
+  for (double v : speeds_rpm) check_override(what + " speeds_rpm", v, ranges::speed_rpm);
+  for (double v : pressures_bar) check_override(what + " delivery_pressures_bar", v, ranges::pressure_bar);
+  for (double v : orifices_mm2) check_override(what + " load_orifices_mm2", v, ranges::orifice_mm2);
+  // Far more points than any map needs: each costs about 0.1 s and the outputs grow with them.
+  if (speeds_rpm.size() * std::max<std::size_t>(1, pressures_bar.size() + orifices_mm2.size()) > max_grid_points)
+    throw InputError(fmt::format("{}: {} speeds x {} loads is more than the {} points a run takes", what, speeds_rpm.size(),
+                                 pressures_bar.size() + orifices_mm2.size(), max_grid_points));
+}
+
+void check_map_grid(const std::vector<double>& speeds_rpm, const std::vector<double>& pressures_bar, const std::string& where) {
+  check_grid("map", speeds_rpm, pressures_bar, {});
+  if (speeds_rpm.size() < 2 || pressures_bar.size() < 2)
+    throw InputError(fmt::format("map: {} speeds and {} pressures: a map needs at least two of each (give [map] speeds_rpm "
+                                 "and delivery_pressures_bar in {}, or the speeds and pressures to map)",
+                                 speeds_rpm.size(), pressures_bar.size(), where));
+  for (const auto* axis : {&speeds_rpm, &pressures_bar})
+    for (std::size_t i = 1; i < axis->size(); ++i)
+      if (!((*axis)[i] > (*axis)[i - 1]))
+        throw InputError(fmt::format("map: {} must increase strictly ({} follows {})", axis == &speeds_rpm ? "speeds" : "pressures",
+                                     (*axis)[i], (*axis)[i - 1]));
 }
 
 void set_speed(OperatingPoint& point, double speed_rpm, const std::string& name) {
-  check_override(name, speed_rpm, 0, 30000, true);
+  check_override(name, speed_rpm, ranges::speed_rpm);
   point.speed_rpm = speed_rpm;
 }
 
 void set_delivery(OperatingPoint& point, std::optional<double> pressure_bar, std::optional<double> orifice_mm2,
                   const std::string& pressure_name, const std::string& orifice_name) {
   if (pressure_bar && orifice_mm2) throw InputError(fmt::format("give {} or {}, not both", pressure_name, orifice_name));
-  if (pressure_bar) check_override(pressure_name, *pressure_bar, -0.99, 10000);
-  if (orifice_mm2) check_override(orifice_name, *orifice_mm2, 0, 1e6, true);
+  if (pressure_bar) check_override(pressure_name, *pressure_bar, ranges::pressure_bar);
+  if (orifice_mm2) check_override(orifice_name, *orifice_mm2, ranges::orifice_mm2);
   if (pressure_bar) point.delivery_pressure_Pa = (1 + *pressure_bar) * 1e5, point.load_orifice_area_m2.reset();
   if (orifice_mm2) point.load_orifice_area_m2 = *orifice_mm2 * 1e-6, point.delivery_pressure_Pa.reset();
 }

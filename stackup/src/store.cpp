@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 #include <sqlite3.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <nlohmann/json.hpp>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/json_limits.hpp"
 #include "gerosim/core/version.hpp"
 
 namespace gerosim::stackup {
@@ -25,8 +27,20 @@ json numbers_json(const std::vector<double>& values) {
 }
 
 std::vector<double> numbers_from_json(const std::string& text) {
+  // A damaged database must end in a clear error, not a stack overflow or "internal error".
+  const json values = json_depth_within(text, 2) ? json::parse(text, nullptr, false) : json(json::value_t::discarded);
+  if (!values.is_array())
+    throw InputError(fmt::format("the results database holds '{}' where a list of numbers belongs: it is damaged; "
+                                 "run the study again with --fresh",
+                                 text.substr(0, 60)));
   std::vector<double> out;
-  for (const json& v : json::parse(text)) out.push_back(v.is_null() ? std::nan("") : v.get<double>());
+  for (const json& v : values) {
+    if (!v.is_null() && !v.is_number())
+      throw InputError(fmt::format("the results database holds '{}' where a list of numbers belongs: it is damaged; "
+                                   "run the study again with --fresh",
+                                   text.substr(0, 60)));
+    out.push_back(v.is_null() ? std::nan("") : v.get<double>());
+  }
   return out;
 }
 
@@ -44,6 +58,15 @@ std::string utc_now() {
 struct ResultStore::Db {
   sqlite3* handle = nullptr;
   std::filesystem::path path;
+  // What the study says a sample row must hold: a damaged or edited database is refused by
+  // name, never exported with rows that fit no sample.
+  int samples = 0;
+  std::size_t inputs = 0, outputs = 0;
+  [[noreturn]] void damaged(int sample, const std::string& what) const {
+    throw InputError(fmt::format("{}: sample {} {}: the results database is damaged or from another study; run the "
+                                 "study again with --fresh",
+                                 path.string(), sample, what));
+  }
   ~Db() {
     if (handle) sqlite3_close(handle);
   }
@@ -85,6 +108,9 @@ struct ResultStore::Db {
 ResultStore::ResultStore(const std::filesystem::path& path, const Study& study, Mode mode)
     : db_(std::make_unique<Db>()), path_(path) {
   db_->path = path;
+  db_->samples = study.samples;
+  db_->inputs = study.parameters.size();
+  db_->outputs = study.output_columns().size();
   const bool existed = std::filesystem::exists(path);
   if (mode == Mode::resume && !existed)
     throw InputError(fmt::format("{}: nothing to resume: the results database does not exist", path.string()));
@@ -156,18 +182,34 @@ std::vector<SampleOutcome> ResultStore::outcomes() const {
   std::lock_guard lock(mutex_);
   std::vector<SampleOutcome> out;
   Db::Statement st = db_->prepare("SELECT sample, status, reason, inputs, outputs, geometry_s, solve_s FROM samples ORDER BY sample");
-  auto text = [&](int column) { return std::string(reinterpret_cast<const char*>(sqlite3_column_text(st.s, column))); };
-  while (sqlite3_step(st.s) == SQLITE_ROW) {
+  auto text = [&](int column) {
+    const unsigned char* t = sqlite3_column_text(st.s, column);  // NULL in a damaged row
+    return t ? std::string(reinterpret_cast<const char*>(t)) : std::string();
+  };
+  int step = SQLITE_ROW;
+  while ((step = sqlite3_step(st.s)) == SQLITE_ROW) {
     SampleOutcome o;
-    o.index = sqlite3_column_int(st.s, 0);
-    o.status = sample_status_from_string(text(1));
+    const sqlite3_int64 index = sqlite3_column_int64(st.s, 0);
+    if (index < 0 || index >= db_->samples)
+      db_->damaged(static_cast<int>(std::clamp<sqlite3_int64>(index, -1, 1 << 30)),
+                   fmt::format("is outside the study's {} samples", db_->samples));
+    o.index = static_cast<int>(index);
+    try {
+      o.status = sample_status_from_string(text(1));
+      o.inputs = numbers_from_json(text(3));
+      o.outputs = numbers_from_json(text(4));
+    } catch (const InputError& e) {
+      db_->damaged(o.index, e.what());
+    }
     o.reason = text(2);
-    o.inputs = numbers_from_json(text(3));
-    o.outputs = numbers_from_json(text(4));
+    if (o.inputs.size() != db_->inputs || o.outputs.size() != db_->outputs)
+      db_->damaged(o.index, fmt::format("holds {} inputs and {} outputs where the study has {} and {}", o.inputs.size(),
+                                        o.outputs.size(), db_->inputs, db_->outputs));
     o.geometry_s = sqlite3_column_double(st.s, 5);
     o.solve_s = sqlite3_column_double(st.s, 6);
     out.push_back(std::move(o));
   }
+  if (step != SQLITE_DONE) db_->fail("cannot read the samples");
   return out;
 }
 

@@ -19,6 +19,7 @@
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/json_limits.hpp"
 
 namespace gerosim::table {
 
@@ -267,6 +268,12 @@ Table read_table(const std::filesystem::path& path) {
   if (header_size > bytes.size() - fixed_header_bytes - 4) {
     problems.push_back(fmt::format("header length {} exceeds the file size {}", header_size,
                                    bytes.size()));
+    fail(problems);
+  }
+  const std::string_view header_text(reinterpret_cast<const char*>(bytes.data()) + fixed_header_bytes, header_size);
+  if (!json_depth_within(header_text, max_json_depth)) {
+    problems.push_back(fmt::format("the JSON header is nested deeper than {} levels (a table header has 4)",
+                                   max_json_depth));
     fail(problems);
   }
   json header = json::parse(bytes.begin() + fixed_header_bytes,

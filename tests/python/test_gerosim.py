@@ -222,3 +222,70 @@ def test_design_ports_is_the_cli_plate(tmp_path):
         gerosim.design_ports(G78, land_deg=3.0)
     with pytest.raises(gerosim.InputError, match="land_tdc_deg"):
         gerosim.design_ports(G78, land_tdc_deg=200.0)
+
+
+def test_eight_threads_on_one_fresh_table_give_the_same_point(cli_table):
+    """One freshly read Table (its solver model not made yet) solved from 8 threads at once: no
+    crash (the model was made lazily without a lock), and every thread's point is the same."""
+    import threading
+
+    fresh = gerosim.read_table(cli_table)
+    results, errors = [None] * 8, []
+
+    def solve(i):
+        try:
+            results[i] = gerosim.solve(fresh, OPERATING, speed_rpm=1000)
+        except Exception as e:  # noqa: BLE001 - any failure fails the test below
+            errors.append(e)
+
+    threads = [threading.Thread(target=solve, args=(i,)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    flows = {r["delivery_flow_lpm"] for r in results}
+    assert len(flows) == 1, flows
+
+
+def test_a_progress_callback_that_raises_comes_back_as_its_exception():
+    """The callback runs between items of a multi-threaded build: its exception (a KeyboardInterrupt
+    from Ctrl-C included) stops the build and reaches the caller as itself, not as an abort."""
+
+    class Stop(Exception):
+        pass
+
+    for exception in (Stop, KeyboardInterrupt):
+        def raising(done, total, exception=exception):
+            raise exception(f"stopped by the callback at {done}/{total}")
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            with pytest.raises(exception):
+                gerosim.build_table(G78, angle_steps=64, threads=2, progress=raising)
+
+
+def test_python_refuses_the_grids_and_values_the_cli_refuses(tmp_path, cli_table):
+    """One table of ranges and caps behind both (issue: safe by default, round two)."""
+    table = gerosim.read_table(cli_table)
+    speeds = ",".join(str(500 + i) for i in range(400))
+    pressures = ",".join(str(1 + 0.01 * i) for i in range(300))
+    cli = run(SOLVE, "sweep", cli_table, "-c", OPERATING, "--speeds-rpm", speeds, "--delivery-pressures-bar", pressures,
+              "-o", tmp_path / "sweep")
+    assert cli.returncode == 3
+    with pytest.raises(gerosim.InputError) as e:
+        gerosim.sweep(table, OPERATING, speeds_rpm=[500.0 + i for i in range(400)],
+                      delivery_pressures_bar=[1 + 0.01 * i for i in range(300)])
+    assert "more than the 100000 points" in str(e.value) and str(e.value) in cli.stderr
+    for bad in ([1000.0, float("nan")], [1000.0, 0.0], [1000.0, 1e9]):
+        with pytest.raises(gerosim.InputError, match="speeds_rpm"):
+            gerosim.sweep(table, OPERATING, speeds_rpm=bad, delivery_pressures_bar=[5.0])
+    with pytest.raises(gerosim.InputError, match="at least two of each"):
+        gerosim.efficiency_map(table, OPERATING, speeds_rpm=[1000.0], delivery_pressures_bar=[2.0, 5.0])
+    film = tmp_path / "film.toml"
+    film.write_text(OPERATING.read_text().replace("film_port_side_um = 20.0", "film_port_side_um = 0.0"))
+    cli = run(SOLVE, "run", cli_table, "-c", film, "--json")
+    assert cli.returncode == 3
+    with pytest.raises(gerosim.InputError) as e:
+        gerosim.solve(table, film)
+    assert "is out of range" in str(e.value) and str(e.value) in cli.stderr

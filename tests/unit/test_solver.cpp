@@ -102,9 +102,11 @@ TEST(Solver, ClosedChamberCompressionFollowsThePressureBuildUpLaw) {
   t.angle = {"shaft_angle", "deg", {}, period};
   for (int j = 0; j < n; ++j) t.angle.values.push_back(period * j / n);
   t.header_json = R"({"pump":{"inner_teeth":3,"width_mm":10.0}})";
-  for (const char* c : {"volume", "dvolume_dangle", "area_suction", "area_delivery", "dh_suction", "dh_delivery",
-                        "gap_height", "gap_length", "gap_inner_wall_speed", "gap_outer_wall_speed", "gap_seal_speed"})
-    t.add_column(c, "-");
+  for (auto [c, unit] : {std::pair{"volume", "mm3"}, std::pair{"dvolume_dangle", "mm3_per_deg"}, std::pair{"area_suction", "mm2"},
+                         std::pair{"area_delivery", "mm2"}, std::pair{"dh_suction", "mm"}, std::pair{"dh_delivery", "mm"},
+                         std::pair{"gap_height", "mm"}, std::pair{"gap_length", "mm"}, std::pair{"gap_inner_wall_speed", "mm_per_rad"},
+                         std::pair{"gap_outer_wall_speed", "mm_per_rad"}, std::pair{"gap_seal_speed", "mm_per_rad"}})
+    t.add_column(c, unit);  // the units the solver reads (it refuses others)
   auto volume = [&](int k, double a) { return 200.0 * (1 + 0.005 * std::sin(2 * M_PI * a / period + k)); };
   for (int j = 0; j < n; ++j)
     for (int k = 0; k < zo; ++k) {

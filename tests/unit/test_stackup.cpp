@@ -3,6 +3,7 @@
 // and a real G78 study in which an inactive parameter has no effect.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <boost/math/distributions/normal.hpp>
 #include <boost/random/mersenne_twister.hpp>
@@ -213,6 +214,49 @@ TEST(ResultStore, ResumesOnlyTheSameStudyAndKeepsEverySampleExactly) {
   Study changed = study;
   changed.sha256 = "0000";
   EXPECT_THROW(ResultStore(dir / "r.sqlite", changed, ResultStore::Mode::resume), gerosim::InputError);
+}
+
+TEST(ResultStore, ADamagedOrForeignDatabaseIsAClearErrorNamingTheSample) {
+  // Rows as a damaged file or another study's database would hold them: an index outside the
+  // study, wrong value counts, an unknown status, JSON that is not a list of numbers or nested
+  // past any sample's depth. Each must be an InputError naming the sample, never "internal error"
+  // nor an export of a sample that does not exist.
+  const fs::path dir = temp_folder("damaged");
+  const fs::path path = write_study(dir, "[sampling]\nmethod = \"monte_carlo\"\nsamples = 3\n"
+                                         "[[parameters]]\nname = \"eccentricity_mm\"\ntolerance = 0.01\n"
+                                         "[[outputs]]\nname = \"displacement_cm3_per_rev\"\n");
+  const Study study = load_study(path);
+  const std::vector<std::pair<std::string, std::string>> damages = {
+      {"UPDATE samples SET sample = 999", "sample 999"},
+      {"UPDATE samples SET sample = -1", "sample -1"},
+      {"UPDATE samples SET inputs = '[1, 2]'", "sample 1"},
+      {"UPDATE samples SET outputs = '[\"x\"]'", "sample 1"},
+      {"UPDATE samples SET status = 'splendid'", "sample 1"},
+      {"UPDATE samples SET inputs = '" + std::string(100000, '[') + "'", "sample 1"},
+  };
+  for (const auto& [sql, sample] : damages) {
+    const fs::path db = dir / "r.sqlite";
+    fs::remove(db);
+    {
+      ResultStore store(db, study, ResultStore::Mode::create);
+      SampleOutcome o;
+      o.index = 1, o.inputs = {2.0}, o.outputs = {28.9}, o.status = SampleStatus::ok;
+      store.record(o, "test");
+    }
+    sqlite3* handle = nullptr;
+    ASSERT_EQ(sqlite3_open(db.c_str(), &handle), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(handle, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sql;
+    sqlite3_close(handle);
+    const ResultStore damaged(db, study, ResultStore::Mode::resume);
+    try {
+      (void)damaged.outcomes();
+      ADD_FAILURE() << sql << ": read as if whole";
+    } catch (const gerosim::InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(sample), std::string::npos) << sql << ": " << what;
+      EXPECT_NE(what.find("--fresh"), std::string::npos) << what;
+    }
+  }
 }
 
 TEST(StudyOnG78, OneAtATimeFindsNoEffectOfAnInactiveParameterAndRecordsAnInterference) {

@@ -10,7 +10,10 @@
 // every exit path (exceptions, SIGINT, SIGTERM, SIGHUP); those of killed runs are recognised by
 // their name and dead process id and removed by the next write in their folder.
 #include <filesystem>
+#include <cstdint>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <string_view>
@@ -38,35 +41,61 @@ void register_input(const std::filesystem::path& path);
 /// "is a directory", "is not a regular file".
 void require_input_file(const std::filesystem::path& path, const std::string& what);
 
+class FolderLock;
+
 /// A set of files written together into one folder (a run's or sweep's results): the folder's
 /// manifest.json, listing every file with its size and SHA-256, is removed when the set is
 /// opened and written last by commit(), so a folder with a manifest that matches its files holds
 /// one complete set, and one without (or with a mismatch) holds a partial or mixed one.
 ///
 /// While a ResultSet is alive, every file that write_file_atomically() puts into its folder (or
-/// below it) joins the set, so that library code writing plots and tables needs no change.
+/// below it) joins the set, with the size and digest of the bytes written, so that library code
+/// writing plots and tables needs no change. A set holds the folder's ".gerosim-outputs.lock"
+/// while it lives (another process's set waits). It replaces or removes only files that an
+/// earlier set in the folder wrote (its manifest, or the claims of one killed before it): a
+/// user's own files in the folder are never touched.
 class ResultSet {
 public:
-  /// Removes `folder`/manifest.json (the set is incomplete from now on) and creates the folder.
-  /// `kind` names the producer ("gerosim-solve run").
+  /// Reads the earlier set's file list from `folder`/manifest.json, removes the manifest (the
+  /// set is incomplete from now on) and creates the folder. `kind` names the producer
+  /// ("gerosim-solve run").
   ResultSet(std::filesystem::path folder, std::string kind);
   ~ResultSet();
   ResultSet(const ResultSet&) = delete;
   ResultSet& operator=(const ResultSet&) = delete;
   /// Records a file written by other means (it must exist).
   void add_existing(const std::string& name);
-  /// Writes manifest.json last. Files of an earlier set that this one did not write are removed
-  /// first when `remove_others` is set, so that the folder never mixes two runs.
-  void commit(const std::vector<std::string>& remove_others = {});
+  /// Removes the files the earlier set listed and this one did not write (a run without a
+  /// bearing writes no orbit.svg), then writes manifest.json last.
+  void commit();
   const std::filesystem::path& folder() const { return folder_; }
+  /// Called by write_file_atomically before it writes into the folder: a file that exists there
+  /// and that no earlier set of gerosim's lists (a user's own) is refused with IoError, never
+  /// replaced. The claim is saved at once (FOLDER/.gerosim-set.json), so that a run killed
+  /// before its manifest leaves the names of what it wrote for the next one.
+  void claim(const std::filesystem::path& target);
   /// Called by write_file_atomically for every file it writes.
-  void record(const std::filesystem::path& written);
+  void record(const std::filesystem::path& written, std::uintmax_t bytes, const std::string& sha256);
 
 private:
+  struct File {
+    std::string name;
+    std::uintmax_t bytes = 0;
+    std::string sha256;
+  };
+  std::optional<std::string> name_in_set(const std::filesystem::path& written) const;
+  void save_claims() const;
   std::filesystem::path folder_;
   std::string kind_;
-  std::vector<std::string> files_;
+  std::unique_ptr<FolderLock> lock_;
+  std::vector<std::string> earlier_;  ///< files of earlier sets: the only ones it may replace or remove
+  std::vector<std::string> claims_;   ///< files this set has begun to write
+  std::vector<File> files_;
 };
+
+/// Removes the files that `folder`/manifest.json lists, and the manifest (a study's --fresh):
+/// nothing else in the folder.
+void remove_result_set(const std::filesystem::path& folder);
 
 /// Checks `folder`/manifest.json against the files beside it; throws IoError naming the first
 /// file that is missing or differs (or the missing manifest). Returns the manifest's "kind".

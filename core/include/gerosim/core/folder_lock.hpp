@@ -1,9 +1,14 @@
 #pragma once
 // Advisory locks on an output folder (flock on FOLDER/.gerosim.lock), held by the process for as
 // long as the object lives and released by the kernel when the process dies, so a killed run
-// never leaves a stale lock.
+// never leaves a stale lock. The lock file is opened without following symlinks. Within one
+// process the same lock may be taken again (a result set inside a run's lock): it is shared, and
+// released when the last holder goes.
+#include <sys/types.h>
+
 #include <filesystem>
 #include <string>
+#include <utility>
 
 namespace gerosim {
 
@@ -20,7 +25,7 @@ public:
   FolderLock& operator=(const FolderLock&) = delete;
 
 private:
-  int fd_ = -1;
+  std::pair<dev_t, ino_t> key_{};
 };
 
 }  // namespace gerosim

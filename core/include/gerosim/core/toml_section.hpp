@@ -5,15 +5,20 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <initializer_list>
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <toml++/toml.h>
 #include <utility>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/ranges.hpp"
+#include "gerosim/core/text_file.hpp"
 
 namespace gerosim {
 
@@ -63,6 +68,10 @@ public:
                              exclusive_lo ? ">" : ">=", lo, hi));
     return *v;
   }
+  /// A quantity of the shared table of ranges (gerosim/core/ranges.hpp).
+  double number(const char* k, std::optional<double> fallback, const Range& range) const {
+    return number(k, fallback, range.lo, range.hi, range.open_lo);
+  }
   int integer(const char* k, std::optional<int> fallback, int lo, int hi) const {
     const toml::node* node = table_.get(k);
     if (!node) {
@@ -109,6 +118,13 @@ public:
     return Section(*node->as_table(), key(k), file_);
   }
 
+  std::optional<std::vector<double>> numbers(const char* k, const Range& range) const {
+    const auto values = numbers(k, range.lo, range.hi);
+    if (values && range.open_lo)
+      for (double v : *values)
+        if (v == range.lo) fail(table_.get(k), fmt::format("'{}' holds {}: expected values {}", key(k), v, range.text()));
+    return values;
+  }
   /// An array of numbers, each checked against [lo, hi].
   std::optional<std::vector<double>> numbers(const char* k, double lo, double hi) const {
     const toml::node* node = table_.get(k);
@@ -130,11 +146,24 @@ private:
   const fs::path& file_;
 };
 
+/// Keys of more dotted parts than this are refused before toml++ sees them (it recurses per
+/// part and its cost grows with the square of their number: 200 000 parts overflow the stack).
+/// gerosim's own keys have at most 4.
+constexpr int max_toml_key_parts = caps::toml_key_parts;
+
+/// Throws InputError at the line of the first key (or table header) in `text` with more than
+/// max_toml_key_parts dotted parts. Strings, comments and multi-line strings are skipped.
+void check_toml_key_parts(std::string_view text, const fs::path& path);
+
 /// Parses a TOML file; syntax errors become InputError at file:line:column.
 inline toml::table parse_toml_file(const fs::path& path) {
   require_input_file(path, "TOML file");
   try {
-    return toml::parse_file(path.string());
+    std::ifstream in(path, std::ios::binary);
+    const std::string text = normalised_text(
+        std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path.string());
+    check_toml_key_parts(text, path);
+    return toml::parse(text, path.string());
   } catch (const toml::parse_error& e) {
     if (!fs::exists(path)) throw InputError(fmt::format("{}: file not found", path.string()));
     throw InputError(path.string(), static_cast<int>(e.source().begin.line), static_cast<int>(e.source().begin.column),

@@ -2,6 +2,7 @@
 // Operating files (TOML, docs/operating-file.md): fluid, boundary conditions, leakage, solver
 // options and sweep ranges. Pressures at this interface are gauge (relative to 1 bar) unless a
 // key says _abs. Every error names file:line:column.
+#include "gerosim/core/ranges.hpp"
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -34,7 +35,16 @@ SolverCase load_solver_case(const std::filesystem::path& path);
 
 /// Values given on the command line or from Python obey the operating file's ranges; the
 /// messages use the caller's spelling of the option (`name`: "--speed-rpm", "speed_rpm").
-void check_override(const std::string& name, double value, double lo, double hi, bool exclusive_lo = false);
+void check_override(const std::string& name, double value, const Range& range);
+/// Points a sweep or map may have: far more than any map needs (each costs about 0.1 s).
+constexpr std::size_t max_grid_points = caps::grid_points;
+/// A sweep's or map's speeds and loads against the shared ranges and the point cap (the CLI and
+/// Python alike); `what` ("sweep", "map") starts the message.
+void check_grid(const std::string& what, const std::vector<double>& speeds_rpm, const std::vector<double>& pressures_bar,
+                const std::vector<double>& orifices_mm2);
+/// A map's grid: check_grid, at least two speeds and two pressures, each increasing strictly.
+/// `where` names the operating file for the hint.
+void check_map_grid(const std::vector<double>& speeds_rpm, const std::vector<double>& pressures_bar, const std::string& where);
 void set_speed(OperatingPoint& point, double speed_rpm, const std::string& name = "--speed-rpm");
 /// The delivery as a fixed gauge pressure or through a load orifice (one of them, or neither:
 /// the point keeps its own).

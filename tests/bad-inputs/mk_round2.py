@@ -1,0 +1,58 @@
+#!/usr/bin/env python3
+"""Writes the bad inputs of the second hostile campaign (issue: safe by default, round two) that
+are made rather than kept: each is small or generated from a rule. Run once in
+tests/bad-inputs (the files are committed); the rows using them are R2_* in expected.toml."""
+import pathlib
+
+here = pathlib.Path(__file__).resolve().parent
+
+
+def case(name, inner, extra=""):
+    """A G78-like case with this inner rotor file (the D_* cases' shape)."""
+    (here / name).write_text(
+        'name = "t"\n[rotors]\ninner_teeth = 7\nwidth_mm = 10.0\n[rotors.inner]\nfile = "%s"\n'
+        '[rotors.outer]\nfile = "g78_outer.txt"\n[ports.suction]\nfile = "g78_suction.txt"\n'
+        '[ports.delivery]\nfile = "g78_delivery.txt"\n[placement]\neccentricity_mm = 2.0\n%s'
+        "[grid]\nangle_steps = 64\n" % (inner, extra))
+
+
+def dxf(name, entity):
+    (here / name).write_text("0\nSECTION\n2\nENTITIES\n" + entity + "0\nENDSEC\n0\nEOF\n")
+
+
+# An ARC whose start angle is 1e20 deg: `a1 += 2 pi` never reached the end angle.
+dxf("dxf_arc_1e20.dxf", "0\nARC\n8\n0\n10\n0\n20\n0\n40\n10\n50\n1e20\n51\n90\n")
+case("R2_dxf_arc_1e20.toml", "dxf_arc_1e20.dxf")
+# A closed LWPOLYLINE whose bulge of 1e308 made NaN points (llround(NaN) is undefined).
+dxf("dxf_bulge_1e308.dxf", "0\nLWPOLYLINE\n8\n0\n90\n2\n70\n1\n10\n0\n20\n0\n42\n1e308\n10\n10\n20\n0\n")
+case("R2_dxf_bulge_1e308.toml", "dxf_bulge_1e308.dxf")
+# A TXT outline written with decimal commas: "12,5 3" read as x = 12, y = 5, z = 3.
+lines = (here / "../../meshes/g78/g78_inner.txt").read_text().splitlines()
+points = [l for l in lines if l.strip() and not l.startswith("#")]
+(here / "decimal_comma.txt").write_text("".join(p.replace(".", ",") + "\n" for p in points))
+case("R2_txt_decimal_comma.toml", "decimal_comma.txt")
+# The G78 inner outline saved as UTF-16 (Windows Notepad's "Unicode").
+(here / "utf16_inner.txt").write_bytes("\n".join(points).encode("utf-16"))
+case("R2_txt_utf16.toml", "utf16_inner.txt")
+# The G78 case with a UTF-8 byte-order mark and classic-Mac line ends: read as it is.
+g78 = (here / "../../meshes/g78/g78.toml").read_text()
+(here / "R2_case_bom_cr.toml").write_bytes(b"\xef\xbb\xbf" + g78.replace("\n", "\r").encode())
+# A key of 200 000 dotted parts (toml++ recursed per part and overflowed the stack).
+(here / "R2_toml_dotted_200000.toml").write_text('name = "t"\n' + ".".join(["a"] * 200000) + " = 1\n")
+# A film of 0 um: zero face drag, a higher efficiency "result".
+operating = (here / "../../meshes/g78/g78_operating.toml").read_text()
+(here / "R2_film_zero.toml").write_text(operating.replace("film_port_side_um = 20.0", "film_port_side_um = 0.0"))
+# A STEP pair with units = "in": OpenCASCADE already reads the file in mm, so the old code made the
+# rotors 25.4 times too large.
+step = (here / "../../meshes/step78/step78.toml").read_text()
+# (test_bad_inputs.cpp copies meshes/step78 and meshes/g78 beside these files.)
+step = step.replace('file = "g78_pair.step"', 'file = "g78_pair.step"\nunits = "in"', 1).replace('"../g78/', '"')
+(here / "R2_step_units_in.toml").write_text(step)
+# An inner tooth count of 7.9 (was truncated to 7) and of 2^40 + 7.
+(here / "R2_teeth_7_9.toml").write_text(g78.replace("inner_teeth = 7", "inner_teeth = 7.9"))
+(here / "R2_teeth_2p40.toml").write_text(g78.replace("inner_teeth = 7", "inner_teeth = %d" % (2**40 + 7)))
+# A 300 x 300 grid of outer-rotor positions: 90 000 tables.
+grid = ", ".join("%.4f" % (-0.03 + 0.06 * i / 299) for i in range(300))
+(here / "R2_positions_300.toml").write_text(g78 + "\n[positions]\nouter_dx_mm = [%s]\nouter_dy_mm = [%s]\n" % (grid, grid))
+# G78's operating file for the base table, which has no face-film columns: one laminar slot.
+(here / "R2_slot_operating.toml").write_text(operating.replace('lateral = "reynolds"', 'lateral = "slot"', 1))

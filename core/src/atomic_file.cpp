@@ -79,7 +79,8 @@ void drop_pending(int slot) {
 // Temporary names: ".NAME.gerosim-tmp.PID.N" beside the target.
 constexpr std::string_view temp_marker = ".gerosim-tmp.";
 // A result set's list of the files it claimed, until its manifest replaces it.
-constexpr const char* claimed_list_name = ".gerosim-set.json";
+// A set's names while it is being written: one JSON string per line, appended as it claims them.
+constexpr const char* claimed_list_name = ".gerosim-set.list";
 
 // Removes temporary files in `folder` left by processes that no longer run.
 void remove_stale_temporaries(const fs::path& folder) {
@@ -314,6 +315,14 @@ namespace {
 // The files an earlier set in `folder` listed: the only ones a new set may remove. Names that
 // leave the folder (absolute, "..") are ignored, so that an edited manifest cannot aim a removal
 // elsewhere; an unreadable manifest lists nothing.
+void add_if_inside(std::vector<std::string>& names, const std::string& text) {
+  const fs::path name = text;
+  const bool inside = !name.empty() && name.is_relative() &&
+                      std::none_of(name.begin(), name.end(), [](const fs::path& part) { return part == ".."; });
+  if (inside && std::find(names.begin(), names.end(), name.generic_string()) == names.end())
+    names.push_back(name.generic_string());
+}
+
 std::vector<std::string> files_of_manifest(const fs::path& manifest) {
   std::vector<std::string> names;
   std::ifstream in(manifest, std::ios::binary);
@@ -322,13 +331,25 @@ std::vector<std::string> files_of_manifest(const fs::path& manifest) {
   const nlohmann::json parsed = nlohmann::json::parse(text, nullptr, false);
   if (!parsed.is_object() || !parsed.contains("files") || !parsed["files"].is_array()) return names;
   for (const auto& file : parsed["files"]) {
-    if (!file.is_object() || !file.contains("name") || !file["name"].is_string()) continue;
-    const fs::path name = file["name"].get<std::string>();
-    const bool inside = !name.empty() && name.is_relative() &&
-                        std::none_of(name.begin(), name.end(), [](const fs::path& part) { return part == ".."; });
-    if (inside) names.push_back(name.generic_string());
+    if (file.is_object() && file.contains("name") && file["name"].is_string()) add_if_inside(names, file["name"].get<std::string>());
   }
   return names;
+}
+
+// The names in a set's claims list (a line that is not one JSON string is skipped: the last one
+// of a killed set may be cut short).
+std::vector<std::string> files_of_claims(const fs::path& list) {
+  std::vector<std::string> names;
+  std::ifstream in(list, std::ios::binary);
+  for (std::string line; std::getline(in, line);) {
+    const nlohmann::json name = nlohmann::json::parse(line, nullptr, false);
+    if (name.is_string()) add_if_inside(names, name.get<std::string>());
+  }
+  return names;
+}
+
+std::vector<std::string> files_of_list(const fs::path& list) {
+  return list.filename() == claimed_list_name ? files_of_claims(list) : files_of_manifest(list);
 }
 
 // Removes a file an earlier set wrote (never a folder or a link's target) and then its folders
@@ -354,10 +375,9 @@ ResultSet::ResultSet(fs::path folder, std::string kind) : folder_(std::move(fold
   // The files gerosim wrote here: the last complete set's, and those a set killed before its
   // manifest had claimed (its list of what it wrote, kept until its commit).
   const fs::path manifest = folder_ / "manifest.json", claimed = folder_ / claimed_list_name;
-  earlier_ = files_of_manifest(claimed);
-  for (const std::string& name : files_of_manifest(manifest))
-    if (std::find(earlier_.begin(), earlier_.end(), name) == earlier_.end()) earlier_.push_back(name);
-  save_claims();  // before the manifest goes, so that a kill now loses no name
+  earlier_ = files_of_claims(claimed);
+  for (const std::string& name : files_of_manifest(manifest)) add_if_inside(earlier_, name);
+  start_claims();  // before the manifest goes, so that a kill now loses no name
   if (fs::exists(fs::symlink_status(manifest))) {
     checked_output_path(manifest);
     fs::remove(manifest, ec);
@@ -369,6 +389,7 @@ ResultSet::ResultSet(fs::path folder, std::string kind) : folder_(std::move(fold
 }
 
 ResultSet::~ResultSet() {
+  if (claims_fd_ >= 0) ::close(claims_fd_);
   const std::lock_guard<std::mutex> lock(sets_mutex);
   std::erase(active_sets, this);
 }
@@ -404,14 +425,23 @@ void ResultSet::claim(const fs::path& target) {
                               "is; move it, or choose another output folder",
                               target.string(), folder_.string()));
   claims_.push_back(*name);
-  save_claims();
+  // Appended, not rewritten: a plot of 3600 VTK frames claims 3600 names.
+  const std::string line = nlohmann::json(*name).dump() + '\n';
+  if (::write(claims_fd_, line.data(), line.size()) != static_cast<ssize_t>(line.size()))
+    throw IoError(fmt::format("{}: write failed: {} (disk full?)", (folder_ / claimed_list_name).string(), reason()));
 }
 
-void ResultSet::save_claims() const {
-  nlohmann::json list{{"kind", kind_ + " (being written)"}, {"files", nlohmann::json::array()}};
-  for (const auto* names : {&earlier_, &claims_})
-    for (const std::string& name : *names) list["files"].push_back({{"name", name}});
-  write_atomically(folder_ / claimed_list_name, [&](std::ostream& out) { out << list.dump() << '\n'; }, WriteKind::set_bookkeeping);
+// The claims list starts with the earlier sets' names (written whole, then kept open to append).
+void ResultSet::start_claims() {
+  write_atomically(
+      folder_ / claimed_list_name,
+      [&](std::ostream& out) {
+        for (const std::string& name : earlier_) out << nlohmann::json(name).dump() << '\n';
+      },
+      WriteKind::set_bookkeeping);
+  claims_fd_ = ::open((folder_ / claimed_list_name).c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
+  if (claims_fd_ < 0)
+    throw IoError(fmt::format("{}: cannot open for writing: {}", (folder_ / claimed_list_name).string(), reason()));
 }
 
 void ResultSet::commit() {
@@ -425,6 +455,8 @@ void ResultSet::commit() {
     std::erase(active_sets, this);  // the manifest is not part of the set
   }
   write_file_atomically(folder_ / "manifest.json", manifest.dump(2) + "\n");
+  ::close(claims_fd_);
+  claims_fd_ = -1;
   std::error_code ec;
   fs::remove(folder_ / claimed_list_name, ec);  // the manifest says it all now
 }
@@ -434,7 +466,7 @@ void remove_result_set(const fs::path& folder) {
   for (const char* list : {"manifest.json", claimed_list_name}) {
     const fs::path path = folder / list;
     if (!fs::exists(fs::symlink_status(path))) continue;
-    for (const auto& name : files_of_manifest(path)) remove_earlier_file(folder, name);
+    for (const auto& name : files_of_list(path)) remove_earlier_file(folder, name);
     fs::remove(path, ec);
   }
 }

@@ -30,6 +30,7 @@ std::vector<Cap> all_caps() {
       {"nesting depth of JSON read from files (table headers, manifests, journals)", double(json_depth),
        "gerosim writes 6 levels at most; checked before parsing"},
       {"dotted parts of one TOML key", double(toml_key_parts), "gerosim's own keys have 4 at most; checked before parsing"},
+      {"nesting of TOML arrays and inline tables", double(toml_nesting), "toml++'s TOML_MAX_NESTED_VALUES"},
       {"magnitude of a DXF polyline bulge", dxf_bulge, "an arc 4e-8 rad short of a full circle: larger only loses the arc to rounding"},
   };
 }

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <fstream>
+#include <iterator>
 
 #include "gerosim/core/error.hpp"
 
@@ -22,6 +24,14 @@ std::string normalised_text(std::string bytes, const std::string& where) {
   if (bytes.find('\r') != std::string::npos && bytes.find('\n') == std::string::npos)
     std::replace(bytes.begin(), bytes.end(), '\r', '\n');
   return bytes;
+}
+
+std::string read_text_file(const std::filesystem::path& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw IoError(fmt::format("{}: cannot open for reading", path.string()));
+  std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (file.bad()) throw IoError(fmt::format("{}: cannot read", path.string()));
+  return normalised_text(std::move(bytes), path.string());
 }
 
 }  // namespace gerosim

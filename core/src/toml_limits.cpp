@@ -4,6 +4,8 @@
 
 namespace gerosim {
 
+static_assert(TOML_MAX_NESTED_VALUES == caps::toml_nesting, "docs/input-ranges.md states toml++'s nesting limit");
+
 namespace {
 
 // Counts the dots of a key (before '=' or inside a table header) outside quotes, on one line.

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <numbers>
 #include <string>
 
@@ -18,6 +19,7 @@
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/ranges.hpp"
+#include "gerosim/core/text_file.hpp"
 #include "gerosim/geometry/cad_io.hpp"
 
 namespace gerosim::geometry {
@@ -257,10 +259,9 @@ std::vector<Profile> chain_segments(const std::vector<std::pair<Vec2, Vec2>>& se
 // line becomes two), stops at a NUL byte and reads a group code with strtol ("90$", "+90" and
 // "090" are all group 90). So lines that long and NUL bytes are refused outright, and group codes
 // must be integers and nothing else.
-void guard_dxf_counts(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw IoError(fmt::format("{}: cannot open for reading", path.string()));
-  const auto size = static_cast<long long>(std::filesystem::file_size(path));
+void guard_dxf_counts(const std::filesystem::path& path, const std::string& text) {
+  std::istringstream in(text);
+  const auto size = static_cast<long long>(text.size());
   constexpr std::size_t longest_line = 1000;  // below dxflib's 1023-character line buffer
   std::string code, value, entity;
   long long line = 0;
@@ -330,10 +331,14 @@ void guard_dxf_counts(const std::filesystem::path& path) {
 }
 
 std::vector<Profile> read_dxf_loops(const std::filesystem::path& path, double arc_resolution) {
-  guard_dxf_counts(path);
+  // As editors save it: a UTF-8 byte-order mark dropped, classic-Mac line ends read, UTF-16
+  // refused by name. dxflib then reads the very text the guard checked.
+  const std::string text = read_text_file(path);
+  guard_dxf_counts(path, text);
   Collector collector(arc_resolution, path.string());
   DL_Dxf dxf;
-  if (!dxf.in(path.string(), &collector))
+  std::istringstream stream(text);
+  if (!dxf.in(stream, &collector))
     throw IoError(fmt::format("{}: cannot open or read as DXF", path.string()));
   collector.finish();
   if (collector.segments.empty() && collector.circles.empty())

@@ -21,6 +21,7 @@
 #include "cad_formats.hpp"
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/text_file.hpp"
 #include "gerosim/geometry/cad_io.hpp"
 #include "stl_slice.hpp"
 
@@ -62,6 +63,10 @@ Soup parse_stl(const std::filesystem::path& path) {
       soup.triangles.push_back(tri);
     }
   } else {
+    // ASCII as editors save it (a UTF-8 byte-order mark, CR-only line ends; UTF-16 named); other
+    // bytes with NULs are a damaged binary file, whose size mismatch says more.
+    const bool utf16 = bytes.compare(0, 2, "\xFF\xFE") == 0 || bytes.compare(0, 2, "\xFE\xFF") == 0;
+    if (utf16 || bytes.find('\0') == std::string::npos) bytes = normalised_text(std::move(bytes), where);
     if (bytes.compare(0, 5, "solid") != 0)
       throw InputError(fmt::format("{}: neither ASCII STL (no 'solid' header) nor binary STL "
                                    "(size {} bytes does not match 84 + 50 x {} facets)",

@@ -56,10 +56,7 @@ std::vector<std::string> line_fields(std::string line, const std::string& where,
 }
 
 std::vector<Profile> read_txt(const std::filesystem::path& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) throw IoError(fmt::format("{}: cannot open", path.string()));
-  std::istringstream in(normalised_text(
-      std::string((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>()), path.string()));
+  std::istringstream in(read_text_file(path));
   Profile profile;
   profile.source = path.string();
   std::string line;

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/ranges.hpp"
 #include "gerosim/solver/ode.hpp"
 #include "pump_ode.hpp"
 #include "rotor_orbit.hpp"
@@ -84,7 +85,9 @@ Result solve(const GeometryModel& geometry, const ModelParameters& model, const 
   } else {  // start from the pressure the theoretical flow would need through the load orifice
     const double rho = fluid.density(point.suction_pressure_Pa);
     const double v = q_theoretical / (model.load_discharge_coefficient * *point.load_orifice_area_m2);
-    y[ode.delivery_index()] = point.suction_pressure_Pa + 0.5 * rho * v * v;
+    // Leakage holds a nearly closed orifice far below that estimate (a dead-headed pump): start
+    // no higher than the top of the pressure range, where the integrator still takes steps.
+    y[ode.delivery_index()] = point.suction_pressure_Pa + std::min(0.5 * rho * v * v, ranges::pressure_bar.hi * 1e5);
   }
   if (const DeliveryLine* line = ode.line()) {  // start at the steady flow of the theoretical delivery
     const double p_end = y[ode.delivery_index()];

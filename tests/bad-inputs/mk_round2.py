@@ -56,3 +56,25 @@ grid = ", ".join("%.4f" % (-0.03 + 0.06 * i / 299) for i in range(300))
 (here / "R2_positions_300.toml").write_text(g78 + "\n[positions]\nouter_dx_mm = [%s]\nouter_dy_mm = [%s]\n" % (grid, grid))
 # G78's operating file for the base table, which has no face-film columns: one laminar slot.
 (here / "R2_slot_operating.toml").write_text(operating.replace('lateral = "reynolds"', 'lateral = "slot"', 1))
+# Arrays and inline tables nested 100 000 deep (toml++ stops at its TOML_MAX_NESTED_VALUES, 256).
+(here / "R2_toml_nested_arrays.toml").write_text('name = "t"\nx = ' + "[" * 100000 + "]" * 100000 + "\n")
+(here / "R2_toml_nested_inline.toml").write_text('name = "t"\nx = ' + "{a = " * 100000 + "1" + "}" * 100000 + "\n")
+# The G78 inner rotor as a DXF saved in UTF-16 and with a UTF-8 byte-order mark.
+dxf_text = (here / "../../meshes/g78/g78_inner.dxf").read_text()
+(here / "utf16_inner.dxf").write_bytes(dxf_text.encode("utf-16"))
+case("R2_dxf_utf16.toml", "utf16_inner.dxf")
+(here / "bom_inner.dxf").write_bytes(b"\xef\xbb\xbf" + dxf_text.encode())
+case("R2_dxf_bom.toml", "bom_inner.dxf")
+# The start of the G78 inner rotor (a binary STL) rewritten as ASCII STL and saved as UTF-16 (the
+# encoding is refused before any facet is read; test_safety.cpp reads the whole rotor with a BOM).
+import struct
+binary = (here / "../../meshes/g78/g78_inner.stl").read_bytes()
+(count,) = struct.unpack_from("<I", binary, 80)
+facets = []
+for t in range(min(count, 20)):
+    v = struct.unpack_from("<12f", binary, 84 + 50 * t)
+    facets.append("facet normal %g %g %g\n outer loop\n" % v[:3] +
+                  "".join("  vertex %.9g %.9g %.9g\n" % v[3 + 3 * k:6 + 3 * k] for k in range(3)) + " endloop\nendfacet\n")
+ascii_stl = "solid g78_inner\n" + "".join(facets) + "endsolid g78_inner\n"
+(here / "utf16_inner.stl").write_bytes(ascii_stl[:4000].encode("utf-16"))
+case("R2_stl_utf16.toml", "utf16_inner.stl")

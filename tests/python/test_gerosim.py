@@ -289,3 +289,45 @@ def test_python_refuses_the_grids_and_values_the_cli_refuses(tmp_path, cli_table
     with pytest.raises(gerosim.InputError) as e:
         gerosim.solve(table, film)
     assert "is out of range" in str(e.value) and str(e.value) in cli.stderr
+
+
+HOSTILE_NUMBERS = [float("nan"), float("inf"), -float("inf"), -1.0, 0.0, 1e308, -1e308, 5e-324]
+HOSTILE_INTS = [-1, 0, 2**31 - 1, 2**31, 2**63, -2**63]
+HOSTILE_PATHS = ["", "/", "/dev/null", "/dev/zero", "nothing.toml", "a\x00b", "x" * 5000]
+
+
+def _clean(call):
+    """A call must return or raise a clear exception; a crash would take pytest with it."""
+    try:
+        call()
+    except (gerosim.Error, TypeError, ValueError, OverflowError):
+        pass
+
+
+def test_hostile_arguments_to_every_entry_point_end_in_a_clear_exception(cli_table):
+    """The Python entry points' argument parsing under hostile values (in place of a libFuzzer
+    harness, which would need an instrumented interpreter)."""
+    import random
+    table = gerosim.read_table(cli_table)
+    for path in HOSTILE_PATHS:
+        _clean(lambda: gerosim.read_table(path))
+        _clean(lambda: gerosim.build_table(path))
+        _clean(lambda: gerosim.solve(table, path))
+        _clean(lambda: gerosim.design_ports(path))
+    for value in HOSTILE_NUMBERS:
+        for key in ("speed_rpm", "delivery_pressure_bar", "load_orifice_mm2"):
+            if key == "delivery_pressure_bar" and 0 <= value <= 1e4:
+                continue  # 0 and 5e-324 bar gauge are pressures
+            with pytest.raises(gerosim.InputError, match=key):
+                gerosim.solve(table, OPERATING, **{key: value})
+    for n in HOSTILE_INTS:
+        _clean(lambda: gerosim.build_table(G78, angle_steps=n, threads=1))
+        _clean(lambda: gerosim.sweep(table, OPERATING, speeds_rpm=[1000.0], delivery_pressures_bar=[2.0], threads=n))
+    rng = random.Random(30)
+    pool = HOSTILE_NUMBERS + [1000.0, 2.0, 500.0]
+    for _ in range(40):
+        speeds = [rng.choice(pool) for _ in range(rng.randint(0, 3))]
+        pressures = [rng.choice(pool) for _ in range(rng.randint(0, 3))]
+        _clean(lambda: gerosim.sweep(table, OPERATING, speeds_rpm=speeds, delivery_pressures_bar=pressures, threads=2))
+        _clean(lambda: gerosim.efficiency_map(table, OPERATING, speeds_rpm=speeds, delivery_pressures_bar=pressures))
+    _clean(lambda: gerosim.solve("not a table", OPERATING))

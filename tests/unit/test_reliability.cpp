@@ -22,22 +22,15 @@
 #include "gerosim/geometry/case_file.hpp"
 #include "gerosim/table/table.hpp"
 #include "gerosim_test_paths.hpp"
+#include "scratch_files.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / fmt::format("gerosim_reliability_{}", ::getpid()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch(const std::string& name) { return gerosim::test::scratch_folder("reliability", name); }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string read(const fs::path& p) { return gerosim::test::read_bytes(p); }
 
 // Runs f and returns the gerosim error message; fails the test on success or on any other
 // exception (which an app would report as an internal error).

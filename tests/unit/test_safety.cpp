@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <filesystem>
 #include <fstream>
@@ -29,22 +30,15 @@
 #include "gerosim/geometry/cad_io.hpp"
 #include "gerosim/table/table.hpp"
 #include "gerosim_test_paths.hpp"
+#include "scratch_files.hpp"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / fmt::format("gerosim_safety_{}", ::getpid()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+fs::path scratch(const std::string& name) { return gerosim::test::scratch_folder("safety", name); }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string read(const fs::path& p) { return gerosim::test::read_bytes(p); }
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p, std::ios::binary) << text; }
 
@@ -102,7 +96,7 @@ TEST(ResultSets, AUsersFilesInTheFolderAreNeverRemoved) {
 
 TEST(ResultSets, AUsersFileOfAnOutputsNameIsRefusedNotReplaced) {
   // No earlier set lists summary.json: it is the user's, and the run stops rather than write over
-  // it. A file the killed set had begun (listed in .gerosim-set.json) may be replaced.
+  // it. A file the killed set had begun (listed in .gerosim-set.list) may be replaced.
   const fs::path folder = scratch("clobber");
   write(folder / "summary.json", "the user's own");
   {
@@ -121,7 +115,7 @@ TEST(ResultSets, AUsersFileOfAnOutputsNameIsRefusedNotReplaced) {
     set.commit();
   }
   EXPECT_EQ(read(folder / "a.csv"), "second");
-  EXPECT_FALSE(fs::exists(folder / ".gerosim-set.json")) << "a committed set leaves only its manifest";
+  EXPECT_FALSE(fs::exists(folder / ".gerosim-set.list")) << "a committed set leaves only its manifest";
 }
 
 TEST(ResultSets, AManifestCannotAimARemovalOutsideItsFolder) {
@@ -263,6 +257,52 @@ TEST(TextFiles, ATomlCaseWithABomAndCrOnlyLineEndsReads) {
   write(path, "\xEF\xBB\xBFname = \"x\"\r[a]\rb = 2\r");
   const toml::table t = gerosim::parse_toml_file(path);
   EXPECT_EQ(t["a"]["b"].value_or(0), 2);
+}
+
+// The loops of `file` read as is and as an editor would save it again (UTF-8 BOM and the line
+// ends `eol`) must be the same points, to `tolerance` mm.
+void expect_same_loops(const fs::path& file, const std::string& resaved_text, const std::string& name, double tolerance) {
+  const fs::path copy = scratch("resaved") / name;
+  write(copy, resaved_text);
+  const auto a = gerosim::geometry::read_cad_loops(file), b = gerosim::geometry::read_cad_loops(copy);
+  ASSERT_EQ(a.size(), b.size()) << name;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].points.size(), b[i].points.size()) << name;
+    for (std::size_t k = 0; k < a[i].points.size(); ++k) {
+      EXPECT_NEAR(a[i].points[k].x, b[i].points[k].x, tolerance) << name;
+      EXPECT_NEAR(a[i].points[k].y, b[i].points[k].y, tolerance) << name;
+    }
+  }
+}
+
+std::string with_line_ends(const std::string& text, const std::string& eol) {
+  std::string out;
+  for (char c : text)
+    if (c == '\n') out += eol;
+    else if (c != '\r') out += c;
+  return out;
+}
+
+TEST(TextFiles, DxfAndAsciiStlWithABomAndAnyLineEndsReadAsTheOriginal) {
+  const fs::path dxf = fs::path(gerosim::test::meshes_dir) / "g78" / "g78_inner.dxf";
+  for (const std::string eol : {"\r\n", "\r"})
+    expect_same_loops(dxf, "\xEF\xBB\xBF" + with_line_ends(read(dxf), eol), "inner.dxf", 0.0);
+  // The binary G78 STL as an ASCII one: 9 significant digits give each float back, but ASCII is
+  // read in double, so the slice moves within float rounding (1e-6 of 20 mm).
+  const fs::path stl = fs::path(gerosim::test::meshes_dir) / "g78" / "g78_inner.stl";
+  const std::string binary = read(stl);
+  std::uint32_t count = 0;
+  std::memcpy(&count, binary.data() + 80, 4);
+  std::string ascii = "solid g78\r\n";
+  for (std::uint32_t t = 0; t < count; ++t) {
+    float v[12];
+    std::memcpy(v, binary.data() + 84 + 50ull * t, sizeof v);
+    ascii += fmt::format("facet normal {:.9g} {:.9g} {:.9g}\r\n outer loop\r\n", v[0], v[1], v[2]);
+    for (int k = 1; k <= 3; ++k) ascii += fmt::format("  vertex {:.9g} {:.9g} {:.9g}\r\n", v[3 * k], v[3 * k + 1], v[3 * k + 2]);
+    ascii += " endloop\r\nendfacet\r\n";
+  }
+  ascii += "endsolid g78\r\n";
+  expect_same_loops(stl, "\xEF\xBB\xBF" + ascii, "inner.stl", 2e-5);
 }
 
 TEST(TextFiles, ATxtOutlineWithDecimalCommasIsRefusedNotReadAsThreeCoordinates) {

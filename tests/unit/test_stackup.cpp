@@ -189,12 +189,16 @@ TEST(Study, OutputNamesBefore02AreReadAsTheSummariesKeys) {
   EXPECT_EQ(columns[1].substr(0, columns[1].find('@')), "delivery_pressure_bar");
 }
 
+// Three Monte-Carlo samples of one input and one output: the smallest study a store holds.
+Study three_sample_study(const fs::path& dir) {
+  return load_study(write_study(dir, "[sampling]\nmethod = \"monte_carlo\"\nsamples = 3\n"
+                               "[[parameters]]\nname = \"eccentricity_mm\"\ntolerance = 0.01\n"
+                               "[[outputs]]\nname = \"displacement_cm3_per_rev\"\n"));
+}
+
 TEST(ResultStore, ResumesOnlyTheSameStudyAndKeepsEverySampleExactly) {
   const fs::path dir = temp_folder("store");
-  const fs::path path = write_study(dir, "[sampling]\nmethod = \"monte_carlo\"\nsamples = 3\n"
-                                         "[[parameters]]\nname = \"eccentricity_mm\"\ntolerance = 0.01\n"
-                                         "[[outputs]]\nname = \"displacement_cm3_per_rev\"\n");
-  const Study study = load_study(path);
+  const Study study = three_sample_study(dir);
   SampleOutcome o;
   o.index = 1, o.inputs = {2.0 + 1.0 / 3.0}, o.outputs = {std::nan("")}, o.status = SampleStatus::invalid_geometry;
   o.reason = "the rotors \"interfere\", badly";
@@ -222,10 +226,7 @@ TEST(ResultStore, ADamagedOrForeignDatabaseIsAClearErrorNamingTheSample) {
   // past any sample's depth. Each must be an InputError naming the sample, never "internal error"
   // nor an export of a sample that does not exist.
   const fs::path dir = temp_folder("damaged");
-  const fs::path path = write_study(dir, "[sampling]\nmethod = \"monte_carlo\"\nsamples = 3\n"
-                                         "[[parameters]]\nname = \"eccentricity_mm\"\ntolerance = 0.01\n"
-                                         "[[outputs]]\nname = \"displacement_cm3_per_rev\"\n");
-  const Study study = load_study(path);
+  const Study study = three_sample_study(dir);
   const std::vector<std::pair<std::string, std::string>> damages = {
       {"UPDATE samples SET sample = 999", "sample 999"},
       {"UPDATE samples SET sample = -1", "sample -1"},

@@ -71,7 +71,7 @@ public:
   const std::filesystem::path& folder() const { return folder_; }
   /// Called by write_file_atomically before it writes into the folder: a file that exists there
   /// and that no earlier set of gerosim's lists (a user's own) is refused with IoError, never
-  /// replaced. The claim is saved at once (FOLDER/.gerosim-set.json), so that a run killed
+  /// replaced. The claim is saved at once (FOLDER/.gerosim-set.list), so that a run killed
   /// before its manifest leaves the names of what it wrote for the next one.
   void claim(const std::filesystem::path& target);
   /// Called by write_file_atomically for every file it writes.
@@ -84,10 +84,11 @@ private:
     std::string sha256;
   };
   std::optional<std::string> name_in_set(const std::filesystem::path& written) const;
-  void save_claims() const;
+  void start_claims();
   std::filesystem::path folder_;
   std::string kind_;
   std::unique_ptr<FolderLock> lock_;
+  int claims_fd_ = -1;  ///< FOLDER/.gerosim-set.list, appended to by claim()
   std::vector<std::string> earlier_;  ///< files of earlier sets: the only ones it may replace or remove
   std::vector<std::string> claims_;   ///< files this set has begun to write
   std::vector<File> files_;

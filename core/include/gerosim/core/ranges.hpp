@@ -23,9 +23,10 @@ struct Range {
 namespace ranges {
 inline constexpr Range inner_teeth{"inner rotor teeth", "", 3, 40, false, "a whole number; gerotors have 4 to 13"};
 inline constexpr Range rotor_width_mm{"rotor width", "mm", 0.1, 1000, false, "micro pumps to large lube pumps"};
-inline constexpr Range speed_rpm{"shaft speed", "rpm", 0, 30000, true, "beyond any gerotor's filling limit"};
+inline constexpr Range speed_rpm{"shaft speed", "rpm", 0.1, 30000, false,
+                                 "a revolution in 10 minutes to beyond any gerotor's filling limit"};
 inline constexpr Range pressure_bar{"port pressure, gauge", "bar", -0.99, 1e4, false, "above vacuum"};
-inline constexpr Range orifice_mm2{"orifice area", "mm2", 0, 1e6, true, ""};
+inline constexpr Range orifice_mm2{"orifice area", "mm2", 1e-6, 1e6, false, "a 1 um hole (nearly closed) to a 1 m2 opening"};
 inline constexpr Range film_um{"face film height", "um", 0.1, 1000, false,
                                "thinner is below any machined surface's roughness (the faces touch)"};
 inline constexpr Range viscosity_Pa_s{"dynamic viscosity", "Pa_s", 1e-5, 100, false,
@@ -45,6 +46,7 @@ inline constexpr int vtk_frames = 3600;                           ///< `gerosim-
 inline constexpr std::size_t grid_points = 100'000;               ///< operating points of a sweep or map
 inline constexpr int json_depth = 64;                             ///< nesting of JSON read from files
 inline constexpr int toml_key_parts = 32;                         ///< dotted parts of one TOML key
+inline constexpr int toml_nesting = 256;  ///< arrays and inline tables in TOML (toml++'s own limit)
 inline constexpr double dxf_bulge = 1e8;                          ///< |bulge| of a DXF polyline vertex
 }  // namespace caps
 

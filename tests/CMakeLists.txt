@@ -66,6 +66,8 @@ target_link_libraries(test_apps_solve PRIVATE gerosim::core nlohmann_json::nlohm
 add_dependencies(test_apps_solve gerosim-geom gerosim-solve)
 
 gerosim_test(test_bad_inputs apps/test_bad_inputs.cpp)
+# Its tests are discovered from expected.toml at build time: an edited catalogue rebuilds it.
+set_property(SOURCE apps/test_bad_inputs.cpp APPEND PROPERTY OBJECT_DEPENDS ${PROJECT_SOURCE_DIR}/tests/bad-inputs/expected.toml)
 target_link_libraries(test_bad_inputs PRIVATE tomlplusplus::tomlplusplus)
 add_dependencies(test_bad_inputs gerosim-geom gerosim-solve gerosim-stackup)
 

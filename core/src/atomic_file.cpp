@@ -108,6 +108,15 @@ void fsync_path(const fs::path& path, bool directory) {
 
 std::string reason() { return std::strerror(errno); }
 
+// "write failed: REASON (HINT)" with the hint that fits the error.
+std::string write_failure(const fs::path& file, int error) {
+  const char* hint = error == EFBIG    ? "a file-size limit is set: see ulimit -f"
+                     : error == ENOSPC ? "the disk is full"
+                     : error == EDQUOT ? "the disk quota is used up"
+                                       : nullptr;
+  return fmt::format("{}: write failed: {}{}", file.string(), std::strerror(error), hint ? fmt::format(" ({})", hint) : "");
+}
+
 std::mutex sets_mutex;
 std::vector<ResultSet*> active_sets;
 
@@ -243,10 +252,8 @@ Written write_and_sync(int fd, const fs::path& requested, const std::function<vo
   write(out);
   out.flush();
   if (!out || buffer.error() != 0)
-    throw IoError(fmt::format("{}: write failed: {} (disk full?)", requested.string(),
-                              std::strerror(buffer.error() ? buffer.error() : EIO)));
-  if (sync && ::fsync(fd) != 0)
-    throw IoError(fmt::format("{}: write failed: {} (disk full?)", requested.string(), reason()));
+    throw IoError(write_failure(requested, buffer.error() ? buffer.error() : EIO));
+  if (sync && ::fsync(fd) != 0) throw IoError(write_failure(requested, errno));
   return {buffer.bytes(), buffer.digest()};
 }
 
@@ -284,7 +291,7 @@ void write_atomically(const fs::path& requested, const std::function<void(std::o
       throw;
     }
     if (::close(fd) != 0)
-      throw IoError(fmt::format("{}: write failed: {} (disk full?)", requested.string(), reason()));
+      throw IoError(write_failure(requested, errno));
     if (in_sets) maybe_killed_at_rename();
     fs::rename(temporary, path, ec);
     if (ec) throw IoError(fmt::format("{}: cannot rename into place: {}", requested.string(), ec.message()));
@@ -428,7 +435,7 @@ void ResultSet::claim(const fs::path& target) {
   // Appended, not rewritten: a plot of 3600 VTK frames claims 3600 names.
   const std::string line = nlohmann::json(*name).dump() + '\n';
   if (::write(claims_fd_, line.data(), line.size()) != static_cast<ssize_t>(line.size()))
-    throw IoError(fmt::format("{}: write failed: {} (disk full?)", (folder_ / claimed_list_name).string(), reason()));
+    throw IoError(write_failure(folder_ / claimed_list_name, errno));
 }
 
 // The claims list starts with the earlier sets' names (written whole, then kept open to append).

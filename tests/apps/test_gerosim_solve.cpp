@@ -3,13 +3,21 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <fcntl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/folder_lock.hpp"
 #include "gerosim/core/sha256.hpp"
 #include "gerosim_test_paths.hpp"
 #include "run_binary.hpp"
@@ -293,4 +301,85 @@ TEST(GerosimSolve, TheBearingTableCacheGivesIdenticalResultsAndIsRebuiltWhenDama
   EXPECT_TRUE(fs::is_empty(none)) << "GEROSIM_CACHE_DIR= turns the file cache off";
   fs::remove_all(none);
   fs::remove_all(cache);
+}
+
+namespace {
+
+// The pids whose parent is `parent` (from /proc/PID/stat: "pid (comm) state ppid ...").
+std::vector<pid_t> children_of(pid_t parent) {
+  std::vector<pid_t> out;
+  for (const auto& e : fs::directory_iterator("/proc")) {
+    const std::string name = e.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "stat");
+    std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream rest(stat.substr(close + 2));
+    char state = 0;
+    pid_t ppid = 0;
+    rest >> state >> ppid;
+    if (ppid == parent && state != 'Z') out.push_back(static_cast<pid_t>(std::stol(name)));
+  }
+  return out;
+}
+
+bool alive(pid_t pid) {
+  std::ifstream in(fmt::format("/proc/{}/stat", pid));
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto close = stat.rfind(')');
+  return close != std::string::npos && stat.size() > close + 2 && stat[close + 2] != 'Z';
+}
+
+}  // namespace
+
+TEST(GerosimApps, EveryWriterOfAFolderStopsAtOnceWhileAnotherHoldsIt) {
+  // Round two: only stack-up folders were locked, so two runs could mix their files.
+  const fs::path out = fs::temp_directory_path() / ("gerosim_locked_" + std::to_string(::getpid()));
+  fs::remove_all(out);
+  const gerosim::FolderLock holder(out, "the test's own run");
+  for (const auto& [binary, args] : std::vector<std::pair<const char*, std::string>>{
+           {gerosim::test::gerosim_solve, fmt::format("run {} -c {} -o {}", table().string(), operating, out.string())},
+           {gerosim::test::gerosim_solve, fmt::format("sweep {} -c {} -o {} --speeds-rpm 1000 --delivery-pressures-bar 2",
+                                                      table().string(), operating, out.string())},
+           {gerosim::test::gerosim_geom, fmt::format("plot {}/g78/g78.toml --table {} -o {} --vtk-frames 0",
+                                                     gerosim::test::meshes_dir, table().string(), out.string())},
+       }) {
+    const auto r = run(binary, args);
+    EXPECT_EQ(r.exit_code, 5) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("the test's own run"), std::string::npos) << r.err;
+  }
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(out)) files += e.path().filename() != ".gerosim.lock";
+  EXPECT_EQ(files, 0u) << "nothing written beside the holder";
+}
+
+TEST(GerosimApps, AKilledGeomTakesItsStepReaderWithIt) {
+  // The OpenCASCADE reader runs in a child under an alarm; killed with SIGKILL, gerosim-geom used
+  // to leave it running until the alarm. The child is caught while it reads the STEP pair.
+  const pid_t geom = ::fork();
+  ASSERT_GE(geom, 0);
+  if (geom == 0) {
+    const std::string step = std::string(gerosim::test::meshes_dir) + "/step78/step78.toml";
+    const int quiet = ::open("/dev/null", O_WRONLY);
+    ::dup2(quiet, 1), ::dup2(quiet, 2);
+    ::execl(gerosim::test::gerosim_geom, "gerosim-geom", "audit", step.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::vector<pid_t> reader;
+  for (int i = 0; i < 2000 && reader.empty(); ++i) {
+    reader = children_of(geom);
+    if (reader.empty()) ::usleep(1000);
+  }
+  ::kill(geom, SIGKILL);
+  int status = 0;
+  ::waitpid(geom, &status, 0);
+  ASSERT_FALSE(reader.empty()) << "gerosim-geom started no STEP reader within 2 s";
+  // It must go at once: left running, it would finish its read (about a second here) first.
+  bool gone = false;
+  for (int i = 0; i < 200 && !gone; ++i) {
+    gone = !alive(reader[0]);
+    if (!gone) ::usleep(1000);
+  }
+  EXPECT_TRUE(gone) << "the STEP reader " << reader[0] << " outlived gerosim-geom";
 }

@@ -78,3 +78,25 @@ for t in range(min(count, 20)):
 ascii_stl = "solid g78_inner\n" + "".join(facets) + "endsolid g78_inner\n"
 (here / "utf16_inner.stl").write_bytes(ascii_stl[:4000].encode("utf-16"))
 case("R2_stl_utf16.toml", "utf16_inner.stl")
+# Non-finite and absurd points: an axis at infinity ("reaches 0 mm from its axis"), a pick point
+# of NaN ("no loop contains (nan, 0)").
+(here / "R2_axis_inf.toml").write_text(g78.replace("axis = [0.0, 0.0]", "axis = [inf, 0.0]", 1))
+(here / "R2_axis_1e300.toml").write_text(g78.replace("axis = [0.0, 0.0]", "axis = [1e300, 0.0]", 1))
+(here / "R2_pick_nan.toml").write_text(g78.replace("axis = [0.0, 0.0]", "axis = [0.0, 0.0]\npick_point = [nan, 0.0]", 1))
+
+# Round two's classes as crash reproducers and fuzz seeds (tests/fuzz/regressions: replayed by
+# Reliability.EveryCrashReproducerGivesAGerosimError and seeding scripts/fuzz.sh).
+import shutil
+import sys
+sys.path.insert(0, str(here))
+from gtb import build as build_gtb
+
+regressions = here / "../fuzz/regressions"
+shutil.copy(here / "dxf_arc_1e20.dxf", regressions / "dxf-r2-arc-angle-1e20-endless-loop")
+shutil.copy(here / "dxf_bulge_1e308.dxf", regressions / "dxf-r2-bulge-1e308-nan-points")
+(regressions / "dxf-r2-utf16").write_bytes(dxf_text[:400].encode("utf-16"))
+(regressions / "stl-r2-utf16").write_bytes(ascii_stl[:400].encode("utf-16"))
+(regressions / "case-r2-key-of-1000-dotted-parts").write_text('name = "t"\n' + ".".join(["a"] * 1000) + " = 1\n")
+(regressions / "case-r2-inner-teeth-7.9").write_text(g78.replace("inner_teeth = 7", "inner_teeth = 7.9"))
+# A table header nested 1000 deep (100 000 overflowed the stack of every reader of tables).
+(regressions / "table-r2-header-nested-1000").write_bytes(build_gtb(None, b"", hdr_text=b"[" * 1000 + b"]" * 1000))

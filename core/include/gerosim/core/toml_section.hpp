@@ -64,7 +64,7 @@ public:
     std::optional<double> v = node->value<double>();
     if (!v) fail(node, fmt::format("'{}' must be a number", key(k)));
     if (!std::isfinite(*v) || *v < lo || *v > hi || (exclusive_lo && *v == lo))
-      fail(node, fmt::format("'{}' = {} is out of range: expected {} {} and <= {}", key(k), *v,
+      fail(node, fmt::format("'{}' = {} is out of range: expected {} {:.6g} and <= {:.6g}", key(k), *v,
                              exclusive_lo ? ">" : ">=", lo, hi));
     return *v;
   }
@@ -105,7 +105,13 @@ public:
     const toml::array* a = node->as_array();
     if (!a || a->size() != 2 || !(*a)[0].value<double>() || !(*a)[1].value<double>())
       fail(node, fmt::format("'{}' must be a pair of numbers [x, y]", key(k)));
-    return TomlPair{*(*a)[0].value<double>(), *(*a)[1].value<double>()};
+    const TomlPair p{*(*a)[0].value<double>(), *(*a)[1].value<double>()};
+    // Points in a CAD file's coordinates (mm, cm, m or in): a million of any is far outside a pump.
+    constexpr double largest = 1e6;
+    if (!(std::abs(p.x) <= largest && std::abs(p.y) <= largest))
+      fail(node, fmt::format("'{}' = [{}, {}]: expected finite coordinates of magnitude at most {:g}", key(k), p.x, p.y,
+                             largest));
+    return p;
   }
   Section sub(const char* k, bool required) const {
     const toml::node* node = table_.get(k);

@@ -11,8 +11,8 @@
 #include <optional>
 #include <tuple>
 
-#include "closest_point.hpp"
-#include "exact.hpp"
+#include "outline/closest_point.hpp"
+#include "outline/exact.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/roots.hpp"
 

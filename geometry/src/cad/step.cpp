@@ -16,7 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 
-#include "cad_formats.hpp"
+#include "cad/readers.hpp"
 #include "gerosim/core/error.hpp"
 
 namespace gerosim::geometry {

@@ -1,4 +1,4 @@
-#include "closest_point.hpp"
+#include "outline/closest_point.hpp"
 
 #include <algorithm>
 #include <cmath>

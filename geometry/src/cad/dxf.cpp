@@ -13,9 +13,9 @@
 #include <numbers>
 #include <string>
 
-#include "spline.hpp"
+#include "cad/spline.hpp"
 
-#include "cad_formats.hpp"
+#include "cad/readers.hpp"
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/ranges.hpp"

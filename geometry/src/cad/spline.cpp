@@ -1,4 +1,4 @@
-#include "spline.hpp"
+#include "cad/spline.hpp"
 
 #include <fmt/format.h>
 

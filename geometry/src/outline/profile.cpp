@@ -9,7 +9,7 @@
 #include <tuple>
 #include <numbers>
 
-#include "exact.hpp"
+#include "outline/exact.hpp"
 #include "gerosim/core/error.hpp"
 
 namespace gerosim::geometry {

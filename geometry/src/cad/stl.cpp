@@ -18,12 +18,12 @@
 #include <list>
 #include <sstream>
 
-#include "cad_formats.hpp"
+#include "cad/readers.hpp"
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/text_file.hpp"
 #include "gerosim/geometry/cad_io.hpp"
-#include "stl_slice.hpp"
+#include "cad/stl_slice.hpp"
 
 namespace gerosim::geometry {
 

@@ -1,4 +1,4 @@
-#include "exact.hpp"
+#include "outline/exact.hpp"
 
 #include <CGAL/Boolean_set_operations_2.h>
 #include <CGAL/Exact_predicates_exact_constructions_kernel.h>

@@ -1,4 +1,4 @@
-#include "stl_slice.hpp"
+#include "cad/stl_slice.hpp"
 
 #include <algorithm>
 #include <cstdint>

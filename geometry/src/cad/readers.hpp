@@ -1,5 +1,5 @@
 #pragma once
-// Format readers behind read_cad_loops().
+// Format readers behind read_cad_loops() (cad/read_cad_loops.cpp), one per file in cad/.
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -7,6 +7,8 @@
 #include "gerosim/geometry/profile.hpp"
 
 namespace gerosim::geometry {
+/// A point list: one "x y", "x, y" or "x y z" per line (z ignored), "#" comments, decimal points.
+std::vector<Profile> read_txt(const std::filesystem::path& path);
 /// STL sectioned at z = slice_z (default mid-height). A closed 2-manifold is walked directly
 /// (slice_closed_mesh); anything else, or `general_slicer`, goes through CGAL's repair and slicer.
 std::vector<Profile> read_stl_slice(const std::filesystem::path& path, std::optional<double> slice_z,

@@ -43,6 +43,8 @@ target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 
 gerosim_test(test_solver unit/test_solver.cpp)
 target_link_libraries(test_solver PRIVATE gerosim::solver gerosim::geometry nlohmann_json::nlohmann_json)
+gerosim_test(test_steady_periodic unit/test_steady_periodic.cpp)
+target_link_libraries(test_steady_periodic PRIVATE gerosim::solver)
 
 gerosim_test(test_sundials_kernels unit/test_sundials_kernels.cpp)
 target_link_libraries(test_sundials_kernels PRIVATE gerosim::solver SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared

@@ -15,6 +15,11 @@ add_library(gerosim_geometry
   src/outline/closest_point.cpp
   src/outline/generator.cpp
   # pump/: placement, contact, seals, chambers and their features over angle
+  src/pump/rotor_pair.cpp
+  src/pump/seals.cpp
+  src/pump/contact.cpp
+  src/pump/gap_features.cpp
+  src/pump/chambers.cpp
   src/pump/pump.cpp
   # films/: the face films' networks
   src/films/face_film.cpp

@@ -9,7 +9,9 @@
 #include <chrono>
 #include <memory>
 #include <exception>
+#include <functional>
 #include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -177,9 +179,7 @@ void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces
   t.header_json = info.dump();
 }
 
-}  // namespace
-
-table::Table build_table(const Pump& pump, const BuildOptions& options) {
+void check_build_options(const BuildOptions& options) {
   if (options.angle_steps < 16)
     throw InputError(fmt::format("angle_steps = {} is too few: use at least 16", options.angle_steps));
   if (options.outer_dx_mm.empty() != options.outer_dy_mm.empty())
@@ -187,115 +187,133 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
   for (const auto* axis : {&options.outer_dx_mm, &options.outer_dy_mm})
     for (std::size_t i = 1; i < axis->size(); ++i)
       if (!((*axis)[i] > (*axis)[i - 1])) throw InputError("position grid values must be strictly increasing");
-  const int n = options.angle_steps, zo = pump.chambers();
-  const double step_deg = pump.period_deg() / n;
-  // Two extra angles at each end feed the central differences of dV/dangle with true
-  // neighbours rather than wrapped ones (a CAD inner rotor need not be exactly periodic).
-  constexpr int halo = 2;
-  const int per_position = n + 2 * halo;
+}
 
-  // One pump per grid point: the outer rotor displaced from the design's placement.
-  const bool grid = !options.outer_dx_mm.empty();
-  std::vector<Vec2> displacements = {Vec2{}};
-  if (grid) {
+// The pumps of a table: the design itself, or one per point of the outer-rotor position grid
+// (the outer rotor displaced from the design's placement).
+struct PositionGrid {
+  PositionGrid(const Pump& pump, const BuildOptions& options) : nominal(pump), grid(!options.outer_dx_mm.empty()) {
+    if (!grid) return;
     displacements.clear();
     for (double dx : options.outer_dx_mm)
       for (double dy : options.outer_dy_mm) displacements.push_back({dx, dy});
-  }
-  const int positions = static_cast<int>(displacements.size());
-  std::vector<std::unique_ptr<Pump>> displaced;
-  if (grid)
     for (const Vec2& d : displacements) {
       PumpDesign design = pump.design();
       design.placement.outer_offset_mm = design.placement.outer_offset_mm + d;
       displaced.push_back(std::make_unique<Pump>(std::move(design)));
     }
-  auto pump_at = [&](int position) -> const Pump& { return grid ? *displaced[static_cast<std::size_t>(position)] : pump; };
+  }
+  int size() const { return static_cast<int>(displacements.size()); }
+  const Pump& at(int position) const { return grid ? *displaced[static_cast<std::size_t>(position)] : nominal; }
 
-  // With z-fold symmetry only the first pitch (plus the halo, plus one angle a pitch on to
-  // check it) is evaluated; see repeats_tooth_by_tooth.
-  const PumpDesign& design = pump.design();
-  const int pitch = n % zo == 0 ? n / zo : 0;
-  const bool outlines_repeat = pitch > 0 && !options.full_evaluation && repeats_tooth_by_tooth(design.inner.points, design.inner_teeth) &&
-                               repeats_tooth_by_tooth(design.outer.points, zo);
-  const int evaluated = outlines_repeat ? pitch + 2 * halo + 1 : per_position;
-  std::vector<Snapshot> snaps(static_cast<std::size_t>(positions * evaluated));
-  // In runs of consecutive angles, each snapshot starting its contact-rotation search from the
-  // previous one's. The runs are fixed by the angle grid alone, so the table does not depend on
-  // the thread count to the last digit.
+  const Pump& nominal;
+  const bool grid;
+  std::vector<Vec2> displacements = {Vec2{}};
+  std::vector<std::unique_ptr<Pump>> displaced;
+};
+
+// Two extra angles at each end feed the central differences of dV/dangle with true neighbours
+// rather than wrapped ones (a CAD inner rotor need not be exactly periodic).
+constexpr int halo = 2;
+
+// The snapshots of every grid point at the angles evaluated: the whole period and the halo, or,
+// with z-fold symmetry, the first pitch (plus the halo, plus one angle a pitch on to check it).
+// Chamber k at angle r + m pitches is then chamber k + m shift at r.
+struct SnapshotGrid {
+  int zo = 0, pitch = 0, evaluated = 0;
+  bool symmetric = false;
+  std::vector<int> shifts;  // per grid point
+  std::vector<Snapshot> snaps;
+
+  // Snapshot of angle index j (any j from -halo to n + halo) of a grid point and the label shift
+  // to apply to its chambers.
+  std::pair<const Snapshot&, int> snapshot(int position, int j) const {
+    const int m = symmetric ? static_cast<int>(std::floor(static_cast<double>(j) / pitch)) : 0;
+    const Snapshot& s = snaps[static_cast<std::size_t>(position * evaluated + j - m * pitch + halo)];
+    return {s, m * shifts[static_cast<std::size_t>(position)]};
+  }
+  const ChamberFeatures& chamber(int position, int j, int k) const {
+    const auto [s, by] = snapshot(position, j);
+    return s.chambers[static_cast<std::size_t>(((k + by) % zo + zo) % zo)];
+  }
+  double contact_deg(int position, int j) const { return snapshot(position, j).first.contact_rotation_deg; }
+};
+
+// In runs of consecutive angles, each snapshot starting its contact-rotation search from the
+// previous one's. The runs are fixed by the angle grid alone, so the table does not depend on the
+// thread count to the last digit. On interference every interfering angle range is reported at
+// once, not just the first bad angle a worker hit (the scan is only paid for when something is
+// wrong), and at which grid point.
+std::vector<Snapshot> evaluate_snapshots(const PositionGrid& pumps, int evaluated, double step_deg, const BuildOptions& options,
+                                         int angle_steps) {
+  std::vector<Snapshot> snaps(static_cast<std::size_t>(pumps.size() * evaluated));
   constexpr int run_length = 8;
   const int runs_per_position = (evaluated + run_length - 1) / run_length;
   try {
     parallel_for(
-        positions * runs_per_position, options.threads,
+        pumps.size() * runs_per_position, options.threads,
         [&](int r) {
           const int position = r / runs_per_position, first = r % runs_per_position * run_length;
           const Snapshot* previous = nullptr;
           for (int j = first; j < std::min(first + run_length, evaluated); ++j) {
             Snapshot& snap = snaps[static_cast<std::size_t>(position * evaluated + j)];
-            snap = pump_at(position).evaluate((j - halo) * step_deg, previous);
+            snap = pumps.at(position).evaluate((j - halo) * step_deg, previous);
             previous = &snap;
           }
         },
         options.progress);
   } catch (const GeometryError& e) {
-    // Report every interfering angle range at once, not just the first bad angle a worker hit
-    // (the scan is only paid for when something is wrong), and at which grid point.
-    for (int p = 0; p < positions; ++p) {
+    for (int p = 0; p < pumps.size(); ++p) {
       try {
-        pump_at(p).check_no_interference(n);
+        pumps.at(p).check_no_interference(angle_steps);
       } catch (const GeometryError& at) {
-        if (!grid) throw;
+        if (!pumps.grid) throw;
         throw GeometryError(fmt::format("at outer-rotor displacement ({}, {}) mm of the position grid: {}",
-                                        displacements[static_cast<std::size_t>(p)].x,
-                                        displacements[static_cast<std::size_t>(p)].y, at.what()));
+                                        pumps.displacements[static_cast<std::size_t>(p)].x,
+                                        pumps.displacements[static_cast<std::size_t>(p)].y, at.what()));
       }
     }
     throw;
   }
-  // The label shift of each grid point's pump, from its first angle and the one a pitch on (the
-  // last evaluated); 0 if the features do not repeat after all: then everything is evaluated.
-  std::vector<int> shifts(static_cast<std::size_t>(positions), 0);
-  bool symmetric = outlines_repeat;
-  for (int p = 0; p < positions && symmetric; ++p) {
-    const Snapshot& first = snaps[static_cast<std::size_t>(p * evaluated + halo)];
-    const Snapshot& ahead = snaps[static_cast<std::size_t>(p * evaluated + halo + pitch)];
-    shifts[static_cast<std::size_t>(p)] = chamber_shift(first, ahead);
-    symmetric = shifts[static_cast<std::size_t>(p)] != 0;
-  }
-  if (outlines_repeat && !symmetric) {
-    BuildOptions full = options;
-    full.full_evaluation = true;
-    return build_table(pump, full);
-  }
-  // Snapshot of angle index j of a grid point (any j from -halo to n + halo) and the label shift
-  // to apply to its chambers: with symmetry, chamber k at r + m pitches is chamber k + m shift at r.
-  const int stored = symmetric ? evaluated : per_position;
-  auto snapshot = [&](int position, int j) {
-    const int m = symmetric ? static_cast<int>(std::floor(static_cast<double>(j) / pitch)) : 0;
-    const Snapshot& s = snaps[static_cast<std::size_t>(position * stored + j - m * pitch + halo)];
-    return std::pair<const Snapshot&, int>{s, m * shifts[static_cast<std::size_t>(position)]};
-  };
-  auto chamber = [&](int position, int j, int k) -> const ChamberFeatures& {
-    const auto [s, by] = snapshot(position, j);
-    return s.chambers[static_cast<std::size_t>(((k + by) % zo + zo) % zo)];
-  };
-  auto contact_at = [&](int position, int j) { return snapshot(position, j).first.contact_rotation_deg; };
+  return snaps;
+}
 
-  table::Table t;
-  t.chambers = zo;
-  t.angle = {"shaft_angle", "deg", {}, pump.period_deg()};
-  for (int j = 0; j < n; ++j) t.angle.values.push_back(j * step_deg);
-  if (grid) {
-    t.position_axes.push_back({"outer_dx", "mm", options.outer_dx_mm, 0.0});
-    t.position_axes.push_back({"outer_dy", "mm", options.outer_dy_mm, 0.0});
+// The snapshots of a table, with z-fold symmetry where the outlines repeat tooth by tooth and the
+// features a pitch on confirm it (see repeats_tooth_by_tooth); nullopt if the outlines repeat but
+// the features do not: then everything must be evaluated.
+std::optional<SnapshotGrid> evaluate_grid(const Pump& pump, const PositionGrid& pumps, const BuildOptions& options) {
+  const int n = options.angle_steps;
+  const double step_deg = pump.period_deg() / n;
+  const PumpDesign& design = pump.design();
+  SnapshotGrid g;
+  g.zo = pump.chambers();
+  g.pitch = n % g.zo == 0 ? n / g.zo : 0;
+  const bool outlines_repeat = g.pitch > 0 && !options.full_evaluation &&
+                               repeats_tooth_by_tooth(design.inner.points, design.inner_teeth) &&
+                               repeats_tooth_by_tooth(design.outer.points, g.zo);
+  g.evaluated = outlines_repeat ? g.pitch + 2 * halo + 1 : n + 2 * halo;
+  g.snaps = evaluate_snapshots(pumps, g.evaluated, step_deg, options, n);
+  // The label shift of each grid point's pump, from its first angle and the one a pitch on (the
+  // last evaluated); 0 if the features do not repeat after all.
+  g.shifts.assign(static_cast<std::size_t>(pumps.size()), 0);
+  g.symmetric = outlines_repeat;
+  for (int p = 0; p < pumps.size() && g.symmetric; ++p) {
+    const Snapshot& first = g.snaps[static_cast<std::size_t>(p * g.evaluated + halo)];
+    const Snapshot& ahead = g.snaps[static_cast<std::size_t>(p * g.evaluated + halo + g.pitch)];
+    g.shifts[static_cast<std::size_t>(p)] = chamber_shift(first, ahead);
+    g.symmetric = g.shifts[static_cast<std::size_t>(p)] != 0;
   }
+  if (outlines_repeat && !g.symmetric) return std::nullopt;
+  return g;
+}
+
+std::string pump_header(const Pump& pump, int angle_steps, bool symmetric, bool grid) {
   const auto& d = pump.design();
   json pump_info = {{"inner_teeth", d.inner_teeth},
-                    {"outer_teeth", zo},
+                    {"outer_teeth", pump.chambers()},
                     {"width_mm", d.width_mm},
                     {"eccentricity_mm", d.placement.eccentricity_mm},
-                    {"angle_steps", n},
+                    {"angle_steps", angle_steps},
                     {"period_deg", pump.period_deg()},
                     {"gap_length_factor", d.gap_length_factor},
                     {"contact_rotation", d.placement.contact_rotation},
@@ -307,14 +325,17 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
                     // The rotors repeat tooth by tooth: the first pitch's snapshots renumbered.
                     {"z_fold_symmetry", symmetric}};
   if (grid) pump_info["position_axes_origin"] = "outer_dx and outer_dy displace the outer rotor from outer_offset_mm";
-  t.header_json = json{{"pump", pump_info}}.dump();
+  return json{{"pump", pump_info}}.dump();
+}
 
-  struct Spec {
-    const char* name;
-    const char* unit;
-    std::function<double(const ChamberFeatures&)> get;
-  };
-  const std::vector<Spec> specs = {
+struct Feature {
+  const char* name;
+  const char* unit;
+  std::function<double(const ChamberFeatures&)> get;
+};
+
+std::vector<Feature> chamber_features(bool grooves) {
+  std::vector<Feature> all = {
       {"volume", "mm3", [](auto& f) { return f.volume_mm3; }},
       {"area_suction", "mm2", [](auto& f) { return f.port_area_mm2[0]; }},
       {"area_delivery", "mm2", [](auto& f) { return f.port_area_mm2[1]; }},
@@ -338,59 +359,92 @@ table::Table build_table(const Pump& pump, const BuildOptions& options) {
       {"torque_inner", "mm3", [](auto& f) { return f.torque_inner_mm3; }},
       {"torque_outer", "mm3", [](auto& f) { return f.torque_outer_mm3; }},
   };
-  std::vector<Spec> all_specs = specs;
-  if (!d.grooves.empty()) {  // included in area_/dh_ above; their own share for plots and checks
-    all_specs.push_back({"area_groove_suction", "mm2", [](auto& f) { return f.groove_area_mm2[0]; }});
-    all_specs.push_back({"area_groove_delivery", "mm2", [](auto& f) { return f.groove_area_mm2[1]; }});
-    all_specs.push_back({"dh_groove_suction", "mm", [](auto& f) { return f.groove_dh_mm[0]; }});
-    all_specs.push_back({"dh_groove_delivery", "mm", [](auto& f) { return f.groove_dh_mm[1]; }});
+  if (grooves) {  // included in area_/dh_ above; their own share for plots and checks
+    all.push_back({"area_groove_suction", "mm2", [](auto& f) { return f.groove_area_mm2[0]; }});
+    all.push_back({"area_groove_delivery", "mm2", [](auto& f) { return f.groove_area_mm2[1]; }});
+    all.push_back({"dh_groove_suction", "mm", [](auto& f) { return f.groove_dh_mm[0]; }});
+    all.push_back({"dh_groove_delivery", "mm", [](auto& f) { return f.groove_dh_mm[1]; }});
   }
-  for (const Spec& spec : all_specs) {
-    table::Column& column = t.add_column(spec.name, spec.unit);
+  return all;
+}
+
+// Every feature column, with dV/dangle (fourth-order central differences) after the volume.
+void add_feature_columns(table::Table& t, const SnapshotGrid& g, bool grooves, int positions, int n, double step_deg) {
+  const int zo = g.zo;
+  for (const Feature& feature : chamber_features(grooves)) {
+    table::Column& column = t.add_column(feature.name, feature.unit);
     for (int p = 0; p < positions; ++p)
       for (int j = 0; j < n; ++j)
-        for (int k = 0; k < zo; ++k) column.data[t.index(p, j, k)] = spec.get(chamber(p, j, k));
-    if (std::string(spec.name) == "volume") {
-      table::Column dv{"dvolume_dangle", "mm3_per_deg", std::vector<double>(t.values_per_column())};
-      for (int p = 0; p < positions; ++p)
-        for (int j = 0; j < n; ++j)
-          for (int k = 0; k < zo; ++k) {
-            auto v = [&](int dj) { return chamber(p, j + dj, k).volume_mm3; };
-            dv.data[t.index(p, j, k)] = (-v(2) + 8 * v(1) - 8 * v(-1) + v(-2)) / (12 * step_deg);
-          }
-      t.columns.push_back(std::move(dv));
-    }
-  }
-  // Speed of the seal itself along the gap (per unit shaft speed): the chambers' volumes move
-  // their boundary with the seal, so the flow between chambers is the flow relative to it.
-  {
-    table::Column& seal = t.add_column("gap_seal_speed", "mm_per_rad");
-    const double step_rad = step_deg * 3.14159265358979323846 / 180;
+        for (int k = 0; k < zo; ++k) column.data[t.index(p, j, k)] = feature.get(g.chamber(p, j, k));
+    if (std::string(feature.name) != "volume") continue;
+    table::Column dv{"dvolume_dangle", "mm3_per_deg", std::vector<double>(t.values_per_column())};
     for (int p = 0; p < positions; ++p)
       for (int j = 0; j < n; ++j)
         for (int k = 0; k < zo; ++k) {
-          const Vec2 ahead = chamber(p, j + 1, k).gap_midpoint, behind = chamber(p, j - 1, k).gap_midpoint;
-          seal.data[t.index(p, j, k)] = dot(ahead - behind, chamber(p, j, k).gap_direction) / (2 * step_rad);
+          auto v = [&](int dj) { return g.chamber(p, j + dj, k).volume_mm3; };
+          dv.data[t.index(p, j, k)] = (-v(2) + 8 * v(1) - 8 * v(-1) + v(-2)) / (12 * step_deg);
         }
+    t.columns.push_back(std::move(dv));
   }
+}
+
+// The seal's own speed along the gap (per unit shaft speed: the chambers' volumes move their
+// boundary with the seal, so the flow between chambers is the flow relative to it); the contact
+// rotation and its rate (the drive rotor turns at 1 + d contact / d shaft angle times the shaft
+// speed: its wall speeds at the tip gaps scale with it); the gap's direction, along which a
+// moving outer rotor's centre velocity adds to its wall speed (micro-motion).
+void add_motion_columns(table::Table& t, const SnapshotGrid& g, int positions, int n, double step_deg) {
+  const int zo = g.zo;
+  table::Column& seal = t.add_column("gap_seal_speed", "mm_per_rad");
+  const double step_rad = step_deg * 3.14159265358979323846 / 180;
+  for (int p = 0; p < positions; ++p)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < zo; ++k) {
+        const Vec2 ahead = g.chamber(p, j + 1, k).gap_midpoint, behind = g.chamber(p, j - 1, k).gap_midpoint;
+        seal.data[t.index(p, j, k)] = dot(ahead - behind, g.chamber(p, j, k).gap_direction) / (2 * step_rad);
+      }
   table::Column& contact = t.add_column("contact_rotation", "deg");
   for (int p = 0; p < positions; ++p)
     for (int j = 0; j < n; ++j)
-      for (int k = 0; k < zo; ++k) contact.data[t.index(p, j, k)] = contact_at(p, j);
-  // The drive rotor turns at (1 + d contact / d shaft angle) times the shaft speed: its wall
-  // speeds at the tip gaps scale with it; and the gap's direction, along which a moving outer
-  // rotor's centre velocity adds to its wall speed (micro-motion).
+      for (int k = 0; k < zo; ++k) contact.data[t.index(p, j, k)] = g.contact_deg(p, j);
   table::Column& rate = t.add_column("contact_rotation_rate", "1");
   table::Column& gx = t.add_column("gap_direction_x", "1");
   table::Column& gy = t.add_column("gap_direction_y", "1");
   for (int p = 0; p < positions; ++p)
     for (int j = 0; j < n; ++j)
       for (int k = 0; k < zo; ++k) {
-        rate.data[t.index(p, j, k)] = (contact_at(p, j + 1) - contact_at(p, j - 1)) / (2 * step_deg);
-        gx.data[t.index(p, j, k)] = chamber(p, j, k).gap_direction.x;
-        gy.data[t.index(p, j, k)] = chamber(p, j, k).gap_direction.y;
+        rate.data[t.index(p, j, k)] = (g.contact_deg(p, j + 1) - g.contact_deg(p, j - 1)) / (2 * step_deg);
+        gx.data[t.index(p, j, k)] = g.chamber(p, j, k).gap_direction.x;
+        gy.data[t.index(p, j, k)] = g.chamber(p, j, k).gap_direction.y;
       }
-  if (d.faces) add_face_columns(t, pump, *d.faces, options, symmetric ? shifts.front() : 0);
+}
+
+}  // namespace
+
+table::Table build_table(const Pump& pump, const BuildOptions& options) {
+  check_build_options(options);
+  const PositionGrid pumps(pump, options);
+  const std::optional<SnapshotGrid> snapshots = evaluate_grid(pump, pumps, options);
+  if (!snapshots) {
+    BuildOptions full = options;
+    full.full_evaluation = true;
+    return build_table(pump, full);
+  }
+  const int n = options.angle_steps, positions = pumps.size();
+  const double step_deg = pump.period_deg() / n;
+  table::Table t;
+  t.chambers = pump.chambers();
+  t.angle = {"shaft_angle", "deg", {}, pump.period_deg()};
+  for (int j = 0; j < n; ++j) t.angle.values.push_back(j * step_deg);
+  if (pumps.grid) {
+    t.position_axes.push_back({"outer_dx", "mm", options.outer_dx_mm, 0.0});
+    t.position_axes.push_back({"outer_dy", "mm", options.outer_dy_mm, 0.0});
+  }
+  t.header_json = pump_header(pump, n, snapshots->symmetric, pumps.grid);
+  add_feature_columns(t, *snapshots, !pump.design().grooves.empty(), positions, n, step_deg);
+  add_motion_columns(t, *snapshots, positions, n, step_deg);
+  if (const auto& faces = pump.design().faces)
+    add_face_columns(t, pump, *faces, options, snapshots->symmetric ? snapshots->shifts.front() : 0);
   return t;
 }
 

@@ -1,6 +1,6 @@
 # gerosim::solver: the lumped-parameter fluid model on geometry tables, integrated with
 # SUNDIALS CVODE. Links the table library only: never geometry or CGAL.
-add_library(gerosim_solver src/fluid.cpp src/cvode_integrator.cpp src/sundials_kernels.cpp src/geometry_model.cpp src/pump_model.cpp
+add_library(gerosim_solver src/fluid.cpp src/cvode_integrator.cpp src/sundials_kernels.cpp src/geometry_model.cpp src/geometry_model_read.cpp src/pump_model.cpp
   src/solver_case.cpp src/report.cpp src/journal_bearing.cpp src/delivery_line.cpp src/face_films.cpp src/efficiency_map.cpp
   src/rotor_orbit.cpp src/steady/memories.cpp src/steady/steady_periodic.cpp src/steady/run_outputs.cpp)
 add_library(gerosim::solver ALIAS gerosim_solver)

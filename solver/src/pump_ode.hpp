@@ -152,61 +152,84 @@ public:
   // Computes ydot (if given); returns the boundary flows and the loads for the outputs.
   Flows evaluate(double t, const double* y, double* ydot, bool loads = false) const {
     const double angle = angle_at(t);
-    const double ps = y[suction_index()], pd = y[delivery_index()];
     Flows flows{};
     if (motion_) flows.centre = {y[x_index_], y[x_index_ + 1]};
     else if (m_held_) flows.centre = *m_held_;
-    double into_suction_port = 0, into_delivery_port = 0;
-    const bool with_forces = (motion_ || loads) && geometry_.has_forces();
+    const std::vector<GeometryModel::At>& at = features(angle, flows.centre, loads);
+    if (motion_) flows.centre_velocity = centre_velocity(y, at, flows.centre);
+    Balance balance{net_scratch_};
+    balance.net.assign(static_cast<std::size_t>(zo_), 0.0);
+    add_chamber_flows(y, at, (motion_ || loads) && geometry_.has_forces(), balance, flows);
+    add_lateral_flows(angle, y, balance, flows);
+    add_boundary_flows(y, balance, flows);
+    if (ydot) rates(y, at, balance, flows, ydot);
+    return flows;
+  }
+
+private:
+  // The mass balance being assembled (kg/s): into each chamber, into the ports, out of the line.
+  struct Balance {
+    std::vector<double>& net;
+    double into_suction_port = 0, into_delivery_port = 0, line_outflow = 0;
+  };
+
+  // Every chamber's features at this angle and centre (the last call's, if they are the same):
+  // with all force coefficients for the outputs, the outer rotor's for a moving one.
+  const std::vector<GeometryModel::At>& features(double angle, const Vec& centre, bool loads) const {
     const auto coefficients = loads ? GeometryModel::Coefficients::all
                               : motion_ ? GeometryModel::Coefficients::outer_force
                                         : GeometryModel::Coefficients::none;
     std::vector<GeometryModel::At>& at = scratch_;
-    const AtKey key{angle, flows.centre[0], flows.centre[1], coefficients};
+    const AtKey key{angle, centre[0], centre[1], coefficients};
     if (!(key == at_key_)) {
       at.resize(static_cast<std::size_t>(zo_));
-      geometry_.at_every_chamber(angle, flows.centre[0], flows.centre[1], coefficients, gap_form_, motion_, at.data(), workspace_);
+      geometry_.at_every_chamber(angle, centre[0], centre[1], coefficients, gap_form_, motion_, at.data(), workspace_);
       at_key_ = key;
     }
-    // A moving rotor's centre velocity (the film must balance the pressure force on the outer
-    // rotor; the mobility method gives the velocity at which it does): the pressures are known,
-    // so it comes first, for the tip gaps' wall speeds.
-    if (motion_) {
-      Vec outer_force{0, 0};
-      for (int k = 0; k < zo_; ++k)
-        for (int c = 0; c < 2; ++c) outer_force[c] += y[chamber(k)] * at[k].force_outer_m2[c];
-      flows.centre_velocity = bearing_->velocity(flows.centre, {-outer_force[0], -outer_force[1]}, outer_speed(),
-                                                 fluid_.viscosity(), &beta_hint_);
+    return at;
+  }
+
+  // A moving rotor's centre velocity (the film must balance the pressure force on the outer
+  // rotor; the mobility method gives the velocity at which it does): the pressures are known, so
+  // it comes first, for the tip gaps' wall speeds.
+  Vec centre_velocity(const double* y, const std::vector<GeometryModel::At>& at, const Vec& centre) const {
+    Vec outer_force{0, 0};
+    for (int k = 0; k < zo_; ++k)
+      for (int c = 0; c < 2; ++c) outer_force[c] += y[chamber(k)] * at[k].force_outer_m2[c];
+    return bearing_->velocity(centre, {-outer_force[0], -outer_force[1]}, outer_speed(), fluid_.viscosity(), &beta_hint_);
+  }
+
+  // Towards DC k+1: Poiseuille through the tip gap plus Couette drag (docs/theory-solver.md): the
+  // paper's eq. (5) on h_t and l_t, or the lubrication integrals of the gap's shape. Volume flow.
+  double tip_gap_flow(const GeometryModel::At& a, double pk, double p_next, const Vec& centre_velocity) const {
+    if (lubrication_) {
+      double couette = a.couette_m2_per_rad * omega_;
+      if (motion_)  // the outer wall moves with the rotor's centre too: half of it drags the film
+        couette += 0.5 * a.gap_mean_height_m * (a.gap_direction[0] * centre_velocity[0] + a.gap_direction[1] * centre_velocity[1]);
+      return geometry_.width_m() * (a.gap_conductance_m2 / (12 * fluid_.viscosity()) * (pk - p_next) + couette);
     }
-    std::vector<double>& net = net_scratch_;  // mass flows into each chamber (kg/s)
-    net.assign(static_cast<std::size_t>(zo_), 0.0);
+    const double h = a.gap_height_m;
+    return geometry_.width_m() *
+           (h * h * h / (12 * fluid_.viscosity() * a.gap_length_m) * (pk - p_next) + h * a.wall_speed_m_per_rad * omega_);
+  }
+
+  // Each chamber's ports and tip gap, and (for the outputs or a moving rotor) its loads.
+  void add_chamber_flows(const double* y, const std::vector<GeometryModel::At>& at, bool with_forces, Balance& b, Flows& flows) const {
+    const double ps = y[suction_index()], pd = y[delivery_index()];
     for (int k = 0; k < zo_; ++k) {
       const double pk = y[chamber(k)];
       const double from_s = orifice(ps, pk, at[k].area_m2[0], at[k].dh_m[0], model_.cd_max);
       const double from_d = orifice(pd, pk, at[k].area_m2[1], at[k].dh_m[1], model_.cd_max);
-      net[k] += from_s + from_d;
-      into_suction_port -= from_s;
-      into_delivery_port -= from_d;
+      b.net[k] += from_s + from_d;
+      b.into_suction_port -= from_s;
+      b.into_delivery_port -= from_d;
       if (model_.radial_leakage) {
-        // Towards DC k+1: Poiseuille through the tip gap plus Couette drag (docs/theory-solver.md):
-        // the paper's eq. (5) on h_t and l_t, or the lubrication integrals of the gap's shape.
         const int next = (k + 1) % zo_;
         const double p_next = y[chamber(next)];
         const double rho = fluid_.density(0.5 * (pk + p_next));
-        double q;
-        if (lubrication_) {
-          double couette = at[k].couette_m2_per_rad * omega_;
-          if (motion_)  // the outer wall moves with the rotor's centre too: half of it drags the film
-            couette += 0.5 * at[k].gap_mean_height_m *
-                       (at[k].gap_direction[0] * flows.centre_velocity[0] + at[k].gap_direction[1] * flows.centre_velocity[1]);
-          q = geometry_.width_m() * (at[k].gap_conductance_m2 / (12 * fluid_.viscosity()) * (pk - p_next) + couette);
-        } else {
-          const double h = at[k].gap_height_m;
-          q = geometry_.width_m() * (h * h * h / (12 * fluid_.viscosity() * at[k].gap_length_m) * (pk - p_next) +
-                                     h * at[k].wall_speed_m_per_rad * omega_);
-        }
-        net[k] -= rho * q;
-        net[next] += rho * q;
+        const double q = tip_gap_flow(at[k], pk, p_next, flows.centre_velocity);
+        b.net[k] -= rho * q;
+        b.net[next] += rho * q;
       }
       if (with_forces) {
         for (int c = 0; c < 2; ++c) {
@@ -217,82 +240,94 @@ public:
         flows.outer_torque += pk * at[k].torque_outer_m3;
       }
     }
+  }
+
+  // The faces' films: every chamber, both kidneys and the drain (at the suction boundary's
+  // pressure) in one linear network, one density for all of it keeping its mass balance exact;
+  // or the paper's single laminar slot from delivery to suction.
+  void add_lateral_flows(double angle, const double* y, Balance& b, Flows& flows) const {
+    const double ps = y[suction_index()], pd = y[delivery_index()];
     if (films_) {
-      // The faces' films: every chamber, both kidneys and the drain (at the suction boundary's
-      // pressure) in one linear network; one density for all of it keeps its mass balance exact.
       double* p = pressures_.data();
       for (int k = 0; k < zo_; ++k) p[k] = y[chamber(k)];
       double* into = film_into_.data();
       const FaceFilms::Flows f = films_->flows(angle, p, ps, pd, point_.suction_pressure_Pa, omega_, into);
       const double rho = fluid_.density(0.5 * (ps + pd));
-      for (int k = 0; k < zo_; ++k) net[k] += rho * into[k];
-      into_suction_port += rho * f.suction;
-      into_delivery_port += rho * f.delivery;
+      for (int k = 0; k < zo_; ++k) b.net[k] += rho * into[k];
+      b.into_suction_port += rho * f.suction;
+      b.into_delivery_port += rho * f.delivery;
       flows.lateral = -rho * f.delivery;
       flows.to_drain = rho * f.drain;
-    } else {
-      const double lateral = lateral_conductance_ * fluid_.density(0.5 * (ps + pd)) / fluid_.viscosity() * (pd - ps);
-      into_delivery_port -= lateral;
-      into_suction_port += lateral;
-      flows.lateral = lateral;
+      return;
     }
-    // Boundaries.
+    const double lateral = lateral_conductance_ * fluid_.density(0.5 * (ps + pd)) / fluid_.viscosity() * (pd - ps);
+    b.into_delivery_port -= lateral;
+    b.into_suction_port += lateral;
+    flows.lateral = lateral;
+  }
+
+  // The suction boundary (held, or behind an inlet orifice) and the delivery side (held, a load
+  // orifice, or a line carrying the port's outflow to the load orifice at its far end).
+  void add_boundary_flows(const double* y, Balance& b, Flows& flows) const {
+    const double ps = y[suction_index()], pd = y[delivery_index()];
     if (point_.inlet_orifice_area_m2) {
       const double inflow = orifice(point_.suction_pressure_Pa, ps, *point_.inlet_orifice_area_m2, inlet_dh_, model_.cd_max);
       flows.from_suction_boundary = inflow;
-      into_suction_port += inflow;
+      b.into_suction_port += inflow;
     } else {
-      flows.from_suction_boundary = -into_suction_port;  // the boundary supplies what the port gives
-      into_suction_port = 0;
+      flows.from_suction_boundary = -b.into_suction_port;  // the boundary supplies what the port gives
+      b.into_suction_port = 0;
     }
-    double line_outflow = 0;
     if (line_) {
-      // The line carries the port's outflow to the load orifice at its far end.
       const double p_end = line_->outlet_pressure(y + line_index_);
       const double out = orifice(p_end, point_.suction_pressure_Pa, *point_.load_orifice_area_m2, load_dh_,
                                  model_.load_discharge_coefficient);
       flows.to_delivery_boundary = out;
-      line_outflow = out / fluid_.density(p_end);
-      into_delivery_port -= fluid_.density(pd) * line_->inlet_flow(y + line_index_);
+      b.line_outflow = out / fluid_.density(p_end);
+      b.into_delivery_port -= fluid_.density(pd) * line_->inlet_flow(y + line_index_);
     } else if (point_.load_orifice_area_m2) {
       const double out = orifice(pd, point_.suction_pressure_Pa, *point_.load_orifice_area_m2, load_dh_,
                                  model_.load_discharge_coefficient);
       flows.to_delivery_boundary = out;
-      into_delivery_port -= out;
+      b.into_delivery_port -= out;
     } else {
-      flows.to_delivery_boundary = into_delivery_port;
-      into_delivery_port = 0;
+      flows.to_delivery_boundary = b.into_delivery_port;
+      b.into_delivery_port = 0;
     }
-    if (ydot) {
-      for (int k = 0; k < zo_; ++k) {
-        double rho, drho;
-        fluid_.density_and_derivative(y[chamber(k)], rho, drho);
-        double dv_dt = at[k].dvolume_dangle_m3_per_rad * omega_;
-        if (motion_)
-          dv_dt += at[k].dvolume_dposition_m2[0] * flows.centre_velocity[0] + at[k].dvolume_dposition_m2[1] * flows.centre_velocity[1];
-        // Paper eq. (3): dp/dt = (sum of mass flows in - rho dV/dt) / (V drho/dp).
-        ydot[chamber(k)] = (net[k] - rho * dv_dt) / (at[k].volume_m3 * drho);
-      }
-      auto port_rate = [&](double p, double volume, double inflow) {
-        double rho, drho;
-        fluid_.density_and_derivative(p, rho, drho);
-        return inflow / (volume * drho);
-      };
-      ydot[suction_index()] = point_.inlet_orifice_area_m2 ? port_rate(ps, model_.suction_port_volume_m3, into_suction_port) : 0;
-      ydot[delivery_index()] = point_.load_orifice_area_m2 ? port_rate(pd, model_.delivery_port_volume_m3, into_delivery_port) : 0;
-      if (motion_) ydot[x_index_] = flows.centre_velocity[0], ydot[x_index_ + 1] = flows.centre_velocity[1];
-      if (line_) line_->rhs(pd, line_outflow, y + line_index_, ydot + line_index_);
-      if (!quadratures_) {
-        ydot[integral_index(0)] = flows.from_suction_boundary;
-        ydot[integral_index(1)] = flows.to_delivery_boundary;
-        ydot[integral_index(2)] = flows.lateral;
-        ydot[integral_index(3)] = pd;
-        ydot[integral_index(4)] = flows.to_drain;
-      }
-    }
-    return flows;
   }
 
+  // The states' rates: paper eq. (3) for the chambers and ports, the rotor's centre, the line,
+  // and the running integrals when they are states.
+  void rates(const double* y, const std::vector<GeometryModel::At>& at, const Balance& b, const Flows& flows, double* ydot) const {
+    const double ps = y[suction_index()], pd = y[delivery_index()];
+    for (int k = 0; k < zo_; ++k) {
+      double rho, drho;
+      fluid_.density_and_derivative(y[chamber(k)], rho, drho);
+      double dv_dt = at[k].dvolume_dangle_m3_per_rad * omega_;
+      if (motion_)
+        dv_dt += at[k].dvolume_dposition_m2[0] * flows.centre_velocity[0] + at[k].dvolume_dposition_m2[1] * flows.centre_velocity[1];
+      // Paper eq. (3): dp/dt = (sum of mass flows in - rho dV/dt) / (V drho/dp).
+      ydot[chamber(k)] = (b.net[k] - rho * dv_dt) / (at[k].volume_m3 * drho);
+    }
+    auto port_rate = [&](double p, double volume, double inflow) {
+      double rho, drho;
+      fluid_.density_and_derivative(p, rho, drho);
+      return inflow / (volume * drho);
+    };
+    ydot[suction_index()] = point_.inlet_orifice_area_m2 ? port_rate(ps, model_.suction_port_volume_m3, b.into_suction_port) : 0;
+    ydot[delivery_index()] = point_.load_orifice_area_m2 ? port_rate(pd, model_.delivery_port_volume_m3, b.into_delivery_port) : 0;
+    if (motion_) ydot[x_index_] = flows.centre_velocity[0], ydot[x_index_ + 1] = flows.centre_velocity[1];
+    if (line_) line_->rhs(pd, b.line_outflow, y + line_index_, ydot + line_index_);
+    if (!quadratures_) {
+      ydot[integral_index(0)] = flows.from_suction_boundary;
+      ydot[integral_index(1)] = flows.to_delivery_boundary;
+      ydot[integral_index(2)] = flows.lateral;
+      ydot[integral_index(3)] = pd;
+      ydot[integral_index(4)] = flows.to_drain;
+    }
+  }
+
+public:
   int rhs(double t, const double* y, double* ydot) override {
     for (int k = 0; k < zo_; ++k)
       if (!(y[chamber(k)] > 0) || !std::isfinite(y[chamber(k)])) return 1;  // recoverable: CVODE retries smaller

@@ -10,16 +10,10 @@
 namespace gerosim::solver {
 
 
-SolverCase load_solver_case(const std::filesystem::path& path) {
-  const toml::table root = parse_toml_file(path);
-  SolverCase c;
-  c.path = path;
-  const Section top(root, "", path);
-  top.allow({"name", "description", "table", "fluid", "suction", "delivery", "operating", "leakage", "orifices",
-             "solver", "sweep", "bearing", "line", "gaps", "friction", "map"});
-  c.name = top.text("name", path.stem().string());
-  if (top.has("table")) c.table = path.parent_path() / top.text("table", std::nullopt);
+namespace {
 
+// [fluid]: a preset (ISO VG grade at a temperature) or the properties themselves; air and vapour.
+void read_fluid(const Section& top, SolverCase& c) {
   const Section fluid = top.sub("fluid", true);
   fluid.allow({"preset", "temperature_C", "density_kg_m3", "viscosity_Pa_s", "bulk_modulus_GPa", "air_fraction",
                "polytropic_exponent", "saturation_pressure_bar_abs", "cavitation_bulk_modulus_bar"});
@@ -45,7 +39,10 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   f.saturation_pressure_Pa = fluid.number("saturation_pressure_bar_abs", f.saturation_pressure_Pa / 1e5, 0, 0.99, true) * 1e5;
   f.cavitation_bulk_modulus_Pa = fluid.number("cavitation_bulk_modulus_bar", f.cavitation_bulk_modulus_Pa / 1e5, 0, 1e3, true) * 1e5;
   f.cavitation_width_Pa = std::min(f.cavitation_width_Pa, 0.5 * f.saturation_pressure_Pa);
+}
 
+// [suction]: the boundary pressure (gauge or absolute) and an optional inlet orifice.
+void read_suction(const Section& top, SolverCase& c) {
   const Section suction = top.sub("suction", false);
   suction.allow({"pressure_bar", "pressure_bar_abs", "inlet_orifice_mm2", "port_volume_cm3"});
   if (suction.has("pressure_bar") && suction.has("pressure_bar_abs"))
@@ -54,7 +51,10 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
                                                                 : (1 + suction.number("pressure_bar", 0.0, -0.99, 1e3)) * 1e5;
   if (suction.has("inlet_orifice_mm2")) c.point.inlet_orifice_area_m2 = suction.number("inlet_orifice_mm2", std::nullopt, 0, 1e6, true) * 1e-6;
   c.model.suction_port_volume_m3 = suction.number("port_volume_cm3", 20.0, 0, 1e6, true) * 1e-6;
+}
 
+// [delivery]: a held pressure or a load orifice behind the delivery volume.
+void read_delivery(const Section& top, SolverCase& c) {
   const Section delivery = top.sub("delivery", false);
   delivery.allow({"pressure_bar", "load_orifice_mm2", "volume_cm3", "load_cd"});
   if (delivery.has("pressure_bar") && delivery.has("load_orifice_mm2"))
@@ -65,11 +65,16 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
     c.point.delivery_pressure_Pa = (1 + delivery.number("pressure_bar", 10.0, ranges::pressure_bar)) * 1e5;
   c.model.delivery_port_volume_m3 = delivery.number("volume_cm3", 50.0, 0, 1e6, true) * 1e-6;
   c.model.load_discharge_coefficient = delivery.number("load_cd", 0.62, 0, 1, true);
+}
 
+void read_operating(const Section& top, SolverCase& c) {
   const Section operating = top.sub("operating", false);
   operating.allow({"speed_rpm"});
   c.point.speed_rpm = operating.number("speed_rpm", 1000.0, ranges::speed_rpm);
+}
 
+// [leakage]: tip gaps on or off, the lateral films (or the slot and its size) and their heights.
+void read_leakage(const Section& top, SolverCase& c) {
   const Section leakage = top.sub("leakage", false);
   leakage.allow({"radial", "lateral", "lateral_gap_height_um", "lateral_gap_width_mm", "lateral_gap_length_mm",
                  "film_port_side_um", "film_cover_side_um"});
@@ -87,6 +92,13 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   // and a film model would report vanishing drag as a better pump.
   c.model.film_port_side_m = leakage.number("film_port_side_um", 20.0, ranges::film_um) * 1e-6;
   c.model.film_cover_side_m = leakage.number("film_cover_side_um", 20.0, ranges::film_um) * 1e-6;
+  c.model.lateral_gap_height_m = leakage.number("lateral_gap_height_um", 20.0, ranges::film_um) * 1e-6;
+  c.model.lateral_gap_width_m = leakage.number("lateral_gap_width_mm", 2 * 3.141592653589793 * 21, 0, 1e5, true) * 1e-3;
+  c.model.lateral_gap_length_m = leakage.number("lateral_gap_length_mm", 3.0, 0, 1e4, true) * 1e-3;
+}
+
+// [gaps]: the tip-gap law and its Couette term.
+void read_gaps(const Section& top, SolverCase& c) {
   const Section gaps = top.sub("gaps", false);
   gaps.allow({"model", "couette"});
   const std::string gap_model = gaps.text("model", "lubrication"), couette = gaps.text("couette", "relative");
@@ -96,19 +108,23 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
     gaps.fail(gaps.table().get("couette"), fmt::format("'{}' = '{}': expected \"relative\" or \"printed\"", gaps.key("couette"), couette));
   c.model.gap_form = gap_model == "paper" ? (couette == "printed" ? GapForm::paper_printed : GapForm::paper_relative)
                                           : (couette == "printed" ? GapForm::lubrication_printed : GapForm::lubrication_relative);
+}
+
+void read_friction(const Section& top, SolverCase& c) {
   const Section friction = top.sub("friction", false);
   friction.allow({"seals_Nm", "seals_Nm_per_krpm"});
   c.model.seal_drag_Nm = friction.number("seals_Nm", 0.0, 0, 1e4);
   c.model.seal_drag_Nm_per_krpm = friction.number("seals_Nm_per_krpm", 0.0, 0, 1e4);
-  c.model.lateral_gap_height_m = leakage.number("lateral_gap_height_um", 20.0, ranges::film_um) * 1e-6;
-  c.model.lateral_gap_width_m = leakage.number("lateral_gap_width_mm", 2 * 3.141592653589793 * 21, 0, 1e5, true) * 1e-3;
-  c.model.lateral_gap_length_m = leakage.number("lateral_gap_length_mm", 3.0, 0, 1e4, true) * 1e-3;
+}
 
+void read_orifices(const Section& top, SolverCase& c) {
   const Section orifices = top.sub("orifices", false);
   orifices.allow({"cd_max", "critical_flow_number"});
   c.model.cd_max = orifices.number("cd_max", 0.7, 0, 1, true);
   c.model.critical_flow_number = orifices.number("critical_flow_number", 1000.0, 0, 1e6, true);
+}
 
+void read_solver(const Section& top, SolverCase& c) {
   const Section solver = top.sub("solver", false);
   solver.allow({"relative_tolerance", "steady_tolerance", "max_cycles", "samples_per_cycle", "spectrum_max_hz"});
   c.options.relative_tolerance = solver.number("relative_tolerance", 1e-7, 1e-12, 1e-2);
@@ -116,7 +132,10 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   c.options.max_cycles = solver.integer("max_cycles", 400, 2, 100000);
   c.options.samples_per_cycle = solver.integer("samples_per_cycle", 720, 32, 100000);
   c.options.spectrum_max_hz = solver.number("spectrum_max_hz", 0.0, 0, 1e6);
+}
 
+// [sweep] and [map]: speeds and loads (one kind of load per sweep).
+void read_sweep_and_map(const Section& top, SolverCase& c) {
   const Section sweep = top.sub("sweep", false);
   sweep.allow({"speeds_rpm", "delivery_pressures_bar", "load_orifices_mm2"});
   c.sweep.speeds_rpm = sweep.numbers("speeds_rpm", ranges::speed_rpm).value_or(std::vector<double>{});
@@ -128,41 +147,63 @@ SolverCase load_solver_case(const std::filesystem::path& path) {
   map.allow({"speeds_rpm", "delivery_pressures_bar"});
   c.map.speeds_rpm = map.numbers("speeds_rpm", ranges::speed_rpm).value_or(std::vector<double>{});
   c.map.delivery_pressures_bar = map.numbers("delivery_pressures_bar", ranges::pressure_bar).value_or(std::vector<double>{});
-  if (top.has("bearing")) {
-    const Section bearing = top.sub("bearing", true);
-    bearing.allow({"diameter_mm", "width_mm", "radial_clearance_um", "micro_motion"});
-    BearingParameters b;
-    b.radius_m = 0.5e-3 * bearing.number("diameter_mm", std::nullopt, 0, 1e4, true);
-    b.width_m = 1e-3 * bearing.number("width_mm", std::nullopt, 0, 1e4, true);
-    b.clearance_m = 1e-6 * bearing.number("radial_clearance_um", std::nullopt, 0, 1e5, true);
-    try {
-      b.check();
-    } catch (const InputError& e) {
-      bearing.fail(nullptr, e.what());
-    }
-    c.model.bearing = b;
-    c.model.micro_motion = bearing.boolean("micro_motion", false);
+}
+
+// [bearing]: the outer rotor's journal bearing, and whether the rotor moves in it.
+void read_bearing(const Section& top, SolverCase& c) {
+  if (!top.has("bearing")) return;
+  const Section bearing = top.sub("bearing", true);
+  bearing.allow({"diameter_mm", "width_mm", "radial_clearance_um", "micro_motion"});
+  BearingParameters b;
+  b.radius_m = 0.5e-3 * bearing.number("diameter_mm", std::nullopt, 0, 1e4, true);
+  b.width_m = 1e-3 * bearing.number("width_mm", std::nullopt, 0, 1e4, true);
+  b.clearance_m = 1e-6 * bearing.number("radial_clearance_um", std::nullopt, 0, 1e5, true);
+  try {
+    b.check();
+  } catch (const InputError& e) {
+    bearing.fail(nullptr, e.what());
   }
-  if (top.has("line")) {
-    const Section line = top.sub("line", true);
-    line.allow({"enabled", "length_m", "diameter_mm", "wall_thickness_mm", "wall_modulus_GPa", "sensor_position_m",
-                "segments", "frequency_dependent_friction"});
-    LineParameters l;
-    l.length_m = line.number("length_m", std::nullopt, 0, 1e4, true);
-    l.diameter_m = 1e-3 * line.number("diameter_mm", std::nullopt, 0, 1e4, true);
-    l.wall_thickness_m = 1e-3 * line.number("wall_thickness_mm", 1.5, 0, 1e3);
-    l.wall_modulus_Pa = 1e9 * line.number("wall_modulus_GPa", 210.0, 0, 1e4);
-    l.sensor_position_m = line.number("sensor_position_m", 0.5 * l.length_m, 0, l.length_m);
-    l.segments = line.integer("segments", 40, 20, 2000);
-    l.frequency_dependent_friction = line.boolean("frequency_dependent_friction", true);
-    try {
-      l.check();
-    } catch (const InputError& e) {
-      line.fail(nullptr, e.what());
-    }
-    if (line.boolean("enabled", true)) c.model.line = l;
-    c.line = l;
+  c.model.bearing = b;
+  c.model.micro_motion = bearing.boolean("micro_motion", false);
+}
+
+// [line]: the delivery line (kept for --line when enabled = false).
+void read_line(const Section& top, SolverCase& c) {
+  if (!top.has("line")) return;
+  const Section line = top.sub("line", true);
+  line.allow({"enabled", "length_m", "diameter_mm", "wall_thickness_mm", "wall_modulus_GPa", "sensor_position_m",
+              "segments", "frequency_dependent_friction"});
+  LineParameters l;
+  l.length_m = line.number("length_m", std::nullopt, 0, 1e4, true);
+  l.diameter_m = 1e-3 * line.number("diameter_mm", std::nullopt, 0, 1e4, true);
+  l.wall_thickness_m = 1e-3 * line.number("wall_thickness_mm", 1.5, 0, 1e3);
+  l.wall_modulus_Pa = 1e9 * line.number("wall_modulus_GPa", 210.0, 0, 1e4);
+  l.sensor_position_m = line.number("sensor_position_m", 0.5 * l.length_m, 0, l.length_m);
+  l.segments = line.integer("segments", 40, 20, 2000);
+  l.frequency_dependent_friction = line.boolean("frequency_dependent_friction", true);
+  try {
+    l.check();
+  } catch (const InputError& e) {
+    line.fail(nullptr, e.what());
   }
+  if (line.boolean("enabled", true)) c.model.line = l;
+  c.line = l;
+}
+
+}  // namespace
+
+SolverCase load_solver_case(const std::filesystem::path& path) {
+  const toml::table root = parse_toml_file(path);
+  SolverCase c;
+  c.path = path;
+  const Section top(root, "", path);
+  top.allow({"name", "description", "table", "fluid", "suction", "delivery", "operating", "leakage", "orifices",
+             "solver", "sweep", "bearing", "line", "gaps", "friction", "map"});
+  c.name = top.text("name", path.stem().string());
+  if (top.has("table")) c.table = path.parent_path() / top.text("table", std::nullopt);
+  for (auto* read : {read_fluid, read_suction, read_delivery, read_operating, read_leakage, read_gaps, read_friction, read_orifices,
+                     read_solver, read_sweep_and_map, read_bearing, read_line})
+    read(top, c);
   try {
     c.model.check();
     c.point.check();

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -305,22 +306,26 @@ TEST(GerosimSolve, TheBearingTableCacheGivesIdenticalResultsAndIsRebuiltWhenDama
 
 namespace {
 
-// The pids whose parent is `parent` (from /proc/PID/stat: "pid (comm) state ppid ...").
+// The pids whose parent is `parent` (from /proc/PID/stat: "pid (comm) state ppid ..."). With
+// readdir, not std::filesystem: processes come and go while /proc is listed (other tests run
+// beside this one), and nothing here may throw for that.
 std::vector<pid_t> children_of(pid_t parent) {
   std::vector<pid_t> out;
-  for (const auto& e : fs::directory_iterator("/proc")) {
-    const std::string name = e.path().filename().string();
-    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::ifstream in(e.path() / "stat");
+  DIR* proc = ::opendir("/proc");
+  if (!proc) return out;
+  while (const dirent* e = ::readdir(proc)) {
+    const std::string name = e->d_name;
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in("/proc/" + name + "/stat");
     std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const auto close = stat.rfind(')');
-    if (close == std::string::npos) continue;
+    if (close == std::string::npos || stat.size() < close + 2) continue;
     std::istringstream rest(stat.substr(close + 2));
     char state = 0;
-    pid_t ppid = 0;
-    rest >> state >> ppid;
-    if (ppid == parent && state != 'Z') out.push_back(static_cast<pid_t>(std::stol(name)));
+    long ppid = 0;
+    if (rest >> state >> ppid && ppid == parent && state != 'Z') out.push_back(static_cast<pid_t>(std::strtol(name.c_str(), nullptr, 10)));
   }
+  ::closedir(proc);
   return out;
 }
 

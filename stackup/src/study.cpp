@@ -225,6 +225,164 @@ std::vector<const OutputSpec*> Study::output_column_specs() const {
   return specs;
 }
 
+namespace {
+
+// [fluid] iso_vg: the oil grade that temperature samples re-evaluate.
+void read_fluid_grade(const Section& top, Study& s) {
+  const Section fluid = top.sub("fluid", false);
+  fluid.allow({"iso_vg"});
+  if (fluid.has("iso_vg")) {
+    s.iso_vg_grade = fluid.integer("iso_vg", std::nullopt, 32, 68);
+    if (*s.iso_vg_grade != 32 && *s.iso_vg_grade != 46 && *s.iso_vg_grade != 68)
+      fluid.fail(fluid.table().get("iso_vg"),
+                 fmt::format("'{}' = {} is not a grade gerosim knows: expected 32, 46 or 68", fluid.key("iso_vg"), *s.iso_vg_grade));
+  }
+}
+
+// [optimisation]: an NLopt derivative-free local method over the port timing.
+void read_optimisation(const Section& top, Study& s) {
+  const Section o = top.sub("optimisation", true);
+  o.allow({"algorithm", "evaluations", "relative_tolerance", "angle_steps"});
+  OptimisationPlan plan;
+  plan.algorithm = o.text("algorithm", plan.algorithm);
+  if (plan.algorithm != "bobyqa" && plan.algorithm != "cobyla" && plan.algorithm != "neldermead" && plan.algorithm != "sbplx")
+    o.fail(o.table().get("algorithm"), fmt::format("algorithm '{}' is not known: expected \"bobyqa\", \"cobyla\", "
+                                                   "\"neldermead\" or \"sbplx\" (NLopt's derivative-free local methods)",
+                                                   plan.algorithm));
+  plan.evaluations = o.integer("evaluations", plan.evaluations, 2, 100000);
+  plan.relative_tolerance = o.number("relative_tolerance", plan.relative_tolerance, 0, 1);
+  s.angle_steps = o.integer("angle_steps", s.base_case.angle_steps, 16, 100000);
+  s.samples = plan.evaluations;
+  s.optimisation = plan;
+}
+
+// [sampling]: Monte Carlo, Latin hypercube or one at a time; seed, angle steps, tables kept.
+void read_sampling(const Section& top, Study& s) {
+  const Section sampling = top.sub("sampling", true);
+  sampling.allow({"method", "samples", "seed", "angle_steps", "write_tables"});
+  const std::string method = sampling.text("method", std::nullopt);
+  if (method == "monte_carlo") s.method = SamplingMethod::monte_carlo;
+  else if (method == "latin_hypercube") s.method = SamplingMethod::latin_hypercube;
+  else if (method == "one_at_a_time") s.method = SamplingMethod::one_at_a_time;
+  else sampling.fail(sampling.table().get("method"),
+                     fmt::format("method '{}' is not known: expected \"monte_carlo\", \"latin_hypercube\" or \"one_at_a_time\"", method));
+  if (s.method != SamplingMethod::one_at_a_time) s.samples = sampling.integer("samples", std::nullopt, 1, 10'000'000);
+  else if (sampling.has("samples")) sampling.fail(sampling.table().get("samples"), "one_at_a_time takes no 'samples': it runs 1 + 2 x parameters");
+  const toml::node* seed = sampling.table().get("seed");
+  if (seed && (!seed->is_integer() || *seed->value<int64_t>() < 0)) sampling.fail(seed, "'sampling.seed' must be a non-negative integer");
+  s.seed = seed ? static_cast<std::uint64_t>(*seed->value<int64_t>()) : 1;
+  s.angle_steps = sampling.integer("angle_steps", s.base_case.angle_steps, 16, 100000);
+  s.write_tables = sampling.boolean("write_tables", false);
+}
+
+// One [[points]] table: an operating point of the base file with its speed and load replaced.
+void read_point(const Section& p, Study& s) {
+  p.allow({"label", "speed_rpm", "delivery_pressure_bar", "load_orifice_mm2"});
+  LabelledPoint lp{"", s.base_operating.point};
+  lp.point.speed_rpm = p.number("speed_rpm", lp.point.speed_rpm, ranges::speed_rpm);
+  if (p.has("delivery_pressure_bar") && p.has("load_orifice_mm2"))
+    p.fail(p.table().get("load_orifice_mm2"), "give delivery_pressure_bar or load_orifice_mm2, not both");
+  if (p.has("delivery_pressure_bar")) {
+    lp.point.delivery_pressure_Pa = (1 + p.number("delivery_pressure_bar", std::nullopt, ranges::pressure_bar)) * 1e5;
+    lp.point.load_orifice_area_m2.reset();
+  }
+  if (p.has("load_orifice_mm2")) {
+    lp.point.load_orifice_area_m2 = p.number("load_orifice_mm2", std::nullopt, ranges::orifice_mm2) * 1e-6;
+    lp.point.delivery_pressure_Pa.reset();
+  }
+  const std::string delivery = lp.point.delivery_pressure_Pa
+                                   ? fmt::format("{:g}bar", *lp.point.delivery_pressure_Pa / 1e5 - 1)
+                                   : fmt::format("{:g}mm2", *lp.point.load_orifice_area_m2 * 1e6);
+  lp.label = p.text("label", fmt::format("{:g}rpm_{}", lp.point.speed_rpm, delivery));
+  if (lp.label.empty() || lp.label.find_first_of(",@\" \n") != std::string::npos)
+    p.fail(p.table().get("label"), fmt::format("label '{}' must be non-empty without commas, quotes, '@' or spaces", lp.label));
+  for (const LabelledPoint& other : s.points)
+    if (other.label == lp.label) p.fail(p.table().get("label"), fmt::format("two points are labelled '{}'", lp.label));
+  s.points.push_back(lp);
+}
+
+// One [[parameters]] table: a known input (geometry, placement, film, generator or port timing
+// field), its nominal value, and its distribution or its optimisation bounds.
+void read_parameter(const Section& p, const toml::node* node, const fs::path& case_path, Study& s) {
+  if (s.optimisation) p.allow({"name", "lower", "upper", "start"});
+  else p.allow({"name", "distribution", "sigma", "tolerance", "k_sigma", "mean_shift"});
+  Parameter parameter;
+  parameter.name = p.text("name", std::nullopt);
+  const auto found = parameter_kinds().find(parameter.name);
+  if (found != parameter_kinds().end()) {
+    parameter.kind = found->second;
+  } else if (parameter.name.rfind("ports.", 0) == 0 &&
+             (std::count(port_fields.begin(), port_fields.end(), parameter.name.substr(6)) ||
+              parameter.name.rfind("ports.groove", 0) == 0)) {
+    if (!s.base_case.port_plate)
+      p.fail(p.table().get("name"), fmt::format("'{}' needs a base case whose kidneys are designed ([ports.designed] or "
+                                                "timing keys in [generator] of {}; gerosim-geom ports writes one)",
+                                                parameter.name, case_path.string()));
+    parameter.kind = ParameterKind::port_timing;
+    parameter.port_field = parameter.name.substr(6);
+    const geometry::PortTiming& probe = s.base_case.port_plate->timing;
+    if (parameter.port_field.rfind("groove", 0) == 0 && !timing_field(probe, parameter.port_field))
+      p.fail(p.table().get("name"), fmt::format("'{}' names no groove of the base case: expected ports.groove<i>.length_mm, "
+                                                "width_mm or depth_mm with i from 0 to {} (its [[ports.designed.grooves]])",
+                                                parameter.name, static_cast<int>(probe.grooves.size()) - 1));
+  } else if (parameter.name.rfind("generator.", 0) == 0 &&
+             std::count(generator_fields.begin(), generator_fields.end(), parameter.name.substr(10))) {
+    if (!s.base_case.generator)
+      p.fail(p.table().get("name"), fmt::format("'{}' needs a parametric base case ([generator] in {})", parameter.name, case_path.string()));
+    parameter.kind = ParameterKind::generator;
+    parameter.generator_field = parameter.name.substr(10);
+  } else {
+    p.fail(p.table().get("name"), fmt::format("parameter '{}' is not known: expected one of {}", parameter.name, join(known_parameter_names())));
+  }
+  if (parameter.kind == ParameterKind::temperature_C && !s.iso_vg_grade)
+    p.fail(p.table().get("name"), "temperature_C needs the oil grade: add [fluid] iso_vg = 32, 46 or 68 to the study");
+  for (const Parameter& other : s.parameters)
+    if (other.name == parameter.name) p.fail(node, fmt::format("parameter '{}' is given twice", parameter.name));
+  parameter.nominal = nominal_value(parameter, s);
+  if (s.optimisation) {
+    parameter.lower = p.number("lower", std::nullopt);
+    parameter.upper = p.number("upper", std::nullopt);
+    if (!(parameter.upper > parameter.lower))
+      p.fail(p.table().get("upper"), fmt::format("upper = {} must be above lower = {}", parameter.upper, parameter.lower));
+    if (p.has("start")) parameter.nominal = p.number("start", std::nullopt);
+    if (!(parameter.nominal >= parameter.lower && parameter.nominal <= parameter.upper))
+      p.fail(p.table().get(p.has("start") ? "start" : "lower"),
+             fmt::format("the start value {} of '{}' (the base case's unless 'start' is given) is outside [{}, {}]",
+                         parameter.nominal, parameter.name, parameter.lower, parameter.upper));
+  } else {
+    parameter.distribution = read_distribution(p);
+  }
+  s.parameters.push_back(parameter);
+}
+
+// One [[outputs]] table: a summary key (per point, or geometric), its spec limits and weight.
+void read_output(const Section& o, const toml::node* node, const fs::path& operating_path, Study& s) {
+  if (s.optimisation) o.allow({"name", "lower", "upper", "weight"});
+  else o.allow({"name", "lower", "upper"});
+  OutputSpec spec;
+  spec.name = o.text("name", std::nullopt);
+  // Names before 0.2, when they differed from the summaries' keys: read for one more version.
+  static const std::pair<const char*, const char*> renamed[] = {{"displacement_cm3", "displacement_cm3_per_rev"},
+                                                                {"delivery_pressure_mean_bar", "delivery_pressure_bar"}};
+  for (auto [old_name, new_name] : renamed)
+    if (spec.name == old_name) spec.name = new_name;
+  if (std::count(geometric_outputs.begin(), geometric_outputs.end(), spec.name)) spec.per_point = false;
+  else if (!std::count(point_outputs.begin(), point_outputs.end(), spec.name))
+    o.fail(o.table().get("name"), fmt::format("output '{}' is not known: expected one of {}", spec.name, join(known_output_names())));
+  if (o.has("lower")) spec.lower = o.number("lower", std::nullopt);
+  if (o.has("upper")) spec.upper = o.number("upper", std::nullopt);
+  spec.weight = o.number("weight", 0.0, -1e12, 1e12);
+  if (spec.name == "min_film_thickness_um" && !s.base_operating.model.bearing)
+    o.fail(o.table().get("name"), fmt::format("min_film_thickness_um needs the journal bearing: add [bearing] to {}", operating_path.string()));
+  if (spec.lower && spec.upper && *spec.lower >= *spec.upper)
+    o.fail(o.table().get("upper"), fmt::format("upper = {} must be above lower = {}", *spec.upper, *spec.lower));
+  for (const OutputSpec& other : s.outputs)
+    if (other.name == spec.name) o.fail(node, fmt::format("output '{}' is given twice", spec.name));
+  s.outputs.push_back(spec);
+}
+
+}  // namespace
+
 Study load_study(const fs::path& path) {
   const toml::table root = parse_toml_file(path);
   Study s;
@@ -243,159 +401,23 @@ Study load_study(const fs::path& path) {
   } catch (const IoError& e) {
     throw IoError(fmt::format("{}: the study's 'case' or 'operating' file: {}", path.string(), e.what()));
   }
-
-  const Section fluid = top.sub("fluid", false);
-  fluid.allow({"iso_vg"});
-  if (fluid.has("iso_vg")) {
-    s.iso_vg_grade = fluid.integer("iso_vg", std::nullopt, 32, 68);
-    if (*s.iso_vg_grade != 32 && *s.iso_vg_grade != 46 && *s.iso_vg_grade != 68)
-      fluid.fail(fluid.table().get("iso_vg"),
-                 fmt::format("'{}' = {} is not a grade gerosim knows: expected 32, 46 or 68", fluid.key("iso_vg"), *s.iso_vg_grade));
-  }
-
+  read_fluid_grade(top, s);
   if (top.has("sampling") == top.has("optimisation"))
     top.fail(nullptr, "give [sampling] (a tolerance stack-up) or [optimisation] (a port-timing optimisation), one of them");
-  if (top.has("optimisation")) {
-    const Section o = top.sub("optimisation", true);
-    o.allow({"algorithm", "evaluations", "relative_tolerance", "angle_steps"});
-    OptimisationPlan plan;
-    plan.algorithm = o.text("algorithm", plan.algorithm);
-    if (plan.algorithm != "bobyqa" && plan.algorithm != "cobyla" && plan.algorithm != "neldermead" && plan.algorithm != "sbplx")
-      o.fail(o.table().get("algorithm"), fmt::format("algorithm '{}' is not known: expected \"bobyqa\", \"cobyla\", "
-                                                     "\"neldermead\" or \"sbplx\" (NLopt's derivative-free local methods)",
-                                                     plan.algorithm));
-    plan.evaluations = o.integer("evaluations", plan.evaluations, 2, 100000);
-    plan.relative_tolerance = o.number("relative_tolerance", plan.relative_tolerance, 0, 1);
-    s.angle_steps = o.integer("angle_steps", s.base_case.angle_steps, 16, 100000);
-    s.samples = plan.evaluations;
-    s.optimisation = plan;
-  } else {
-    const Section sampling = top.sub("sampling", true);
-    sampling.allow({"method", "samples", "seed", "angle_steps", "write_tables"});
-    const std::string method = sampling.text("method", std::nullopt);
-    if (method == "monte_carlo") s.method = SamplingMethod::monte_carlo;
-    else if (method == "latin_hypercube") s.method = SamplingMethod::latin_hypercube;
-    else if (method == "one_at_a_time") s.method = SamplingMethod::one_at_a_time;
-    else sampling.fail(sampling.table().get("method"),
-                       fmt::format("method '{}' is not known: expected \"monte_carlo\", \"latin_hypercube\" or \"one_at_a_time\"", method));
-    if (s.method != SamplingMethod::one_at_a_time) s.samples = sampling.integer("samples", std::nullopt, 1, 10'000'000);
-    else if (sampling.has("samples")) sampling.fail(sampling.table().get("samples"), "one_at_a_time takes no 'samples': it runs 1 + 2 x parameters");
-    const toml::node* seed = sampling.table().get("seed");
-    if (seed && (!seed->is_integer() || *seed->value<int64_t>() < 0)) sampling.fail(seed, "'sampling.seed' must be a non-negative integer");
-    s.seed = seed ? static_cast<std::uint64_t>(*seed->value<int64_t>()) : 1;
-    s.angle_steps = sampling.integer("angle_steps", s.base_case.angle_steps, 16, 100000);
-    s.write_tables = sampling.boolean("write_tables", false);
-  }
-
-  for_each_table(top, path, "points", false, [&](const Section& p, const toml::node*) {
-    p.allow({"label", "speed_rpm", "delivery_pressure_bar", "load_orifice_mm2"});
-    LabelledPoint lp{"", s.base_operating.point};
-    lp.point.speed_rpm = p.number("speed_rpm", lp.point.speed_rpm, 0, 30000, true);
-    if (p.has("delivery_pressure_bar") && p.has("load_orifice_mm2"))
-      p.fail(p.table().get("load_orifice_mm2"), "give delivery_pressure_bar or load_orifice_mm2, not both");
-    if (p.has("delivery_pressure_bar")) {
-      lp.point.delivery_pressure_Pa = (1 + p.number("delivery_pressure_bar", std::nullopt, -0.99, 1e4)) * 1e5;
-      lp.point.load_orifice_area_m2.reset();
-    }
-    if (p.has("load_orifice_mm2")) {
-      lp.point.load_orifice_area_m2 = p.number("load_orifice_mm2", std::nullopt, 0, 1e6, true) * 1e-6;
-      lp.point.delivery_pressure_Pa.reset();
-    }
-    const std::string delivery = lp.point.delivery_pressure_Pa
-                                     ? fmt::format("{:g}bar", *lp.point.delivery_pressure_Pa / 1e5 - 1)
-                                     : fmt::format("{:g}mm2", *lp.point.load_orifice_area_m2 * 1e6);
-    lp.label = p.text("label", fmt::format("{:g}rpm_{}", lp.point.speed_rpm, delivery));
-    if (lp.label.empty() || lp.label.find_first_of(",@\" \n") != std::string::npos)
-      p.fail(p.table().get("label"), fmt::format("label '{}' must be non-empty without commas, quotes, '@' or spaces", lp.label));
-    for (const LabelledPoint& other : s.points)
-      if (other.label == lp.label) p.fail(p.table().get("label"), fmt::format("two points are labelled '{}'", lp.label));
-    s.points.push_back(lp);
-  });
+  if (top.has("optimisation")) read_optimisation(top, s);
+  else read_sampling(top, s);
+  for_each_table(top, path, "points", false, [&](const Section& p, const toml::node*) { read_point(p, s); });
   if (s.points.empty()) {
     const solver::OperatingPoint& b = s.base_operating.point;
     s.points.push_back({b.delivery_pressure_Pa ? fmt::format("{:g}rpm_{:g}bar", b.speed_rpm, *b.delivery_pressure_Pa / 1e5 - 1)
                                                : fmt::format("{:g}rpm_{:g}mm2", b.speed_rpm, *b.load_orifice_area_m2 * 1e6),
                         b});
   }
-
-  for_each_table(top, path, "parameters", true, [&](const Section& p, const toml::node* node) {
-    if (s.optimisation) p.allow({"name", "lower", "upper", "start"});
-    else p.allow({"name", "distribution", "sigma", "tolerance", "k_sigma", "mean_shift"});
-    Parameter parameter;
-    parameter.name = p.text("name", std::nullopt);
-    const auto found = parameter_kinds().find(parameter.name);
-    if (found != parameter_kinds().end()) {
-      parameter.kind = found->second;
-    } else if (parameter.name.rfind("ports.", 0) == 0 &&
-               (std::count(port_fields.begin(), port_fields.end(), parameter.name.substr(6)) ||
-                parameter.name.rfind("ports.groove", 0) == 0)) {
-      if (!s.base_case.port_plate)
-        p.fail(p.table().get("name"), fmt::format("'{}' needs a base case whose kidneys are designed ([ports.designed] or "
-                                                  "timing keys in [generator] of {}; gerosim-geom ports writes one)",
-                                                  parameter.name, case_path.string()));
-      parameter.kind = ParameterKind::port_timing;
-      parameter.port_field = parameter.name.substr(6);
-      const geometry::PortTiming& probe = s.base_case.port_plate->timing;
-      if (parameter.port_field.rfind("groove", 0) == 0 && !timing_field(probe, parameter.port_field))
-        p.fail(p.table().get("name"), fmt::format("'{}' names no groove of the base case: expected ports.groove<i>.length_mm, "
-                                                  "width_mm or depth_mm with i from 0 to {} (its [[ports.designed.grooves]])",
-                                                  parameter.name, static_cast<int>(probe.grooves.size()) - 1));
-    } else if (parameter.name.rfind("generator.", 0) == 0 &&
-               std::count(generator_fields.begin(), generator_fields.end(), parameter.name.substr(10))) {
-      if (!s.base_case.generator)
-        p.fail(p.table().get("name"), fmt::format("'{}' needs a parametric base case ([generator] in {})", parameter.name, case_path.string()));
-      parameter.kind = ParameterKind::generator;
-      parameter.generator_field = parameter.name.substr(10);
-    } else {
-      p.fail(p.table().get("name"), fmt::format("parameter '{}' is not known: expected one of {}", parameter.name, join(known_parameter_names())));
-    }
-    if (parameter.kind == ParameterKind::temperature_C && !s.iso_vg_grade)
-      p.fail(p.table().get("name"), "temperature_C needs the oil grade: add [fluid] iso_vg = 32, 46 or 68 to the study");
-    for (const Parameter& other : s.parameters)
-      if (other.name == parameter.name) p.fail(node, fmt::format("parameter '{}' is given twice", parameter.name));
-    parameter.nominal = nominal_value(parameter, s);
-    if (s.optimisation) {
-      parameter.lower = p.number("lower", std::nullopt);
-      parameter.upper = p.number("upper", std::nullopt);
-      if (!(parameter.upper > parameter.lower))
-        p.fail(p.table().get("upper"), fmt::format("upper = {} must be above lower = {}", parameter.upper, parameter.lower));
-      if (p.has("start")) parameter.nominal = p.number("start", std::nullopt);
-      if (!(parameter.nominal >= parameter.lower && parameter.nominal <= parameter.upper))
-        p.fail(p.table().get(p.has("start") ? "start" : "lower"),
-               fmt::format("the start value {} of '{}' (the base case's unless 'start' is given) is outside [{}, {}]",
-                           parameter.nominal, parameter.name, parameter.lower, parameter.upper));
-    } else {
-      parameter.distribution = read_distribution(p);
-    }
-    s.parameters.push_back(parameter);
-  });
+  for_each_table(top, path, "parameters", true,
+                 [&](const Section& p, const toml::node* node) { read_parameter(p, node, case_path, s); });
   if (s.method == SamplingMethod::one_at_a_time) s.samples = 1 + 2 * static_cast<int>(s.parameters.size());
-
-  for_each_table(top, path, "outputs", true, [&](const Section& o, const toml::node* node) {
-    if (s.optimisation) o.allow({"name", "lower", "upper", "weight"});
-    else o.allow({"name", "lower", "upper"});
-    OutputSpec spec;
-    spec.name = o.text("name", std::nullopt);
-    // Names before 0.2, when they differed from the summaries' keys: read for one more version.
-    static const std::pair<const char*, const char*> renamed[] = {{"displacement_cm3", "displacement_cm3_per_rev"},
-                                                                  {"delivery_pressure_mean_bar", "delivery_pressure_bar"}};
-    for (auto [old_name, new_name] : renamed)
-      if (spec.name == old_name) spec.name = new_name;
-    if (std::count(geometric_outputs.begin(), geometric_outputs.end(), spec.name)) spec.per_point = false;
-    else if (!std::count(point_outputs.begin(), point_outputs.end(), spec.name))
-      o.fail(o.table().get("name"), fmt::format("output '{}' is not known: expected one of {}", spec.name, join(known_output_names())));
-    if (o.has("lower")) spec.lower = o.number("lower", std::nullopt);
-    if (o.has("upper")) spec.upper = o.number("upper", std::nullopt);
-    spec.weight = o.number("weight", 0.0, -1e12, 1e12);
-    if (spec.name == "min_film_thickness_um" && !s.base_operating.model.bearing)
-      o.fail(o.table().get("name"), fmt::format("min_film_thickness_um needs the journal bearing: add [bearing] to {}", operating_path.string()));
-    if (spec.lower && spec.upper && *spec.lower >= *spec.upper)
-      o.fail(o.table().get("upper"), fmt::format("upper = {} must be above lower = {}", *spec.upper, *spec.lower));
-    for (const OutputSpec& other : s.outputs)
-      if (other.name == spec.name) o.fail(node, fmt::format("output '{}' is given twice", spec.name));
-    s.outputs.push_back(spec);
-  });
-
+  for_each_table(top, path, "outputs", true,
+                 [&](const Section& o, const toml::node* node) { read_output(o, node, operating_path, s); });
   if (s.optimisation) {
     if (std::none_of(s.outputs.begin(), s.outputs.end(), [](const OutputSpec& o) { return o.weight != 0; }))
       top.fail(top.table().get("outputs"), "an optimisation needs an objective: give at least one [[outputs]] a non-zero weight");
@@ -403,7 +425,6 @@ Study load_study(const fs::path& path) {
     if (std::none_of(s.outputs.begin(), s.outputs.end(), [](const OutputSpec& o) { return o.name == "cross_connected_deg"; }))
       s.outputs.push_back({"cross_connected_deg", false, std::nullopt, std::nullopt, 0});
   }
-
   // The hash that a resumed run must match: the study and everything it reads.
   std::string digests = sha256_file(path) + sha256_file(case_path) + sha256_file(operating_path);
   for (const fs::path& cad : s.base_case.cad_files) digests += sha256_file(cad);

@@ -231,6 +231,160 @@ void write_table(const std::filesystem::path& path, const Table& table) {
   write_file_atomically(path, bytes);
 }
 
+namespace {
+
+// One table file being read: every problem found is collected and reported at once, naming the
+// file; sizes are checked against what the file can hold before anything is allocated.
+class TableReader {
+public:
+  TableReader(std::string where, std::string_view bytes) : where_(std::move(where)), bytes_(bytes) {}
+  Table read();
+
+private:
+  [[noreturn]] void fail() const {
+    std::string joined;
+    for (const auto& p : problems_) joined += "\n  - " + p;
+    throw InputError(fmt::format("{}: not a valid gerosim table:{}", where_, joined));
+  }
+  [[noreturn]] void fail(const std::string& problem) {
+    problems_.push_back(problem);
+    fail();
+  }
+  std::uint64_t check_fixed_header();
+  json parse_header(std::uint64_t header_size);
+  void read_layout(const json& header, Table& table, std::size_t& value_count) const;
+  void read_values(std::vector<double>& values, std::size_t count);
+
+  const std::string where_;
+  const std::string_view bytes_;
+  std::vector<std::string> problems_;
+  std::size_t offset_ = 0;
+};
+
+// Magic, format version, byte order, checksum and the header's length.
+std::uint64_t TableReader::check_fixed_header() {
+  if (bytes_.size() < fixed_header_bytes + 4 || std::memcmp(bytes_.data(), magic, sizeof magic) != 0)
+    fail("missing the 'GEROTBL' magic bytes at offset 0 (not a gerosim table, or empty)");
+  const auto major = get<std::uint16_t>(bytes_, 8);
+  const auto minor = get<std::uint16_t>(bytes_, 10);
+  if (major != format_major)
+    fail(fmt::format("format version {}.{} is not readable by this gerosim (it reads major "
+                     "version {}); rebuild the table with this version's gerosim-geom",
+                     major, minor, format_major));
+  if (get<std::uint32_t>(bytes_, 12) != byte_order_mark)
+    problems_.push_back("byte-order mark is wrong (file corrupt or written with another byte order)");
+  const std::uint32_t stored_crc = get<std::uint32_t>(bytes_, bytes_.size() - 4);
+  const std::uint32_t actual_crc = crc32(bytes_.data(), bytes_.size() - 4);
+  if (stored_crc != actual_crc)
+    problems_.push_back(fmt::format("checksum mismatch (stored {:08x}, computed {:08x}): the file "
+                                    "is truncated or corrupt",
+                                    stored_crc, actual_crc));
+  const auto header_size = get<std::uint64_t>(bytes_, 16);
+  if (header_size > bytes_.size() - fixed_header_bytes - 4)
+    fail(fmt::format("header length {} exceeds the file size {}", header_size, bytes_.size()));
+  return header_size;
+}
+
+json TableReader::parse_header(std::uint64_t header_size) {
+  const std::string_view header_text(reinterpret_cast<const char*>(bytes_.data()) + fixed_header_bytes, header_size);
+  if (!json_depth_within(header_text, max_json_depth))
+    fail(fmt::format("the JSON header is nested deeper than {} levels (a table header has 4)", max_json_depth));
+  json header = json::parse(bytes_.begin() + fixed_header_bytes, bytes_.begin() + fixed_header_bytes + static_cast<long>(header_size),
+                            nullptr, false);
+  if (header.is_discarded() || !header.is_object()) fail("the JSON header does not parse");
+  return header;
+}
+
+// The layout: chambers, axes and columns, with every size a count the file can hold and their
+// product checked at every factor (sizes whose product wraps around must not pass as small).
+void TableReader::read_layout(const json& header, Table& table, std::size_t& value_count) const {
+  const std::size_t capacity = (bytes_.size() - offset_) / 8;  // values the file can hold at most
+  auto size_of = [&](const json& j, const std::string& what) -> std::size_t {
+    if (!j.is_number_unsigned() || j.get<std::uint64_t>() > capacity)
+      throw std::length_error(fmt::format("{} = {} is not a count from 0 to {} (what a file of {} bytes can hold)", what,
+                                          j.dump(), capacity, bytes_.size()));
+    return j.get<std::size_t>();
+  };
+  const json& layout = header.at("layout");
+  const json& chambers = layout.at("chambers");
+  if (!chambers.is_number_integer() || chambers.get<long long>() < 1 || chambers.get<long long>() > 1000)
+    throw std::length_error(fmt::format("layout.chambers = {} is not a chamber count from 1 to 1000", chambers.dump()));
+  table.chambers = chambers.get<int>();
+  auto read_axis_meta = [&](const json& j) {
+    Axis axis;
+    axis.name = j.at("name").get<std::string>();
+    axis.unit = j.at("unit").get<std::string>();
+    axis.values.resize(size_of(j.at("size"), fmt::format("size of axis '{}'", axis.name)));
+    axis.period = j.value("period", 0.0);
+    return axis;
+  };
+  table.angle = read_axis_meta(layout.at("angle_axis"));
+  if (layout.at("position_axes").size() > 8)
+    throw std::length_error(fmt::format("{} position axes: at most 8 are readable", layout.at("position_axes").size()));
+  for (const json& j : layout.at("position_axes")) table.position_axes.push_back(read_axis_meta(j));
+  value_count += table.angle.values.size();
+  for (const Axis& axis : table.position_axes) value_count += axis.values.size();
+  std::size_t per_column = static_cast<std::size_t>(table.chambers);
+  auto multiply = [&](std::size_t factor) {
+    if (factor != 0 && per_column > capacity / factor)
+      throw std::length_error(fmt::format("the axes and chambers describe more values than a file of {} bytes holds", bytes_.size()));
+    per_column *= factor;
+  };
+  multiply(table.angle.values.size());
+  for (const Axis& axis : table.position_axes) multiply(axis.values.size());
+  if (layout.at("columns").size() > capacity)
+    throw std::length_error(fmt::format("{} columns are more than the file holds", layout.at("columns").size()));
+  for (const json& j : layout.at("columns")) {
+    table.columns.push_back({j.at("name").get<std::string>(), j.at("unit").get<std::string>(), {}});
+    if (value_count + per_column > capacity)
+      throw std::length_error(fmt::format("the columns describe more values than a file of {} bytes holds", bytes_.size()));
+    value_count += per_column;
+  }
+  table.header_json = header.value("info", json::object()).dump();
+}
+
+// Straight from the file on little-endian hosts, without first zero-filling megabytes that are
+// then overwritten (7 % of a one-point run on G78).
+void TableReader::read_values(std::vector<double>& values, std::size_t count) {
+  if constexpr (std::endian::native == std::endian::little) {
+    const char* first = bytes_.data() + offset_;
+    values.assign(LittleEndianDoubles{first}, LittleEndianDoubles{first + 8 * count});
+    offset_ += 8 * count;
+  } else {
+    values.resize(count);
+    for (double& v : values) {
+      v = std::bit_cast<double>(get<std::uint64_t>(bytes_, offset_));
+      offset_ += 8;
+    }
+  }
+}
+
+Table TableReader::read() {
+  const std::uint64_t header_size = check_fixed_header();
+  const json header = parse_header(header_size);
+  Table table;
+  offset_ = fixed_header_bytes + header_size;
+  std::size_t value_count = 0;
+  try {
+    read_layout(header, table, value_count);
+  } catch (const json::exception& e) {
+    fail(fmt::format("header is missing a required key or has a wrong type: {}", e.what()));
+  } catch (const std::length_error& e) {
+    fail(e.what());
+  }
+  const std::size_t expected = offset_ + 8 * value_count + 4;
+  if (bytes_.size() != expected)
+    fail(fmt::format("file has {} bytes but its header describes {} (truncated?)", bytes_.size(), expected));
+  read_values(table.angle.values, table.angle.values.size());
+  for (Axis& axis : table.position_axes) read_values(axis.values, axis.values.size());
+  for (Column& column : table.columns) read_values(column.data, table.values_per_column());
+  for (auto& p : table.validate()) problems_.push_back(p);
+  if (!problems_.empty()) fail();
+  return table;
+}
+
+}  // namespace
+
 Table read_table(const std::filesystem::path& path) {
   const std::string where = path.string();
   require_input_file(path, "table");
@@ -241,134 +395,7 @@ Table read_table(const std::filesystem::path& path) {
   if (size > largest)
     throw InputError(fmt::format("{}: the table file has {} bytes: expected at most {} (4 GiB)", where, size, largest));
   const MappedFile file(path, static_cast<std::size_t>(size), where);
-  const std::string_view bytes = file.bytes();
-  auto fail = [&](const std::vector<std::string>& problems) {
-    std::string joined;
-    for (const auto& p : problems) joined += "\n  - " + p;
-    throw InputError(fmt::format("{}: not a valid gerosim table:{}", where, joined));
-  };
-  if (bytes.size() < fixed_header_bytes + 4 || std::memcmp(bytes.data(), magic, sizeof magic) != 0)
-    fail({"missing the 'GEROTBL' magic bytes at offset 0 (not a gerosim table, or empty)"});
-  const auto major = get<std::uint16_t>(bytes, 8);
-  const auto minor = get<std::uint16_t>(bytes, 10);
-  if (major != format_major)
-    fail({fmt::format("format version {}.{} is not readable by this gerosim (it reads major "
-                      "version {}); rebuild the table with this version's gerosim-geom",
-                      major, minor, format_major)});
-  std::vector<std::string> problems;
-  if (get<std::uint32_t>(bytes, 12) != byte_order_mark)
-    problems.push_back("byte-order mark is wrong (file corrupt or written with another byte order)");
-  const std::uint32_t stored_crc = get<std::uint32_t>(bytes, bytes.size() - 4);
-  const std::uint32_t actual_crc = crc32(bytes.data(), bytes.size() - 4);
-  if (stored_crc != actual_crc)
-    problems.push_back(fmt::format("checksum mismatch (stored {:08x}, computed {:08x}): the file "
-                                   "is truncated or corrupt",
-                                   stored_crc, actual_crc));
-  const auto header_size = get<std::uint64_t>(bytes, 16);
-  if (header_size > bytes.size() - fixed_header_bytes - 4) {
-    problems.push_back(fmt::format("header length {} exceeds the file size {}", header_size,
-                                   bytes.size()));
-    fail(problems);
-  }
-  const std::string_view header_text(reinterpret_cast<const char*>(bytes.data()) + fixed_header_bytes, header_size);
-  if (!json_depth_within(header_text, max_json_depth)) {
-    problems.push_back(fmt::format("the JSON header is nested deeper than {} levels (a table header has 4)",
-                                   max_json_depth));
-    fail(problems);
-  }
-  json header = json::parse(bytes.begin() + fixed_header_bytes,
-                            bytes.begin() + fixed_header_bytes + static_cast<long>(header_size),
-                            nullptr, false);
-  if (header.is_discarded() || !header.is_object()) {
-    problems.push_back("the JSON header does not parse");
-    fail(problems);
-  }
-  Table table;
-  std::size_t offset = fixed_header_bytes + header_size;
-  std::size_t value_count = 0;
-  // Every size is checked against what the file can hold before anything is allocated: a
-  // 220-byte file must not make the reader allocate gigabytes, and sizes whose product wraps
-  // around must not pass as small.
-  const std::size_t capacity = (bytes.size() - offset) / 8;  // values the file can hold at most
-  auto size_of = [&](const json& j, const std::string& what) -> std::size_t {
-    if (!j.is_number_unsigned() || j.get<std::uint64_t>() > capacity)
-      throw std::length_error(fmt::format("{} = {} is not a count from 0 to {} (what a file of {} bytes can hold)", what,
-                                          j.dump(), capacity, bytes.size()));
-    return j.get<std::size_t>();
-  };
-  try {
-    const json& layout = header.at("layout");
-    const json& chambers = layout.at("chambers");
-    if (!chambers.is_number_integer() || chambers.get<long long>() < 1 || chambers.get<long long>() > 1000)
-      throw std::length_error(fmt::format("layout.chambers = {} is not a chamber count from 1 to 1000", chambers.dump()));
-    table.chambers = chambers.get<int>();
-    auto read_axis_meta = [&](const json& j) {
-      Axis axis;
-      axis.name = j.at("name").get<std::string>();
-      axis.unit = j.at("unit").get<std::string>();
-      axis.values.resize(size_of(j.at("size"), fmt::format("size of axis '{}'", axis.name)));
-      axis.period = j.value("period", 0.0);
-      return axis;
-    };
-    table.angle = read_axis_meta(layout.at("angle_axis"));
-    if (layout.at("position_axes").size() > 8)
-      throw std::length_error(fmt::format("{} position axes: at most 8 are readable", layout.at("position_axes").size()));
-    for (const json& j : layout.at("position_axes")) table.position_axes.push_back(read_axis_meta(j));
-    value_count += table.angle.values.size();
-    for (const Axis& axis : table.position_axes) value_count += axis.values.size();
-    // Values per column, multiplied with a check at every factor.
-    std::size_t per_column = static_cast<std::size_t>(table.chambers);
-    auto multiply = [&](std::size_t factor) {
-      if (factor != 0 && per_column > capacity / factor)
-        throw std::length_error(fmt::format("the axes and chambers describe more values than a file of {} bytes holds",
-                                            bytes.size()));
-      per_column *= factor;
-    };
-    multiply(table.angle.values.size());
-    for (const Axis& axis : table.position_axes) multiply(axis.values.size());
-    if (layout.at("columns").size() > capacity)
-      throw std::length_error(fmt::format("{} columns are more than the file holds", layout.at("columns").size()));
-    for (const json& j : layout.at("columns")) {
-      table.columns.push_back({j.at("name").get<std::string>(), j.at("unit").get<std::string>(), {}});
-      if (value_count + per_column > capacity)
-        throw std::length_error(fmt::format("the columns describe more values than a file of {} bytes holds", bytes.size()));
-      value_count += per_column;
-    }
-    table.header_json = header.value("info", json::object()).dump();
-  } catch (const json::exception& e) {
-    problems.push_back(fmt::format("header is missing a required key or has a wrong type: {}", e.what()));
-    fail(problems);
-  } catch (const std::length_error& e) {
-    problems.push_back(e.what());
-    fail(problems);
-  }
-  const std::size_t expected = offset + 8 * value_count + 4;
-  if (bytes.size() != expected) {
-    problems.push_back(fmt::format("file has {} bytes but its header describes {} (truncated?)",
-                                   bytes.size(), expected));
-    fail(problems);
-  }
-  // Straight from the file on little-endian hosts, without first zero-filling megabytes that are
-  // then overwritten (7 % of a one-point run on G78).
-  auto read_values = [&](std::vector<double>& values, std::size_t count) {
-    if constexpr (std::endian::native == std::endian::little) {
-      const char* first = bytes.data() + offset;
-      values.assign(LittleEndianDoubles{first}, LittleEndianDoubles{first + 8 * count});
-      offset += 8 * count;
-    } else {
-      values.resize(count);
-      for (double& v : values) {
-        v = std::bit_cast<double>(get<std::uint64_t>(bytes, offset));
-        offset += 8;
-      }
-    }
-  };
-  read_values(table.angle.values, table.angle.values.size());
-  for (Axis& axis : table.position_axes) read_values(axis.values, axis.values.size());
-  for (Column& column : table.columns) read_values(column.data, table.values_per_column());
-  for (auto& p : table.validate()) problems.push_back(p);
-  if (!problems.empty()) fail(problems);
-  return table;
+  return TableReader(where, file.bytes()).read();
 }
 
 Table nominal_position(const Table& table) {

@@ -217,124 +217,123 @@ std::string to_json(const toml::table& table) {
 
 }  // namespace
 
-Case load_case(const fs::path& path) {
-  const toml::table root = parse_toml_file(path);
-  Case c;
-  c.path = path;
-  c.case_json = to_json(root);
-  const fs::path dir = path.parent_path();
-  const Section top(root, "", path);
-  top.allow({"name", "description", "rotors", "ports", "generator", "placement", "grid", "gaps", "positions", "faces"});
+namespace {
+
+// What one part of a case leaves for another: the bore and outside loops found in the CAD files
+// (the faces' defaults) and a port timing to design the kidneys from.
+struct CaseReading {
   std::optional<double> found_bore_mm, found_rim_mm;
   std::optional<PortTiming> designed_timing;
-  c.name = top.text("name", path.stem().string());
-  c.description = top.text("description", "");
-  PumpDesign& d = c.design;
+};
 
-  const Section placement = top.sub("placement", false);
-  placement.allow({"eccentricity_mm", "inner_offset_mm", "outer_offset_mm", "relative_rotation_deg",
-                   "contact_rotation", "contact_gap_mm", "driving_rotor"});
-  const Section grid = top.sub("grid", false);
-  grid.allow({"angle_steps"});
-  c.angle_steps = grid.integer("angle_steps", 1440, 16, 100000);  // 100 000: about 0.13 GB of table
+// [positions]: the outer-rotor displacements of a micro-motion table.
+void read_positions(const Section& top, Case& c) {
   const Section positions = top.sub("positions", false);
   positions.allow({"outer_dx_mm", "outer_dy_mm"});
-  if (top.has("positions")) {
-    for (const char* key : {"outer_dx_mm", "outer_dy_mm"}) {
-      std::vector<double> values = positions.numbers(key, -10, 10).value_or(std::vector<double>{});
-      if (values.size() < 2)
-        positions.fail(positions.table().get(key), fmt::format("'{}' needs at least two strictly increasing displacements (mm)", positions.key(key)));
-      // Each position is a whole table (2.8 MB for G78 at 720 angles): 11 x 11 is 340 MB.
-      if (values.size() > max_position_values)
-        positions.fail(positions.table().get(key), fmt::format("'{}' has {} displacements: at most {} per axis (each "
-                                                               "position is a whole table)",
-                                                               positions.key(key), values.size(), max_position_values));
-      for (std::size_t i = 1; i < values.size(); ++i)
-        if (!(values[i] > values[i - 1]))
-          positions.fail(positions.table().get(key), fmt::format("'{}' must be strictly increasing: {} follows {}", positions.key(key), values[i], values[i - 1]));
-      (std::string(key) == "outer_dx_mm" ? c.outer_dx_mm : c.outer_dy_mm) = values;
-    }
+  if (!top.has("positions")) return;
+  for (const char* key : {"outer_dx_mm", "outer_dy_mm"}) {
+    std::vector<double> values = positions.numbers(key, -10, 10).value_or(std::vector<double>{});
+    if (values.size() < 2)
+      positions.fail(positions.table().get(key), fmt::format("'{}' needs at least two strictly increasing displacements (mm)", positions.key(key)));
+    // Each position is a whole table (2.8 MB for G78 at 720 angles): 11 x 11 is 340 MB.
+    if (values.size() > max_position_values)
+      positions.fail(positions.table().get(key), fmt::format("'{}' has {} displacements: at most {} per axis (each "
+                                                             "position is a whole table)",
+                                                             positions.key(key), values.size(), max_position_values));
+    for (std::size_t i = 1; i < values.size(); ++i)
+      if (!(values[i] > values[i - 1]))
+        positions.fail(positions.table().get(key), fmt::format("'{}' must be strictly increasing: {} follows {}", positions.key(key), values[i], values[i - 1]));
+    (std::string(key) == "outer_dx_mm" ? c.outer_dx_mm : c.outer_dy_mm) = values;
   }
-  const Section gaps = top.sub("gaps", false);
-  gaps.allow({"length_factor"});
-  d.gap_length_factor = gaps.number("length_factor", 0.1, 0.0, 10.0, true);
+}
 
-  if (top.has("generator")) {
-    const Section g = top.sub("generator", true);
-    g.allow({"inner_teeth", "eccentricity_mm", "arc_radius_mm", "arc_centre_radius_mm", "root_radius_mm",
-             "width_mm", "tip_clearance_mm", "resolution_mm", "port_resolution_mm", "land_tdc_deg", "land_bdc_deg",
-             "precompression_deg", "predecompression_deg", "min_land_width_mm", "inner_margin_mm", "outer_margin_mm",
-             "grooves", "end_radius_mm"});
-    GerotorParameters p;
-    p.inner_teeth = g.integer("inner_teeth", std::nullopt, int(ranges::inner_teeth.lo), int(ranges::inner_teeth.hi));
-    p.eccentricity_mm = g.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
-    p.arc_radius_mm = g.number("arc_radius_mm", std::nullopt, 0, 1e3, true);
-    p.arc_centre_radius_mm = g.number("arc_centre_radius_mm", std::nullopt, 0, 1e4, true);
-    p.root_radius_mm = g.number("root_radius_mm", std::nullopt, 0, 1e4, true);
-    p.width_mm = g.number("width_mm", std::nullopt, ranges::rotor_width_mm);
-    // The same default as `gerosim-geom generate` (zero clearance makes rotors that touch).
-    p.tip_clearance_mm = g.number("tip_clearance_mm", GerotorParameters{}.tip_clearance_mm, 0, 10);
-    p.resolution_mm = g.number("resolution_mm", 0.1, 0, 10, true);
-    // A point budget: the outer outline has about 2 pi R_root / resolution points.
-    const double points = 2 * 3.14159265358979 * (p.arc_centre_radius_mm + p.arc_radius_mm) / p.resolution_mm;
-    if (points > 200000)
-      g.fail(g.table().get("resolution_mm"),
-             fmt::format("'{}' = {} mm makes about {:.3g} points per outline, more than the 200000 allowed: expected "
-                         "a spacing of at least {:.3g} mm",
-                         g.key("resolution_mm"), p.resolution_mm, points, p.resolution_mm * points / 200000));
-    const GerotorProfiles rotors = generate_rotors(p);
-    GerotorParameters port_params = p;
-    port_params.resolution_mm = g.number("port_resolution_mm", 2 * p.resolution_mm, 0, 10, true);
-    // Any timing key designs the kidneys from the rotors; without one the fixed 20-160 / 200-340 deg
-    // kidneys of `gerosim-geom generate` are kept.
-    if (std::any_of(port_timing_keys.begin(), port_timing_keys.end(), [&](const char* k) { return g.has(k); })) {
-      designed_timing = read_port_timing(g, path);
-      designed_timing->resolution_mm = port_params.resolution_mm;
-    } else {
-      PortParameters fixed;
-      fixed.inner_margin_mm = g.number("inner_margin_mm", fixed.inner_margin_mm, 0, 100);
-      fixed.outer_margin_mm = g.number("outer_margin_mm", fixed.outer_margin_mm, 0, 100);
-      const PortProfiles ports = generate_ports(port_params, fixed);
-      d.suction = ports.suction, d.delivery = ports.delivery;
-    }
-    d.inner = rotors.inner, d.outer = rotors.outer;
-    d.inner_teeth = p.inner_teeth;
-    d.width_mm = p.width_mm;
-    d.placement.eccentricity_mm = p.eccentricity_mm;
-    c.generator = p;
-    if (top.has("rotors") || top.has("ports"))
-      top.fail(root.get("generator"), "give either [generator] or [rotors] and [ports], not both");
+// [generator]: the parametric rotors, and kidneys designed from a timing or the fixed ones.
+void read_generator(const Section& top, const toml::table& root, const fs::path& path, Case& c, CaseReading& r) {
+  PumpDesign& d = c.design;
+  const Section g = top.sub("generator", true);
+  g.allow({"inner_teeth", "eccentricity_mm", "arc_radius_mm", "arc_centre_radius_mm", "root_radius_mm",
+           "width_mm", "tip_clearance_mm", "resolution_mm", "port_resolution_mm", "land_tdc_deg", "land_bdc_deg",
+           "precompression_deg", "predecompression_deg", "min_land_width_mm", "inner_margin_mm", "outer_margin_mm",
+           "grooves", "end_radius_mm"});
+  GerotorParameters p;
+  p.inner_teeth = g.integer("inner_teeth", std::nullopt, int(ranges::inner_teeth.lo), int(ranges::inner_teeth.hi));
+  p.eccentricity_mm = g.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
+  p.arc_radius_mm = g.number("arc_radius_mm", std::nullopt, 0, 1e3, true);
+  p.arc_centre_radius_mm = g.number("arc_centre_radius_mm", std::nullopt, 0, 1e4, true);
+  p.root_radius_mm = g.number("root_radius_mm", std::nullopt, 0, 1e4, true);
+  p.width_mm = g.number("width_mm", std::nullopt, ranges::rotor_width_mm);
+  // The same default as `gerosim-geom generate` (zero clearance makes rotors that touch).
+  p.tip_clearance_mm = g.number("tip_clearance_mm", GerotorParameters{}.tip_clearance_mm, 0, 10);
+  p.resolution_mm = g.number("resolution_mm", 0.1, 0, 10, true);
+  // A point budget: the outer outline has about 2 pi R_root / resolution points.
+  const double points = 2 * 3.14159265358979 * (p.arc_centre_radius_mm + p.arc_radius_mm) / p.resolution_mm;
+  constexpr double most = caps::generated_outline_points;
+  if (points > most)
+    g.fail(g.table().get("resolution_mm"),
+           fmt::format("'{}' = {} mm makes about {:.3g} points per outline, more than the {:.0f} allowed: expected "
+                       "a spacing of at least {:.3g} mm (docs/input-ranges.md)",
+                       g.key("resolution_mm"), p.resolution_mm, points, most, p.resolution_mm * points / most));
+  const GerotorProfiles rotors = generate_rotors(p);
+  GerotorParameters port_params = p;
+  port_params.resolution_mm = g.number("port_resolution_mm", 2 * p.resolution_mm, 0, 10, true);
+  // Any timing key designs the kidneys from the rotors; without one the fixed 20-160 / 200-340 deg
+  // kidneys of `gerosim-geom generate` are kept.
+  if (std::any_of(port_timing_keys.begin(), port_timing_keys.end(), [&](const char* k) { return g.has(k); })) {
+    r.designed_timing = read_port_timing(g, path);
+    r.designed_timing->resolution_mm = port_params.resolution_mm;
   } else {
-    const Section rotors = top.sub("rotors", true);
-    rotors.allow({"inner_teeth", "width_mm", "inner", "outer"});
-    d.inner_teeth = rotors.integer("inner_teeth", std::nullopt, int(ranges::inner_teeth.lo), int(ranges::inner_teeth.hi));
-    d.width_mm = rotors.number("width_mm", std::nullopt, ranges::rotor_width_mm);
-    d.inner = load_profile(rotors.sub("inner", true), LoopRole::rotor_outline, dir, c.cad_files, d.inner_teeth,
-                           c.found_placements, &found_bore_mm);
-    const Section outer = rotors.sub("outer", true);
-    if (outer.has("pins"))
-      d.outer = pin_ring(outer, d.inner_teeth + 1);
-    else
-      d.outer = load_profile(outer, LoopRole::rotor_working, dir, c.cad_files, d.inner_teeth + 1, c.found_placements,
-                             &found_rim_mm);
-    const Section ports = top.sub("ports", true);
-    ports.allow({"suction", "delivery", "exact_booleans", "designed"});
-    d.exact_port_booleans = ports.boolean("exact_booleans", false);
-    if (ports.has("designed")) {
-      if (ports.has("suction") || ports.has("delivery"))
-        ports.fail(ports.table().get("designed"),
-                   "give either [ports.designed] (kidneys from the rotors) or the suction and delivery files, not both");
-      const Section designed = ports.sub("designed", true);
-      designed.allow({"land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm",
-                      "inner_margin_mm", "outer_margin_mm", "resolution_mm", "grooves", "end_radius_mm"});
-      designed_timing = read_port_timing(designed, path);
-      designed_timing->resolution_mm = designed.number("resolution_mm", 0.2, 1e-3, 10);
-    } else {
-      d.suction = load_profile(ports.sub("suction", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
-      d.delivery = load_profile(ports.sub("delivery", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
-    }
-    d.placement.eccentricity_mm = placement.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
+    PortParameters fixed;
+    fixed.inner_margin_mm = g.number("inner_margin_mm", fixed.inner_margin_mm, 0, 100);
+    fixed.outer_margin_mm = g.number("outer_margin_mm", fixed.outer_margin_mm, 0, 100);
+    const PortProfiles ports = generate_ports(port_params, fixed);
+    d.suction = ports.suction, d.delivery = ports.delivery;
   }
+  d.inner = rotors.inner, d.outer = rotors.outer;
+  d.inner_teeth = p.inner_teeth;
+  d.width_mm = p.width_mm;
+  d.placement.eccentricity_mm = p.eccentricity_mm;
+  c.generator = p;
+  if (top.has("rotors") || top.has("ports"))
+    top.fail(root.get("generator"), "give either [generator] or [rotors] and [ports], not both");
+}
+
+// [rotors] and [ports]: CAD outlines (or a pin ring), kidneys from files or designed.
+void read_rotors_and_ports(const Section& top, const Section& placement, const fs::path& path, Case& c, CaseReading& r) {
+  PumpDesign& d = c.design;
+  const fs::path dir = path.parent_path();
+  const Section rotors = top.sub("rotors", true);
+  rotors.allow({"inner_teeth", "width_mm", "inner", "outer"});
+  d.inner_teeth = rotors.integer("inner_teeth", std::nullopt, int(ranges::inner_teeth.lo), int(ranges::inner_teeth.hi));
+  d.width_mm = rotors.number("width_mm", std::nullopt, ranges::rotor_width_mm);
+  d.inner = load_profile(rotors.sub("inner", true), LoopRole::rotor_outline, dir, c.cad_files, d.inner_teeth,
+                         c.found_placements, &r.found_bore_mm);
+  const Section outer = rotors.sub("outer", true);
+  if (outer.has("pins"))
+    d.outer = pin_ring(outer, d.inner_teeth + 1);
+  else
+    d.outer = load_profile(outer, LoopRole::rotor_working, dir, c.cad_files, d.inner_teeth + 1, c.found_placements,
+                           &r.found_rim_mm);
+  const Section ports = top.sub("ports", true);
+  ports.allow({"suction", "delivery", "exact_booleans", "designed"});
+  d.exact_port_booleans = ports.boolean("exact_booleans", false);
+  if (ports.has("designed")) {
+    if (ports.has("suction") || ports.has("delivery"))
+      ports.fail(ports.table().get("designed"),
+                 "give either [ports.designed] (kidneys from the rotors) or the suction and delivery files, not both");
+    const Section designed = ports.sub("designed", true);
+    designed.allow({"land_tdc_deg", "land_bdc_deg", "precompression_deg", "predecompression_deg", "min_land_width_mm",
+                    "inner_margin_mm", "outer_margin_mm", "resolution_mm", "grooves", "end_radius_mm"});
+    r.designed_timing = read_port_timing(designed, path);
+    r.designed_timing->resolution_mm = designed.number("resolution_mm", 0.2, 1e-3, 10);
+  } else {
+    d.suction = load_profile(ports.sub("suction", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
+    d.delivery = load_profile(ports.sub("delivery", true), LoopRole::port, dir, c.cad_files, 0, c.found_placements);
+  }
+  d.placement.eccentricity_mm = placement.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
+}
+
+// [placement]: offsets, relative rotation, the contact rotation and which rotor drives.
+void read_placement(const Section& placement, PumpDesign& d) {
   if (placement.has("eccentricity_mm"))
     d.placement.eccentricity_mm = placement.number("eccentricity_mm", std::nullopt, 0, 1e3, true);
   d.placement.inner_offset_mm = point_of(placement, "inner_offset_mm").value_or(Vec2{});
@@ -347,27 +346,33 @@ Case load_case(const fs::path& path) {
     placement.fail(placement.table().get("driving_rotor"),
                    fmt::format("'placement.driving_rotor' = '{}': expected \"inner\" or \"outer\"", driving));
   d.placement.outer_drives = driving == "outer";
-  if (designed_timing) {
-    // Designed at the nominal placement: the plate belongs to the housing, not to a sample's errors.
-    PortPlate plate;
-    try {
-      plate = design_port_plate(d, *designed_timing);
-    } catch (const InputError& e) {
-      throw InputError(fmt::format("{}: {}", path.string(), e.what()));
-    } catch (const GeometryError& e) {
-      throw GeometryError(fmt::format("{}: {}", path.string(), e.what()));
-    }
-    d = with_port_plate(d, plate);
-    c.port_plate = plate;
-  }
+}
 
-  // [faces]: bore and rim of the lateral films; by default the CAD files' own bore and outside loops.
+// Kidneys designed at the nominal placement: the plate belongs to the housing, not to a sample's
+// errors.
+void design_ports_of(const fs::path& path, const CaseReading& r, Case& c) {
+  PumpDesign& d = c.design;
+  if (!r.designed_timing) return;
+  PortPlate plate;
+  try {
+    plate = design_port_plate(d, *r.designed_timing);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", path.string(), e.what()));
+  } catch (const GeometryError& e) {
+    throw GeometryError(fmt::format("{}: {}", path.string(), e.what()));
+  }
+  d = with_port_plate(d, plate);
+  c.port_plate = plate;
+}
+
+// [faces]: bore and rim of the lateral films; by default the CAD files' own bore and outside loops.
+void read_faces(const Section& top, const CaseReading& r, PumpDesign& d) {
   const Section faces = top.sub("faces", false);
   faces.allow({"bore_radius_mm", "rim_radius_mm", "cover", "cells_across", "angle_steps"});
   std::optional<double> bore = faces.has("bore_radius_mm") ? std::optional(faces.number("bore_radius_mm", std::nullopt, 0, 1e4))
-                                                           : found_bore_mm;
+                                                           : r.found_bore_mm;
   std::optional<double> rim = faces.has("rim_radius_mm") ? std::optional(faces.number("rim_radius_mm", std::nullopt, 0, 1e4, true))
-                                                         : found_rim_mm;
+                                                         : r.found_rim_mm;
   if (bore && rim) {
     FaceDesign f;
     f.bore_radius_mm = *bore, f.rim_radius_mm = *rim;
@@ -382,6 +387,37 @@ Case load_case(const fs::path& path) {
     faces.fail(nullptr, fmt::format("[faces] needs {} (the CAD files hold no {} loop to take it from)",
                                     bore ? "rim_radius_mm" : "bore_radius_mm", bore ? "outside" : "bore"));
   }
+}
+
+}  // namespace
+
+Case load_case(const fs::path& path) {
+  const toml::table root = parse_toml_file(path);
+  Case c;
+  c.path = path;
+  c.case_json = to_json(root);
+  const Section top(root, "", path);
+  top.allow({"name", "description", "rotors", "ports", "generator", "placement", "grid", "gaps", "positions", "faces"});
+  c.name = top.text("name", path.stem().string());
+  c.description = top.text("description", "");
+  const Section placement = top.sub("placement", false);
+  placement.allow({"eccentricity_mm", "inner_offset_mm", "outer_offset_mm", "relative_rotation_deg",
+                   "contact_rotation", "contact_gap_mm", "driving_rotor"});
+  const Section grid = top.sub("grid", false);
+  grid.allow({"angle_steps"});
+  c.angle_steps = grid.integer("angle_steps", 1440, 16, 100000);  // 100 000: about 0.13 GB of table
+  read_positions(top, c);
+  const Section gaps = top.sub("gaps", false);
+  gaps.allow({"length_factor"});
+  c.design.gap_length_factor = gaps.number("length_factor", 0.1, 0.0, 10.0, true);
+  CaseReading r;
+  if (top.has("generator"))
+    read_generator(top, root, path, c, r);
+  else
+    read_rotors_and_ports(top, placement, path, c, r);
+  read_placement(placement, c.design);
+  design_ports_of(path, r, c);
+  read_faces(top, r, c.design);
   return c;
 }
 

@@ -75,176 +75,212 @@ bool segment_meets_box(double x0, double y0, double x1, double y1, double l, dou
   return true;
 }
 
-void render_chart(std::string& svg, const LineChart& chart, double ox, double oy, double w, double h) {
-  // The legend's size first: where it goes decides the plot's width.
+// A chart's plot area in the picture and its data ranges: where a data point goes.
+struct Frame {
+  double ox, oy, w, h;             // the chart's box in the picture
+  double left, right, top, bottom;  // the plot area
+  Range xr, yr;
+  double xstep = 1, ystep = 1;
+  double px(double x) const { return left + (x - xr.lo) / (xr.hi - xr.lo) * (right - left); }
+  double py(double y) const { return bottom - (y - yr.lo) / (yr.hi - yr.lo) * (bottom - top); }
+};
+
+// The data ranges, with room for dots on the frame (they look cut off) and nice ticks.
+Frame frame_of(const LineChart& chart, double ox, double oy, double w, double h) {
+  Frame f{ox, oy, w, h, ox + 70, ox + w - 20, oy + 30, oy + h - 50, {}, {}};
+  for (const Series& s : chart.series) {
+    for (double v : s.x) f.xr.add(v);
+    for (double v : s.y) f.yr.add(v);
+    if (s.stems) f.yr.add(0);
+  }
+  if (chart.y_from_zero) f.yr.add(0);
+  if (chart.x_from_zero) f.xr.add(0);
+  f.xr.settle(), f.yr.settle();
+  bool scatter = false;
+  for (const Series& s : chart.series) scatter = scatter || s.markers;
+  if (scatter) {
+    const double mx = 0.03 * (f.xr.hi - f.xr.lo), my = 0.03 * (f.yr.hi - f.yr.lo);
+    f.xr.lo -= mx, f.xr.hi += mx, f.yr.lo -= my, f.yr.hi += my;
+  }
+  f.ystep = nice_step(f.yr.hi - f.yr.lo, 6);
+  f.yr.lo = std::floor(f.yr.lo / f.ystep) * f.ystep, f.yr.hi = std::ceil(f.yr.hi / f.ystep) * f.ystep;
+  f.xstep = nice_step(f.xr.hi - f.xr.lo, 8);
+  return f;
+}
+
+struct Legend {
+  bool shown = false;
+  double x = 0, y = 0, w = 0, h = 0;
+};
+
+// How much data a legend box at (l, t) would hide: segments, markers, stems and notes touched.
+int data_under(const LineChart& chart, const Frame& f, double l, double t, double w, double h) {
+  const double r = l + w, b = t + h;
+  int hits = 0;
+  for (const Series& s : chart.series) {
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    for (std::size_t j = 0; j < n; ++j) {
+      if (!std::isfinite(s.x[j]) || !std::isfinite(s.y[j])) continue;
+      const double x = f.px(s.x[j]), y = f.py(s.y[j]);
+      if (s.stems && segment_meets_box(x, f.py(0), x, y, l, r, t, b)) ++hits;
+      else if ((s.markers || s.stems || n == 1) && x >= l - 3 && x <= r + 3 && y >= t - 3 && y <= b + 3) ++hits;
+      else if (!s.markers && !s.stems && j + 1 < n && std::isfinite(s.x[j + 1]) && std::isfinite(s.y[j + 1]) &&
+               segment_meets_box(x, y, f.px(s.x[j + 1]), f.py(s.y[j + 1]), l, r, t, b))
+        ++hits;
+      else if (s.filled && y < b && x >= l && x <= r) ++hits;  // the fill below the outline
+    }
+  }
+  for (const Note& n : chart.notes) hits += f.px(n.x) >= l - 20 && f.px(n.x) <= r + 20 && f.py(n.y) >= t - 8 && f.py(n.y) <= b + 8;
+  return hits;
+}
+
+// The legend's corner: the first that no line, marker, stem or note touches; else outside to
+// the right (the plot narrows), unless that would squeeze the plot, then the least covered one.
+Legend place_legend(const LineChart& chart, Frame& f) {
   std::size_t labelled = 0, longest = 0;
   for (const Series& s : chart.series) {
     labelled += !s.label.empty();
     if (!s.label.empty()) longest = std::max(longest, s.label.size());
   }
-  const bool legend = labelled > 1;
-  const double legend_w = 7.2 * static_cast<double>(longest) + 36, legend_h = 15.0 * static_cast<double>(labelled) + 8;
-  double left = ox + 70, right = ox + w - 20;
-  const double top = oy + 30, bottom = oy + h - 50;
-  Range xr, yr;
-  for (const Series& s : chart.series) {
-    for (double v : s.x) xr.add(v);
-    for (double v : s.y) yr.add(v);
-    if (s.stems) yr.add(0);
+  Legend g;
+  g.shown = labelled > 1;
+  g.w = 7.2 * static_cast<double>(longest) + 36, g.h = 15.0 * static_cast<double>(labelled) + 8;
+  if (!g.shown) return g;
+  const double inset = 6;
+  const std::pair<double, double> corners[4] = {{f.right - g.w - inset, f.top + inset},
+                                                {f.left + inset, f.top + inset},
+                                                {f.right - g.w - inset, f.bottom - g.h - inset},
+                                                {f.left + inset, f.bottom - g.h - inset}};
+  int best = -1, best_hits = 0;
+  for (int c = 0; c < 4; ++c) {
+    const int hits = data_under(chart, f, corners[c].first, corners[c].second, g.w, g.h);
+    if (best < 0 || hits < best_hits) best = c, best_hits = hits;
   }
-  if (chart.y_from_zero) yr.add(0);
-  if (chart.x_from_zero) xr.add(0);
-  xr.settle(), yr.settle();
-  // Dots on the frame look cut off: scatter plots get a margin on both axes.
-  bool scatter = false;
-  for (const Series& s : chart.series) scatter = scatter || s.markers;
-  if (scatter) {
-    const double mx = 0.03 * (xr.hi - xr.lo), my = 0.03 * (yr.hi - yr.lo);
-    xr.lo -= mx, xr.hi += mx, yr.lo -= my, yr.hi += my;
+  const double outside_right = f.ox + f.w - 20 - g.w - 8;
+  if (best_hits > 0 && outside_right - f.left > 0.65 * (f.right - f.left)) {
+    f.right = outside_right;
+    g.x = f.right + 8, g.y = f.top;
+  } else {
+    g.x = corners[best].first, g.y = corners[best].second;
   }
-  const double ystep = nice_step(yr.hi - yr.lo, 6);
-  yr.lo = std::floor(yr.lo / ystep) * ystep, yr.hi = std::ceil(yr.hi / ystep) * ystep;
-  const double xstep = nice_step(xr.hi - xr.lo, 8);
-  auto px = [&](double x) { return left + (x - xr.lo) / (xr.hi - xr.lo) * (right - left); };
-  auto py = [&](double y) { return bottom - (y - yr.lo) / (yr.hi - yr.lo) * (bottom - top); };
+  return g;
+}
 
-  // Legend corner: the first that no line, marker, stem or note touches.
-  double legend_x = 0, legend_y = 0;
-  if (legend) {
-    // How much data a legend box at (l, t) would hide: segments, markers, stems and notes touched.
-    auto covered = [&](double l, double t) {
-      const double r = l + legend_w, b = t + legend_h;
-      int hits = 0;
-      for (const Series& s : chart.series) {
-        const std::size_t n = std::min(s.x.size(), s.y.size());
-        for (std::size_t j = 0; j < n; ++j) {
-          if (!std::isfinite(s.x[j]) || !std::isfinite(s.y[j])) continue;
-          const double x = px(s.x[j]), y = py(s.y[j]);
-          if (s.stems && segment_meets_box(x, py(0), x, y, l, r, t, b)) ++hits;
-          else if ((s.markers || s.stems || n == 1) && x >= l - 3 && x <= r + 3 && y >= t - 3 && y <= b + 3) ++hits;
-          else if (!s.markers && !s.stems && j + 1 < n && std::isfinite(s.x[j + 1]) && std::isfinite(s.y[j + 1]) &&
-                   segment_meets_box(x, y, px(s.x[j + 1]), py(s.y[j + 1]), l, r, t, b))
-            ++hits;
-          else if (s.filled && y < b && x >= l && x <= r) ++hits;  // the fill below the outline
-        }
-      }
-      for (const Note& n : chart.notes)
-        hits += px(n.x) >= l - 20 && px(n.x) <= r + 20 && py(n.y) >= t - 8 && py(n.y) <= b + 8;
-      return hits;
-    };
-    const double inset = 6;
-    const std::pair<double, double> corners[4] = {{right - legend_w - inset, top + inset},
-                                                  {left + inset, top + inset},
-                                                  {right - legend_w - inset, bottom - legend_h - inset},
-                                                  {left + inset, bottom - legend_h - inset}};
-    int best = -1, best_hits = 0;
-    for (int c = 0; c < 4; ++c) {
-      const int hits = covered(corners[c].first, corners[c].second);
-      if (best < 0 || hits < best_hits) best = c, best_hits = hits;
-    }
-    const double outside_right = ox + w - 20 - legend_w - 8;
-    if (best_hits > 0 && outside_right - left > 0.65 * (right - left)) {  // outside, to the right: the plot narrows
-      right = outside_right;
-      legend_x = right + 8, legend_y = top;
-    } else {  // free corner, or the least covered one when going outside would squeeze the plot
-      legend_x = corners[best].first, legend_y = corners[best].second;
-    }
-  }
-
-  svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" stroke="#999"/>)"
-                     "\n", left, top, right - left, bottom - top);
+// Shaded bands with their labels: centred on the band, inside the plot's width, never over
+// another label.
+void draw_bands(std::string& svg, const LineChart& chart, const Frame& f) {
   std::vector<std::pair<double, double>> band_labels;  // x extents of the labels drawn
   for (const Band& band : chart.bands) {
-    const double x0 = std::clamp(px(std::min(band.x0, band.x1)), left, right);
-    const double x1 = std::clamp(px(std::max(band.x0, band.x1)), left, right);
+    const double x0 = std::clamp(f.px(std::min(band.x0, band.x1)), f.left, f.right);
+    const double x1 = std::clamp(f.px(std::max(band.x0, band.x1)), f.left, f.right);
     if (x1 <= x0) continue;
     svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}" fill-opacity="0.12"/>)" "\n",
-                       x0, top, x1 - x0, bottom - top, band.colour);
-    if (!band.label.empty()) {  // centred on the band, inside the plot's width, never over another label
-      const double half = 2.8 * static_cast<double>(band.label.size());
-      const double x = std::clamp(0.5 * (x0 + x1), left + half, std::max(left + half, right - half));
-      bool clear = true;
-      for (auto [a, b] : band_labels) clear = clear && (x + half < a || x - half > b);
-      if (clear) {
-        band_labels.emplace_back(x - half - 4, x + half + 4);
-        svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="10" fill="{}">{}</text>)" "\n", x,
-                           top - 3, band.colour, escape(band.label));
-      }
-    }
+                       x0, f.top, x1 - x0, f.bottom - f.top, band.colour);
+    if (band.label.empty()) continue;
+    const double half = 2.8 * static_cast<double>(band.label.size());
+    const double x = std::clamp(0.5 * (x0 + x1), f.left + half, std::max(f.left + half, f.right - half));
+    bool clear = true;
+    for (auto [a, b] : band_labels) clear = clear && (x + half < a || x - half > b);
+    if (!clear) continue;
+    band_labels.emplace_back(x - half - 4, x + half + 4);
+    svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="10" fill="{}">{}</text>)" "\n", x,
+                       f.top - 3, band.colour, escape(band.label));
   }
-  for (double t = std::ceil(xr.lo / xstep) * xstep; t <= xr.hi + 1e-9 * xstep; t += xstep) {
+}
+
+void draw_axes(std::string& svg, const LineChart& chart, const Frame& f) {
+  for (double t = std::ceil(f.xr.lo / f.xstep) * f.xstep; t <= f.xr.hi + 1e-9 * f.xstep; t += f.xstep) {
     svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#e5e5e5"/>)"
                        R"(<text x="{0:.1f}" y="{3:.1f}" text-anchor="middle">{4}</text>)" "\n",
-                       px(t), top, bottom, bottom + 16, tick_label(t, xstep));
+                       f.px(t), f.top, f.bottom, f.bottom + 16, tick_label(t, f.xstep));
   }
-  for (double t = yr.lo; t <= yr.hi + 1e-9 * ystep; t += ystep) {
+  for (double t = f.yr.lo; t <= f.yr.hi + 1e-9 * f.ystep; t += f.ystep) {
     svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{2:.1f}" y2="{1:.1f}" stroke="#e5e5e5"/>)"
                        R"(<text x="{3:.1f}" y="{4:.1f}" text-anchor="end">{5}</text>)" "\n",
-                       left, py(t), right, left - 5, py(t) + 4, tick_label(t, ystep));
+                       f.left, f.py(t), f.right, f.left - 5, f.py(t) + 4, tick_label(t, f.ystep));
   }
   svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold">{}</text>)" "\n",
-                     (ox + 70 + ox + w - 20) / 2, oy + 14, escape(chart.title));
-  svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{}</text>)" "\n",
-                     (left + right) / 2, bottom + 36, escape(chart.x_label));
+                     (f.ox + 70 + f.ox + f.w - 20) / 2, f.oy + 14, escape(chart.title));
+  svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{}</text>)" "\n", (f.left + f.right) / 2, f.bottom + 36,
+                     escape(chart.x_label));
   svg += fmt::format(R"~(<text transform="translate({:.1f},{:.1f}) rotate(-90)" text-anchor="middle">{}</text>)~" "\n",
-                     ox + 16, (top + bottom) / 2, escape(chart.y_label));
+                     f.ox + 16, (f.top + f.bottom) / 2, escape(chart.y_label));
+}
+
+std::string colour_of(const LineChart& chart, std::size_t i) {
+  const Series& s = chart.series[i];
+  return s.colour.empty() ? colours[i % std::size(colours)] : s.colour;
+}
+
+// One series: stems, markers, or a line (dashed, or filled down to zero).
+void draw_series(std::string& svg, const Series& s, const std::string& colour, const Frame& f) {
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  if (s.stems) {
+    for (std::size_t j = 0; j < n; ++j)
+      if (std::isfinite(s.x[j]) && std::isfinite(s.y[j]))
+        svg += fmt::format(R"(<line x1="{0:.2f}" y1="{1:.2f}" x2="{0:.2f}" y2="{2:.2f}" stroke="{3}" stroke-width="1.5"/>)"
+                           R"(<circle cx="{0:.2f}" cy="{2:.2f}" r="2.5" fill="{3}"/>)" "\n",
+                           f.px(s.x[j]), f.py(std::clamp(0.0, f.yr.lo, f.yr.hi)), f.py(s.y[j]), colour);
+    return;
+  }
+  if (s.markers) {
+    for (std::size_t j = 0; j < n; ++j)
+      if (std::isfinite(s.x[j]) && std::isfinite(s.y[j]))
+        svg += fmt::format(R"(<circle cx="{:.2f}" cy="{:.2f}" r="2.5" fill="{}" fill-opacity="0.7"/>)" "\n", f.px(s.x[j]),
+                           f.py(s.y[j]), colour);
+    return;
+  }
+  std::string path;
+  bool pen_down = false;
+  for (std::size_t j = 0; j < n; ++j) {
+    if (!std::isfinite(s.x[j]) || !std::isfinite(s.y[j])) {
+      pen_down = false;
+      continue;
+    }
+    path += fmt::format("{}{:.2f},{:.2f} ", pen_down ? 'L' : 'M', f.px(s.x[j]), f.py(s.y[j]));
+    pen_down = true;
+  }
+  if (s.filled && !path.empty()) {  // the outline's first point follows the baseline's
+    const double base = f.py(std::clamp(0.0, f.yr.lo, f.yr.hi));
+    svg += fmt::format(R"(<path d="M{:.2f},{:.2f} L{}L{:.2f},{:.2f} Z" fill="{}" fill-opacity="0.35" stroke="none"/>)" "\n",
+                       f.px(s.x.front()), base, path.substr(1), f.px(s.x.back()), base, colour);
+  }
+  svg += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>)" "\n", path, colour,
+                     s.dashed ? R"( stroke-dasharray="5,3")" : "");
+}
+
+void draw_legend(std::string& svg, const LineChart& chart, const Legend& g) {
+  svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" fill-opacity="0.85" stroke="#ccc"/>)" "\n",
+                     g.x, g.y, g.w, g.h);
+  std::size_t row = 0;
   for (std::size_t i = 0; i < chart.series.size(); ++i) {
     const Series& s = chart.series[i];
-    const std::string colour = s.colour.empty() ? colours[i % std::size(colours)] : s.colour;
-    if (s.stems) {
-      for (std::size_t j = 0; j < std::min(s.x.size(), s.y.size()); ++j)
-        if (std::isfinite(s.x[j]) && std::isfinite(s.y[j]))
-          svg += fmt::format(R"(<line x1="{0:.2f}" y1="{1:.2f}" x2="{0:.2f}" y2="{2:.2f}" stroke="{3}" stroke-width="1.5"/>)"
-                             R"(<circle cx="{0:.2f}" cy="{2:.2f}" r="2.5" fill="{3}"/>)" "\n",
-                             px(s.x[j]), py(std::clamp(0.0, yr.lo, yr.hi)), py(s.y[j]), colour);
-      continue;
-    }
-    std::string path;
-    bool pen_down = false;
-    for (std::size_t j = 0; j < std::min(s.x.size(), s.y.size()); ++j) {
-      if (!std::isfinite(s.x[j]) || !std::isfinite(s.y[j])) {
-        pen_down = false;
-        continue;
-      }
-      path += fmt::format("{}{:.2f},{:.2f} ", pen_down ? 'L' : 'M', px(s.x[j]), py(s.y[j]));
-      pen_down = true;
-    }
-    if (s.markers) {
-      for (std::size_t j = 0; j < std::min(s.x.size(), s.y.size()); ++j)
-        if (std::isfinite(s.x[j]) && std::isfinite(s.y[j]))
-          svg += fmt::format(R"(<circle cx="{:.2f}" cy="{:.2f}" r="2.5" fill="{}" fill-opacity="0.7"/>)" "\n", px(s.x[j]), py(s.y[j]), colour);
-      continue;
-    }
-    if (s.filled && !path.empty()) {  // the outline's first point follows the baseline's
-      const double base = py(std::clamp(0.0, yr.lo, yr.hi));
-      svg += fmt::format(R"(<path d="M{:.2f},{:.2f} L{}L{:.2f},{:.2f} Z" fill="{}" fill-opacity="0.35" stroke="none"/>)" "\n",
-                         px(s.x.front()), base, path.substr(1), px(s.x.back()), base, colour);
-    }
-    svg += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>)" "\n", path,
-                       colour, s.dashed ? R"( stroke-dasharray="5,3")" : "");
+    if (s.label.empty()) continue;
+    const std::string colour = colour_of(chart, i);
+    const double ly = g.y + 14 + 15 * static_cast<double>(row++);
+    if (s.markers || s.stems)
+      svg += fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="3" fill="{}"/>)", g.x + 16, ly - 4, colour);
+    else
+      svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="2"{}/>)", g.x + 6,
+                         ly - 4, g.x + 26, ly - 4, colour, s.dashed ? R"( stroke-dasharray="5,3")" : "");
+    svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}">{}</text>)" "\n", g.x + 31, ly, escape(s.label));
   }
+}
+
+void render_chart(std::string& svg, const LineChart& chart, double ox, double oy, double w, double h) {
+  Frame f = frame_of(chart, ox, oy, w, h);
+  const Legend legend = place_legend(chart, f);  // where it goes decides the plot's width
+  svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" stroke="#999"/>)"
+                     "\n", f.left, f.top, f.right - f.left, f.bottom - f.top);
+  draw_bands(svg, chart, f);
+  draw_axes(svg, chart, f);
+  for (std::size_t i = 0; i < chart.series.size(); ++i) draw_series(svg, chart.series[i], colour_of(chart, i), f);
   for (const Note& n : chart.notes)
     if (std::isfinite(n.x) && std::isfinite(n.y))
       svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="11" fill="{}" stroke="white" )"
                          R"(stroke-width="3" paint-order="stroke">{}</text>)" "\n",
-                         px(n.x), py(n.y) + 4, n.colour, escape(n.text));
-  if (legend) {
-    svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" fill-opacity="0.85" stroke="#ccc"/>)" "\n",
-                       legend_x, legend_y, legend_w, legend_h);
-    std::size_t row = 0;
-    for (std::size_t i = 0; i < chart.series.size(); ++i) {
-      const Series& s = chart.series[i];
-      if (s.label.empty()) continue;
-      const std::string colour = s.colour.empty() ? colours[i % std::size(colours)] : s.colour;
-      const double ly = legend_y + 14 + 15 * static_cast<double>(row++);
-      if (s.markers || s.stems)
-        svg += fmt::format(R"(<circle cx="{:.1f}" cy="{:.1f}" r="3" fill="{}"/>)", legend_x + 16, ly - 4, colour);
-      else
-        svg += fmt::format(R"(<line x1="{:.1f}" y1="{:.1f}" x2="{:.1f}" y2="{:.1f}" stroke="{}" stroke-width="2"{}/>)",
-                           legend_x + 6, ly - 4, legend_x + 26, ly - 4, colour, s.dashed ? R"( stroke-dasharray="5,3")" : "");
-      svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}">{}</text>)" "\n", legend_x + 31, ly, escape(s.label));
-    }
-  }
+                         f.px(n.x), f.py(n.y) + 4, n.colour, escape(n.text));
+  if (legend.shown) draw_legend(svg, chart, legend);
 }
 
 std::string open_svg(double width, double height) {

@@ -195,69 +195,13 @@ public:
       fs::create_directories(common_.output, ec);
       if (ec) throw IoError(fmt::format("{}: cannot create folder: {}", common_.output, ec.message()));
     }
-    const fs::path journal = fs::path(common_.output) / ".map-journal.jsonl";
-    const std::string header = nlohmann_header(*c.table, common_.operating_file);
+    MapJournal journal(fs::path(common_.output) / ".map-journal.jsonl", *c.table, common_.operating_file);
     std::vector<MapRow> rows(speeds.size() * pressures.size());
     std::vector<char> done(rows.size(), 0);
-    if (resume_ && fs::exists(journal)) {
-      std::ifstream in(journal);
-      std::string line;
-      if (std::getline(in, line) && line == header) {
-        int kept = 0;
-        while (std::getline(in, line)) {
-          MapRow row;
-          try {
-            row = map_row_from_json(line);
-          } catch (const InputError&) {
-            continue;  // a line cut short by the kill
-          }
-          for (std::size_t i = 0; i < speeds.size(); ++i)
-            for (std::size_t j = 0; j < pressures.size(); ++j)
-              if (row.speed_rpm == speeds[i] && row.delivery_pressure_bar == pressures[j] && !done[i * pressures.size() + j])
-                rows[i * pressures.size() + j] = row, done[i * pressures.size() + j] = 1, ++kept;
-        }
-        std::cerr << fmt::format("map: resuming with {} of {} points done\n", kept, rows.size());
-      } else {
-        std::cerr << "map: the journal is of another table or operating file: starting afresh\n";
-      }
-    }
-    // A fresh journal with what is kept, then every new point appended as it finishes.
-    {
-      std::string text = header + "\n";
-      for (std::size_t i = 0; i < rows.size(); ++i)
-        if (done[i]) text += map_row_json(rows[i]) + "\n";
-      write_file_atomically(journal, text);
-    }
-    std::FILE* log = std::fopen(journal.c_str(), "a");
-    if (!log) throw IoError(fmt::format("{}: cannot append to the map journal", journal.string()));
-    std::vector<std::size_t> missing;  // grid indices still to solve
-    for (std::size_t i = 0; i < rows.size(); ++i)
-      if (!done[i]) missing.push_back(i);
-    std::mutex mutex;
-    parallel_for(
-        static_cast<int>(missing.size()), common_.threads,
-        [&](int t) {
-          const std::size_t i = missing[static_cast<std::size_t>(t)];
-          OperatingPoint op = c.point;
-          op.speed_rpm = speeds[i / pressures.size()];
-          set_delivery(op, pressures[i % pressures.size()], std::nullopt);
-          Result r;
-          try {
-            r = solve(geometry, c.model, op, c.options);
-          } catch (const NumericalError& e) {
-            r.point = op;
-            r.failure = e.what();
-          }
-          const MapRow row = map_row(r, pressures[i % pressures.size()]);
-          const std::lock_guard lock(mutex);
-          rows[i] = row;
-          const std::string line = map_row_json(row) + "\n";
-          std::fwrite(line.data(), 1, line.size(), log);
-          std::fflush(log);
-          ::fsync(fileno(log));
-        },
-        [](int finished, int total) { print_progress("map", finished, total); });
-    std::fclose(log);
+    if (resume_) std::cerr << journal.resume(speeds, pressures, rows, done);
+    journal.start(rows, done);
+    solve_map_points(geometry, c, speeds, pressures, rows, done, journal, common_.threads,
+                     [](int finished, int total) { print_progress("map", finished, total); });
     int failed = 0;
     for (const MapRow& r : rows) failed += !r.failure.empty();
     {
@@ -271,7 +215,7 @@ public:
       write_map_outputs(common_.output, speeds, pressures, rows, marked);
       set.commit();
     }
-    fs::remove(journal);
+    journal.finish();
     std::cerr << fmt::format("wrote map.csv, map.json and efficiency_map.svg ({} x {} points) to {}\n", speeds.size(),
                              pressures.size(), common_.output);
     if (failed)
@@ -279,10 +223,6 @@ public:
   }
 
 private:
-  static std::string nlohmann_header(const fs::path& table, const std::string& operating) {
-    return fmt::format(R"({{"gerosim_map_journal":1,"table_sha256":"{}","operating_sha256":"{}"}})", sha256_file(table),
-                       sha256_file(operating));
-  }
   Common common_;
   std::vector<double> speeds_, pressures_;
   bool resume_ = false;

@@ -2,12 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/json_limits.hpp"
+#include "gerosim/core/parallel.hpp"
+#include "gerosim/core/sha256.hpp"
 #include "gerosim/plot/svg.hpp"
 
 namespace gerosim::solver {
@@ -132,6 +137,86 @@ void write_map_outputs(const std::filesystem::path& folder, const std::vector<do
     charts.push_back(std::move(c));
   }
   write_file_atomically(folder / "efficiency_map.svg", plot::render_svg(charts, 2, 560, 400));
+}
+
+MapJournal::MapJournal(std::filesystem::path path, const std::filesystem::path& table, const std::filesystem::path& operating)
+    : path_(std::move(path)),
+      header_(fmt::format(R"({{"gerosim_map_journal":1,"table_sha256":"{}","operating_sha256":"{}"}})", sha256_file(table),
+                          sha256_file(operating))) {}
+
+MapJournal::~MapJournal() {
+  if (log_) std::fclose(log_);
+}
+
+std::string MapJournal::resume(const std::vector<double>& speeds, const std::vector<double>& pressures, std::vector<MapRow>& rows,
+                               std::vector<char>& done) const {
+  std::ifstream in(path_);
+  std::string line;
+  if (!std::getline(in, line)) return "";
+  if (line != header_) return "map: the journal is of another table or operating file: starting afresh\n";
+  int kept = 0;
+  while (std::getline(in, line)) {
+    MapRow row;
+    try {
+      row = map_row_from_json(line);
+    } catch (const InputError&) {
+      continue;  // a line cut short by the kill
+    }
+    for (std::size_t i = 0; i < speeds.size(); ++i)
+      for (std::size_t j = 0; j < pressures.size(); ++j)
+        if (row.speed_rpm == speeds[i] && row.delivery_pressure_bar == pressures[j] && !done[i * pressures.size() + j])
+          rows[i * pressures.size() + j] = row, done[i * pressures.size() + j] = 1, ++kept;
+  }
+  return fmt::format("map: resuming with {} of {} points done\n", kept, rows.size());
+}
+
+void MapJournal::start(const std::vector<MapRow>& rows, const std::vector<char>& done) {
+  std::string text = header_ + "\n";
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (done[i]) text += map_row_json(rows[i]) + "\n";
+  write_file_atomically(path_, text);
+  log_ = std::fopen(path_.c_str(), "a");
+  if (!log_) throw IoError(fmt::format("{}: cannot append to the map journal", path_.string()));
+}
+
+void MapJournal::append(const MapRow& row) {
+  const std::string line = map_row_json(row) + "\n";
+  const std::lock_guard lock(mutex_);
+  std::fwrite(line.data(), 1, line.size(), log_);
+  std::fflush(log_);
+  ::fsync(fileno(log_));
+}
+
+void MapJournal::finish() {
+  if (log_) std::fclose(log_);
+  log_ = nullptr;
+  std::filesystem::remove(path_);
+}
+
+void solve_map_points(const GeometryModel& geometry, const SolverCase& c, const std::vector<double>& speeds,
+                      const std::vector<double>& pressures, std::vector<MapRow>& rows, const std::vector<char>& done,
+                      MapJournal& journal, int threads, const std::function<void(int, int)>& progress) {
+  std::vector<std::size_t> missing;  // grid indices still to solve
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    if (!done[i]) missing.push_back(i);
+  parallel_for(
+      static_cast<int>(missing.size()), threads,
+      [&](int t) {
+        const std::size_t i = missing[static_cast<std::size_t>(t)];
+        OperatingPoint op = c.point;
+        op.speed_rpm = speeds[i / pressures.size()];
+        set_delivery(op, pressures[i % pressures.size()], std::nullopt);
+        Result r;
+        try {
+          r = solve(geometry, c.model, op, c.options);
+        } catch (const NumericalError& e) {
+          r.point = op;
+          r.failure = e.what();
+        }
+        rows[i] = map_row(r, pressures[i % pressures.size()]);  // each thread its own row
+        journal.append(rows[i]);
+      },
+      progress);
 }
 
 }  // namespace gerosim::solver

@@ -176,37 +176,43 @@ std::vector<plot::Band> port_bands(const GeometryModel& g, const std::vector<dou
 
 }  // namespace
 
-void write_result_plots(const std::filesystem::path& folder, const Result& r, const GeometryModel& g,
-                        const FluidProperties& fluid, const Result* fixed, const PlotOptions& options) {
+namespace {
+
+// What every picture of one run shares: the angle axis, the port shading, the delivery pressure
+// and the run's tag.
+struct RunPictures {
+  std::vector<double> angle;
+  std::vector<plot::Band> bands;
+  std::vector<double> pd;  ///< delivery port pressure, bar gauge
+  std::string tag, angle_label;
+};
+
+// ripple.svg: delivery pressure (with a load), delivery flow and the spectrum's lines that carry
+// something (the JSON keeps every bin).
+void write_ripple_plot(const std::filesystem::path& folder, const Result& r, const RunPictures& c) {
   using plot::LineChart, plot::Series;
-  const std::vector<double> angle = cycle_angles(r, g.period_deg());
-  const std::vector<plot::Band> bands = port_bands(g, angle);
-  std::vector<double> pd, qd, hz, amp;
-  for (const Sample& s : r.last_cycle) {
-    pd.push_back(gauge_bar(s.delivery_port_pressure_Pa));
-    qd.push_back(s.delivery_flow_m3_s * to_lpm);
-  }
-  // Stems for the lines that carry something (the JSON keeps every bin).
+  std::vector<double> qd, hz, amp;
+  for (const Sample& s : r.last_cycle) qd.push_back(s.delivery_flow_m3_s * to_lpm);
+  const std::vector<double>& pd = c.pd;
+  const std::vector<double>& angle = c.angle;
   double strongest = 0;
   for (auto [f, a] : r.spectrum)
     if (f > 0) strongest = std::max(strongest, a);
   for (auto [f, a] : r.spectrum)
     if (f > 0 && a > 5e-3 * strongest) hz.push_back(f), amp.push_back(a);
-  const std::string tag = fmt::format("{:.0f} rpm, {:.2f} bar", r.point.speed_rpm, r.delivery_pressure_mean_bar);
-  const std::string angle_label = "shaft angle [deg] (DC 0 at the table's angle)";
   std::vector<LineChart> charts;
   // A fixed delivery pressure is a flat line: only a load (orifice or line) makes a pressure ripple.
   const bool pressure_moves = r.point.load_orifice_area_m2 || r.line;
   if (pressure_moves) {
-    LineChart p{fmt::format("delivery port pressure, {:.3f} bar peak-to-peak ({})", r.ripple_pp_bar, tag), angle_label,
+    LineChart p{fmt::format("delivery port pressure, {:.3f} bar peak-to-peak ({})", r.ripple_pp_bar, c.tag), c.angle_label,
                 "pressure [bar gauge]", {{"p_delivery", angle, pd}}};
-    p.bands = bands;
+    p.bands = c.bands;
     charts.push_back(p);
   }
-  LineChart q{fmt::format("delivery flow, {:.3f} L/min peak-to-peak; dashed: theoretical mean ({})", r.flow_ripple_pp_lpm, tag),
-              angle_label, "flow [L/min]",
+  LineChart q{fmt::format("delivery flow, {:.3f} L/min peak-to-peak; dashed: theoretical mean ({})", r.flow_ripple_pp_lpm, c.tag),
+              c.angle_label, "flow [L/min]",
               {{"delivered", angle, qd}, {"", {0.0, angle.back()}, {r.theoretical_flow_lpm, r.theoretical_flow_lpm}, "#777", true}}};
-  q.bands = bands;
+  q.bands = c.bands;
   charts.push_back(q);
   Series stems{"amplitude", hz, amp};
   stems.stems = true;
@@ -215,13 +221,20 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
                     "frequency [Hz]", pressure_moves ? "amplitude [bar]" : "amplitude [L/min]", {stems}});
   for (LineChart& chart : charts) chart.x_from_zero = true;
   write_file_atomically(folder / "ripple.svg", plot::render_svg(charts, 1, 900, 340));
+}
 
-  // p-V: the chambers are alike (they differ in phase), so one by default, like the paper's figure 11.
+// pv_loop.svg: the chambers are alike (they differ in phase), so one by default, like the
+// paper's figure 11; and the pressure over angle.
+void write_pv_plot(const std::filesystem::path& folder, const Result& r, const FluidProperties& fluid, const PlotOptions& options,
+                   const RunPictures& c) {
+  using plot::LineChart, plot::Series;
+  const std::vector<double>& pd = c.pd;
+  const std::vector<double>& angle = c.angle;
   const std::size_t zo = r.last_cycle.empty() ? 0 : r.last_cycle[0].chamber_pressure_Pa.size();
   const std::size_t shown = options.all_chambers ? zo : std::min<std::size_t>(zo, 1);
-  LineChart pv{"chamber pressure vs volume over one outer-rotor revolution (" + tag + ")", "chamber volume [mm³]",
+  LineChart pv{"chamber pressure vs volume over one outer-rotor revolution (" + c.tag + ")", "chamber volume [mm³]",
                "pressure [bar gauge]", {}};
-  LineChart p_angle{"chamber pressure vs shaft angle (" + tag + ")", angle_label, "pressure [bar gauge]", {}};
+  LineChart p_angle{"chamber pressure vs shaft angle (" + c.tag + ")", c.angle_label, "pressure [bar gauge]", {}};
   for (std::size_t k = 0; k < shown; ++k) {
     Series v{fmt::format("DC {}", k), {}, {}}, a{fmt::format("DC {}", k), angle, {}};
     for (const Sample& x : r.last_cycle) {
@@ -238,67 +251,96 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
   pv.series.push_back({"saturation pressure", {0, v_max}, {psat, psat}, "#999", true});
   p_angle.series.push_back({"delivery port", angle, pd, "#777", true});
   p_angle.series.push_back({"saturation pressure", {angle.front(), angle.back()}, {psat, psat}, "#999", true});
-  p_angle.bands = bands;
+  p_angle.bands = c.bands;
   p_angle.x_from_zero = true;
   write_file_atomically(folder / "pv_loop.svg", plot::render_svg(std::vector<LineChart>{pv, p_angle}, 1, 900, 420));
+}
 
-  if (r.forces) {
-    // Nearly equal and opposite (the chambers push the rotors apart): the outer one dashed, so
-    // that both show.
-    Series inner{"on the inner rotor (shaft bearings)", angle, {}}, outer{"on the outer rotor (journal bearing)", angle, {}, "", true};
-    Series torque{"hydraulic torque (without friction)", angle, {}};
-    for (const Sample& x : r.last_cycle) {
-      inner.y.push_back(std::hypot(x.inner_force_N[0], x.inner_force_N[1]));
-      outer.y.push_back(std::hypot(x.outer_force_N[0], x.outer_force_N[1]));
-      torque.y.push_back(x.hydraulic_torque_Nm);
-    }
-    LineChart forces{"pressure force on the rotors (" + tag + ")", angle_label, "force [N]", {inner, outer}};
-    forces.y_from_zero = forces.x_from_zero = true;
-    LineChart torques{fmt::format("shaft torque: hydraulic mean {:.3f} N m + friction {:.3f} N m ({})", r.hydraulic_torque_mean_Nm,
-                                  r.friction_torque_Nm, tag),
-                      angle_label, "torque [N m]",
-                      {torque,
-                       {"shaft torque (mean, with friction)", {angle.front(), angle.back()}, {r.shaft_torque_Nm, r.shaft_torque_Nm},
-                        "#777", true}}};
-    torques.y_from_zero = torques.x_from_zero = true;
-    write_file_atomically(folder / "loads.svg", plot::render_svg(std::vector<LineChart>{forces, torques}, 1, 900, 340));
+// loads.svg: the forces on both rotors and the shaft torque.
+void write_loads_plot(const std::filesystem::path& folder, const Result& r, const RunPictures& c) {
+  using plot::LineChart, plot::Series;
+  const std::vector<double>& angle = c.angle;
+  // Nearly equal and opposite (the chambers push the rotors apart): the outer one dashed, so
+  // that both show.
+  Series inner{"on the inner rotor (shaft bearings)", angle, {}}, outer{"on the outer rotor (journal bearing)", angle, {}, "", true};
+  Series torque{"hydraulic torque (without friction)", angle, {}};
+  for (const Sample& x : r.last_cycle) {
+    inner.y.push_back(std::hypot(x.inner_force_N[0], x.inner_force_N[1]));
+    outer.y.push_back(std::hypot(x.outer_force_N[0], x.outer_force_N[1]));
+    torque.y.push_back(x.hydraulic_torque_Nm);
   }
-  if (r.bearing) {
-    // The orbit in its own window (it is a few um across in a bore of tens of um clearance);
-    // with micro-motion, the fixed rotor's quasi-static positions beside it.
-    const bool moving = fixed && fixed->bearing;
-    Series orbit{moving ? "micro-motion orbit" : "quasi-static position", {}, {}}, film{"minimum film", angle, {}};
-    for (const Sample& x : r.last_cycle) {
-      orbit.x.push_back(x.outer_centre_m[0] * 1e6), orbit.y.push_back(x.outer_centre_m[1] * 1e6);
-      film.y.push_back(x.bearing.min_film_m * 1e6);
-    }
-    LineChart centre{fmt::format("outer-rotor centre from the bore centre ({})", tag), "x [µm]", "y [µm]", {orbit}};
-    LineChart films{fmt::format("journal-bearing minimum film, min {:.2f} µm", r.min_film_thickness_um), angle_label,
-                    "film thickness [µm]", {film}};
-    if (moving) {
-      Series held{"fixed rotor (quasi-static)", {}, {}, "#777", true}, held_film{"fixed rotor (quasi-static)", cycle_angles(*fixed, g.period_deg()), {}, "#777", true};
-      for (const Sample& x : fixed->last_cycle) {
-        held.x.push_back(x.outer_centre_m[0] * 1e6), held.y.push_back(x.outer_centre_m[1] * 1e6);
-        held_film.y.push_back(x.bearing.min_film_m * 1e6);
-      }
-      centre.series.push_back(std::move(held));
-      films.series.front().label = "micro-motion";
-      films.series.push_back(std::move(held_film));
-    }
-    films.bands = bands;
-    films.x_from_zero = true;
-    write_file_atomically(folder / "orbit.svg", plot::render_svg(std::vector<LineChart>{centre, films}, 2, 560, 520));
+  LineChart forces{"pressure force on the rotors (" + c.tag + ")", c.angle_label, "force [N]", {inner, outer}};
+  forces.y_from_zero = forces.x_from_zero = true;
+  LineChart torques{fmt::format("shaft torque: hydraulic mean {:.3f} N m + friction {:.3f} N m ({})", r.hydraulic_torque_mean_Nm,
+                                r.friction_torque_Nm, c.tag),
+                    c.angle_label, "torque [N m]",
+                    {torque,
+                     {"shaft torque (mean, with friction)", {angle.front(), angle.back()}, {r.shaft_torque_Nm, r.shaft_torque_Nm},
+                      "#777", true}}};
+  torques.y_from_zero = torques.x_from_zero = true;
+  write_file_atomically(folder / "loads.svg", plot::render_svg(std::vector<LineChart>{forces, torques}, 1, 900, 340));
+}
+
+// orbit.svg: the outer rotor's centre and the journal bearing's minimum film.
+void write_orbit_plot(const std::filesystem::path& folder, const Result& r, const GeometryModel& g, const Result* fixed,
+                      const RunPictures& c) {
+  using plot::LineChart, plot::Series;
+  const std::vector<double>& angle = c.angle;
+  // The orbit in its own window (it is a few um across in a bore of tens of um clearance);
+  // with micro-motion, the fixed rotor's quasi-static positions beside it.
+  const bool moving = fixed && fixed->bearing;
+  Series orbit{moving ? "micro-motion orbit" : "quasi-static position", {}, {}}, film{"minimum film", angle, {}};
+  for (const Sample& x : r.last_cycle) {
+    orbit.x.push_back(x.outer_centre_m[0] * 1e6), orbit.y.push_back(x.outer_centre_m[1] * 1e6);
+    film.y.push_back(x.bearing.min_film_m * 1e6);
   }
-  if (r.line) {
-    Series sensor{"sensor", angle, {}};
-    for (const Sample& x : r.last_cycle) sensor.y.push_back(gauge_bar(x.sensor_pressure_Pa));
-    LineChart chart{fmt::format("pressure at the line's sensor, mean {:.2f} bar, {:.2f} bar peak-to-peak ({})", r.sensor_pressure_mean_bar,
-                                r.sensor_ripple_pp_bar, tag),
-                    angle_label, "pressure [bar gauge]", {sensor}};
-    chart.bands = bands;
-    chart.x_from_zero = true;
-    write_file_atomically(folder / "ripple_sensor.svg", plot::render_svg(std::vector<LineChart>{chart}, 1, 900, 380));
+  LineChart centre{fmt::format("outer-rotor centre from the bore centre ({})", c.tag), "x [µm]", "y [µm]", {orbit}};
+  LineChart films{fmt::format("journal-bearing minimum film, min {:.2f} µm", r.min_film_thickness_um), c.angle_label,
+                  "film thickness [µm]", {film}};
+  if (moving) {
+    Series held{"fixed rotor (quasi-static)", {}, {}, "#777", true}, held_film{"fixed rotor (quasi-static)", cycle_angles(*fixed, g.period_deg()), {}, "#777", true};
+    for (const Sample& x : fixed->last_cycle) {
+      held.x.push_back(x.outer_centre_m[0] * 1e6), held.y.push_back(x.outer_centre_m[1] * 1e6);
+      held_film.y.push_back(x.bearing.min_film_m * 1e6);
+    }
+    centre.series.push_back(std::move(held));
+    films.series.front().label = "micro-motion";
+    films.series.push_back(std::move(held_film));
   }
+  films.bands = c.bands;
+  films.x_from_zero = true;
+  write_file_atomically(folder / "orbit.svg", plot::render_svg(std::vector<LineChart>{centre, films}, 2, 560, 520));
+}
+
+// ripple_sensor.svg: the pressure at the delivery line's sensor.
+void write_sensor_plot(const std::filesystem::path& folder, const Result& r, const RunPictures& c) {
+  using plot::LineChart, plot::Series;
+  const std::vector<double>& angle = c.angle;
+  Series sensor{"sensor", angle, {}};
+  for (const Sample& x : r.last_cycle) sensor.y.push_back(gauge_bar(x.sensor_pressure_Pa));
+  LineChart chart{fmt::format("pressure at the line's sensor, mean {:.2f} bar, {:.2f} bar peak-to-peak ({})", r.sensor_pressure_mean_bar,
+                              r.sensor_ripple_pp_bar, c.tag),
+                  c.angle_label, "pressure [bar gauge]", {sensor}};
+  chart.bands = c.bands;
+  chart.x_from_zero = true;
+  write_file_atomically(folder / "ripple_sensor.svg", plot::render_svg(std::vector<LineChart>{chart}, 1, 900, 380));
+}
+
+}  // namespace
+
+void write_result_plots(const std::filesystem::path& folder, const Result& r, const GeometryModel& g,
+                        const FluidProperties& fluid, const Result* fixed, const PlotOptions& options) {
+  RunPictures c;
+  c.angle = cycle_angles(r, g.period_deg());
+  c.bands = port_bands(g, c.angle);
+  for (const Sample& s : r.last_cycle) c.pd.push_back(gauge_bar(s.delivery_port_pressure_Pa));
+  c.tag = fmt::format("{:.0f} rpm, {:.2f} bar", r.point.speed_rpm, r.delivery_pressure_mean_bar);
+  c.angle_label = "shaft angle [deg] (DC 0 at the table's angle)";
+  write_ripple_plot(folder, r, c);
+  write_pv_plot(folder, r, fluid, options, c);
+  if (r.forces) write_loads_plot(folder, r, c);
+  if (r.bearing) write_orbit_plot(folder, r, g, fixed, c);
+  if (r.line) write_sensor_plot(folder, r, c);
 }
 
 void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<Result>& results) {

@@ -1,13 +1,17 @@
 #pragma once
 // Efficiency maps: volumetric, hydromechanical and total efficiency and the shaft torque over a
 // speed x delivery-pressure grid, the form of pump data sheets (gerosim-solve map).
+#include <cstdio>
 #include <filesystem>
+#include <functional>
+#include <mutex>
 #include <optional>
 #include <utility>
 #include <string>
 #include <vector>
 
 #include "gerosim/solver/pump_model.hpp"
+#include "gerosim/solver/solver_case.hpp"
 
 namespace gerosim::solver {
 
@@ -23,6 +27,39 @@ MapRow map_row(const Result& result, double asked_pressure_bar);
 /// what is missing.
 std::string map_row_json(const MapRow& row);
 MapRow map_row_from_json(const std::string& line);
+
+/// The map's resumable journal (DIR/.map-journal.jsonl): a header line naming the SHA-256 of the
+/// table and of the operating file, then one JSON row per solved point, each flushed to disk as
+/// it finishes, so that a resume after a kill solves only what is missing.
+class MapJournal {
+public:
+  MapJournal(std::filesystem::path path, const std::filesystem::path& table, const std::filesystem::path& operating);
+  ~MapJournal();
+  MapJournal(const MapJournal&) = delete;
+  MapJournal& operator=(const MapJournal&) = delete;
+  /// The rows an earlier journal of the same table and operating file holds for this grid
+  /// (speed slowest), marking them in `done`; what it found, for the log.
+  std::string resume(const std::vector<double>& speeds_rpm, const std::vector<double>& pressures_bar, std::vector<MapRow>& rows,
+                     std::vector<char>& done) const;
+  /// A fresh journal with the rows kept, then open to append.
+  void start(const std::vector<MapRow>& rows, const std::vector<char>& done);
+  /// Appends one row and flushes it to disk (thread-safe).
+  void append(const MapRow& row);
+  /// Closes and removes the journal (the map's outputs are written).
+  void finish();
+
+private:
+  std::filesystem::path path_;
+  std::string header_;
+  std::FILE* log_ = nullptr;
+  std::mutex mutex_;
+};
+
+/// Solves the grid points not yet `done` on `threads` threads, each row stored and appended to
+/// the journal as it finishes; a point that cannot be solved keeps its failure in its row.
+void solve_map_points(const GeometryModel& geometry, const SolverCase& c, const std::vector<double>& speeds_rpm,
+                      const std::vector<double>& pressures_bar, std::vector<MapRow>& rows, const std::vector<char>& done,
+                      MapJournal& journal, int threads, const std::function<void(int, int)>& progress);
 
 /// map.csv, map.json and efficiency_map.svg (contours of the three efficiencies and of the shaft
 /// torque over speed and pressure, iso-lines labelled, the computed points marked).

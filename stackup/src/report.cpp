@@ -166,11 +166,17 @@ StudySummary summarise(const Study& study, const std::vector<SampleOutcome>& out
   return summary;
 }
 
-void write_study_outputs(const std::filesystem::path& folder, const Study& study, const std::vector<SampleOutcome>& outcomes) {
-  const std::vector<std::string> columns = study.output_columns();
-  const StudySummary summary = summarise(study, outcomes);
+namespace {
 
-  // results.csv: parameter and output names carry their units.
+json study_json(const Study& study) {
+  return {{"name", study.name},         {"study_sha256", study.sha256}, {"method", method_name(study.method)},
+          {"seed", study.seed},         {"samples", study.samples},     {"angle_steps", study.angle_steps}};
+}
+
+// results.csv and results.json: every sample's inputs, outputs, status and reason; the names
+// carry their units.
+void write_results(const std::filesystem::path& folder, const Study& study, const std::vector<SampleOutcome>& outcomes,
+                   const std::vector<std::string>& columns) {
   std::ostringstream csv;
   csv << "sample,status";
   for (const Parameter& p : study.parameters) csv << "," << p.name;
@@ -193,14 +199,11 @@ void write_study_outputs(const std::filesystem::path& folder, const Study& study
                     {"reason", o.reason}});
   }
   write_file_atomically(folder / "results.csv", csv.str());
-  const json study_json = {{"name", study.name},
-                           {"study_sha256", study.sha256},
-                           {"method", method_name(study.method)},
-                           {"seed", study.seed},
-                           {"samples", study.samples},
-                           {"angle_steps", study.angle_steps}};
-  write_file_atomically(folder / "results.json", json({{"study", study_json}, {"samples", rows}}).dump(1) + "\n");
+  write_file_atomically(folder / "results.json", json({{"study", study_json(study)}, {"samples", rows}}).dump(1) + "\n");
+}
 
+// summary.json: counts, each output's statistics against its spec, the sensitivities.
+void write_summary(const std::filesystem::path& folder, const Study& study, const StudySummary& summary) {
   json stats = json::array(), sens = json::array();
   for (std::size_t c = 0; c < summary.outputs.size(); ++c) {
     const OutputStatistics& s = summary.outputs[c];
@@ -218,38 +221,48 @@ void write_study_outputs(const std::filesystem::path& folder, const Study& study
       j["rank_correlation"] = number(s.rank_correlation), j["src"] = number(s.src);
     sens.push_back(j);
   }
-  const json summary_json = {{"study", study_json},
+  const json summary_json = {{"study", study_json(study)},
                              {"counts", {{"samples", summary.samples}, {"ok", summary.ok},
                                          {"invalid_geometry", summary.invalid_geometry}, {"failed", summary.failed}}},
                              {"outputs", stats},
                              {"sensitivities", sens}};
   write_file_atomically(folder / "summary.json", summary_json.dump(2) + "\n");
+}
 
-  // Plots: a histogram per output, a tornado chart per output, and each output against the
-  // parameter it is most sensitive to.
+// A tornado chart of one output: its sensitivities, largest first; `order` receives the
+// parameters in that order.
+plot::BarChart tornado_of(const Study& study, const StudySummary& summary, std::size_t c, const std::string& column,
+                          std::vector<std::pair<double, std::size_t>>& order) {
+  const std::size_t p = study.parameters.size();
+  const std::string fit = std::isfinite(summary.r_squared[c]) ? fmt::format(" (linear model R² = {:.3f})", summary.r_squared[c]) : "";
+  plot::BarChart tornado{display_name(column) + fit, study.method == SamplingMethod::one_at_a_time
+                                                         ? "output at high minus output at low limit"
+                                                         : "standardised regression coefficient [-]", {}, {}};
+  for (std::size_t j = 0; j < p; ++j) {
+    const Sensitivity& s = summary.sensitivities[c * p + j];
+    const double v = study.method == SamplingMethod::one_at_a_time ? s.swing : s.src;
+    order.push_back({std::isfinite(v) ? std::abs(v) : -1.0, j});
+  }
+  std::stable_sort(order.begin(), order.end(), [](auto a, auto b) { return a.first > b.first; });
+  for (auto [magnitude, j] : order) {
+    const Sensitivity& s = summary.sensitivities[c * p + j];
+    tornado.labels.push_back(display_name(s.parameter));
+    tornado.values.push_back(study.method == SamplingMethod::one_at_a_time ? s.swing : s.src);
+  }
+  return tornado;
+}
+
+// A histogram per output, a tornado chart per output, and each output against the parameter it
+// is most sensitive to.
+void write_study_plots(const std::filesystem::path& folder, const Study& study, const std::vector<SampleOutcome>& outcomes,
+                       const StudySummary& summary, const std::vector<std::string>& columns) {
   std::vector<plot::LineChart> histograms, scatters;
   std::vector<plot::BarChart> tornados;
-  const std::size_t p = study.parameters.size();
   for (std::size_t c = 0; c < columns.size(); ++c) {
     const std::vector<double> y = output_values(outcomes, c);
     histograms.push_back(histogram(summary.outputs[c], y));
-    const std::string fit = std::isfinite(summary.r_squared[c]) ? fmt::format(" (linear model R² = {:.3f})", summary.r_squared[c]) : "";
-    plot::BarChart tornado{display_name(columns[c]) + fit, study.method == SamplingMethod::one_at_a_time
-                                           ? "output at high minus output at low limit"
-                                           : "standardised regression coefficient [-]", {}, {}};
     std::vector<std::pair<double, std::size_t>> order;
-    for (std::size_t j = 0; j < p; ++j) {
-      const Sensitivity& s = summary.sensitivities[c * p + j];
-      const double v = study.method == SamplingMethod::one_at_a_time ? s.swing : s.src;
-      order.push_back({std::isfinite(v) ? std::abs(v) : -1.0, j});
-    }
-    std::stable_sort(order.begin(), order.end(), [](auto a, auto b) { return a.first > b.first; });
-    for (auto [magnitude, j] : order) {
-      const Sensitivity& s = summary.sensitivities[c * p + j];
-      tornado.labels.push_back(display_name(s.parameter));
-      tornado.values.push_back(study.method == SamplingMethod::one_at_a_time ? s.swing : s.src);
-    }
-    tornados.push_back(tornado);
+    tornados.push_back(tornado_of(study, summary, c, columns[c], order));
     if (!order.empty()) {
       const std::size_t j = order.front().second;
       plot::Series dots{"", input_values(outcomes, j), y, plot::palette(0)};
@@ -262,6 +275,16 @@ void write_study_outputs(const std::filesystem::path& folder, const Study& study
   write_file_atomically(folder / "histograms.svg", plot::render_svg(histograms, grid, 620, 340));
   write_file_atomically(folder / "tornado.svg", plot::render_svg(tornados, grid));
   write_file_atomically(folder / "scatter.svg", plot::render_svg(scatters, grid, 620, 340));
+}
+
+}  // namespace
+
+void write_study_outputs(const std::filesystem::path& folder, const Study& study, const std::vector<SampleOutcome>& outcomes) {
+  const std::vector<std::string> columns = study.output_columns();
+  const StudySummary summary = summarise(study, outcomes);
+  write_results(folder, study, outcomes, columns);
+  write_summary(folder, study, summary);
+  write_study_plots(folder, study, outcomes, summary, columns);
 }
 
 }  // namespace gerosim::stackup

@@ -143,52 +143,102 @@ std::shared_ptr<const geometry::FilmOrders> nominal_film_orders(const Study& stu
   return orders;
 }
 
+namespace {
+
+// A sample's outputs by column name (the study's output_columns()).
+class Outputs {
+public:
+  Outputs(const Study& study, std::vector<double>& values) : columns_(study.output_columns()), values_(values) {
+    values_.assign(columns_.size(), std::numeric_limits<double>::quiet_NaN());
+  }
+  bool wants(const std::string& name) const { return std::find(columns_.begin(), columns_.end(), name) != columns_.end(); }
+  double& operator[](const std::string& name) {
+    for (std::size_t i = 0; i < columns_.size(); ++i)
+      if (columns_[i] == name) return values_[i];
+    throw std::logic_error("no output column " + name);
+  }
+
+private:
+  const std::vector<std::string> columns_;
+  std::vector<double>& values_;
+};
+
+// The most shaft angle any DC spends open to both ports.
+double cross_connected_deg(const table::Table& table) {
+  const auto& area_s = table.column("area_suction").data;
+  const auto& area_d = table.column("area_delivery").data;
+  const std::size_t n = table.angle.values.size();
+  double most = 0;
+  for (int k = 0; k < table.chambers; ++k) {
+    std::size_t both = 0;
+    for (std::size_t j = 0; j < n; ++j) both += area_s[table.index(0, j, k)] > 0 && area_d[table.index(0, j, k)] > 0;
+    most = std::max(most, table.angle.period * static_cast<double>(both) / static_cast<double>(n));
+  }
+  return most;
+}
+
+// The sample's table and its geometric outputs. Tip gaps h_t over the revolution: the smallest
+// is the contact (or the closest approach without contact rotation), the largest the play that
+// the leakage goes through.
+solver::GeometryModel sample_geometry(const Study& study, const std::vector<double>& values, const std::string& table_path,
+                                      int geometry_threads, std::shared_ptr<const geometry::FilmOrders> film_orders, Outputs& out) {
+  const geometry::Pump pump(perturbed_design(study, values));
+  geometry::BuildOptions build{study.angle_steps, geometry_threads, {}};
+  build.film_orders = std::move(film_orders);
+  table::Table table = geometry::build_table(pump, build);
+  if (!table_path.empty()) table::write_table(table_path, table);
+  const std::vector<double>& h = table.column("gap_height").data;
+  if (out.wants("min_tip_gap_um")) out["min_tip_gap_um"] = *std::min_element(h.begin(), h.end()) * 1e3;
+  if (out.wants("max_tip_gap_um")) out["max_tip_gap_um"] = *std::max_element(h.begin(), h.end()) * 1e3;
+  if (out.wants("cross_connected_deg")) out["cross_connected_deg"] = cross_connected_deg(table);
+  solver::GeometryModel geometry(std::move(table));  // (takes over its film columns: read the others first)
+  if (out.wants("displacement_cm3_per_rev")) out["displacement_cm3_per_rev"] = geometry.displacement_m3_per_rev() * 1e6;
+  return geometry;
+}
+
+// One operating point's outputs (NaN where the run has no forces or bearing).
+void add_point_outputs(const solver::Result& r, const std::string& label, Outputs& out) {
+  const std::pair<const char*, double> results[] = {
+      {"delivery_flow_lpm", r.delivery_flow_lpm},
+      {"theoretical_flow_lpm", r.theoretical_flow_lpm},
+      {"leakage_flow_lpm", r.leakage_flow_lpm},
+      {"lateral_leakage_lpm", r.lateral_leakage_lpm},
+      {"volumetric_efficiency", r.volumetric_efficiency},
+      {"ripple_pp_bar", r.ripple_pp_bar},
+      {"flow_ripple_pp_lpm", r.flow_ripple_pp_lpm},
+      {"min_chamber_pressure_bar", r.min_chamber_pressure_bar},
+      {"max_chamber_pressure_bar", r.max_chamber_pressure_bar},
+      {"max_gas_fraction", r.max_gas_fraction},
+      {"cavitating_share", r.cavitating_share},
+      {"shaft_torque_Nm", r.forces ? r.shaft_torque_Nm : std::nan("")},
+      {"hydromechanical_efficiency", r.forces ? r.hydromechanical_efficiency : std::nan("")},
+      {"total_efficiency", r.forces ? r.total_efficiency : std::nan("")},
+      {"delivery_pressure_bar", r.delivery_pressure_mean_bar},
+      {"hydraulic_torque_Nm", r.forces ? r.hydraulic_torque_mean_Nm : std::nan("")},
+      {"shaft_bearing_load_max_N", r.forces ? r.shaft_bearing_load_max_N : std::nan("")},
+      {"min_film_thickness_um", r.bearing ? r.min_film_thickness_um : std::nan("")},
+  };
+  for (const auto& [name, value] : results) {
+    const std::string key = std::string(name) + "@" + label;
+    if (!out.wants(key)) continue;
+    if (!std::isfinite(value)) throw NumericalError(fmt::format("{} is not finite", key));
+    out[key] = value;
+  }
+}
+
+}  // namespace
+
 SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<double>& values,
                               const std::string& table_path, int geometry_threads,
                               std::shared_ptr<const geometry::FilmOrders> film_orders) {
   SampleOutcome outcome;
   outcome.index = index;
   outcome.inputs = values;
-  const std::vector<std::string> columns = study.output_columns();
-  outcome.outputs.assign(columns.size(), std::numeric_limits<double>::quiet_NaN());
-  auto column = [&](const std::string& name) -> double& {
-    for (std::size_t i = 0; i < columns.size(); ++i)
-      if (columns[i] == name) return outcome.outputs[i];
-    throw std::logic_error("no output column " + name);
-  };
-  auto wants = [&](const std::string& name) {
-    for (const std::string& c : columns)
-      if (c == name) return true;
-    return false;
-  };
-
+  Outputs out(study, outcome.outputs);
   const auto geometry_start = std::chrono::steady_clock::now();
   std::optional<solver::GeometryModel> geometry;
   try {
-    const geometry::Pump pump(perturbed_design(study, values));
-    geometry::BuildOptions build{study.angle_steps, geometry_threads, {}};
-    build.film_orders = std::move(film_orders);
-    table::Table table = geometry::build_table(pump, build);
-    if (!table_path.empty()) table::write_table(table_path, table);
-    // Tip gaps h_t over the revolution: the smallest is the contact (or the closest approach
-    // without contact rotation), the largest the play that the leakage goes through.
-    const std::vector<double>& h = table.column("gap_height").data;
-    if (wants("min_tip_gap_um")) column("min_tip_gap_um") = *std::min_element(h.begin(), h.end()) * 1e3;
-    if (wants("max_tip_gap_um")) column("max_tip_gap_um") = *std::max_element(h.begin(), h.end()) * 1e3;
-    if (wants("cross_connected_deg")) {  // the most shaft angle any DC spends open to both ports
-      const auto& area_s = table.column("area_suction").data;
-      const auto& area_d = table.column("area_delivery").data;
-      const std::size_t n = table.angle.values.size();
-      double most = 0;
-      for (int k = 0; k < table.chambers; ++k) {
-        std::size_t both = 0;
-        for (std::size_t j = 0; j < n; ++j) both += area_s[table.index(0, j, k)] > 0 && area_d[table.index(0, j, k)] > 0;
-        most = std::max(most, table.angle.period * static_cast<double>(both) / static_cast<double>(n));
-      }
-      column("cross_connected_deg") = most;
-    }
-    geometry.emplace(std::move(table));  // (takes over its film columns: read the others first)
-    if (wants("displacement_cm3_per_rev")) column("displacement_cm3_per_rev") = geometry->displacement_m3_per_rev() * 1e6;
+    geometry.emplace(sample_geometry(study, values, table_path, geometry_threads, std::move(film_orders), out));
   } catch (const InputError& e) {
     outcome.status = SampleStatus::invalid_geometry, outcome.reason = e.what();
   } catch (const GeometryError& e) {
@@ -198,37 +248,11 @@ SampleOutcome evaluate_sample(const Study& study, int index, const std::vector<d
   }
   outcome.geometry_s = seconds_since(geometry_start);
   if (outcome.status != SampleStatus::ok) return outcome;
-
   const auto solve_start = std::chrono::steady_clock::now();
   for (const LabelledPoint& lp : study.points) {
     try {
-      const solver::Result r = solver::solve(*geometry, perturbed_model(study, values), lp.point, study.base_operating.options);
-      const std::pair<const char*, double> results[] = {
-          {"delivery_flow_lpm", r.delivery_flow_lpm},
-          {"theoretical_flow_lpm", r.theoretical_flow_lpm},
-          {"leakage_flow_lpm", r.leakage_flow_lpm},
-          {"lateral_leakage_lpm", r.lateral_leakage_lpm},
-          {"volumetric_efficiency", r.volumetric_efficiency},
-          {"ripple_pp_bar", r.ripple_pp_bar},
-          {"flow_ripple_pp_lpm", r.flow_ripple_pp_lpm},
-          {"min_chamber_pressure_bar", r.min_chamber_pressure_bar},
-          {"max_chamber_pressure_bar", r.max_chamber_pressure_bar},
-          {"max_gas_fraction", r.max_gas_fraction},
-          {"cavitating_share", r.cavitating_share},
-          {"shaft_torque_Nm", r.forces ? r.shaft_torque_Nm : std::nan("")},
-          {"hydromechanical_efficiency", r.forces ? r.hydromechanical_efficiency : std::nan("")},
-          {"total_efficiency", r.forces ? r.total_efficiency : std::nan("")},
-          {"delivery_pressure_bar", r.delivery_pressure_mean_bar},
-          {"hydraulic_torque_Nm", r.forces ? r.hydraulic_torque_mean_Nm : std::nan("")},
-          {"shaft_bearing_load_max_N", r.forces ? r.shaft_bearing_load_max_N : std::nan("")},
-          {"min_film_thickness_um", r.bearing ? r.min_film_thickness_um : std::nan("")},
-      };
-      for (const auto& [name, value] : results) {
-        const std::string key = std::string(name) + "@" + lp.label;
-        if (!wants(key)) continue;
-        if (!std::isfinite(value)) throw NumericalError(fmt::format("{} is not finite", key));
-        column(key) = value;
-      }
+      add_point_outputs(solver::solve(*geometry, perturbed_model(study, values), lp.point, study.base_operating.options), lp.label,
+                        out);
     } catch (const Error& e) {
       outcome.status = SampleStatus::failed;
       outcome.reason = fmt::format("point {}: {}", lp.label, e.what());

@@ -91,43 +91,41 @@ void add_design_rule_findings(Audit& a, const table::Table& t) {
 
 }  // namespace
 
-Audit audit_table(const table::Table& t) {
-  Audit a;
+namespace {
+
+// Each chamber's volume extremes and where they are; the displacement from their swings.
+void add_chamber_volumes(Audit& a, const table::Table& t, int zi) {
+  const auto& volume = t.column("volume").data;
+  const std::size_t n = t.angle.values.size();
+  double swing_sum = 0;
+  for (int k = 0; k < t.chambers; ++k) {
+    ChamberAudit c{k, 1e300, -1e300, 0, 0};
+    for (std::size_t j = 0; j < n; ++j) {
+      const double v = volume[t.index(0, j, k)];
+      if (v < c.volume_min_mm3) c.volume_min_mm3 = v, c.angle_at_min_deg = t.angle.values[j];
+      if (v > c.volume_max_mm3) c.volume_max_mm3 = v, c.angle_at_max_deg = t.angle.values[j];
+    }
+    swing_sum += c.volume_max_mm3 - c.volume_min_mm3;
+    a.chambers.push_back(c);
+  }
+  a.displacement_cm3_per_rev = swing_sum * zi / t.chambers / 1000.0;
+}
+
+// The kinematic flow's irregularity, the sum of the volumes, the largest port areas, the tip
+// gaps' range, and how well dV/dangle integrates to the volumes (trapezoids between angles).
+void add_flow_and_gaps(Audit& a, const table::Table& t, double mean_swing) {
   const auto& volume = t.column("volume").data;
   const auto& dvolume = t.column("dvolume_dangle").data;
   const auto& area_s = t.column("area_suction").data;
   const auto& area_d = t.column("area_delivery").data;
   const auto& gap = t.column("gap_height").data;
   const std::size_t n = t.angle.values.size();
-  const int zo = t.chambers;
-  const json info = json::parse(t.header_json);
-  const int zi = info.at("pump").at("inner_teeth").get<int>();
   const double step = t.angle.period / static_cast<double>(n);
-  auto angle = [&](std::size_t j) { return t.angle.values[j]; };
-
-  if (const table::Column* contact = t.find_column("contact_rotation"))
-    for (std::size_t j = 0; j < n; ++j) {
-      a.angle_deg.push_back(angle(j));
-      a.contact_rotation_deg.push_back(contact->data[t.index(0, j, 0)]);
-    }
-  double swing_sum = 0;
-  for (int k = 0; k < zo; ++k) {
-    ChamberAudit c{k, 1e300, -1e300, 0, 0};
-    for (std::size_t j = 0; j < n; ++j) {
-      const double v = volume[t.index(0, j, k)];
-      if (v < c.volume_min_mm3) c.volume_min_mm3 = v, c.angle_at_min_deg = angle(j);
-      if (v > c.volume_max_mm3) c.volume_max_mm3 = v, c.angle_at_max_deg = angle(j);
-    }
-    swing_sum += c.volume_max_mm3 - c.volume_min_mm3;
-    a.chambers.push_back(c);
-  }
-  a.displacement_cm3_per_rev = swing_sum * zi / zo / 1000.0;
-
   std::vector<double> q(n, 0.0), total(n, 0.0);
   a.gap_height_min_mm = 1e300, a.gap_height_max_mm = -1e300;
   double residual = 0;
   for (std::size_t j = 0; j < n; ++j)
-    for (int k = 0; k < zo; ++k) {
+    for (int k = 0; k < t.chambers; ++k) {
       const std::size_t i = t.index(0, j, k), next = t.index(0, (j + 1) % n, k);
       q[j] += std::max(0.0, -dvolume[i]);
       total[j] += volume[i];
@@ -138,7 +136,6 @@ Audit audit_table(const table::Table& t) {
       if (j + 1 < n)  // the wrap-around may differ for a non-periodic CAD inner rotor
         residual = std::max(residual, std::abs(volume[next] - volume[i] - 0.5 * step * (dvolume[i] + dvolume[next])));
     }
-  const double mean_swing = swing_sum / zo;
   a.volume_continuity_residual = mean_swing > 0 ? residual / mean_swing : 0;
   const auto [qmin, qmax] = std::minmax_element(q.begin(), q.end());
   double qmean = 0;
@@ -146,10 +143,17 @@ Audit audit_table(const table::Table& t) {
   a.kinematic_flow_irregularity = qmean > 0 ? (*qmax - *qmin) / qmean : 0;
   const auto [tmin, tmax] = std::minmax_element(total.begin(), total.end());
   a.volume_sum_variation_mm3 = *tmax - *tmin;
+}
 
-  // Timing faults as angle ranges per DC.
-  const double trapped_threshold = 1e-3 * mean_swing;  // ignore volume changes below 0.1% of swing
-  for (int k = 0; k < zo; ++k) {
+// Timing faults as angle ranges per DC: open to both ports, or trapped (open to neither) while
+// its volume changes by more than 0.1 % of the mean swing.
+void add_timing_faults(Audit& a, const table::Table& t, double mean_swing) {
+  const auto& volume = t.column("volume").data;
+  const auto& area_s = t.column("area_suction").data;
+  const auto& area_d = t.column("area_delivery").data;
+  const std::size_t n = t.angle.values.size();
+  const double trapped_threshold = 1e-3 * mean_swing;
+  for (int k = 0; k < t.chambers; ++k) {
     for (int kind = 0; kind < 2; ++kind) {
       auto flagged = [&](std::size_t j) {
         const std::size_t i = t.index(0, j, k);
@@ -168,12 +172,31 @@ Audit audit_table(const table::Table& t) {
           worst = std::max(worst, std::min(area_s[i], area_d[i]));
           vmin = std::min(vmin, volume[i]), vmax = std::max(vmax, volume[i]);
         }
-        TimingFault f{k, kind == 0 ? "open_to_both_ports" : "trapped", angle(start), angle(j - 1), worst};
+        TimingFault f{k, kind == 0 ? "open_to_both_ports" : "trapped", t.angle.values[start], t.angle.values[j - 1], worst};
         if (kind == 1) f.worst = vmax - vmin;
         if (kind == 0 || f.worst > trapped_threshold) a.faults.push_back(f);
       }
     }
   }
+}
+
+}  // namespace
+
+Audit audit_table(const table::Table& t) {
+  Audit a;
+  const json info = json::parse(t.header_json);
+  const int zi = info.at("pump").at("inner_teeth").get<int>();
+  if (const table::Column* contact = t.find_column("contact_rotation"))
+    for (std::size_t j = 0; j < t.angle.values.size(); ++j) {
+      a.angle_deg.push_back(t.angle.values[j]);
+      a.contact_rotation_deg.push_back(contact->data[t.index(0, j, 0)]);
+    }
+  add_chamber_volumes(a, t, zi);
+  double swing_sum = 0;
+  for (const ChamberAudit& c : a.chambers) swing_sum += c.volume_max_mm3 - c.volume_min_mm3;
+  const double mean_swing = swing_sum / t.chambers;
+  add_flow_and_gaps(a, t, mean_swing);
+  add_timing_faults(a, t, mean_swing);
   add_design_rule_findings(a, t);
   return a;
 }

@@ -217,7 +217,10 @@ OptimisationResult optimise(const Study& study, ResultStore& store,
   return result;
 }
 
-void write_optimisation_outputs(const fs::path& folder, const Study& study, const OptimisationResult& result) {
+namespace {
+
+// history.csv (every evaluation) and the history chart (the feasible ones, and the best so far).
+plot::LineChart write_history(const fs::path& folder, const Study& study, const OptimisationResult& result) {
   const std::vector<std::string> columns = study.output_columns();
   std::ostringstream csv;
   csv << "evaluation,status,feasible,objective";
@@ -238,7 +241,12 @@ void write_optimisation_outputs(const fs::path& folder, const Study& study, cons
     best_x.push_back(s.outcome.index), best_y.push_back(best);
   }
   write_file_atomically(folder / "history.csv", csv.str());
+  return {"objective over the evaluations (feasible ones)", "evaluation", "objective",
+          {{"evaluated", evaluation, objective, "#1f77b4", false, false, true}, {"best so far", best_x, best_y, "#d62728"}}};
+}
 
+// optimisation.json without the best design's files: the study, the objective, start and best.
+json optimisation_json(const Study& study, const OptimisationResult& result) {
   json j{{"study", study.name},
          {"study_sha256", study.sha256},
          {"algorithm", study.optimisation->algorithm},
@@ -261,41 +269,46 @@ void write_optimisation_outputs(const fs::path& folder, const Study& study, cons
                  {"objective", b.objective},
                  {"outputs", named_outputs(study, b.outcome)}};
   }
+  return j;
+}
 
-  plot::LineChart history{"objective over the evaluations (feasible ones)", "evaluation", "objective",
-                          {{"evaluated", evaluation, objective, "#1f77b4", false, false, true},
-                           {"best so far", best_x, best_y, "#d62728"}}};
-  std::vector<plot::LineChart> charts{history};
+// The best design's port files and a case that uses them: the plate it was evaluated with.
+void write_best_design(const fs::path& folder, const Study& study, const OptimisationStep& b, json& j) {
+  const std::optional<geometry::PortPlate> best_plate = perturbed_sample_design(study, b.outcome.inputs).port_plate;
+  if (!best_plate) return;
+  const fs::path dir = folder / "best";
+  fs::create_directories(dir);
+  const std::string about = fmt::format("best design of {} (evaluation {})", study.name, b.outcome.index);
+  geometry::write_port_plate_files(dir, *best_plate, about);
+  write_file_atomically(dir / "ports.json", geometry::port_plate_json(*best_plate) + "\n");
+  write_file_atomically(dir / (study.base_case.path.stem().string() + "_best.toml"),
+                        geometry::case_with_designed_ports(study.base_case, best_plate->timing, dir));
+  j["best"]["files"] = "best/";
+}
 
+// DC 0's pressure and the delivery flow at the first point, start against best design.
+void add_before_after(const Study& study, const std::vector<double>& start_x, const std::vector<double>& best_x,
+                      std::vector<plot::LineChart>& charts) {
+  const Trace before = solve_trace(study, start_x), after = solve_trace(study, best_x);
+  const std::string point = study.points.front().label;
+  charts.push_back({fmt::format("DC 0 pressure at {}: start and best design", point), "shaft angle [deg]", "pressure [bar gauge]",
+                    {{"start", before.angle_deg, before.chamber_bar, "#7f7f7f"}, {"best", after.angle_deg, after.chamber_bar, "#d62728"}}});
+  charts.back().x_from_zero = true;
+  charts.push_back({fmt::format("delivery flow at {}: start and best design", point), "shaft angle [deg]", "flow [L/min]",
+                    {{"start", before.angle_deg, before.flow_lpm, "#7f7f7f"}, {"best", after.angle_deg, after.flow_lpm, "#d62728"}}});
+  charts.back().x_from_zero = true;
+}
+
+}  // namespace
+
+void write_optimisation_outputs(const fs::path& folder, const Study& study, const OptimisationResult& result) {
+  std::vector<plot::LineChart> charts{write_history(folder, study, result)};
+  json j = optimisation_json(study, result);
   if (result.best >= 0 && !result.history.empty()) {
     const OptimisationStep& b = result.history[static_cast<std::size_t>(result.best)];
-    const std::vector<double>& start_x = result.history.front().outcome.inputs;
-    // The best design's port files and a case that uses them: the plate it was evaluated with.
-    if (const std::optional<geometry::PortPlate> best_plate = perturbed_sample_design(study, b.outcome.inputs).port_plate) {
-      const geometry::PortPlate& plate = *best_plate;
-      const geometry::PortTiming& timing = plate.timing;
-      const fs::path dir = folder / "best";
-      fs::create_directories(dir);
-      const std::string about = fmt::format("best design of {} (evaluation {})", study.name, b.outcome.index);
-      geometry::write_port_plate_files(dir, plate, about);
-      write_file_atomically(dir / "ports.json", geometry::port_plate_json(plate) + "\n");
-      write_file_atomically(dir / (study.base_case.path.stem().string() + "_best.toml"),
-                            geometry::case_with_designed_ports(study.base_case, timing, dir));
-      j["best"]["files"] = "best/";
-    }
+    write_best_design(folder, study, b, j);
     try {
-      const Trace before = solve_trace(study, start_x), after = solve_trace(study, b.outcome.inputs);
-      const std::string point = study.points.front().label;
-      charts.push_back({fmt::format("DC 0 pressure at {}: start and best design", point), "shaft angle [deg]",
-                        "pressure [bar gauge]",
-                        {{"start", before.angle_deg, before.chamber_bar, "#7f7f7f"},
-                         {"best", after.angle_deg, after.chamber_bar, "#d62728"}}});
-      charts.back().x_from_zero = true;
-      charts.push_back({fmt::format("delivery flow at {}: start and best design", point), "shaft angle [deg]",
-                        "flow [L/min]",
-                        {{"start", before.angle_deg, before.flow_lpm, "#7f7f7f"},
-                         {"best", after.angle_deg, after.flow_lpm, "#d62728"}}});
-      charts.back().x_from_zero = true;
+      add_before_after(study, result.history.front().outcome.inputs, b.outcome.inputs, charts);
     } catch (const Error& e) {
       j["before_after_failure"] = e.what();
     }

@@ -103,22 +103,14 @@ bool is_step_file(const fs::path& file) {
 // `teeth` is the rotor's tooth count (0 for a port); rotor outlines are made star-shaped about
 // their axis within its tolerance and then offset by `offset_mm`. What "auto" found goes to
 // `found`, so that the audit can print it for the user to pin.
-Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, std::vector<fs::path>& files,
-                     int teeth, std::vector<std::string>& found, std::optional<double>* face_radius_mm = nullptr) {
-  const bool rotor = teeth > 0;
-  if (rotor)
-    s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z", "offset_mm"});
-  else
-    s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z"});
-  const fs::path file = case_dir / s.text("file", std::nullopt);
-  const double scale = unit_scale(s);
+// How to read the file: the slice of an STL or STEP file, the arc resolution in file units.
+CadReadOptions read_options(const Section& s, const fs::path& file, double scale) {
   if (is_step_file(file) && scale != 1.0)
     // OpenCASCADE already converts a STEP file's own length unit to mm; scaling again would
     // make an inch part 25.4 times too large.
     s.fail(s.table().get("units"), fmt::format("'{}' = '{}' cannot apply to {}: a STEP file states its own length "
                                                "unit and is read in mm (remove 'units')",
                                                s.key("units"), s.text("units", "mm"), file.filename().string()));
-  const bool auto_axis = rotor && is_auto(s, "axis"), auto_rotation = rotor && is_auto(s, "rotation_deg");
   CadReadOptions options;
   if (s.has("slice_z")) {
     const std::string ext = file.extension().string();
@@ -128,34 +120,32 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
     options.slice_z = s.number("slice_z", std::nullopt);
   }
   options.arc_resolution = 0.02 / scale;
-  files.push_back(file);
-  const std::vector<Profile> loops = read_cad_loops(file, options);
-  // Checked in the file's own coordinates, so that a self-intersection is named where the user
-  // can find it in the CAD file.
-  const std::string role_name = role == LoopRole::rotor_outline ? "inner rotor"
-                                : role == LoopRole::rotor_working ? "outer rotor"
-                                                                  : "port";
-  Profile profile = validated(pick_loop(loops, role, point_of(s, "pick_point"), file.string()), role_name);
-  const Vec2 axis = auto_axis ? area_centroid(profile.points) : point_of(s, "axis").value_or(Vec2{});
-  // The face's other boundary from the same file: the inner rotor's bore (the largest loop inside
-  // its outline) or the outer rotor's outside (the smallest loop around its working outline).
-  if (face_radius_mm) {
-    const Profile* other = nullptr;
-    auto area = [](const Profile& p) { return std::abs(signed_area(p.points)); };
-    for (const Profile& loop : loops) {
-      // The picked loop itself (validated, so perhaps reordered) is not its own bore or rim.
-      if (loop.points.size() < 3 || std::abs(area(loop) - area(profile)) <= 1e-9 * area(profile)) continue;
-      const bool fits = role == LoopRole::rotor_outline ? contains(profile.points, loop.points[0])
-                                                        : contains(loop.points, profile.points[0]);
-      if (fits && (!other || (role == LoopRole::rotor_outline ? area(loop) > area(*other) : area(loop) < area(*other))))
-        other = &loop;
-    }
-    if (other) {
-      double lo = 1e300, hi = 0;
-      for (Vec2 p : other->points) lo = std::min(lo, norm(p - axis) * scale), hi = std::max(hi, norm(p - axis) * scale);
-      *face_radius_mm = role == LoopRole::rotor_outline ? hi : lo;  // the film lies outside the bore, inside the rim
-    }
+  return options;
+}
+
+// The face's other boundary from the same file (mm from the axis): the inner rotor's bore (the
+// largest loop inside its outline) or the outer rotor's outside (the smallest loop around its
+// working outline); nullopt if the file has none.
+std::optional<double> face_radius_from(const std::vector<Profile>& loops, const Profile& profile, LoopRole role, Vec2 axis,
+                                       double scale) {
+  const Profile* other = nullptr;
+  auto area = [](const Profile& p) { return std::abs(signed_area(p.points)); };
+  for (const Profile& loop : loops) {
+    // The picked loop itself (validated, so perhaps reordered) is not its own bore or rim.
+    if (loop.points.size() < 3 || std::abs(area(loop) - area(profile)) <= 1e-9 * area(profile)) continue;
+    const bool fits = role == LoopRole::rotor_outline ? contains(profile.points, loop.points[0]) : contains(loop.points, profile.points[0]);
+    if (fits && (!other || (role == LoopRole::rotor_outline ? area(loop) > area(*other) : area(loop) < area(*other)))) other = &loop;
   }
+  if (!other) return std::nullopt;
+  double lo = 1e300, hi = 0;
+  for (Vec2 p : other->points) lo = std::min(lo, norm(p - axis) * scale), hi = std::max(hi, norm(p - axis) * scale);
+  return role == LoopRole::rotor_outline ? hi : lo;  // the film lies outside the bore, inside the rim
+}
+
+// Into the rotor's own frame: about its axis, in mm, turned by rotation_deg (or "auto": the
+// deepest point of a tooth space on +x); what "auto" found goes to `found`.
+void place_in_own_frame(const Section& s, Profile& profile, Vec2 axis, double scale, bool auto_axis, bool auto_rotation, int teeth,
+                        std::vector<std::string>& found) {
   for (Vec2& p : profile.points) p = (p - axis) * scale;
   double rotation = 0;
   if (auto_rotation) {
@@ -168,6 +158,31 @@ Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, 
   if (auto_axis || auto_rotation)
     found.push_back(fmt::format("[{}] axis = [{:.6f}, {:.6f}], rotation_deg = {:.6f}", s.name(), axis.x, axis.y,
                                 rotation * 180 / std::numbers::pi));
+}
+
+Profile load_profile(const Section& s, LoopRole role, const fs::path& case_dir, std::vector<fs::path>& files,
+                     int teeth, std::vector<std::string>& found, std::optional<double>* face_radius_mm = nullptr) {
+  const bool rotor = teeth > 0;
+  if (rotor)
+    s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z", "offset_mm"});
+  else
+    s.allow({"file", "units", "axis", "rotation_deg", "pick_point", "slice_z"});
+  const fs::path file = case_dir / s.text("file", std::nullopt);
+  const double scale = unit_scale(s);
+  const CadReadOptions options = read_options(s, file, scale);
+  const bool auto_axis = rotor && is_auto(s, "axis"), auto_rotation = rotor && is_auto(s, "rotation_deg");
+  files.push_back(file);
+  const std::vector<Profile> loops = read_cad_loops(file, options);
+  // Checked in the file's own coordinates, so that a self-intersection is named where the user
+  // can find it in the CAD file.
+  const std::string role_name = role == LoopRole::rotor_outline ? "inner rotor"
+                                : role == LoopRole::rotor_working ? "outer rotor"
+                                                                  : "port";
+  Profile profile = validated(pick_loop(loops, role, point_of(s, "pick_point"), file.string()), role_name);
+  const Vec2 axis = auto_axis ? area_centroid(profile.points) : point_of(s, "axis").value_or(Vec2{});
+  if (face_radius_mm)
+    if (const std::optional<double> r = face_radius_from(loops, profile, role, axis, scale)) *face_radius_mm = r;
+  place_in_own_frame(s, profile, axis, scale, auto_axis, auto_rotation, teeth, found);
   double extent = 0;
   for (Vec2 p : profile.points) extent = std::max(extent, norm(p));
   if (extent < 1.0 || extent > 2000.0)

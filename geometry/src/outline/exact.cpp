@@ -92,78 +92,87 @@ bool folds_back(Vec2 v, Vec2 a, Vec2 b) {
   return side(v.x, a.x) == side(v.x, b.x) && side(v.y, a.y) == side(v.y, b.y);
 }
 
+// Boxes over runs of consecutive edges (edge i from vertex i to i + 1), halved down to 4. A run
+// whose edges all head into one quadrant (dx of one sign or 0, dy too) is monotone in x and y and
+// cannot cross itself: such runs, and neighbouring runs that are monotone together, need no
+// tests. Chamber walls are a few long monotone arcs.
+struct Direction {
+  bool monotone = true;
+  int sx = 0, sy = 0;  // the common signs (0: none yet)
+};
+
+Direction combine(Direction a, Direction b) {
+  Direction c;
+  c.monotone = a.monotone && b.monotone && (a.sx == 0 || b.sx == 0 || a.sx == b.sx) && (a.sy == 0 || b.sy == 0 || a.sy == b.sy);
+  c.sx = a.sx ? a.sx : b.sx, c.sy = a.sy ? a.sy : b.sy;
+  return c;
+}
+
+struct BoxNode {
+  Vec2 lo, hi;
+  std::uint32_t first, count, left, right;
+  Direction direction;
+  bool leaf() const { return count <= 4; }
+};
+
+bool boxes_meet(Vec2 alo, Vec2 ahi, Vec2 blo, Vec2 bhi) { return alo.x <= bhi.x && blo.x <= ahi.x && alo.y <= bhi.y && blo.y <= ahi.y; }
+
+// The tree over a polygon's edges, into `nodes` (the root first).
+std::uint32_t build_box_tree(const std::vector<Vec2>& polygon, std::uint32_t first, std::uint32_t count, std::vector<BoxNode>& nodes) {
+  const std::size_t n = polygon.size();
+  const auto index = static_cast<std::uint32_t>(nodes.size());
+  nodes.push_back({polygon[first], polygon[first], first, count, 0, 0, {}});
+  if (count <= 4) {
+    Vec2 lo = polygon[first], hi = lo;
+    Direction d;
+    for (std::uint32_t i = first; i < first + count; ++i) {
+      const Vec2 a = polygon[i], b = polygon[(i + 1) % n];
+      d = combine(d, {true, (b.x > a.x) - (b.x < a.x), (b.y > a.y) - (b.y < a.y)});
+      lo = {std::min(lo.x, b.x), std::min(lo.y, b.y)}, hi = {std::max(hi.x, b.x), std::max(hi.y, b.y)};
+    }
+    nodes[index].lo = lo, nodes[index].hi = hi, nodes[index].direction = d;
+    return index;
+  }
+  const std::uint32_t left = build_box_tree(polygon, first, count / 2, nodes);
+  const std::uint32_t right = build_box_tree(polygon, first + count / 2, count - count / 2, nodes);
+  BoxNode& node = nodes[index];
+  node.left = left, node.right = right;
+  node.lo = {std::min(nodes[left].lo.x, nodes[right].lo.x), std::min(nodes[left].lo.y, nodes[right].lo.y)};
+  node.hi = {std::max(nodes[left].hi.x, nodes[right].hi.x), std::max(nodes[left].hi.y, nodes[right].hi.y)};
+  node.direction = combine(nodes[left].direction, nodes[right].direction);
+  return index;
+}
+
+// Edges (v, a) and (v, b) meeting at v overlap only if they head the same way from v: not when
+// the angle between them is over 60 degrees (in floating point, far from any doubt).
+bool adjacent_fold(Vec2 v, Vec2 a, Vec2 b) {
+  const Vec2 u = a - v, w = b - v;
+  if (dot(u, w) <= 0.5 * std::sqrt(norm2(u) * norm2(w))) return false;
+  return folds_back(v, a, b);
+}
+
+// Edges i < j of the polygon: neighbours may only share their common vertex, others nothing.
+bool edges_clash(const std::vector<Vec2>& polygon, std::size_t i, std::size_t j) {
+  const std::size_t n = polygon.size();
+  const Vec2 a = polygon[i], b = polygon[(i + 1) % n], c = polygon[j], d = polygon[(j + 1) % n];
+  if (!boxes_meet({std::min(a.x, b.x), std::min(a.y, b.y)}, {std::max(a.x, b.x), std::max(a.y, b.y)},
+                  {std::min(c.x, d.x), std::min(c.y, d.y)}, {std::max(c.x, d.x), std::max(c.y, d.y)}))
+    return false;
+  if (j == i + 1) return adjacent_fold(b, a, d);
+  if (i == 0 && j == n - 1) return adjacent_fold(a, b, c);
+  return closed_segments_meet(a, b, c, d);
+}
+
 }  // namespace
 
 bool is_simple_by_box_tree(const std::vector<Vec2>& polygon) {
   const std::size_t n = polygon.size();
   if (n < 3) return false;
-  auto vertex = [&](std::size_t i) { return polygon[i % n]; };
   for (std::size_t i = 0; i < n; ++i)
-    if (polygon[i] == vertex(i + 1)) return false;  // a repeated vertex, as CGAL::is_simple_2 sees it
-  // Boxes over runs of consecutive edges (edge i from vertex i to i + 1), halved down to 4. A run
-  // whose edges all head into one quadrant (dx of one sign or 0, dy too) is monotone in x and y
-  // and cannot cross itself: such runs, and neighbouring runs that are monotone together, need
-  // no tests. Chamber walls are a few long monotone arcs.
-  struct Direction {
-    bool monotone = true;
-    int sx = 0, sy = 0;  // the common signs (0: none yet)
-  };
-  auto combine = [](Direction a, Direction b) {
-    Direction c;
-    c.monotone = a.monotone && b.monotone && (a.sx == 0 || b.sx == 0 || a.sx == b.sx) && (a.sy == 0 || b.sy == 0 || a.sy == b.sy);
-    c.sx = a.sx ? a.sx : b.sx, c.sy = a.sy ? a.sy : b.sy;
-    return c;
-  };
-  struct Node {
-    Vec2 lo, hi;
-    std::uint32_t first, count, left, right;
-    Direction direction;
-  };
-  thread_local std::vector<Node> nodes;  // per thread, reused: every chamber at every angle
+    if (polygon[i] == polygon[(i + 1) % n]) return false;  // a repeated vertex, as CGAL::is_simple_2 sees it
+  thread_local std::vector<BoxNode> nodes;  // per thread, reused: every chamber at every angle
   nodes.clear();
-  auto build = [&](auto&& self, std::uint32_t first, std::uint32_t count) -> std::uint32_t {
-    const auto index = static_cast<std::uint32_t>(nodes.size());
-    nodes.push_back({polygon[first], polygon[first], first, count, 0, 0, {}});
-    if (count <= 4) {
-      Vec2 lo = polygon[first], hi = lo;
-      Direction d;
-      for (std::uint32_t i = first; i < first + count; ++i) {
-        const Vec2 a = polygon[i], b = vertex(i + 1);
-        d = combine(d, {true, (b.x > a.x) - (b.x < a.x), (b.y > a.y) - (b.y < a.y)});
-        lo = {std::min(lo.x, b.x), std::min(lo.y, b.y)}, hi = {std::max(hi.x, b.x), std::max(hi.y, b.y)};
-      }
-      nodes[index].lo = lo, nodes[index].hi = hi, nodes[index].direction = d;
-      return index;
-    }
-    const std::uint32_t left = self(self, first, count / 2), right = self(self, first + count / 2, count - count / 2);
-    Node& node = nodes[index];
-    node.left = left, node.right = right;
-    node.lo = {std::min(nodes[left].lo.x, nodes[right].lo.x), std::min(nodes[left].lo.y, nodes[right].lo.y)};
-    node.hi = {std::max(nodes[left].hi.x, nodes[right].hi.x), std::max(nodes[left].hi.y, nodes[right].hi.y)};
-    node.direction = combine(nodes[left].direction, nodes[right].direction);
-    return index;
-  };
-  build(build, 0, static_cast<std::uint32_t>(n));
-  auto boxes_meet = [](Vec2 alo, Vec2 ahi, Vec2 blo, Vec2 bhi) {
-    return alo.x <= bhi.x && blo.x <= ahi.x && alo.y <= bhi.y && blo.y <= ahi.y;
-  };
-  // Edges (v, a) and (v, b) meeting at v overlap only if they head the same way from v: not
-  // when the angle between them is over 60 degrees (in floating point, far from any doubt).
-  auto adjacent_fold = [](Vec2 v, Vec2 a, Vec2 b) {
-    const Vec2 u = a - v, w = b - v;
-    if (dot(u, w) <= 0.5 * std::sqrt(norm2(u) * norm2(w))) return false;
-    return folds_back(v, a, b);
-  };
-  // Edges i < j: neighbours may only share their common vertex, others nothing.
-  auto edges_clash = [&](std::size_t i, std::size_t j) {
-    const Vec2 a = polygon[i], b = vertex(i + 1), c = polygon[j], d = vertex(j + 1);
-    if (!boxes_meet({std::min(a.x, b.x), std::min(a.y, b.y)}, {std::max(a.x, b.x), std::max(a.y, b.y)},
-                    {std::min(c.x, d.x), std::min(c.y, d.y)}, {std::max(c.x, d.x), std::max(c.y, d.y)}))
-      return false;
-    if (j == i + 1) return adjacent_fold(b, a, d);
-    if (i == 0 && j == n - 1) return adjacent_fold(a, b, c);
-    return closed_segments_meet(a, b, c, d);
-  };
+  build_box_tree(polygon, 0, static_cast<std::uint32_t>(n), nodes);
   // Every pair of edges whose boxes meet, from the pairs of tree nodes whose boxes meet; x
   // precedes y in the polygon's order.
   thread_local std::vector<std::pair<std::uint32_t, std::uint32_t>> pending;
@@ -171,21 +180,20 @@ bool is_simple_by_box_tree(const std::vector<Vec2>& polygon) {
   while (!pending.empty()) {
     const auto [x, y] = pending.back();
     pending.pop_back();
-    const Node& a = nodes[x];
-    const Node& b = nodes[y];
+    const BoxNode& a = nodes[x];
+    const BoxNode& b = nodes[y];
     if (x == y ? a.direction.monotone
                : !boxes_meet(a.lo, a.hi, b.lo, b.hi) || (a.first + a.count == b.first && combine(a.direction, b.direction).monotone))
       continue;
-    const bool a_leaf = a.count <= 4, b_leaf = b.count <= 4;
-    if (a_leaf && b_leaf) {
+    if (a.leaf() && b.leaf()) {
       for (std::uint32_t i = a.first; i < a.first + a.count; ++i)
         for (std::uint32_t j = x == y ? i + 1 : b.first; j < b.first + b.count; ++j)
-          if (edges_clash(i, j)) return false;
+          if (edges_clash(polygon, i, j)) return false;
       continue;
     }
     if (x == y) {
       pending.push_back({a.left, a.left}), pending.push_back({a.right, a.right}), pending.push_back({a.left, a.right});
-    } else if (b_leaf || (!a_leaf && a.count >= b.count)) {
+    } else if (b.leaf() || (!a.leaf() && a.count >= b.count)) {
       pending.push_back({a.left, y}), pending.push_back({a.right, y});
     } else {
       pending.push_back({x, b.left}), pending.push_back({x, b.right});

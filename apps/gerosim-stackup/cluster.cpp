@@ -108,6 +108,63 @@ void Cluster::abort(int exit_code) const {
   if (mpi_ && size_ > 1) MPI_Abort(MPI_COMM_WORLD, exit_code);
 }
 
+namespace {
+
+// Rank 0 knows what is left (it owns the database) and tells the others; rank r takes every
+// size-th sample: samples cost about the same, and the share is known to every rank without
+// messages.
+std::vector<int> share_of(int rank, int size, std::vector<int>& remaining) {
+  int count = static_cast<int>(remaining.size());
+  MPI_Bcast(&count, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  remaining.resize(static_cast<std::size_t>(count));
+  if (count > 0) MPI_Bcast(remaining.data(), count, MPI_INT, 0, MPI_COMM_WORLD);
+  std::vector<int> mine;
+  for (int k = rank; k < count; k += size) mine.push_back(remaining[static_cast<std::size_t>(k)]);
+  return mine;
+}
+
+// A rank other than 0: its samples, each outcome sent to rank 0 as JSON.
+void run_worker_rank(const stackup::Study& study, const std::vector<int>& mine, const stackup::RunOptions& options, std::mutex& mpi) {
+  stackup::run_samples(study, mine, options, [&](const stackup::SampleOutcome& o) {
+    const std::string message = to_json(o).dump();
+    std::lock_guard lock(mpi);
+    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, outcome_tag, MPI_COMM_WORLD);
+  });
+  std::lock_guard lock(mpi);
+  MPI_Barrier(MPI_COMM_WORLD);
+}
+
+// Rank 0's receiver: the other ranks' `remote` outcomes, recorded as they come (until `stop`).
+void receive_outcomes(int remote, const std::atomic<bool>& stop, std::mutex& mpi, std::mutex& record, stackup::ResultStore* store,
+                      const std::function<void(const stackup::SampleOutcome&)>& recorded) {
+  for (int received = 0; received < remote && !stop;) {
+    int ready = 0;
+    MPI_Status status;
+    std::string message;
+    {
+      std::lock_guard lock(mpi);
+      MPI_Iprobe(MPI_ANY_SOURCE, outcome_tag, MPI_COMM_WORLD, &ready, &status);
+      if (ready) {
+        int length = 0;
+        MPI_Get_count(&status, MPI_CHAR, &length);
+        message.resize(static_cast<std::size_t>(length));
+        MPI_Recv(message.data(), length, MPI_CHAR, status.MPI_SOURCE, outcome_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      }
+    }
+    if (!ready) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      continue;
+    }
+    const stackup::SampleOutcome o = from_json(json::parse(message));
+    std::lock_guard lock(record);
+    store->record(o, fmt::format("rank {}", status.MPI_SOURCE));
+    recorded(o);
+    ++received;
+  }
+}
+
+}  // namespace
+
 void Cluster::run(const stackup::Study& study, std::vector<int> remaining, const stackup::RunOptions& options,
                   stackup::ResultStore* store, const std::function<void(const stackup::SampleOutcome&)>& recorded) const {
   const std::string me = fmt::format("rank {}", rank_);
@@ -118,59 +175,17 @@ void Cluster::run(const stackup::Study& study, std::vector<int> remaining, const
     });
     return;
   }
-  // Rank 0 knows what is left (it owns the database) and tells the others.
-  int count = static_cast<int>(remaining.size());
-  MPI_Bcast(&count, 1, MPI_INT, 0, MPI_COMM_WORLD);
-  remaining.resize(static_cast<std::size_t>(count));
-  if (count > 0) MPI_Bcast(remaining.data(), count, MPI_INT, 0, MPI_COMM_WORLD);
-  // Rank r takes every size-th sample: samples cost about the same, and the share is known to
-  // every rank without messages.
-  std::vector<int> mine;
-  for (int k = rank_; k < count; k += size_) mine.push_back(remaining[static_cast<std::size_t>(k)]);
+  const std::vector<int> mine = share_of(rank_, size_, remaining);
   std::mutex mpi;  // MPI_THREAD_SERIALIZED: one MPI call at a time
-
-  if (rank_ != 0) {
-    stackup::run_samples(study, mine, options, [&](const stackup::SampleOutcome& o) {
-      const std::string message = to_json(o).dump();
-      std::lock_guard lock(mpi);
-      MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, outcome_tag, MPI_COMM_WORLD);
-    });
-    std::lock_guard lock(mpi);
-    MPI_Barrier(MPI_COMM_WORLD);
-    return;
-  }
-
+  if (rank_ != 0) return run_worker_rank(study, mine, options, mpi);
   // Rank 0: a receiver thread records the other ranks' outcomes while this rank's threads work.
-  const int remote = count - static_cast<int>(mine.size());
+  const int remote = static_cast<int>(remaining.size()) - static_cast<int>(mine.size());
   std::mutex record;  // the store is thread-safe; this keeps `recorded` one at a time
   std::exception_ptr receiver_error;
   std::atomic<bool> stop{false};
   std::thread receiver([&] {
     try {
-      for (int received = 0; received < remote && !stop;) {
-        int ready = 0;
-        MPI_Status status;
-        std::string message;
-        {
-          std::lock_guard lock(mpi);
-          MPI_Iprobe(MPI_ANY_SOURCE, outcome_tag, MPI_COMM_WORLD, &ready, &status);
-          if (ready) {
-            int length = 0;
-            MPI_Get_count(&status, MPI_CHAR, &length);
-            message.resize(static_cast<std::size_t>(length));
-            MPI_Recv(message.data(), length, MPI_CHAR, status.MPI_SOURCE, outcome_tag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-          }
-        }
-        if (!ready) {
-          std::this_thread::sleep_for(std::chrono::milliseconds(2));
-          continue;
-        }
-        const stackup::SampleOutcome o = from_json(json::parse(message));
-        std::lock_guard lock(record);
-        store->record(o, fmt::format("rank {}", status.MPI_SOURCE));
-        recorded(o);
-        ++received;
-      }
+      receive_outcomes(remote, stop, mpi, record, store, recorded);
     } catch (...) {
       receiver_error = std::current_exception();
     }

@@ -98,11 +98,27 @@ FaceNetwork renumbered(const FaceNetwork& f, int zo, int by) {
   return out;
 }
 
-void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces, const BuildOptions& options, int shift) {
+// One face's layout at one step of the films' angle grid: the rotors placed, the chambers, the
+// kidneys on the port side (side 0) only.
+FaceLayout face_layout(const Pump& pump, const FaceDesign& faces, const Snapshot& snap, int side) {
   const auto& d = pump.design();
-  const int zo = pump.chambers(), n = static_cast<int>(t.angle.values.size());
-  const int steps = faces.angle_steps > 0 ? faces.angle_steps : 4 * zo;
-  const int sides = faces.cover_kidneys ? 1 : 2;  // with kidneys on both, the cover's film is the port plate's
+  FaceLayout layout;
+  for (Vec2 p : d.inner.points) layout.inner_outline.push_back(snap.inner_pose.apply(p));
+  for (Vec2 p : d.outer.points) layout.outer_outline.push_back(snap.outer_pose.apply(p));
+  layout.inner_centre = snap.inner_pose.origin, layout.outer_centre = snap.outer_pose.origin;
+  layout.bore_radius_mm = faces.bore_radius_mm, layout.rim_radius_mm = faces.rim_radius_mm;
+  layout.chambers = snap.chamber_polygons;
+  if (side == 0) layout.kidneys = {d.suction.points, d.delivery.points};
+  layout.inner_speed = 1, layout.outer_speed = static_cast<double>(d.inner_teeth) / pump.chambers();
+  layout.cells_across = faces.cells_across;
+  return layout;
+}
+
+// The films' networks at `steps` angles per side: with z-fold symmetry (`shift` != 0) the first
+// pitch's, renumbered for the others. Elimination orders are reused and reported as asked.
+std::vector<FaceNetwork> face_networks(const Pump& pump, const FaceDesign& faces, const BuildOptions& options, int shift, int steps,
+                                       int sides) {
+  const int zo = pump.chambers();
   const int unique = shift != 0 && steps % zo == 0 ? steps / zo : steps;
   std::vector<FaceNetwork> nets(static_cast<std::size_t>(steps * sides));
   auto order_index = [&](int step, int side) { return static_cast<std::size_t>(step * 2 + side); };
@@ -111,16 +127,7 @@ void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces
       unique * sides, options.threads,
       [&](int i) {
         const int step = i / sides, side = i % sides;
-        const Snapshot snap = pump.evaluate(pump.period_deg() * step / steps);
-        FaceLayout layout;
-        for (Vec2 p : d.inner.points) layout.inner_outline.push_back(snap.inner_pose.apply(p));
-        for (Vec2 p : d.outer.points) layout.outer_outline.push_back(snap.outer_pose.apply(p));
-        layout.inner_centre = snap.inner_pose.origin, layout.outer_centre = snap.outer_pose.origin;
-        layout.bore_radius_mm = faces.bore_radius_mm, layout.rim_radius_mm = faces.rim_radius_mm;
-        layout.chambers = snap.chamber_polygons;
-        if (side == 0) layout.kidneys = {d.suction.points, d.delivery.points};
-        layout.inner_speed = 1, layout.outer_speed = static_cast<double>(d.inner_teeth) / zo;
-        layout.cells_across = faces.cells_across;
+        FaceLayout layout = face_layout(pump, faces, pump.evaluate(pump.period_deg() * step / steps), side);
         if (options.film_orders && order_index(step, side) < options.film_orders->ranks.size())
           layout.elimination_rank = &options.film_orders->ranks[order_index(step, side)];
         FaceNetwork& net = nets[static_cast<std::size_t>(i)];
@@ -133,45 +140,56 @@ void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces
     const int step = i / sides, side = i % sides, m = step / unique;
     nets[static_cast<std::size_t>(i)] = renumbered(nets[static_cast<std::size_t>((step - m * unique) * sides + side)], zo, m * shift);
   }
+  return nets;
+}
+
+// One side's film columns (film_port_* or film_cover_*), interpolated linearly in angle from the
+// networks' grid to the table's.
+void add_film_columns(table::Table& t, const std::vector<FaceNetwork>& nets, int zo, int steps, int sides, int side) {
+  const int n = static_cast<int>(t.angle.values.size());
   const int regions = zo + 3, s = zo, dl = zo + 1, dr = zo + 2;
-  for (int side = 0; side < 2; ++side) {
-    const std::string prefix = side == 0 ? "film_port_" : "film_cover_";
-    auto net = [&](int step) -> const FaceNetwork& {
-      return nets[static_cast<std::size_t>(((step % steps + steps) % steps) * sides + std::min(side, sides - 1))];
-    };
-    // value(network, chamber) for each column, interpolated linearly in angle.
-    auto add = [&](const std::string& name, const std::string& unit, auto&& value) {
-      table::Column& c = t.add_column(prefix + name, unit);
-      for (int j = 0; j < n; ++j) {
-        const double x = static_cast<double>(j) * steps / n;
-        const int a = static_cast<int>(std::floor(x));
-        const double w = x - a;
-        for (int k = 0; k < zo; ++k) {
-          const double v = (1 - w) * value(net(a), k) + w * value(net(a + 1), k);
-          for (std::size_t p = 0; p < t.position_count(); ++p) c.data[t.index(p, static_cast<std::size_t>(j), k)] = v;
-        }
+  const std::string prefix = side == 0 ? "film_port_" : "film_cover_";
+  auto net = [&](int step) -> const FaceNetwork& {
+    return nets[static_cast<std::size_t>(((step % steps + steps) % steps) * sides + std::min(side, sides - 1))];
+  };
+  auto add = [&](const std::string& name, const std::string& unit, auto&& value) {
+    table::Column& c = t.add_column(prefix + name, unit);
+    for (int j = 0; j < n; ++j) {
+      const double x = static_cast<double>(j) * steps / n;
+      const int a = static_cast<int>(std::floor(x));
+      const double w = x - a;
+      for (int k = 0; k < zo; ++k) {
+        const double v = (1 - w) * value(net(a), k) + w * value(net(a + 1), k);
+        for (std::size_t p = 0; p < t.position_count(); ++p) c.data[t.index(p, static_cast<std::size_t>(j), k)] = v;
       }
-    };
-    auto g = [&](const FaceNetwork& f, int a, int b) { return f.conductance[static_cast<std::size_t>(a * regions + b)]; };
-    for (int m = 1; m < zo; ++m)
-      add(fmt::format("g_dc{}", m), "1", [&](const FaceNetwork& f, int k) { return g(f, k, (k + m) % zo); });
-    add("g_suction", "1", [&](const FaceNetwork& f, int k) { return g(f, k, s); });
-    add("g_delivery", "1", [&](const FaceNetwork& f, int k) { return g(f, k, dl); });
-    add("g_drain", "1", [&](const FaceNetwork& f, int k) { return g(f, k, dr); });
-    add("couette", "mm2", [&](const FaceNetwork& f, int k) { return f.couette_mm2[static_cast<std::size_t>(k)]; });
-    add("force", "mm2", [&](const FaceNetwork& f, int k) { return f.force_mm2[static_cast<std::size_t>(k)]; });
-    auto slot = [](int k, double a, double b, double c) { return k == 0 ? a : k == 1 ? b : k == 2 ? c : 0.0; };
-    add("ports_g", "1", [&](const FaceNetwork& f, int k) { return slot(k, g(f, s, dl), g(f, s, dr), g(f, dl, dr)); });
-    add("ports_couette", "mm2", [&](const FaceNetwork& f, int k) {
-      return slot(k, f.couette_mm2[static_cast<std::size_t>(s)], f.couette_mm2[static_cast<std::size_t>(dl)],
-                  f.couette_mm2[static_cast<std::size_t>(dr)]);
-    });
-    add("ports_force", "mm2", [&](const FaceNetwork& f, int k) {
-      return slot(k, f.force_mm2[static_cast<std::size_t>(s)], f.force_mm2[static_cast<std::size_t>(dl)],
-                  f.force_mm2[static_cast<std::size_t>(dr)]);
-    });
-    add("motion", "mm4", [&](const FaceNetwork& f, int k) { return slot(k, f.couette_force_mm4, f.drag_inner_mm4, f.drag_outer_mm4); });
-  }
+    }
+  };
+  auto g = [&](const FaceNetwork& f, int a, int b) { return f.conductance[static_cast<std::size_t>(a * regions + b)]; };
+  for (int m = 1; m < zo; ++m) add(fmt::format("g_dc{}", m), "1", [&](const FaceNetwork& f, int k) { return g(f, k, (k + m) % zo); });
+  add("g_suction", "1", [&](const FaceNetwork& f, int k) { return g(f, k, s); });
+  add("g_delivery", "1", [&](const FaceNetwork& f, int k) { return g(f, k, dl); });
+  add("g_drain", "1", [&](const FaceNetwork& f, int k) { return g(f, k, dr); });
+  add("couette", "mm2", [&](const FaceNetwork& f, int k) { return f.couette_mm2[static_cast<std::size_t>(k)]; });
+  add("force", "mm2", [&](const FaceNetwork& f, int k) { return f.force_mm2[static_cast<std::size_t>(k)]; });
+  auto slot = [](int k, double a, double b, double c) { return k == 0 ? a : k == 1 ? b : k == 2 ? c : 0.0; };
+  add("ports_g", "1", [&](const FaceNetwork& f, int k) { return slot(k, g(f, s, dl), g(f, s, dr), g(f, dl, dr)); });
+  add("ports_couette", "mm2", [&](const FaceNetwork& f, int k) {
+    return slot(k, f.couette_mm2[static_cast<std::size_t>(s)], f.couette_mm2[static_cast<std::size_t>(dl)],
+                f.couette_mm2[static_cast<std::size_t>(dr)]);
+  });
+  add("ports_force", "mm2", [&](const FaceNetwork& f, int k) {
+    return slot(k, f.force_mm2[static_cast<std::size_t>(s)], f.force_mm2[static_cast<std::size_t>(dl)],
+                f.force_mm2[static_cast<std::size_t>(dr)]);
+  });
+  add("motion", "mm4", [&](const FaceNetwork& f, int k) { return slot(k, f.couette_force_mm4, f.drag_inner_mm4, f.drag_outer_mm4); });
+}
+
+void add_face_columns(table::Table& t, const Pump& pump, const FaceDesign& faces, const BuildOptions& options, int shift) {
+  const int zo = pump.chambers();
+  const int steps = faces.angle_steps > 0 ? faces.angle_steps : 4 * zo;
+  const int sides = faces.cover_kidneys ? 1 : 2;  // with kidneys on both, the cover's film is the port plate's
+  const std::vector<FaceNetwork> nets = face_networks(pump, faces, options, shift, steps, sides);
+  for (int side = 0; side < 2; ++side) add_film_columns(t, nets, zo, steps, sides, side);
   json info = json::parse(t.header_json);
   info["pump"]["faces"] = {{"bore_radius_mm", faces.bore_radius_mm}, {"rim_radius_mm", faces.rim_radius_mm},
                            {"cover", faces.cover_kidneys ? "kidneys" : "flat"}, {"cells_across", faces.cells_across},

@@ -265,13 +265,8 @@ py::dict design_ports(const fs::path& case_path, const py::kwargs& timing) {
   return out;
 }
 
-}  // namespace
-
-PYBIND11_MODULE(_gerosim, m) {
-  m.doc() = "gerosim: gerotor pump simulation from CAD geometry (docs/python.md)";
-  m.attr("__version__") = std::string(gerosim::version());
-
-  // gerosim's errors, each with the CLI's message and exit code (as .exit_code).
+// gerosim's errors, each with the CLI's message and exit code (as .exit_code).
+void bind_errors(py::module_& m) {
   static py::exception<Error> error(m, "Error");
   static py::exception<InputError> input_error(m, "InputError", error.ptr());
   static py::exception<GeometryError> geometry_error(m, "GeometryError", error.ptr());
@@ -299,7 +294,9 @@ PYBIND11_MODULE(_gerosim, m) {
       raise(error, e);
     }
   });
+}
 
+void bind_table(py::module_& m) {
   py::class_<PyTable>(m, "Table", "A geometry table: features per shaft angle and displacement chamber (docs/table-format.md)")
       .def_property_readonly("chambers", [](const PyTable& t) { return t.table.chambers; })
       .def_property_readonly("angles_deg", [](const PyTable& t) { return vector_array(t.table.angle.values); },
@@ -331,7 +328,10 @@ PYBIND11_MODULE(_gerosim, m) {
         return fmt::format("<gerosim.Table from {}: {} angles x {} chambers x {} positions, {} columns>", t.source,
                            t.table.angle.values.size(), t.table.chambers, t.table.position_count(), t.table.columns.size());
       });
+}
 
+// The functions, as the CLIs' commands.
+void bind_functions(py::module_& m) {
   m.def("read_table",
         [](const fs::path& path) {
           PyTable t;
@@ -360,4 +360,14 @@ PYBIND11_MODULE(_gerosim, m) {
   m.def("efficiency_map", &efficiency_map, py::arg("table"), py::arg("operating"), py::kw_only(),
         py::arg("speeds_rpm") = py::none(), py::arg("delivery_pressures_bar") = py::none(), py::arg("threads") = 0,
         "the rows of gerosim-solve map's map.json (speed slowest)");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_gerosim, m) {
+  m.doc() = "gerosim: gerotor pump simulation from CAD geometry (docs/python.md)";
+  m.attr("__version__") = std::string(gerosim::version());
+  bind_errors(m);
+  bind_table(m);
+  bind_functions(m);
 }

@@ -20,36 +20,31 @@ double gauge_bar(double pa) { return (pa - 1e5) / 1e5; }
 
 json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-json summary(const Result& r, const Result* fixed = nullptr, const Result* settled = nullptr) {
-  if (!r.failure.empty())
-    return {{"speed_rpm", r.point.speed_rpm},
-            {"delivery_condition", r.point.load_orifice_area_m2 ? "load_orifice" : "fixed_pressure"},
-            {"load_orifice_mm2", r.point.load_orifice_area_m2 ? json(*r.point.load_orifice_area_m2 * 1e6) : json(nullptr)},
-            {"delivery_pressure_bar", r.point.delivery_pressure_Pa ? json(gauge_bar(*r.point.delivery_pressure_Pa)) : json(nullptr)},
-            {"status", "failed"},
-            {"error", r.failure}};
-  // A micro-motion run against the rotor held still: at the nominal position, and at its settled
-  // position (the cycle mean of the quasi-static equilibrium), which is the fair comparison: the
-  // difference to it is what the motion itself adds.
-  auto baseline = [&](const Result* held) {
-    if (!held) return json(nullptr);
-    return json{{"mean_outer_position_um", {held->mean_outer_position_um[0], held->mean_outer_position_um[1]}},
-                {"displacement_cm3_per_rev", held->displacement_cm3_per_rev},
-                {"delivery_flow_lpm", held->delivery_flow_lpm},
-                {"volumetric_efficiency", held->volumetric_efficiency},
-                {"leakage_flow_lpm", held->leakage_flow_lpm},
-                {"mean_tip_gap_um", held->mean_tip_gap_um},
-                {"ripple_pp_bar", held->ripple_pp_bar},
-                {"volumetric_efficiency_change", r.volumetric_efficiency - held->volumetric_efficiency}};
-  };
+json delivery_condition(const Result& r) {
+  return {{"delivery_condition", r.point.load_orifice_area_m2 ? "load_orifice" : "fixed_pressure"},
+          {"load_orifice_mm2", r.point.load_orifice_area_m2 ? json(*r.point.load_orifice_area_m2 * 1e6) : json(nullptr)}};
+}
+
+// A micro-motion run against the rotor held still: at the nominal position, and at its settled
+// position (the cycle mean of the quasi-static equilibrium), which is the fair comparison: the
+// difference to it is what the motion itself adds.
+json held_baseline(const Result& r, const Result* held) {
+  if (!held) return json(nullptr);
+  return json{{"mean_outer_position_um", {held->mean_outer_position_um[0], held->mean_outer_position_um[1]}},
+              {"displacement_cm3_per_rev", held->displacement_cm3_per_rev},
+              {"delivery_flow_lpm", held->delivery_flow_lpm},
+              {"volumetric_efficiency", held->volumetric_efficiency},
+              {"leakage_flow_lpm", held->leakage_flow_lpm},
+              {"mean_tip_gap_um", held->mean_tip_gap_um},
+              {"ripple_pp_bar", held->ripple_pp_bar},
+              {"volumetric_efficiency_change", r.volumetric_efficiency - held->volumetric_efficiency}};
+}
+
+// Flows, pressures, the ripple and its spectrum, cavitation.
+json hydraulic_summary(const Result& r) {
   json spectrum = json::array();
   for (const auto& [hz, amplitude] : r.spectrum) spectrum.push_back({{"frequency_hz", hz}, {"amplitude", amplitude}});
-  return {{"speed_rpm", r.point.speed_rpm},
-          {"status", "ok"},
-          {"shaft_frequency_hz", r.point.speed_rpm / 60},
-          {"delivery_condition", r.point.load_orifice_area_m2 ? "load_orifice" : "fixed_pressure"},
-          {"load_orifice_mm2", r.point.load_orifice_area_m2 ? json(*r.point.load_orifice_area_m2 * 1e6) : json(nullptr)},
-          {"suction_pressure_bar", gauge_bar(r.point.suction_pressure_Pa)},
+  return {{"suction_pressure_bar", gauge_bar(r.point.suction_pressure_Pa)},
           {"delivery_pressure_bar", r.delivery_pressure_mean_bar},
           {"delivery_flow_lpm", r.delivery_flow_lpm},
           {"suction_flow_lpm", r.suction_flow_lpm},
@@ -68,49 +63,78 @@ json summary(const Result& r, const Result* fixed = nullptr, const Result* settl
           {"max_gas_fraction", r.max_gas_fraction},
           {"cavitating_share", r.cavitating_share},
           {"drain_flow_lpm", r.drain_flow_lpm},
-          {"shaft_torque_Nm", r.forces ? number(r.shaft_torque_Nm) : json(nullptr)},
+          {"mass_balance_error", r.mass_balance_error},
+          {"mean_tip_gap_um", r.mean_tip_gap_um},
+          {"displacement_cm3_per_rev", r.displacement_cm3_per_rev},
+          {"mean_outer_position_um", {r.mean_outer_position_um[0], r.mean_outer_position_um[1]}}};
+}
+
+// Torques, power and efficiencies, rotor loads (null without the table's force columns).
+json mechanical_summary(const Result& r) {
+  auto with_forces = [&](double v) { return r.forces ? number(v) : json(nullptr); };
+  return {{"shaft_torque_Nm", with_forces(r.shaft_torque_Nm)},
           {"friction_torque_Nm", r.friction_torque_Nm},
           {"friction_torque_parts_Nm", {{"face_drag_inner", r.friction.face_drag_inner_Nm},
                                         {"face_drag_outer", r.friction.face_drag_outer_Nm},
                                         {"journal_bearing", r.friction.bearing_Nm},
                                         {"tip_gaps", r.friction.tip_drag_Nm},
                                         {"seals", r.friction.seals_Nm}}},
-          {"shaft_power_W", r.forces ? number(r.shaft_power_W) : json(nullptr)},
+          {"shaft_power_W", with_forces(r.shaft_power_W)},
           {"hydraulic_power_W", r.hydraulic_power_W},
-          {"hydromechanical_efficiency", r.forces ? number(r.hydromechanical_efficiency) : json(nullptr)},
-          {"total_efficiency", r.forces ? number(r.total_efficiency) : json(nullptr)},
+          {"hydromechanical_efficiency", with_forces(r.hydromechanical_efficiency)},
+          {"total_efficiency", with_forces(r.total_efficiency)},
           {"axial_force_mean_N", r.axial_force_mean_N},
           {"axial_force_max_N", r.axial_force_max_N},
-          {"mass_balance_error", r.mass_balance_error},
-          {"revolutions", r.revolutions},
+          {"hydraulic_torque_Nm", with_forces(r.hydraulic_torque_mean_Nm)},
+          {"hydraulic_torque_pp_Nm", with_forces(r.hydraulic_torque_pp_Nm)},
+          {"shaft_bearing_load_mean_N", with_forces(r.shaft_bearing_load_mean_N)},
+          {"shaft_bearing_load_max_N", with_forces(r.shaft_bearing_load_max_N)},
+          {"outer_rotor_load_mean_N", with_forces(r.outer_rotor_load_mean_N)},
+          {"outer_rotor_load_max_N", with_forces(r.outer_rotor_load_max_N)},
+          {"loads_note", r.forces ? "" : "the table has no force columns (format 1.0): rebuild it with gerosim-geom build"}};
+}
+
+// How the integration went.
+json run_summary(const Result& r) {
+  return {{"revolutions", r.revolutions},
           {"cycles", r.cycles},
           {"steps_per_revolution", r.steps_per_revolution},
           {"rhs_per_revolution", r.rhs_per_revolution},
           {"error_test_failures_per_revolution", r.error_test_failures_per_revolution},
           {"jacobians_per_revolution", r.jacobians_per_revolution},
-          {"wall_time_s", r.wall_time_s},
-          {"mean_tip_gap_um", r.mean_tip_gap_um},
-          {"hydraulic_torque_Nm", r.forces ? number(r.hydraulic_torque_mean_Nm) : json(nullptr)},
-          {"hydraulic_torque_pp_Nm", r.forces ? number(r.hydraulic_torque_pp_Nm) : json(nullptr)},
-          {"shaft_bearing_load_mean_N", r.forces ? number(r.shaft_bearing_load_mean_N) : json(nullptr)},
-          {"shaft_bearing_load_max_N", r.forces ? number(r.shaft_bearing_load_max_N) : json(nullptr)},
-          {"outer_rotor_load_mean_N", r.forces ? number(r.outer_rotor_load_mean_N) : json(nullptr)},
-          {"outer_rotor_load_max_N", r.forces ? number(r.outer_rotor_load_max_N) : json(nullptr)},
-          {"loads_note", r.forces ? "" : "the table has no force columns (format 1.0): rebuild it with gerosim-geom build"},
-          {"bearing", r.bearing ? json{{"min_film_thickness_um", r.min_film_thickness_um},
+          {"wall_time_s", r.wall_time_s}};
+}
+
+// The journal bearing and the delivery line, when the run has them.
+json component_summary(const Result& r, bool micro_motion) {
+  return {{"bearing", r.bearing ? json{{"min_film_thickness_um", r.min_film_thickness_um},
                                        {"max_eccentricity_ratio", r.max_eccentricity_ratio},
                                        {"friction_torque_mean_Nm", r.bearing_friction_torque_mean_Nm},
                                        {"bearing_load_max_N", r.outer_rotor_load_max_N},
                                        {"orbit_max_displacement_um", r.orbit_max_displacement_um},
-                                       {"micro_motion", fixed != nullptr || settled != nullptr}}
+                                       {"micro_motion", micro_motion}}
                                 : json(nullptr)},
-          {"line", r.line ? json{{"sensor_pressure_mean_bar", r.sensor_pressure_mean_bar},
-                                 {"sensor_ripple_pp_bar", r.sensor_ripple_pp_bar}}
-                          : json(nullptr)},
-          {"displacement_cm3_per_rev", r.displacement_cm3_per_rev},
-          {"mean_outer_position_um", {r.mean_outer_position_um[0], r.mean_outer_position_um[1]}},
-          {"fixed_nominal_position", baseline(fixed)},
-          {"fixed_settled_position", baseline(settled)}};}
+          {"line", r.line ? json{{"sensor_pressure_mean_bar", r.sensor_pressure_mean_bar}, {"sensor_ripple_pp_bar", r.sensor_ripple_pp_bar}}
+                          : json(nullptr)}};
+}
+
+// summary.json (keys in sorted order: the parts merge as one object).
+json summary(const Result& r, const Result* fixed = nullptr, const Result* settled = nullptr) {
+  json j = delivery_condition(r);
+  j["speed_rpm"] = r.point.speed_rpm;
+  if (!r.failure.empty()) {
+    j["delivery_pressure_bar"] = r.point.delivery_pressure_Pa ? json(gauge_bar(*r.point.delivery_pressure_Pa)) : json(nullptr);
+    j["status"] = "failed", j["error"] = r.failure;
+    return j;
+  }
+  j["status"] = "ok";
+  j["shaft_frequency_hz"] = r.point.speed_rpm / 60;
+  for (const json& part : {hydraulic_summary(r), mechanical_summary(r), run_summary(r), component_summary(r, fixed || settled)})
+    j.update(part);
+  j["fixed_nominal_position"] = held_baseline(r, fixed);
+  j["fixed_settled_position"] = held_baseline(r, settled);
+  return j;
+}
 }  // namespace
 
 std::string result_json(const Result& r, const GeometryModel& /*geometry: the summary needs nothing of it since 0.2*/, int indent,

@@ -14,15 +14,15 @@ function(gerosim_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-gerosim_test(test_table unit/test_table.cpp)
+gerosim_test(test_table unit/table/test_table.cpp)
 target_link_libraries(test_table PRIVATE gerosim::table)
 
-gerosim_test(test_geometry unit/test_geometry.cpp unit/analytic_gerotor.cpp)
+gerosim_test(test_geometry unit/geometry/test_geometry.cpp unit/geometry/analytic_gerotor.cpp)
 target_link_libraries(test_geometry PRIVATE gerosim::geometry gerosim::table)
 
-gerosim_test(test_films unit/test_films.cpp)
+gerosim_test(test_films unit/geometry/test_films.cpp)
 target_link_libraries(test_films PRIVATE gerosim::geometry gerosim::solver gerosim::table)
-gerosim_test(test_third_party_cad unit/test_third_party_cad.cpp unit/analytic_gerotor.cpp)
+gerosim_test(test_third_party_cad unit/geometry/test_third_party_cad.cpp unit/geometry/analytic_gerotor.cpp)
 target_link_libraries(test_third_party_cad PRIVATE gerosim::geometry gerosim::table)
 
 if(GEROSIM_STEP_FOUND)
@@ -32,28 +32,28 @@ if(GEROSIM_STEP_FOUND)
   target_link_libraries(write_step78 PRIVATE gerosim::geometry ${GEROSIM_OCCT_LIBRARIES})
 endif()
 
-gerosim_test(test_reliability unit/test_reliability.cpp)
+gerosim_test(test_reliability unit/reliability/test_reliability.cpp)
 target_link_libraries(test_reliability PRIVATE gerosim::geometry gerosim::table gerosim::core)
 
-gerosim_test(test_safety unit/test_safety.cpp)
+gerosim_test(test_safety unit/reliability/test_safety.cpp)
 target_link_libraries(test_safety PRIVATE gerosim::geometry gerosim::table gerosim::core ZLIB::ZLIB)
 
-gerosim_test(test_cad_io unit/test_cad_io.cpp)
+gerosim_test(test_cad_io unit/geometry/test_cad_io.cpp)
 target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 
-gerosim_test(test_solver unit/test_solver.cpp)
+gerosim_test(test_solver unit/solver/test_solver.cpp)
 target_link_libraries(test_solver PRIVATE gerosim::solver gerosim::geometry nlohmann_json::nlohmann_json)
-gerosim_test(test_steady_periodic unit/test_steady_periodic.cpp)
-target_link_libraries(test_steady_periodic PRIVATE gerosim::solver)
+gerosim_test(test_steady_periodic unit/solver/test_steady_periodic.cpp)
+target_link_libraries(test_steady_periodic PRIVATE gerosim::solver gerosim::geometry)
 
-gerosim_test(test_sundials_kernels unit/test_sundials_kernels.cpp)
+gerosim_test(test_sundials_kernels unit/solver/test_sundials_kernels.cpp)
 target_link_libraries(test_sundials_kernels PRIVATE gerosim::solver SUNDIALS::nvecserial_shared SUNDIALS::sunmatrixdense_shared
   SUNDIALS::sunmatrixband_shared SUNDIALS::sunlinsoldense_shared SUNDIALS::sunlinsolband_shared)
 
-gerosim_test(test_mechanics unit/test_mechanics.cpp)
+gerosim_test(test_mechanics unit/solver/test_mechanics.cpp)
 target_link_libraries(test_mechanics PRIVATE gerosim::solver gerosim::geometry Eigen3::Eigen)
 
-gerosim_test(test_stackup unit/test_stackup.cpp)
+gerosim_test(test_stackup unit/stackup/test_stackup.cpp)
 target_link_libraries(test_stackup PRIVATE gerosim::stackup Boost::boost SQLite::SQLite3)
 
 gerosim_test(test_cases cases/test_cases.cpp)
@@ -102,8 +102,8 @@ if(GEROSIM_PYTHON_FOUND)
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GEROSIM_GEOM=$<TARGET_FILE:gerosim-geom>;GEROSIM_SOLVE=$<TARGET_FILE:gerosim-solve>;GEROSIM_STACKUP=$<TARGET_FILE:gerosim-stackup>;GEROSIM_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/python-cache")
 endif()
 
-gerosim_test(test_port_plate unit/test_port_plate.cpp)
+gerosim_test(test_port_plate unit/geometry/test_port_plate.cpp)
 target_link_libraries(test_port_plate PRIVATE gerosim::geometry gerosim::table)
 
-gerosim_test(test_optimise unit/test_optimise.cpp)
+gerosim_test(test_optimise unit/stackup/test_optimise.cpp)
 target_link_libraries(test_optimise PRIVATE gerosim::stackup)

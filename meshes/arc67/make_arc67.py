@@ -13,7 +13,7 @@ it from a script-based CAD tool such as OpenSCAD:
 - arc67_suction.txt, arc67_delivery.txt: kidneys in the housing frame.
 
 Nothing here uses gerosim: the expected values in tests come from the closed form of the same
-curves (tests/unit/analytic_gerotor.cpp).
+curves (tests/unit/geometry/analytic_gerotor.cpp).
 """
 import math
 

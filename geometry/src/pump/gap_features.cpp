@@ -40,7 +40,7 @@ double gap_length(const RotorPair& pair, int k, const Seal& s, const Pose& ip, c
 // wall speeds), so the table stores the conductance 1 / I3 and h_m. The polyline distances are
 // shifted by the seal's smooth-minus-polyline gap, so that the film's minimum is h_t. The
 // integrands fall off as s^-6 and s^-4 beyond the contact half-width: the cut-off moves 1/I3 by
-// < 0.1 % and h_m by < 2 % between 10 h_t and 40 h_t (tests/unit/test_films.cpp).
+// < 0.1 % and h_m by < 2 % between 10 h_t and 40 h_t (tests/unit/geometry/test_films.cpp).
 std::tuple<double, double, double> gap_film(const RotorPair& pair, int k, const Seal& s, const Pose& ip, const Pose& op) {
   constexpr double film_cutoff = 20;
   const double ht = std::max(s.smooth_gap_mm, 0.0);

@@ -13,7 +13,7 @@
 #include <random>
 #include <vector>
 
-#include "../../solver/src/sundials_kernels.hpp"
+#include "../../../solver/src/sundials_kernels.hpp"
 
 namespace {
 

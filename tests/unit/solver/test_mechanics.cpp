@@ -20,7 +20,7 @@
 #include "gerosim/solver/pump_model.hpp"
 #include "gerosim/solver/solver_case.hpp"
 #include "gerosim_test_paths.hpp"
-#include "../../solver/src/rotor_orbit.hpp"
+#include "../../../solver/src/rotor_orbit.hpp"
 
 using namespace gerosim::solver;
 

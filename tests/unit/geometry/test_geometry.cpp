@@ -10,8 +10,8 @@
 
 #include <random>
 
-#include "../../geometry/src/outline/closest_point.hpp"
-#include "../../geometry/src/outline/exact.hpp"
+#include "../../../geometry/src/outline/closest_point.hpp"
+#include "../../../geometry/src/outline/exact.hpp"
 #include "analytic_gerotor.hpp"
 #include "generated_pump.hpp"
 #include "gerosim/core/error.hpp"

@@ -13,8 +13,8 @@
 #include "gerosim/geometry/generator.hpp"
 #include "gerosim/geometry/pump.hpp"
 #include "gerosim_test_paths.hpp"
-#include "../../geometry/src/cad/readers.hpp"
-#include "../../geometry/src/cad/stl_slice.hpp"
+#include "../../../geometry/src/cad/readers.hpp"
+#include "../../../geometry/src/cad/stl_slice.hpp"
 
 namespace fs = std::filesystem;
 using namespace gerosim::geometry;

@@ -204,6 +204,7 @@ public:
                      [](int finished, int total) { print_progress("map", finished, total); });
     int failed = 0;
     for (const MapRow& r : rows) failed += !r.failure.empty();
+    bool combitable = false;
     {
       ResultSet set(common_.output, "gerosim-solve map");
       std::optional<std::pair<double, double>> marked;
@@ -213,11 +214,14 @@ public:
           marked = std::pair{rpm, bar};
       }
       write_map_outputs(common_.output, speeds, pressures, rows, marked);
+      combitable = write_system_tables(common_.output, speeds, pressures, rows);
       set.commit();
     }
     journal.finish();
-    std::cerr << fmt::format("wrote map.csv, map.json and efficiency_map.svg ({} x {} points) to {}\n", speeds.size(),
-                             pressures.size(), common_.output);
+    std::cerr << fmt::format("wrote map.csv, map.json, efficiency_map.svg, grid_*.csv{} ({} x {} points) to {}\n",
+                             combitable ? " and map_combitable.txt" : "", speeds.size(), pressures.size(), common_.output);
+    if (!combitable)
+      std::cerr << "map: map_combitable.txt not written: Modelica's CombiTable2D needs every point of the grid\n";
     if (failed)
       throw NumericalError(fmt::format("{} of {} map points could not be solved (their rows say why)", failed, rows.size()));
   }

@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -71,6 +72,75 @@ MapRow map_row_from_json(const std::string& line) {
     throw InputError(fmt::format("map point '{}': {}", line.substr(0, 80), e.what()));
   }
   return r;
+}
+
+namespace {
+
+// The map's quantities for system models, each with the unit it is written in.
+struct MapQuantity {
+  const char* name;
+  double MapRow::*member;
+  const char* unit;
+};
+constexpr MapQuantity map_quantities[] = {{"delivery_flow_lpm", &MapRow::delivery_flow_lpm, "L/min"},
+                                          {"volumetric_efficiency", &MapRow::volumetric_efficiency, "1"},
+                                          {"hydromechanical_efficiency", &MapRow::hydromechanical_efficiency, "1"},
+                                          {"total_efficiency", &MapRow::total_efficiency, "1"},
+                                          {"shaft_torque_Nm", &MapRow::shaft_torque_Nm, "N m"},
+                                          {"friction_torque_Nm", &MapRow::friction_torque_Nm, "N m"},
+                                          {"shaft_power_W", &MapRow::shaft_power_W, "W"}};
+
+// grid_NAME.csv: one quantity over the grid, a row per speed and a column per delivery
+// pressure (the header row holds the pressures); a point that could not be solved is empty.
+void write_csv_grid(const std::filesystem::path& folder, const MapQuantity& q, const std::vector<double>& speeds,
+                    const std::vector<double>& pressures, const std::vector<MapRow>& rows) {
+  write_file_atomically(folder / fmt::format("grid_{}.csv", q.name), [&](std::ostream& out) {
+    out << fmt::format("speed_rpm \\ delivery_pressure_bar ({} in {})", q.name, q.unit);
+    for (double p : pressures) out << fmt::format(",{}", p);
+    out << "\n";
+    for (std::size_t i = 0; i < speeds.size(); ++i) {
+      out << fmt::format("{}", speeds[i]);
+      for (std::size_t j = 0; j < pressures.size(); ++j) {
+        const MapRow& r = rows[i * pressures.size() + j];
+        out << (r.failure.empty() ? fmt::format(",{:.9g}", r.*q.member) : std::string(","));
+      }
+      out << "\n";
+    }
+  });
+}
+
+// map_combitable.txt: Modelica's CombiTable2D text format ("#1", then per quantity a header
+// "double NAME(rows, columns)" and the matrix whose first row holds u2 = delivery pressure (bar
+// gauge), first column u1 = speed (rpm), top-left 0). The format has no missing values: with a
+// point that could not be solved the file is not written, and the caller says why.
+void write_combitable(const std::filesystem::path& folder, const std::vector<double>& speeds, const std::vector<double>& pressures,
+                      const std::vector<MapRow>& rows) {
+  write_file_atomically(folder / "map_combitable.txt", [&](std::ostream& out) {
+    out << "#1\n";
+    out << "# gerosim efficiency map for Modelica.Blocks.Tables.CombiTable2Ds (docs/system-models.md): u1 = shaft speed "
+           "[rpm], u2 = delivery pressure [bar gauge]\n";
+    for (const MapQuantity& q : map_quantities) {
+      out << fmt::format("\ndouble {}({},{}) # {} in {}\n", q.name, speeds.size() + 1, pressures.size() + 1, q.name, q.unit);
+      out << "0";
+      for (double p : pressures) out << fmt::format(" {}", p);
+      out << "\n";
+      for (std::size_t i = 0; i < speeds.size(); ++i) {
+        out << fmt::format("{}", speeds[i]);
+        for (std::size_t j = 0; j < pressures.size(); ++j) out << fmt::format(" {:.9g}", rows[i * pressures.size() + j].*q.member);
+        out << "\n";
+      }
+    }
+  });
+}
+
+}  // namespace
+
+bool write_system_tables(const std::filesystem::path& folder, const std::vector<double>& speeds, const std::vector<double>& pressures,
+                         const std::vector<MapRow>& rows) {
+  for (const MapQuantity& q : map_quantities) write_csv_grid(folder, q, speeds, pressures, rows);
+  if (std::any_of(rows.begin(), rows.end(), [](const MapRow& r) { return !r.failure.empty(); })) return false;
+  write_combitable(folder, speeds, pressures, rows);
+  return true;
 }
 
 void write_map_outputs(const std::filesystem::path& folder, const std::vector<double>& speeds,

@@ -331,3 +331,67 @@ def test_hostile_arguments_to_every_entry_point_end_in_a_clear_exception(cli_tab
         _clean(lambda: gerosim.sweep(table, OPERATING, speeds_rpm=speeds, delivery_pressures_bar=pressures, threads=2))
         _clean(lambda: gerosim.efficiency_map(table, OPERATING, speeds_rpm=speeds, delivery_pressures_bar=pressures))
     _clean(lambda: gerosim.solve("not a table", OPERATING))
+
+
+def _read_combitable(path):
+    """An independent reader of Modelica's CombiTable text format (Modelica.Blocks.Tables: the
+    first line "#1", then per table "double NAME(rows, columns)" and that many rows of numbers;
+    "#" starts a comment)."""
+    lines = [line.split("#", 1)[0].strip() if i else line.rstrip("\n") for i, line in enumerate(path.read_text().splitlines())]
+    assert lines[0] == "#1", "the first line of a CombiTable file is exactly #1"
+    tables, at = {}, 1
+    while at < len(lines):
+        header = lines[at]
+        at += 1
+        if not header:
+            continue
+        kind, rest = header.split(None, 1)
+        assert kind == "double"
+        name, size = rest.split("(")
+        rows, columns = (int(v) for v in size.rstrip(")").split(","))
+        matrix = []
+        while len(matrix) < rows:
+            if lines[at]:
+                values = [float(v) for v in lines[at].split()]
+                assert len(values) == columns, (name, lines[at])
+                matrix.append(values)
+            at += 1
+        tables[name.strip()] = np.array(matrix)
+    return tables
+
+
+def test_map_for_system_models_is_modelica_combitable_and_csv_grids(tmp_path):
+    """gerosim-solve map writes the CombiTable2D file and one CSV grid per quantity, both the
+    values of map.csv (issue: maps for system tools)."""
+    table = tmp_path / "t.gtb"
+    assert run(GEOM, "build", G78, "-o", table, "--angle-steps", 180, "--quiet").returncode == 0
+    out = tmp_path / "map"
+    speeds, pressures = [500.0, 1000.0, 1500.0], [2.0, 10.0]
+    done = run(SOLVE, "map", table, "-c", OPERATING, "-o", out, "--speeds-rpm", "500,1000,1500",
+               "--delivery-pressures-bar", "2,10")
+    assert done.returncode == 0, done.stderr
+    rows = {(float(r["speed_rpm"]), float(r["delivery_pressure_bar"])): r
+            for r in __import__("csv").DictReader((out / "map.csv").open())}
+    tables = _read_combitable(out / "map_combitable.txt")
+    assert set(tables) == {"delivery_flow_lpm", "volumetric_efficiency", "hydromechanical_efficiency", "total_efficiency",
+                           "shaft_torque_Nm", "friction_torque_Nm", "shaft_power_W"}
+    for name, matrix in tables.items():
+        assert matrix.shape == (len(speeds) + 1, len(pressures) + 1)
+        assert list(matrix[0, 1:]) == pressures and list(matrix[1:, 0]) == speeds  # u2 across, u1 down
+        for i, s in enumerate(speeds):
+            for j, p in enumerate(pressures):
+                assert matrix[i + 1, j + 1] == pytest.approx(float(rows[(s, p)][name]), rel=1e-7), (name, s, p)
+        grid = list(__import__("csv").reader((out / f"grid_{name}.csv").open()))
+        assert [float(v) for v in grid[0][1:]] == pressures
+        for i, s in enumerate(speeds):
+            assert float(grid[i + 1][0]) == s
+            assert [float(v) for v in grid[i + 1][1:]] == pytest.approx(list(matrix[i + 1, 1:]), rel=1e-12)
+    # A point that cannot be solved (1 rpm: the journal bearing cannot carry the load) leaves an
+    # empty cell in the grids, and no CombiTable file: the format has no missing values.
+    out2 = tmp_path / "map2"
+    failed = run(SOLVE, "map", table, "-c", OPERATING, "-o", out2, "--speeds-rpm", "1,1000", "--delivery-pressures-bar", "2,10")
+    assert failed.returncode == 6
+    assert "map_combitable.txt not written" in failed.stderr
+    assert not (out2 / "map_combitable.txt").exists()
+    grid = list(__import__("csv").reader((out2 / "grid_total_efficiency.csv").open()))
+    assert grid[1][1:] == ["", ""] and all(v for v in grid[2][1:])

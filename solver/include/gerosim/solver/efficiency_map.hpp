@@ -61,6 +61,12 @@ void solve_map_points(const GeometryModel& geometry, const SolverCase& c, const 
                       const std::vector<double>& pressures_bar, std::vector<MapRow>& rows, const std::vector<char>& done,
                       MapJournal& journal, int threads, const std::function<void(int, int)>& progress);
 
+/// The map for system models (docs/system-models.md): grid_NAME.csv per quantity (a row per
+/// speed, a column per pressure) and map_combitable.txt in Modelica's CombiTable2D format. The
+/// latter only for a full grid (the format has no missing values): false if points failed.
+bool write_system_tables(const std::filesystem::path& folder, const std::vector<double>& speeds_rpm,
+                         const std::vector<double>& pressures_bar, const std::vector<MapRow>& rows);
+
 /// map.csv, map.json and efficiency_map.svg (contours of the three efficiencies and of the shaft
 /// torque over speed and pressure, iso-lines labelled, the computed points marked).
 /// `operating` (speed rpm, delivery pressure bar gauge), if given, is marked as the design point.

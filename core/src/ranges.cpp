@@ -20,7 +20,7 @@ std::vector<Cap> all_caps() {
   using namespace caps;
   return {
       {"points of one generated rotor outline", double(generated_outline_points),
-       "`generate --resolution-mm` and `[generator] resolution_mm`; the message names the finest allowed"},
+       "`generate --resolution-mm`, `[generator] resolution_mm` and a pin ring's `resolution_mm`; the message names the finest allowed"},
       {"points of one DXF file", double(dxf_points), "10 m of outline at 0.02 mm"},
       {"points sampled from one STEP section", double(step_points), "edges sampled every 0.05 mm"},
       {"outer-rotor displacements per axis in `[positions]`", double(position_values), "each position is a whole table"},

@@ -41,7 +41,7 @@ const fs::path& scratch() {
     const fs::path d = fs::temp_directory_path() / ("gerosim_bad_inputs_" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
-    for (const char* from : {"tests/bad-inputs", "meshes/g78", "meshes/step78"})
+    for (const char* from : {"tests/bad-inputs", "meshes/g78", "meshes/step78", "meshes/pinring89"})
       fs::copy(fs::path(gerosim::test::source_dir) / from, d,
                fs::copy_options::recursive | fs::copy_options::overwrite_existing);
     for (const char* folder : {"dir.dxf", "dir.stl", "dir.txt", "dir.gtb", "dir_op.toml", "dir.csv"})

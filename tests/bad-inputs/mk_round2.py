@@ -100,3 +100,7 @@ shutil.copy(here / "dxf_bulge_1e308.dxf", regressions / "dxf-r2-bulge-1e308-nan-
 (regressions / "case-r2-inner-teeth-7.9").write_text(g78.replace("inner_teeth = 7", "inner_teeth = 7.9"))
 # A table header nested 1000 deep (100 000 overflowed the stack of every reader of tables).
 (regressions / "table-r2-header-nested-1000").write_bytes(build_gtb(None, b"", hdr_text=b"[" * 1000 + b"]" * 1000))
+# A pin ring drawn at 1e-5 mm: 12.6 million points per outline (test_bad_inputs.cpp copies
+# meshes/pinring89 beside these files).
+pins = (here / "../../meshes/pinring89/pinring89_fit.toml").read_text()
+(here / "R2_pins_resolution_1e-5.toml").write_text(pins.replace("bore_radius_mm = 20.5 }", "bore_radius_mm = 20.5, resolution_mm = 1e-5 }", 1))

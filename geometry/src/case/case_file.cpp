@@ -214,10 +214,11 @@ Profile pin_ring(const Section& s, int outer_teeth) {
   const double circle = pins.number("circle_radius_mm", std::nullopt, 0, 2e3, true);
   const double bore = pins.number("bore_radius_mm", circle, 0, 2e3, true);
   const double resolution = pins.number("resolution_mm", std::min(0.05, r / 20), 0, r, true);
-  if (2 * 3.14159265358979 * (circle + r) / resolution > 200000)
+  constexpr double most = caps::generated_outline_points;
+  if (2 * 3.14159265358979 * (circle + r) / resolution > most)
     pins.fail(pins.table().get("resolution_mm"),
-              fmt::format("'{}' = {} mm makes more than the 200000 points allowed per outline", pins.key("resolution_mm"),
-                          resolution));
+              fmt::format("'{}' = {} mm makes more than the {:.0f} points allowed per outline (docs/input-ranges.md)",
+                          pins.key("resolution_mm"), resolution, most));
   Profile ring = pin_ring_outline(count, r, circle, bore, resolution);
   ring.source = fmt::format("[{}] ({} pins of radius {} mm on a {} mm circle, bore {} mm)", pins.name(), count, r,
                             circle, bore);

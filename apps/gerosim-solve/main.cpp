@@ -68,16 +68,8 @@ struct Common {
 std::vector<Result> solve_all(const GeometryModel& geometry, const SolverCase& c, const std::vector<OperatingPoint>& points,
                               int threads, const char* what) {
   std::vector<Result> results(points.size());
-  parallel_for(
-      static_cast<int>(points.size()), threads,
-      [&](int i) {
-        try {
-          results[i] = solve(geometry, c.model, points[i], c.options);
-        } catch (const NumericalError& e) {
-          results[i].point = points[i];
-          results[i].failure = e.what();
-        }
-      },
+  solve_points(
+      geometry, c, points, threads, [&](std::size_t i, const Result& r) { results[i] = r; },
       [what](int done, int total) { print_progress(what, done, total); });
   return results;
 }

@@ -154,16 +154,7 @@ py::list solve_points(PyTable& t, const solver::SolverCase& c, const std::vector
   std::vector<std::string> json(points.size());
   {
     py::gil_scoped_release release;
-    parallel_for(static_cast<int>(points.size()), threads, [&](int i) {
-      solver::Result r;
-      try {
-        r = solver::solve(geometry, c.model, points[i], c.options);
-      } catch (const NumericalError& e) {
-        r.point = points[i];
-        r.failure = e.what();
-      }
-      json[i] = row(r, static_cast<std::size_t>(i));
-    });
+    solver::solve_points(geometry, c, points, threads, [&](std::size_t i, const solver::Result& r) { json[i] = row(r, i); });
   }
   py::list out;
   for (const std::string& j : json) out.append(from_json(j));

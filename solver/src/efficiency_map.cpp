@@ -267,22 +267,18 @@ void solve_map_points(const GeometryModel& geometry, const SolverCase& c, const 
                       const std::vector<double>& pressures, std::vector<MapRow>& rows, const std::vector<char>& done,
                       MapJournal& journal, int threads, const std::function<void(int, int)>& progress) {
   std::vector<std::size_t> missing;  // grid indices still to solve
-  for (std::size_t i = 0; i < rows.size(); ++i)
-    if (!done[i]) missing.push_back(i);
-  parallel_for(
-      static_cast<int>(missing.size()), threads,
-      [&](int t) {
-        const std::size_t i = missing[static_cast<std::size_t>(t)];
-        OperatingPoint op = c.point;
-        op.speed_rpm = speeds[i / pressures.size()];
-        set_delivery(op, pressures[i % pressures.size()], std::nullopt);
-        Result r;
-        try {
-          r = solve(geometry, c.model, op, c.options);
-        } catch (const NumericalError& e) {
-          r.point = op;
-          r.failure = e.what();
-        }
+  std::vector<OperatingPoint> points;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    if (done[i]) continue;
+    missing.push_back(i);
+    OperatingPoint& op = points.emplace_back(c.point);
+    op.speed_rpm = speeds[i / pressures.size()];
+    set_delivery(op, pressures[i % pressures.size()], std::nullopt);
+  }
+  solve_points(
+      geometry, c, points, threads,
+      [&](std::size_t t, const Result& r) {
+        const std::size_t i = missing[t];
         rows[i] = map_row(r, pressures[i % pressures.size()]);  // each thread its own row
         journal.append(rows[i]);
       },

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/parallel.hpp"
 #include "gerosim/core/toml_section.hpp"
 
 namespace gerosim::solver {
@@ -287,6 +288,23 @@ std::vector<OperatingPoint> sweep_points(const OperatingPoint& base, const Sweep
   }
   for (const auto& p : points) p.check();
   return points;
+}
+
+void solve_points(const GeometryModel& geometry, const SolverCase& c, const std::vector<OperatingPoint>& points, int threads,
+                  const std::function<void(std::size_t, const Result&)>& solved, const std::function<void(int, int)>& progress) {
+  parallel_for(
+      static_cast<int>(points.size()), threads,
+      [&](int i) {
+        Result r;
+        try {
+          r = solve(geometry, c.model, points[static_cast<std::size_t>(i)], c.options);
+        } catch (const NumericalError& e) {
+          r.point = points[static_cast<std::size_t>(i)];
+          r.failure = e.what();
+        }
+        solved(static_cast<std::size_t>(i), r);
+      },
+      progress);
 }
 
 }  // namespace gerosim::solver

@@ -165,9 +165,7 @@ void check_toml_key_parts(std::string_view text, const fs::path& path);
 inline toml::table parse_toml_file(const fs::path& path) {
   require_input_file(path, "TOML file");
   try {
-    std::ifstream in(path, std::ios::binary);
-    const std::string text = normalised_text(
-        std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()), path.string());
+    const std::string text = read_text_file(path);
     check_toml_key_parts(text, path);
     return toml::parse(text, path.string());
   } catch (const toml::parse_error& e) {

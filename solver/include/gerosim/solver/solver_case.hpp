@@ -4,6 +4,7 @@
 // key says _abs. Every error names file:line:column.
 #include "gerosim/core/ranges.hpp"
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -58,5 +59,12 @@ void set_mechanics(SolverCase& c, std::optional<bool> line, bool micro_motion, c
                    const std::string& motion_name = "--micro-motion");
 /// Speeds x (delivery pressures, or load orifices) of a sweep or map, in that order (speed slowest).
 std::vector<OperatingPoint> sweep_points(const OperatingPoint& base, const Sweep& sweep);
+
+/// Every point on `threads` threads: a point that cannot be solved (NumericalError) is a Result
+/// with its `failure` and its point, the others still run. `solved(i, result)` is called on the
+/// worker thread as point i finishes (keep what it needs: Results hold their time series).
+void solve_points(const GeometryModel& geometry, const SolverCase& c, const std::vector<OperatingPoint>& points, int threads,
+                  const std::function<void(std::size_t, const Result&)>& solved,
+                  const std::function<void(int, int)>& progress = {});
 
 }  // namespace gerosim::solver

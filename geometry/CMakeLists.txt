@@ -1,5 +1,5 @@
 # gerosim::geometry: profiles, CAD input, placement, displacement chambers and their features,
-# the table build (docs/architecture.md). CGAL is confined to outline/exact.cpp and cad/stl.cpp
+# the table build (docs/architecture.md). CGAL is confined to outline/exact.cpp, outline/triangulate.cpp and cad/stl.cpp
 # (its headers compile slowly).
 add_library(gerosim_geometry
   # cad/: CAD files to closed loops, one reader per format behind read_cad_loops()
@@ -15,6 +15,7 @@ add_library(gerosim_geometry
   src/outline/profile.cpp
   src/outline/offset.cpp
   src/outline/exact.cpp
+  src/outline/triangulate.cpp
   src/outline/closest_point.cpp
   src/outline/generator.cpp
   # pump/: placement, contact, seals, chambers and their features over angle
@@ -36,6 +37,7 @@ add_library(gerosim_geometry
   # audit/: the checks of a pump and its pictures
   src/audit/audit.cpp
   src/audit/render.cpp
+  src/audit/vtk.cpp
   # case/: case files (TOML) to a pump's description
   src/case/case_file.cpp
   src/case/generated_pump.cpp)

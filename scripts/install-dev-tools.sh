@@ -1,11 +1,15 @@
 #!/usr/bin/env bash
-# Installs the development-only tools that write the third-party CAD test files in meshes/ (run
-# as root; never needed to build, test or run gerosim: the files they wrote are committed).
+# Installs the development-only tools (run as root; never needed to build or run gerosim, and
+# never installed by the main job). The test script installs them for the tests that need them:
 #   python3-ezdxf  DXF as CAD packages write it (meshes/dxf_blocks/make_dxf_blocks.py)
 #   gmsh           STEP solids through OpenCASCADE (meshes/step_axes/make_step_axes.geo)
+#   python3-vtk9   renders the VTK output (tests/python/test_vtk_render.py), under xvfb-run:
+#   xvfb, xauth    Debian builds VTK for X only, so its off-screen window still needs a server
+#   chromium       loads the HTML report headless (tests/python/test_html_report.py)
+#   librsvg2-bin   rsvg-convert, to look at the SVG plots as pictures
 # Run the writers with Debian's /usr/bin/python3, which these packages install into.
 set -euo pipefail
-packages=(python3-ezdxf gmsh)
+packages=(python3-ezdxf gmsh python3-vtk9 xvfb xauth chromium librsvg2-bin)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

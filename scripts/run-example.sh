@@ -49,6 +49,9 @@ done
 # Fluid model on the G78 table: 1000 rpm against 10 bar, the orifice-load ripple, the P-Q sweep.
 operating="$root/meshes/g78/g78_operating.toml"
 "$solve" run "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/solve-1000rpm-10bar"
+# Its cycle for ParaView: chambers coloured by the solved pressure, gas fraction and flows, in seconds.
+"$geom" vtk "$root/meshes/g78/g78.toml" --solution "$root/out/g78/solve-1000rpm-10bar" \
+  -o "$root/out/g78/solve-1000rpm-10bar/vtk" --frames 60
 "$solve" run "$root/out/g78/table.gtb" -c "$operating" --speed-rpm 1000 --load-orifice-mm2 1.8 \
   -o "$root/out/g78/solve-1000rpm-orifice"
 "$solve" sweep "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/sweep"

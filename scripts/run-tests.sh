@@ -5,6 +5,9 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 "$root/scripts/install-deps.sh"
+# The tests that look at the output as a viewer would (VTK rendered with VTK, the HTML report in
+# Chromium) need Debian's development-only tools; the main job never installs them.
+"$root/scripts/install-dev-tools.sh"
 "$root/scripts/build.sh"
 cd "$root/build"
 ctest --output-on-failure --parallel "$(nproc)" --timeout 900

@@ -17,7 +17,7 @@ endfunction()
 gerosim_test(test_table unit/table/test_table.cpp)
 target_link_libraries(test_table PRIVATE gerosim::table)
 
-gerosim_test(test_geometry unit/geometry/test_geometry.cpp unit/geometry/test_seals.cpp unit/geometry/test_offset.cpp unit/geometry/test_generator.cpp unit/geometry/analytic_gerotor.cpp)
+gerosim_test(test_geometry unit/geometry/test_geometry.cpp unit/geometry/test_seals.cpp unit/geometry/test_offset.cpp unit/geometry/test_generator.cpp unit/geometry/test_triangulate.cpp unit/geometry/analytic_gerotor.cpp)
 target_link_libraries(test_geometry PRIVATE gerosim::geometry gerosim::table)
 
 gerosim_test(test_films unit/geometry/test_films.cpp)
@@ -103,7 +103,8 @@ endif()
 # The Python module: pytest on the build tree's package, against the CLIs (tests/python).
 if(GEROSIM_PYTHON_FOUND)
   add_test(NAME python_module
-           COMMAND ${GEROSIM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+           COMMAND ${GEROSIM_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python
+                   --ignore=${CMAKE_CURRENT_SOURCE_DIR}/python/display)
   set_tests_properties(python_module PROPERTIES TIMEOUT 900 ENVIRONMENT
     "PYTHONPATH=${PROJECT_BINARY_DIR}/python;GEROSIM_GEOM=$<TARGET_FILE:gerosim-geom>;GEROSIM_SOLVE=$<TARGET_FILE:gerosim-solve>;GEROSIM_STACKUP=$<TARGET_FILE:gerosim-stackup>;GEROSIM_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/python-cache")
 endif()
@@ -113,3 +114,15 @@ target_link_libraries(test_port_plate PRIVATE gerosim::geometry gerosim::table)
 
 gerosim_test(test_optimise unit/stackup/test_optimise.cpp)
 target_link_libraries(test_optimise PRIVATE gerosim::stackup)
+
+# The VTK output rendered with VTK itself (python3-vtk9, installed by scripts/install-dev-tools.sh
+# from the test script). Debian builds VTK for X only, so it runs under xvfb-run.
+find_program(GEROSIM_XVFB_RUN xvfb-run)
+if(GEROSIM_XVFB_RUN)
+  add_test(NAME vtk_render
+           COMMAND ${GEROSIM_XVFB_RUN} -a /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/display/test_vtk_render.py)
+  set_tests_properties(vtk_render PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "GEROSIM_GEOM=$<TARGET_FILE:gerosim-geom>;GEROSIM_SOLVE=$<TARGET_FILE:gerosim-solve>")
+else()
+  message(WARNING "xvfb-run not found: the VTK render test is not registered (scripts/install-dev-tools.sh installs it)")
+endif()

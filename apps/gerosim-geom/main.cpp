@@ -7,6 +7,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <optional>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/folder_lock.hpp"
@@ -369,6 +370,42 @@ private:
   int dc_ = 0, vtk_frames_ = 48;
 };
 
+class Vtk : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("vtk", "chambers, rotors and ports for ParaView over one revolution, or over a solve's cycle "
+                                        "with its chamber pressures, gas fractions and flows");
+    c->add_option("case", case_, "case file (TOML)")->required();
+    c->add_option("-o,--output", folder_, "output folder")->required();
+    c->add_option("--solution", solution_, "a gerosim-solve run's output folder (or its time_series.csv): frames at its "
+                                           "times (s) with its fields on the chambers");
+    c->add_option("--frames", frames_, "frames in the series (at most 3600)")->capture_default_str()->check(CLI::Range(1, caps::vtk_frames));
+    return c;
+  }
+  void execute() override {
+    const Case c = load_case_noting(case_);
+    std::optional<SolutionSeries> series;
+    if (!solution_.empty()) {
+      fs::path csv = solution_;
+      if (fs::is_directory(csv)) csv /= "time_series.csv";
+      series = read_solution_series(csv);
+    }
+    const FolderLock lock(folder_, fmt::format("gerosim-geom vtk -o {}", folder_));
+    const Pump pump(c.design);
+    ResultSet set(folder_, "gerosim-geom vtk");
+    if (series) write_vtk_solution(folder_, pump, *series, frames_);
+    else write_vtk_series(folder_, pump, frames_);
+    set.commit();
+    std::cerr << fmt::format("wrote {} frames to {}: open chambers.vtk.series, rotors.vtk.series and ports.vtk in ParaView{}\n",
+                             series ? std::min<std::size_t>(series->samples.size(), frames_) : std::size_t(frames_), folder_,
+                             series ? " (time in seconds)" : " (time: shaft angle in degrees)");
+  }
+
+private:
+  std::string case_, folder_, solution_;
+  int frames_ = 48;
+};
+
 }  // namespace
 }  // namespace gerosim::apps
 
@@ -378,6 +415,7 @@ int main(int argc, char** argv) {
   commands.push_back(std::make_unique<Generate>());
   commands.push_back(std::make_unique<Build>());
   commands.push_back(std::make_unique<AuditCommand>());
+  commands.push_back(std::make_unique<Vtk>());
   commands.push_back(std::make_unique<Ports>());
   commands.push_back(std::make_unique<Export>());
   commands.push_back(std::make_unique<Plot>());

@@ -87,42 +87,29 @@ py::array_t<double> vector_array(const std::vector<double>& v) {
   return a;
 }
 
-// The last cycle as arrays, one per column of time_series.csv (same names and units; angle from
-// 0 over one period, the chambers as 2-D arrays [sample, chamber]).
+// The last cycle as arrays: every column of time_series.csv by its name and unit (time and
+// angle from 0), and the chambers' pressure and volume also as 2-D arrays [sample, chamber].
 py::dict time_series(const solver::Result& r) {
+  const std::vector<solver::TimeSeriesColumn> columns = solver::time_series_columns(r);
   const std::size_t n = r.last_cycle.size();
   const std::size_t zo = n ? r.last_cycle[0].chamber_pressure_Pa.size() : 0;
+  py::dict d;
+  for (const solver::TimeSeriesColumn& c : columns) {
+    std::vector<double> v = c.values;
+    if ((c.name == "time_s" || c.name == "shaft_angle_deg") && n)
+      for (double& x : v) x -= c.values.front();
+    d[py::str(c.name)] = vector_array(v);
+  }
   py::array_t<double> p({n, zo}), v({n, zo});
-  std::vector<double> time, angle, ps, pd, qd, qs, torque, sensor;
-  const double t0 = n ? r.last_cycle[0].time_s : 0, a0 = n ? r.last_cycle[0].shaft_angle_deg : 0;
   auto pm = p.mutable_unchecked<2>();
   auto vm = v.mutable_unchecked<2>();
-  for (std::size_t i = 0; i < n; ++i) {
-    const solver::Sample& s = r.last_cycle[i];
-    time.push_back(s.time_s - t0);
-    angle.push_back(s.shaft_angle_deg - a0);
+  for (std::size_t i = 0; i < n; ++i)
     for (std::size_t k = 0; k < zo; ++k) {
-      pm(i, k) = gauge_bar(s.chamber_pressure_Pa[k]);
-      vm(i, k) = s.chamber_volume_m3[k] * 1e9;
+      pm(i, k) = gauge_bar(r.last_cycle[i].chamber_pressure_Pa[k]);
+      vm(i, k) = r.last_cycle[i].chamber_volume_m3[k] * 1e9;
     }
-    ps.push_back(gauge_bar(s.suction_port_pressure_Pa));
-    pd.push_back(gauge_bar(s.delivery_port_pressure_Pa));
-    qd.push_back(s.delivery_flow_m3_s * 6e4);
-    qs.push_back(s.suction_flow_m3_s * 6e4);
-    torque.push_back(s.hydraulic_torque_Nm);
-    sensor.push_back(gauge_bar(s.sensor_pressure_Pa));
-  }
-  py::dict d;
-  d["time_s"] = vector_array(time);
-  d["shaft_angle_deg"] = vector_array(angle);
   d["chamber_pressure_bar"] = p;
   d["chamber_volume_mm3"] = v;
-  d["p_suction_port_bar"] = vector_array(ps);
-  d["p_delivery_port_bar"] = vector_array(pd);
-  d["delivery_flow_lpm"] = vector_array(qd);
-  d["suction_flow_lpm"] = vector_array(qs);
-  d["hydraulic_torque_Nm"] = vector_array(torque);
-  d["p_sensor_bar"] = vector_array(sensor);
   return d;
 }
 

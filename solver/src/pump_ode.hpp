@@ -150,12 +150,16 @@ public:
     Vec inner_force{0, 0}, outer_force{0, 0};
     double inner_torque = 0, outer_torque = 0;
     Vec centre{0, 0}, centre_velocity{0, 0};
+    /// Mass flow into each chamber from the suction and from the delivery port (kg/s); filled
+    /// for the outputs only (evaluate with loads).
+    std::vector<double> from_suction_port, from_delivery_port;
   };
 
   // Computes ydot (if given); returns the boundary flows and the loads for the outputs.
   Flows evaluate(double t, const double* y, double* ydot, bool loads = false) const {
     const double angle = angle_at(t);
     Flows flows{};
+    if (loads) flows.from_suction_port.assign(static_cast<std::size_t>(zo_), 0.0), flows.from_delivery_port = flows.from_suction_port;
     if (motion_) flows.centre = {y[x_index_], y[x_index_ + 1]};
     else if (m_held_) flows.centre = *m_held_;
     const std::vector<GeometryModel::At>& at = features(angle, flows.centre, loads);
@@ -224,6 +228,7 @@ private:
       const double from_s = orifice(ps, pk, at[k].area_m2[0], at[k].dh_m[0], model_.cd_max);
       const double from_d = orifice(pd, pk, at[k].area_m2[1], at[k].dh_m[1], model_.cd_max);
       b.net[k] += from_s + from_d;
+      if (!flows.from_suction_port.empty()) flows.from_suction_port[k] = from_s, flows.from_delivery_port[k] = from_d;
       b.into_suction_port -= from_s;
       b.into_delivery_port -= from_d;
       if (model_.radial_leakage) {

@@ -158,26 +158,53 @@ std::string result_json(const Result& r, const GeometryModel& /*geometry: the su
   return summary(r, fixed_nominal, fixed_settled).dump(indent);
 }
 
+std::vector<TimeSeriesColumn> time_series_columns(const Result& r) {
+  const std::size_t zo = r.last_cycle.empty() ? 0 : r.last_cycle[0].chamber_pressure_Pa.size();
+  std::vector<TimeSeriesColumn> columns;
+  auto add = [&](std::string name, auto value) {
+    TimeSeriesColumn c{std::move(name), {}};
+    for (const Sample& s : r.last_cycle) c.values.push_back(value(s));
+    columns.push_back(std::move(c));
+  };
+  auto per_chamber = [&](const char* prefix, const char* unit, auto value) {
+    for (std::size_t k = 0; k < zo; ++k) add(fmt::format("{}_dc{}{}", prefix, k, unit), [&](const Sample& s) { return value(s, k); });
+  };
+  add("time_s", [](const Sample& s) { return s.time_s; });
+  add("shaft_angle_deg", [](const Sample& s) { return s.shaft_angle_deg; });
+  per_chamber("p", "_bar", [](const Sample& s, std::size_t k) { return gauge_bar(s.chamber_pressure_Pa[k]); });
+  per_chamber("V", "_mm3", [](const Sample& s, std::size_t k) { return s.chamber_volume_m3[k] * 1e9; });
+  per_chamber("gas_fraction", "", [](const Sample& s, std::size_t k) { return s.chamber_gas_fraction[k]; });
+  per_chamber("q_from_suction", "_lpm", [](const Sample& s, std::size_t k) { return s.chamber_suction_inflow_m3_s[k] * to_lpm; });
+  per_chamber("q_from_delivery", "_lpm", [](const Sample& s, std::size_t k) { return s.chamber_delivery_inflow_m3_s[k] * to_lpm; });
+  add("p_suction_port_bar", [](const Sample& s) { return gauge_bar(s.suction_port_pressure_Pa); });
+  add("p_delivery_port_bar", [](const Sample& s) { return gauge_bar(s.delivery_port_pressure_Pa); });
+  add("delivery_flow_lpm", [](const Sample& s) { return s.delivery_flow_m3_s * to_lpm; });
+  add("suction_flow_lpm", [](const Sample& s) { return s.suction_flow_m3_s * to_lpm; });
+  add("inner_force_x_N", [](const Sample& s) { return s.inner_force_N[0]; });
+  add("inner_force_y_N", [](const Sample& s) { return s.inner_force_N[1]; });
+  add("outer_force_x_N", [](const Sample& s) { return s.outer_force_N[0]; });
+  add("outer_force_y_N", [](const Sample& s) { return s.outer_force_N[1]; });
+  add("hydraulic_torque_Nm", [](const Sample& s) { return s.hydraulic_torque_Nm; });
+  add("outer_centre_x_um", [](const Sample& s) { return s.outer_centre_m[0] * 1e6; });
+  add("outer_centre_y_um", [](const Sample& s) { return s.outer_centre_m[1] * 1e6; });
+  add("min_film_um", [](const Sample& s) { return s.bearing.min_film_m > 0 ? s.bearing.min_film_m * 1e6 : std::nan(""); });
+  add("mean_tip_gap_um", [](const Sample& s) { return s.mean_gap_height_m * 1e6; });
+  add("p_sensor_bar", [](const Sample& s) { return gauge_bar(s.sensor_pressure_Pa); });
+  add("tooth_contact_N", [](const Sample& s) { return s.tooth_contact_N; });
+  return columns;
+}
+
 void write_time_series_csv(const std::filesystem::path& path, const Result& r) {
+  const std::vector<TimeSeriesColumn> columns = time_series_columns(r);
   write_file_atomically(path, [&](std::ostream& out) {
-    const std::size_t zo = r.last_cycle.empty() ? 0 : r.last_cycle[0].chamber_pressure_Pa.size();
-    out << "time_s,shaft_angle_deg";
-    for (std::size_t k = 0; k < zo; ++k) out << ",p_dc" << k << "_bar";
-    for (std::size_t k = 0; k < zo; ++k) out << ",V_dc" << k << "_mm3";
-    out << ",p_suction_port_bar,p_delivery_port_bar,delivery_flow_lpm,suction_flow_lpm,inner_force_x_N,inner_force_y_N,"
-           "outer_force_x_N,outer_force_y_N,hydraulic_torque_Nm,outer_centre_x_um,outer_centre_y_um,min_film_um,"
-           "mean_tip_gap_um,p_sensor_bar,tooth_contact_N\n";
-    for (const Sample& s : r.last_cycle) {
-      out << fmt::format("{:.9g},{:.6f}", s.time_s, s.shaft_angle_deg);
-      for (double p : s.chamber_pressure_Pa) out << fmt::format(",{:.6g}", gauge_bar(p));
-      for (double v : s.chamber_volume_m3) out << fmt::format(",{:.6g}", v * 1e9);
-      out << fmt::format(",{:.6g},{:.6g},{:.6g},{:.6g}", gauge_bar(s.suction_port_pressure_Pa),
-                         gauge_bar(s.delivery_port_pressure_Pa), s.delivery_flow_m3_s * to_lpm, s.suction_flow_m3_s * to_lpm);
-      auto cell = [](double v) { return std::isfinite(v) ? fmt::format(",{:.6g}", v) : std::string(","); };
-      out << cell(s.inner_force_N[0]) << cell(s.inner_force_N[1]) << cell(s.outer_force_N[0]) << cell(s.outer_force_N[1])
-          << cell(s.hydraulic_torque_Nm) << cell(s.outer_centre_m[0] * 1e6) << cell(s.outer_centre_m[1] * 1e6)
-          << cell(s.bearing.min_film_m > 0 ? s.bearing.min_film_m * 1e6 : std::nan("")) << cell(s.mean_gap_height_m * 1e6)
-          << cell(gauge_bar(s.sensor_pressure_Pa)) << cell(s.tooth_contact_N) << "\n";
+    for (std::size_t c = 0; c < columns.size(); ++c) out << (c ? "," : "") << columns[c].name;
+    out << "\n";
+    for (std::size_t i = 0; i < r.last_cycle.size(); ++i) {
+      // Time to the nanosecond; NaN (a quantity the table or the case does not give) as an empty cell.
+      out << fmt::format("{:.9g},{:.6f}", columns[0].values[i], columns[1].values[i]);
+      for (std::size_t c = 2; c < columns.size(); ++c)
+        out << (std::isfinite(columns[c].values[i]) ? fmt::format(",{:.6g}", columns[c].values[i]) : std::string(","));
+      out << "\n";
     }
   });
 }

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nlohmann/json.hpp>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/geometry/audit.hpp"
@@ -122,60 +121,6 @@ void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, i
     drawings.push_back(std::move(d));
   }
   write_file_atomically(path, plot::render_svg(drawings, 2, 480));
-}
-
-namespace {
-
-// Legacy-VTK polydata of polygons in the z = 0 plane with one integer and any number of double
-// cell scalars; `title` is the file's second line.
-std::string vtk_polygons(const std::string& title, const std::vector<std::vector<Vec2>>& polygons,
-                         const std::pair<std::string, std::vector<int>>& ids,
-                         const std::vector<std::pair<std::string, std::vector<double>>>& values = {}) {
-  std::string points, cells;
-  std::size_t n_points = 0, n_entries = 0;
-  for (const auto& poly : polygons) {
-    cells += std::to_string(poly.size());
-    for (Vec2 p : poly) {
-      points += fmt::format("{:.6f} {:.6f} 0\n", p.x, p.y);
-      cells += fmt::format(" {}", n_points++);
-    }
-    cells += "\n";
-    n_entries += poly.size() + 1;
-  }
-  std::string out = fmt::format("# vtk DataFile Version 3.0\n{}\nASCII\nDATASET POLYDATA\nPOINTS {} double\n{}POLYGONS {} {}\n{}"
-                                "CELL_DATA {}\nSCALARS {} int 1\nLOOKUP_TABLE default\n",
-                                title, n_points, points, polygons.size(), n_entries, cells, polygons.size(), ids.first);
-  for (int id : ids.second) out += fmt::format("{}\n", id);
-  for (const auto& [name, data] : values) {
-    out += fmt::format("SCALARS {} double 1\nLOOKUP_TABLE default\n", name);
-    for (double v : data) out += fmt::format("{:.6f}\n", v);
-  }
-  return out;
-}
-
-}  // namespace
-
-void write_vtk_series(const std::filesystem::path& folder, const Pump& pump, int frames) {
-  nlohmann::json series = {{"file-series-version", "1.0"}, {"files", nlohmann::json::array()}};
-  for (int f = 0; f < frames; ++f) {
-    const double angle = pump.period_deg() * f / frames;
-    const Snapshot s = pump.evaluate(angle);
-    std::vector<int> dc;
-    std::vector<double> volumes;
-    for (int k = 0; k < pump.chambers(); ++k) dc.push_back(k), volumes.push_back(s.chambers[k].volume_mm3);
-    const std::string name = fmt::format("chambers_{:04d}.vtk", f);
-    write_file_atomically(folder / name, vtk_polygons(fmt::format("gerosim chambers at shaft angle {:.4f} deg", angle),
-                                                      s.chamber_polygons, {"dc", dc}, {{"volume_mm3", volumes}}));
-    series["files"].push_back({{"name", name}, {"time", angle}});
-  }
-  write_file_atomically(folder / "chambers.vtk.series", series.dump(1));
-  // The port plate (fixed in the housing): kidneys and grooves, with a part id.
-  std::vector<std::vector<Vec2>> parts{pump.design().suction.points, pump.design().delivery.points};
-  std::vector<int> part{0, 1};
-  for (const Groove& g : pump.design().grooves) parts.push_back(g.outline()), part.push_back(2 + g.port);
-  write_file_atomically(folder / "ports.vtk",
-                        vtk_polygons("gerosim port plate (part: 0 suction, 1 delivery, 2 suction groove, 3 delivery groove)",
-                                     parts, {"part", part}));
 }
 
 }  // namespace gerosim::geometry

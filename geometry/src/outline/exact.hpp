@@ -1,6 +1,7 @@
 #pragma once
 // The CGAL-backed kernels, all in exact.cpp so that CGAL's slow headers compile once.
 // Exact predicates throughout; booleans use the exact-constructions kernel (Epeck).
+#include <array>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -41,5 +42,14 @@ private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Triangles that cover a polygon with holes exactly (outline/triangulate.cpp): the loops'
+/// vertices (and any point where two edges cross) and counter-clockwise index triples.
+/// Degenerate loops (repeated points, edges that touch) are allowed.
+struct Triangulation {
+  std::vector<Vec2> points;
+  std::vector<std::array<int, 3>> triangles;
+};
+Triangulation triangulate(const std::vector<Vec2>& outline, const std::vector<std::vector<Vec2>>& holes = {});
 
 }  // namespace gerosim::geometry::exact

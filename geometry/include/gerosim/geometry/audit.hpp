@@ -99,7 +99,28 @@ std::string audit_text(const Audit& audit, const std::vector<std::string>& found
 void write_feature_plots(const std::filesystem::path& path, const table::Table& table, int dc = 0);
 /// SVG of rotors, ports, chambers and seals at `count` angles over one tooth pitch.
 void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, int count = 4);
-/// Legacy-VTK polydata of the chambers at `frames` angles plus a ParaView .vtk.series index.
+/// ParaView input (audit/vtk.cpp): legacy-VTK polydata of the chambers (cell data dc,
+/// volume_mm3) and of both rotors at `frames` angles over one outer-rotor revolution, each region
+/// as triangles plus its outline as polylines, indexed by chambers.vtk.series and
+/// rotors.vtk.series (their "time" is the shaft angle in degrees: the geometry has no speed),
+/// and the port plate in ports.vtk.
 void write_vtk_series(const std::filesystem::path& folder, const Pump& pump, int frames);
+
+/// A solve's time series (time_series.csv), the per-chamber columns NAME_dcK[_UNIT] gathered
+/// into fields NAME[_UNIT] over the chambers.
+struct SolutionSeries {
+  struct Sample {
+    double time_s = 0, shaft_angle_deg = 0;
+    std::vector<std::vector<double>> values;  ///< per field, per chamber
+  };
+  std::vector<std::string> fields;
+  int chambers = 0;
+  std::vector<Sample> samples;
+};
+/// Reads a time_series.csv; InputError naming the file, line and column otherwise.
+SolutionSeries read_solution_series(const std::filesystem::path& csv);
+/// The same files as write_vtk_series at `frames` of the solve's samples (evenly spread), the
+/// series' time in seconds from the first sample, every solved field as chamber cell data.
+void write_vtk_solution(const std::filesystem::path& folder, const Pump& pump, const SolutionSeries& series, int frames);
 
 }  // namespace gerosim::geometry

@@ -99,6 +99,9 @@ struct SolveOptions {
 struct Sample {
   double time_s, shaft_angle_deg;
   std::vector<double> chamber_pressure_Pa, chamber_volume_m3;
+  /// Per chamber: air and vapour volume fraction, and the volume flow into it from the suction
+  /// and from the delivery port (m3/s at the chamber's density; negative: out of the chamber).
+  std::vector<double> chamber_gas_fraction, chamber_suction_inflow_m3_s, chamber_delivery_inflow_m3_s;
   double suction_port_pressure_Pa, delivery_port_pressure_Pa;
   double delivery_flow_m3_s;  ///< to the delivery boundary (or through the load orifice)
   double suction_flow_m3_s;   ///< from the suction boundary

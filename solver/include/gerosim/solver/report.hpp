@@ -24,9 +24,16 @@ namespace gerosim::solver {
 std::string result_json(const Result& result, const GeometryModel& geometry, int indent = 2,
                         const Result* fixed_nominal = nullptr, const Result* fixed_settled = nullptr);
 
-/// Last cycle: time_s, shaft_angle_deg, p_dc0_bar ... (gauge), V_dc0_mm3 ..., port pressures,
-/// delivery_flow_lpm, suction_flow_lpm.
+/// Last cycle: time_s, shaft_angle_deg, per chamber p_dcK_bar (gauge), V_dcK_mm3,
+/// gas_fraction_dcK, q_from_suction_dcK_lpm and q_from_delivery_dcK_lpm, then the ports, flows,
+/// loads, bearing and line columns (docs/cli-gerosim-solve.md lists them all).
 void write_time_series_csv(const std::filesystem::path& path, const Result& result);
+/// The same columns as values (NaN where the CSV has an empty cell), for other front ends.
+struct TimeSeriesColumn {
+  std::string name;
+  std::vector<double> values;
+};
+std::vector<TimeSeriesColumn> time_series_columns(const Result& result);
 
 /// ripple.svg (delivery pressure and flow over the last cycle, spectrum; the sensor pressure
 /// with a line, in ripple_sensor.svg), pv_loop.svg (each chamber's pressure against its volume, the paper's figure

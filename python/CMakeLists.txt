@@ -23,6 +23,8 @@ set_target_properties(gerosim_python PROPERTIES OUTPUT_NAME _gerosim
 target_link_libraries(gerosim_python PRIVATE gerosim::geometry gerosim::solver gerosim::table gerosim::core fmt::fmt)
 # The pure-Python part beside the extension, so that the build tree is an importable package.
 configure_file(gerosim/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/gerosim/__init__.py COPYONLY)
+# The interpreter it is built for, for the import error another interpreter gets.
+configure_file(gerosim/_build.py.in ${CMAKE_CURRENT_BINARY_DIR}/gerosim/_build.py @ONLY)
 
 # Debian's interpreters read <prefix>/lib/python3.X/dist-packages; others site-packages.
 execute_process(COMMAND ${Python_EXECUTABLE} -c
@@ -31,4 +33,14 @@ execute_process(COMMAND ${Python_EXECUTABLE} -c
 set(GEROSIM_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/${gerosim_site_folder}"
     CACHE STRING "where cmake --install puts the gerosim Python package (relative to the prefix)")
 install(TARGETS gerosim_python LIBRARY DESTINATION ${GEROSIM_PYTHON_INSTALL_DIR}/gerosim)
-install(FILES gerosim/__init__.py DESTINATION ${GEROSIM_PYTHON_INSTALL_DIR}/gerosim)
+install(FILES gerosim/__init__.py ${CMAKE_CURRENT_BINARY_DIR}/gerosim/_build.py DESTINATION ${GEROSIM_PYTHON_INSTALL_DIR}/gerosim)
+# Say where it went and whether the interpreter finds it there without PYTHONPATH.
+install(CODE "
+  set(site \"\${CMAKE_INSTALL_PREFIX}/${GEROSIM_PYTHON_INSTALL_DIR}\")
+  execute_process(COMMAND ${Python_EXECUTABLE} -c \"import site, sys; print(any(p.rstrip('/') == sys.argv[1].rstrip('/') for p in site.getsitepackages()))\" \"\${site}\"
+                  OUTPUT_VARIABLE found OUTPUT_STRIP_TRAILING_WHITESPACE)
+  if(found STREQUAL \"True\")
+    message(STATUS \"gerosim Python package: \${site}/gerosim (${Python_EXECUTABLE} finds it)\")
+  else()
+    message(STATUS \"gerosim Python package: \${site}/gerosim; ${Python_EXECUTABLE} looks elsewhere: export PYTHONPATH=\${site}\")
+  endif()")

@@ -7,9 +7,10 @@
 #   xvfb, xauth    Debian builds VTK for X only, so its off-screen window still needs a server
 #   chromium       loads the HTML report headless (tests/python/test_html_report.py)
 #   librsvg2-bin   rsvg-convert, to look at the SVG plots as pictures
+#   python3-pandas the Python module's to_dataframe() (tests/python/test_gerosim.py)
 # Run the writers with Debian's /usr/bin/python3, which these packages install into.
 set -euo pipefail
-packages=(python3-ezdxf gmsh python3-vtk9 xvfb xauth chromium librsvg2-bin)
+packages=(python3-ezdxf gmsh python3-vtk9 xvfb xauth chromium librsvg2-bin python3-pandas)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -26,8 +26,10 @@
 namespace gerosim::apps {
 namespace {
 // Loads a case and says on stderr what "auto" axes and rotations found, before anything can fail.
-gerosim::geometry::Case load_case_noting(const std::string& path) {
-  gerosim::geometry::Case c = gerosim::geometry::load_case(path);
+gerosim::geometry::Case load_case_noting(const std::string& path, const std::vector<std::string>& settings = {}) {
+  gerosim::TomlOverrides overrides;
+  for (const std::string& s : settings) overrides.push_back(gerosim::parse_override(s));
+  gerosim::geometry::Case c = gerosim::geometry::load_case(path, overrides);
   for (const auto& line : c.found_placements) std::cerr << fmt::format("{}: found {}\n", path, line);
   for (const auto& line : c.warnings) std::cerr << fmt::format("gerosim-geom: warning: {}\n", line);
   return c;
@@ -133,6 +135,7 @@ public:
     c->add_option("--angle-steps", steps_, "override the case's angle steps");
     c->add_option("-j,--threads", threads_, "worker threads (0: all cores)")->capture_default_str();
     c->add_flag("--quiet", quiet_, "no progress on stderr");
+    c->add_option("--set", settings_, "KEY=VALUE over the case file (repeatable), e.g. placement.eccentricity_mm=2.6");
     return c;
   }
   void validate() override {
@@ -141,7 +144,7 @@ public:
     if (threads_ < 0) throw InputError(fmt::format("--threads {} must be >= 0", threads_));
   }
   void execute() override {
-    const Case c = load_case_noting(case_);
+    const Case c = load_case_noting(case_, settings_);
     BuildOptions options;
     options.angle_steps = steps_.value_or(c.angle_steps);
     options.threads = threads_;
@@ -156,6 +159,7 @@ public:
 
 private:
   std::string case_, output_;
+  std::vector<std::string> settings_;
   std::optional<int> steps_;
   int threads_ = 0;
   bool quiet_ = false;

@@ -41,7 +41,9 @@ struct Common {
     // The name before 0.2 (geometry files are the case files): kept, hidden, so scripts still run.
     c->add_option("--case", operating_file)->group("");
     c->add_option("-o,--output", output, "folder for CSV, JSON and SVG outputs");
+    c->add_option("--set", settings, "KEY=VALUE over the operating file (repeatable), e.g. leakage.film_port_side_um=15");
   }
+  std::vector<std::string> settings;
   bool micro_motion = false, line = false, no_line = false;
   void declare_mechanics(CLI::App* c) {
     c->add_flag("--micro-motion", micro_motion, "move the outer rotor in its journal bearing (needs [bearing] and a table over positions)");
@@ -56,7 +58,9 @@ struct Common {
   }
   SolverCase load() const {
     if (operating_file.empty()) throw InputError("give the operating file: -c/--operating FILE.toml");
-    SolverCase c = load_solver_case(operating_file);
+    TomlOverrides overrides;
+    for (const std::string& s : settings) overrides.push_back(parse_override(s));
+    SolverCase c = load_solver_case(operating_file, overrides);
     if (!table.empty()) c.table = table;
     if (!c.table) throw InputError(fmt::format("{}: no table given: name one on the command line or as 'table = ...'", operating_file));
     if (line && no_line) throw InputError("give --line or --no-line, not both");

@@ -24,7 +24,7 @@ std::vector<Cap> all_caps() {
       {"points of one DXF file", double(dxf_points), "10 m of outline at 0.02 mm"},
       {"points sampled from one STEP section", double(step_points), "edges sampled every 0.05 mm"},
       {"outer-rotor displacements per axis in `[positions]`", double(position_values), "each position is a whole table"},
-      {"frames of `gerosim-geom plot --vtk-frames`", double(vtk_frames), "one frame per 0.1 deg of a revolution"},
+      {"frames of `gerosim-geom plot --vtk-frames` and `vtk --frames`", double(vtk_frames), "one frame per 0.1 deg of a revolution"},
       {"operating points of one sweep or map (speeds x pressures x orifices)", double(grid_points),
        "CLI, operating file and Python alike"},
       {"nesting depth of JSON read from files (table headers, manifests, journals)", double(json_depth),

@@ -16,7 +16,19 @@ import math as _math
 import os as _os
 import sqlite3 as _sqlite3
 
-import numpy as _np
+from . import _build
+
+try:
+    import numpy as _np
+    from . import _gerosim
+except ImportError as _e:  # an interpreter the extension was not built for, or one without numpy
+    import sys as _sys
+
+    raise ImportError(
+        f"gerosim was built for {_build.PYTHON} (Python {_build.PYTHON_VERSION}, with its numpy); this is "
+        f"{_sys.executable} (Python {_sys.version_info[0]}.{_sys.version_info[1]}): {_e}. Run it with "
+        f"{_build.PYTHON}, or rebuild with cmake -DPython_EXECUTABLE={_sys.executable} (docs/python.md)"
+    ) from None
 
 from ._gerosim import (  # noqa: F401  (the public API)
     Error,
@@ -27,18 +39,182 @@ from ._gerosim import (  # noqa: F401  (the public API)
     NumericalError,
     Table,
     __version__,
-    build_table,
-    design_ports,
-    efficiency_map,
     read_table,
-    solve,
-    sweep,
 )
 
 __all__ = [
     "Error", "GeometryError", "GerosimWarning", "InputError", "IoError", "NumericalError", "Table", "StackupResults",
-    "build_table", "design_ports", "efficiency_map", "open_stackup", "read_table", "solve", "sweep", "__version__",
+    "SweepResult", "MapResult", "build_table", "design_ports", "efficiency_map", "open_stackup", "read_table", "solve",
+    "sweep", "__version__",
 ]
+
+
+# ---- Files, dicts and overrides -------------------------------------------------------------
+
+def _toml_value(value, key):
+    """A Python value as TOML text, as it would stand in a file."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        if isinstance(value, float) and not _math.isfinite(value):
+            raise InputError(f"override '{key}': {value} is not a number a file can hold")
+        return repr(float(value)) if isinstance(value, float) else str(int(value))
+    if hasattr(value, "item") and getattr(value, "shape", None) == ():  # numpy scalars
+        return _toml_value(value.item(), key)
+    if isinstance(value, (str, _os.PathLike)):
+        return _json.dumps(_os.fspath(value))  # JSON string escapes are TOML basic-string escapes
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k} = {_toml_value(v, f'{key}.{k}')}" for k, v in value.items()) + "}"
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_toml_value(v, key) for v in value) + "]"
+    raise InputError(f"override '{key}': a {type(value).__name__} cannot stand in a TOML file "
+                     "(numbers, booleans, strings, lists and dicts can)")
+
+
+def _flatten(settings, prefix=""):
+    """{"leakage": {"film_port_side_um": 15}} or {"leakage.film_port_side_um": 15} as
+    [("leakage.film_port_side_um", "15")]; lists of dicts (arrays of tables) stay values."""
+    pairs = []
+    for key, value in settings.items():
+        if not isinstance(key, str):
+            raise InputError(f"override keys are strings such as 'leakage.film_port_side_um', not {key!r}")
+        full = f"{prefix}{key}"
+        if isinstance(value, dict):
+            pairs += _flatten(value, full + ".")
+        else:
+            pairs.append((full, _toml_value(value, full)))
+    return pairs
+
+
+def _settings(source, overrides, what):
+    """A file (path) or a dict for a case or operating file, plus overrides: (path, pairs)."""
+    pairs = _flatten(overrides) if overrides else []
+    if isinstance(source, dict):
+        if what == "case":
+            raise InputError("give the case as a file path (its CAD files are relative to it); change its keys with "
+                             "overrides={...}")
+        return "", _flatten(source) + pairs
+    if isinstance(source, (str, _os.PathLike)):
+        return _os.fspath(source), pairs
+    raise InputError(f"the {what} is a file path or a dict of its keys, not a {type(source).__name__}")
+
+
+def _table(table):
+    """A Table, a table file (.gtb) or a case file (.toml, built with its own angle steps)."""
+    if isinstance(table, Table):
+        return table
+    if isinstance(table, (str, _os.PathLike)):
+        path = _os.fspath(table)
+        return build_table(path) if path.lower().endswith(".toml") else read_table(path)
+    raise InputError(f"the table is a gerosim.Table, a table file (.gtb) or a case file (.toml), not a "
+                     f"{type(table).__name__}")
+
+
+def build_table(case, angle_steps=None, threads=0, progress=None, *, overrides=None):
+    """Builds the table of a case file in memory, as gerosim-geom build. overrides: keys set over
+    the case file, {"placement.eccentricity_mm": 2.6} or nested dicts. Audit errors raise
+    GeometryError; loading and audit warnings come as one GerosimWarning."""
+    path, pairs = _settings(case, overrides, "case")
+    return _gerosim.build_table(path, angle_steps, threads, progress, pairs)
+
+
+def design_ports(case, *, overrides=None, **timing):
+    """The port plate designer on a case's rotors (docs/port-plate.md), as gerosim-geom ports."""
+    path, pairs = _settings(case, overrides, "case")
+    return _gerosim.design_ports(path, pairs, **timing)
+
+
+def solve(table, operating, *, speed_rpm=None, delivery_pressure_bar=None, load_orifice_mm2=None, line=None,
+          micro_motion=False, overrides=None):
+    """One operating point, as gerosim-solve run: the summary.json dict with 'time_series' (every
+    column of time_series.csv as a numpy array). table: a Table or a .gtb/.toml path; operating: a
+    file path or a dict of its keys; overrides: keys set over it ({"leakage.film_port_side_um": 15})."""
+    path, pairs = _settings(operating, overrides, "operating file")
+    return _gerosim.solve(_table(table), path, speed_rpm=speed_rpm, delivery_pressure_bar=delivery_pressure_bar,
+                          load_orifice_mm2=load_orifice_mm2, line=line, micro_motion=micro_motion, overrides=pairs)
+
+
+# ---- Sweeps and maps as grids -----------------------------------------------------------------
+
+class _Grid(list):
+    """Rows (one dict per point, speed slowest) that are also a grid over speed x load."""
+
+    _load_key = "delivery_pressure_bar"
+
+    def __init__(self, rows, speeds, loads, load_key):
+        super().__init__(rows)
+        self.speeds_rpm = _np.asarray(speeds, dtype=float)
+        self._load_key = load_key
+        setattr(self, load_key.replace("_bar", "s_bar").replace("_mm2", "s_mm2"), _np.asarray(loads, dtype=float))
+
+    def keys(self):
+        """The numeric keys every point has (what grid() can give)."""
+        names = [k for k, v in self[0].items() if isinstance(v, (int, float)) and not isinstance(v, bool)] if self else []
+        return [k for k in names if all(k in row for row in self)]
+
+    def grid(self, key):
+        """The key over the grid as a numpy array [speed, load]; NaN at a point that failed."""
+        values = [float(row[key]) if isinstance(row.get(key), (int, float)) else _math.nan for row in self]
+        if self and key not in self[0] and all(key not in row for row in self):
+            raise InputError(f"no key '{key}' in the results: they have {', '.join(self.keys())}")
+        return _np.array(values, dtype=float).reshape(len(self.speeds_rpm), -1)
+
+    def to_dataframe(self):
+        """The rows as a pandas DataFrame (needs pandas: Debian's python3-pandas)."""
+        try:
+            import pandas
+        except ImportError:
+            raise ImportError("to_dataframe needs pandas (Debian: apt-get install python3-pandas); grid(key) gives "
+                              "numpy arrays without it") from None
+        return pandas.DataFrame([{k: v for k, v in row.items() if not isinstance(v, (dict, list))} for row in self])
+
+
+class SweepResult(_Grid):
+    """gerosim.sweep's points: a list of summary dicts (speed slowest), also a grid:
+    speeds_rpm, delivery_pressures_bar (or load_orifices_mm2), grid(key) [speed, load],
+    to_dataframe()."""
+
+
+class MapResult(_Grid):
+    """gerosim.efficiency_map's rows (map.json): a list of dicts (speed slowest), also a grid:
+    speeds_rpm, delivery_pressures_bar, grid(key) [speed, pressure] (e.g. grid("total_efficiency")),
+    to_dataframe()."""
+
+
+def _axis(rows, key):
+    seen = []
+    for row in rows:
+        value = row.get(key, row.get("point", {}).get(key) if isinstance(row.get("point"), dict) else None)
+        if value is not None and value not in seen:
+            seen.append(value)
+    return seen
+
+
+def sweep(table, operating, *, speeds_rpm=None, delivery_pressures_bar=None, load_orifices_mm2=None, threads=0,
+          overrides=None):
+    """Speeds x loads on all cores, as gerosim-solve sweep: a SweepResult (a list of summary
+    dicts, speed slowest, also a grid). A point that cannot be solved has status 'failed' and
+    its 'error'; the others still run."""
+    path, pairs = _settings(operating, overrides, "operating file")
+    rows = _gerosim.sweep(_table(table), path, speeds_rpm=speeds_rpm, delivery_pressures_bar=delivery_pressures_bar,
+                          load_orifices_mm2=load_orifices_mm2, threads=threads, overrides=pairs)
+    load_key = "load_orifice_mm2" if rows and "load_orifice_mm2" in rows[0] and rows[0]["load_orifice_mm2"] else \
+        "delivery_pressure_bar"
+    speeds = _axis(rows, "speed_rpm")
+    return SweepResult(rows, speeds, [rows[i][load_key] for i in range(len(rows) // max(len(speeds), 1))], load_key)
+
+
+def efficiency_map(table, operating, *, speeds_rpm=None, delivery_pressures_bar=None, threads=0, overrides=None):
+    """The efficiency map, as gerosim-solve map: a MapResult (map.json's rows, speed slowest,
+    also a grid: grid("total_efficiency") is [speed, pressure])."""
+    path, pairs = _settings(operating, overrides, "operating file")
+    rows = _gerosim.efficiency_map(_table(table), path, speeds_rpm=speeds_rpm,
+                                   delivery_pressures_bar=delivery_pressures_bar, threads=threads, overrides=pairs)
+    speeds = _axis(rows, "speed_rpm")
+    return MapResult(rows, speeds, [rows[i]["delivery_pressure_bar"] for i in range(len(rows) // max(len(speeds), 1))],
+                     "delivery_pressure_bar")
 
 
 class StackupResults:

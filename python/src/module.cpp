@@ -81,6 +81,15 @@ py::array_t<double> column_array(const table::Table& t, const std::string& name)
   return a;
 }
 
+// Keys set over a case or operating file from Python: (dotted key, TOML value text) pairs that
+// gerosim/__init__.py makes of a dict.
+using KeyValues = std::vector<std::pair<std::string, std::string>>;
+TomlOverrides to_overrides(const KeyValues& pairs) {
+  TomlOverrides out;
+  for (const auto& [key, value] : pairs) out.push_back({key, value});
+  return out;
+}
+
 py::array_t<double> vector_array(const std::vector<double>& v) {
   py::array_t<double> a(static_cast<py::ssize_t>(v.size()));
   std::copy(v.begin(), v.end(), a.mutable_data());
@@ -114,10 +123,10 @@ py::dict time_series(const solver::Result& r) {
 }
 
 // The operating file with the caller's overrides, as `gerosim-solve run` applies its options.
-solver::SolverCase operating_case(const fs::path& operating, std::optional<double> speed_rpm,
+solver::SolverCase operating_case(const fs::path& operating, const KeyValues& overrides, std::optional<double> speed_rpm,
                                   std::optional<double> delivery_pressure_bar, std::optional<double> load_orifice_mm2,
                                   std::optional<bool> line, bool micro_motion) {
-  solver::SolverCase c = solver::load_solver_case(operating);
+  solver::SolverCase c = solver::load_solver_case(operating, to_overrides(overrides));
   if (speed_rpm) solver::set_speed(c.point, *speed_rpm, "speed_rpm");
   solver::set_delivery(c.point, delivery_pressure_bar, load_orifice_mm2, "delivery_pressure_bar", "load_orifice_mm2");
   solver::set_mechanics(c, line, micro_motion, "line=True", "micro_motion=True");
@@ -126,8 +135,8 @@ solver::SolverCase operating_case(const fs::path& operating, std::optional<doubl
 
 py::dict solve_point(PyTable& t, const fs::path& operating, std::optional<double> speed_rpm,
                      std::optional<double> delivery_pressure_bar, std::optional<double> load_orifice_mm2,
-                     std::optional<bool> line, bool micro_motion) {
-  const solver::SolverCase c = operating_case(operating, speed_rpm, delivery_pressure_bar, load_orifice_mm2, line, micro_motion);
+                     std::optional<bool> line, bool micro_motion, const KeyValues& overrides) {
+  const solver::SolverCase c = operating_case(operating, overrides, speed_rpm, delivery_pressure_bar, load_orifice_mm2, line, micro_motion);
   const solver::GeometryModel& geometry = t.geometry();
   solver::require_working_ports(geometry, t.source);
   std::string json;
@@ -166,8 +175,8 @@ py::list solve_points(PyTable& t, const solver::SolverCase& c, const std::vector
 
 py::list sweep(PyTable& t, const fs::path& operating, std::optional<std::vector<double>> speeds_rpm,
                std::optional<std::vector<double>> delivery_pressures_bar, std::optional<std::vector<double>> load_orifices_mm2,
-               int threads) {
-  solver::SolverCase c = solver::load_solver_case(operating);
+               int threads, const KeyValues& overrides) {
+  solver::SolverCase c = solver::load_solver_case(operating, to_overrides(overrides));
   solver::Sweep s = c.sweep;
   if (delivery_pressures_bar && load_orifices_mm2)
     throw InputError("give delivery_pressures_bar or load_orifices_mm2, not both (a sweep has one kind of load)");
@@ -185,8 +194,8 @@ py::list sweep(PyTable& t, const fs::path& operating, std::optional<std::vector<
 
 // The efficiency map over speeds x delivery pressures: the rows of map.json (speed slowest).
 py::list efficiency_map(PyTable& t, const fs::path& operating, std::optional<std::vector<double>> speeds_rpm,
-                        std::optional<std::vector<double>> delivery_pressures_bar, int threads) {
-  solver::SolverCase c = solver::load_solver_case(operating);
+                        std::optional<std::vector<double>> delivery_pressures_bar, int threads, const KeyValues& overrides) {
+  solver::SolverCase c = solver::load_solver_case(operating, to_overrides(overrides));
   solver::Sweep s = c.map;
   if (speeds_rpm) s.speeds_rpm = *speeds_rpm;
   if (delivery_pressures_bar) s.delivery_pressures_bar = *delivery_pressures_bar;
@@ -198,11 +207,11 @@ py::list efficiency_map(PyTable& t, const fs::path& operating, std::optional<std
 }
 
 PyTable build(const fs::path& case_path, std::optional<int> angle_steps, int threads,
-              std::optional<std::function<void(int, int)>> progress) {
+              std::optional<std::function<void(int, int)>> progress, const KeyValues& overrides) {
   if (angle_steps && (*angle_steps < 16 || *angle_steps > 100000))
     throw InputError(fmt::format("angle_steps {} is out of range: expected 16 to 100000", *angle_steps));
   if (threads < 0) throw InputError(fmt::format("threads {} must be >= 0", threads));
-  const geometry::Case c = geometry::load_case(case_path);
+  const geometry::Case c = geometry::load_case(case_path, to_overrides(overrides));
   geometry::BuildOptions options;
   options.angle_steps = angle_steps.value_or(c.angle_steps);
   options.threads = threads;
@@ -227,8 +236,8 @@ PyTable build(const fs::path& case_path, std::optional<int> angle_steps, int thr
 
 // The port plate designer on a case's rotors: the case's own timing ([ports.designed] or
 // [generator]) or the defaults, with the keyword arguments on top.
-py::dict design_ports(const fs::path& case_path, const py::kwargs& timing) {
-  const geometry::Case c = geometry::load_case(case_path);
+py::dict design_ports(const fs::path& case_path, const KeyValues& overrides, const py::kwargs& timing) {
+  const geometry::Case c = geometry::load_case(case_path, to_overrides(overrides));
   geometry::PortTiming t = c.port_plate ? c.port_plate->timing : geometry::PortTiming{};
   for (const auto& [key, value] : timing) {
     const std::string name = py::str(key);
@@ -341,24 +350,26 @@ void bind_functions(py::module_& m) {
         },
         py::arg("path"), "reads and checks a table file (gerosim-geom build)");
   m.def("build_table", &build, py::arg("case"), py::arg("angle_steps") = py::none(), py::arg("threads") = 0,
-        py::arg("progress") = py::none(),
+        py::arg("progress") = py::none(), py::arg("overrides") = KeyValues{},
         "builds the table of a case file in memory, as gerosim-geom build (audit errors raise GeometryError, "
         "warnings become Python warnings); progress(done, total) is called about every 1 %");
-  m.def("design_ports", &design_ports, py::arg("case"),
+  m.def("design_ports", &design_ports, py::arg("case"), py::arg("overrides") = KeyValues{},
         "the port plate designer on a case's rotors (docs/port-plate.md), as gerosim-geom ports: the case's timing "
         "with keyword arguments on top (land_tdc_deg=, precompression_deg=, ...); the ports.json dict plus "
         "'suction_outline_mm', 'delivery_outline_mm' ([n, 2] arrays, housing frame) and 'groove_outlines_mm'");
   m.def("solve", &solve_point, py::arg("table"), py::arg("operating"), py::kw_only(), py::arg("speed_rpm") = py::none(),
         py::arg("delivery_pressure_bar") = py::none(), py::arg("load_orifice_mm2") = py::none(),
-        py::arg("line") = py::none(), py::arg("micro_motion") = false,
+        py::arg("line") = py::none(), py::arg("micro_motion") = false, py::arg("overrides") = KeyValues{},
         "one operating point to its periodic steady state, as gerosim-solve run: the summary.json dict, with "
         "'time_series' (numpy arrays of the last cycle)");
   m.def("sweep", &sweep, py::arg("table"), py::arg("operating"), py::kw_only(), py::arg("speeds_rpm") = py::none(),
         py::arg("delivery_pressures_bar") = py::none(), py::arg("load_orifices_mm2") = py::none(), py::arg("threads") = 0,
+        py::arg("overrides") = KeyValues{},
         "speeds x loads on all cores, as gerosim-solve sweep: one summary dict per point (speed slowest); "
         "a point that cannot be solved has a 'failure'");
   m.def("efficiency_map", &efficiency_map, py::arg("table"), py::arg("operating"), py::kw_only(),
         py::arg("speeds_rpm") = py::none(), py::arg("delivery_pressures_bar") = py::none(), py::arg("threads") = 0,
+        py::arg("overrides") = KeyValues{},
         "the rows of gerosim-solve map's map.json (speed slowest)");
 }
 

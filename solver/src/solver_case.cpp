@@ -208,15 +208,18 @@ void read_line(const Section& top, SolverCase& c) {
 
 }  // namespace
 
-SolverCase load_solver_case(const std::filesystem::path& path) {
-  const toml::table root = parse_toml_file(path);
+SolverCase load_solver_case(const std::filesystem::path& file, const TomlOverrides& overrides) {
+  toml::table root = file.empty() ? toml::table{} : parse_toml_file(file);
+  apply_overrides(root, overrides);
+  // Messages name the file, or what stood in for it.
+  const std::filesystem::path path = file.empty() ? std::filesystem::path("operating settings (a dict)") : file;
   SolverCase c;
   c.path = path;
   const Section top(root, "", path);
   top.allow({"name", "description", "table", "fluid", "suction", "delivery", "operating", "leakage", "orifices",
              "solver", "sweep", "bearing", "line", "gaps", "friction", "map", "surfaces"});
-  c.name = top.text("name", path.stem().string());
-  if (top.has("table")) c.table = path.parent_path() / top.text("table", std::nullopt);
+  c.name = top.text("name", file.empty() ? std::string("operating") : file.stem().string());
+  if (top.has("table")) c.table = file.parent_path() / top.text("table", std::nullopt);
   for (auto* read : {read_fluid, read_suction, read_delivery, read_operating, read_leakage, read_gaps, read_friction, read_orifices,
                      read_solver, read_sweep_and_map, read_bearing, read_line})
     read(top, c);

@@ -423,3 +423,92 @@ def test_a_result_warns_once_with_what_it_left_out(tmp_path, cli_table):
         full = gerosim.solve(table, str(OPERATING))
     assert not [w for w in caught if issubclass(w.category, gerosim.GerosimWarning)]
     assert all(v["severity"] == "note" for v in full["validity"])
+
+
+def test_paths_dicts_and_overrides_are_the_file_edited(tmp_path, cli_table):
+    """A table path, a case path, an operating dict and overrides give what the edited file gives."""
+    import tomllib
+
+    settings = tomllib.loads(OPERATING.read_text())
+    settings.pop("table", None)
+    settings["leakage"]["film_port_side_um"] = 15.0
+    edited = tmp_path / "edited.toml"
+    lines = []
+    for line in OPERATING.read_text().splitlines():
+        lines.append("film_port_side_um = 15.0" if line.strip().startswith("film_port_side_um") else line)
+    edited.write_text("\n".join(lines) + "\n")
+    assert "film_port_side_um = 15.0" in edited.read_text()
+    table = gerosim.read_table(cli_table)
+    reference = gerosim.solve(table, edited)
+    by_override = gerosim.solve(str(cli_table), OPERATING, overrides={"leakage.film_port_side_um": 15})
+    by_nested = gerosim.solve(cli_table, OPERATING, overrides={"leakage": {"film_port_side_um": 15.0}})
+    by_dict = gerosim.solve(table, settings)
+    for other in (by_override, by_nested, by_dict):
+        assert other["delivery_flow_lpm"] == reference["delivery_flow_lpm"]
+    assert by_override["delivery_flow_lpm"] != gerosim.solve(table, OPERATING)["delivery_flow_lpm"]
+    # The CLI's --set is the same override.
+    r = run(SOLVE, "run", cli_table, "-c", OPERATING, "--set", "leakage.film_port_side_um=15", "--json")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(r.stdout)["delivery_flow_lpm"] == reference["delivery_flow_lpm"]
+    # Errors name the override, its value and what was expected.
+    with pytest.raises(gerosim.InputError, match=r"override 'leakage.film_port_side_um = -1'.*out of range"):
+        gerosim.solve(table, OPERATING, overrides={"leakage.film_port_side_um": -1})
+    with pytest.raises(gerosim.InputError, match="unknown key 'leakage.film_port_sid'"):
+        gerosim.solve(table, OPERATING, overrides={"leakage.film_port_sid": 1})
+    with pytest.raises(gerosim.InputError, match="cannot stand in a TOML file"):
+        gerosim.solve(table, OPERATING, overrides={"leakage.film_port_side_um": object()})
+    with pytest.raises(gerosim.InputError, match="a gerosim.Table, a table file"):
+        gerosim.solve(3, OPERATING)
+    # A case path builds (with its own angle steps) and case overrides reach the geometry.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        wider = gerosim.build_table(G78, angle_steps=180, overrides={"rotors.width_mm": 12.0})
+        narrow = gerosim.build_table(G78, angle_steps=180)
+    assert wider.displacement_cm3_per_rev != pytest.approx(narrow.displacement_cm3_per_rev, rel=1e-3)
+
+
+def test_sweeps_and_maps_are_grids(table):
+    speeds, pressures = [1000.0, 2000.0], [2.0, 5.0, 10.0]
+    m = gerosim.efficiency_map(table, OPERATING, speeds_rpm=speeds, delivery_pressures_bar=pressures)
+    assert isinstance(m, list) and len(m) == 6
+    np.testing.assert_array_equal(m.speeds_rpm, speeds)
+    np.testing.assert_array_equal(m.delivery_pressures_bar, pressures)
+    grid = m.grid("total_efficiency")
+    assert grid.shape == (2, 3)
+    for i, s in enumerate(speeds):
+        for j, p in enumerate(pressures):
+            row = m[i * 3 + j]
+            assert (row["speed_rpm"], row["delivery_pressure_bar"]) == (s, p)
+            assert grid[i, j] == row["total_efficiency"]
+    with pytest.raises(gerosim.InputError, match="no key 'nonsense'"):
+        m.grid("nonsense")
+    s = gerosim.sweep(table, OPERATING, speeds_rpm=speeds, delivery_pressures_bar=[2.0, 10.0])
+    assert s.grid("delivery_flow_lpm").shape == (2, 2)
+    assert s.grid("delivery_flow_lpm")[1, 0] == s[2]["delivery_flow_lpm"]
+    pandas = pytest.importorskip("pandas")  # python3-pandas: scripts/install-dev-tools.sh
+    frame = m.to_dataframe()
+    assert isinstance(frame, pandas.DataFrame) and len(frame) == 6
+    assert list(frame["total_efficiency"]) == [row["total_efficiency"] for row in m]
+
+
+def test_the_time_series_has_every_column_of_the_csv(tmp_path, cli_table):
+    r = run(SOLVE, "run", cli_table, "-c", OPERATING, "-o", tmp_path / "run")
+    assert r.returncode == 0, r.stderr
+    header = (tmp_path / "run" / "time_series.csv").read_text().splitlines()[0].split(",")
+    csv = np.genfromtxt(tmp_path / "run" / "time_series.csv", delimiter=",", skip_header=1)
+    series = gerosim.solve(gerosim.read_table(cli_table), OPERATING)["time_series"]
+    assert set(header) <= set(series)
+    for i, name in enumerate(header):
+        if name in ("time_s", "shaft_angle_deg"):
+            continue  # from 0 in Python
+        np.testing.assert_allclose(series[name], csv[:, i], rtol=1e-5, atol=1e-9, equal_nan=True, err_msg=name)
+    # Each chamber's port flows add up to the ports' flows (within the compressibility of the
+    # chambers' densities: the CSV's port flows are at the port's density).
+    q_in = sum(series[f"q_from_suction_dc{k}_lpm"] for k in range(8))
+    assert np.mean(q_in) == pytest.approx(np.mean(series["suction_flow_lpm"]), rel=2e-2)
+
+
+def test_another_interpreter_is_told_which_one_the_module_is_for():
+    code = "import sys; sys.modules['numpy'] = None\ntry:\n import gerosim\nexcept ImportError as e:\n print(e)"
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=os.environ)
+    assert "gerosim was built for" in r.stdout and "-DPython_EXECUTABLE=" in r.stdout, r.stdout + r.stderr

@@ -502,8 +502,11 @@ void read_faces(const Section& top, const CaseReading& r, PumpDesign& d) {
 
 }  // namespace
 
-Case load_case(const fs::path& path) {
-  const toml::table root = parse_toml_file(path);
+Case load_case(const fs::path& path) { return load_case(path, {}); }
+
+Case load_case(const fs::path& path, const TomlOverrides& overrides) {
+  toml::table root = parse_toml_file(path);
+  apply_overrides(root, overrides);
   Case c;
   c.path = path;
   c.case_json = to_json(root);

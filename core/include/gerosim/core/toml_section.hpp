@@ -14,9 +14,11 @@
 #include <string_view>
 #include <toml++/toml.h>
 #include <utility>
+#include <vector>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
+#include "gerosim/core/overrides.hpp"
 #include "gerosim/core/ranges.hpp"
 #include "gerosim/core/text_file.hpp"
 
@@ -39,14 +41,17 @@ public:
 
   [[noreturn]] void fail(const toml::node* node, const std::string& what) const {
     const auto& source = node ? node->source() : table_.source();
-    throw InputError(file_.string(), static_cast<int>(source.begin.line),
-                     static_cast<int>(source.begin.column), what);
+    throw InputError(origin(source), static_cast<int>(source.begin.line), static_cast<int>(source.begin.column), what);
   }
   std::string key(const std::string& k) const { return name_.empty() ? k : name_ + "." + k; }
   /// "file:line:column" of a node (of the section if null), as errors name it.
   std::string where(const toml::node* node) const {
     const auto& source = node ? node->source() : table_.source();
-    return fmt::format("{}:{}:{}", file_.string(), source.begin.line, source.begin.column);
+    return fmt::format("{}:{}:{}", origin(source), source.begin.line, source.begin.column);
+  }
+  /// The file a node came from: this section's, or the override that set it (apply_overrides).
+  std::string origin(const toml::source_region& source) const {
+    return source.path && source.path->rfind("override ", 0) == 0 ? *source.path : file_.string();
   }
   const std::string& name() const { return name_; }
 
@@ -165,6 +170,10 @@ constexpr int max_toml_key_parts = caps::toml_key_parts;
 /// Throws InputError at the line of the first key (or table header) in `text` with more than
 /// max_toml_key_parts dotted parts. Strings, comments and multi-line strings are skipped.
 void check_toml_key_parts(std::string_view text, const fs::path& path);
+
+/// Merges each override into `root`, replacing what the file says; errors (and the readers'
+/// later errors on the values) name it as "override 'KEY = VALUE'".
+void apply_overrides(toml::table& root, const std::vector<TomlOverride>& overrides);
 
 /// Parses a TOML file; syntax errors become InputError at file:line:column.
 inline toml::table parse_toml_file(const fs::path& path) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "gerosim/core/overrides.hpp"
 #include "gerosim/geometry/generator.hpp"
 #include "gerosim/geometry/port_plate.hpp"
 #include "gerosim/geometry/pump.hpp"
@@ -36,6 +37,9 @@ struct Case {
 
 /// Reads, validates and loads the profiles. Relative CAD paths are relative to the case file.
 Case load_case(const std::filesystem::path& path);
+/// The same with `overrides` merged over the file (they win): gerosim-geom's --set, Python's
+/// overrides=.
+Case load_case(const std::filesystem::path& path, const TomlOverrides& overrides);
 
 /// The case file of `c` with its kidneys designed from the rotors at `timing` ([ports.designed],
 /// or the timing keys in [generator]), its CAD paths relative to `folder`, where it will be written.

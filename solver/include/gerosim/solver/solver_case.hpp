@@ -2,6 +2,7 @@
 // Operating files (TOML, docs/operating-file.md): fluid, boundary conditions, leakage, solver
 // options and sweep ranges. Pressures at this interface are gauge (relative to 1 bar) unless a
 // key says _abs. Every error names file:line:column.
+#include "gerosim/core/overrides.hpp"
 #include "gerosim/core/ranges.hpp"
 #include <filesystem>
 #include <functional>
@@ -32,7 +33,9 @@ struct SolverCase {
   std::optional<LineParameters> line;
 };
 
-SolverCase load_solver_case(const std::filesystem::path& path);
+/// Reads an operating file with `overrides` merged over it (they win). An empty path reads the
+/// overrides alone (a Python dict), relative paths then from the working folder.
+SolverCase load_solver_case(const std::filesystem::path& path, const TomlOverrides& overrides = {});
 
 /// Values given on the command line or from Python obey the operating file's ranges; the
 /// messages use the caller's spelling of the option (`name`: "--speed-rpm", "speed_rpm").

@@ -220,8 +220,8 @@ public:
                                       count("error"), count("warning"), audit.has_errors() ? "" : " (--strict)"));
     if (!plots_.empty()) {
       write_feature_plots(fs::path(plots_) / "features.svg", table);
-      write_rotor_pictures(fs::path(plots_) / "rotors.svg", pump);
-      write_timing_chart(fs::path(plots_) / "timing.svg", table, conditions_);
+      write_rotor_pictures(fs::path(plots_) / "rotors.svg", pump, c.name);
+      write_timing_chart(fs::path(plots_) / "timing.svg", table, conditions_, 0, c.name);
       std::cerr << fmt::format("wrote {}/features.svg, {}/rotors.svg and {}/timing.svg\n", plots_, plots_, plots_);
     }
   }
@@ -291,8 +291,8 @@ public:
     write_file_atomically(f / "ports.json", report.dump(2) + "\n");
     const std::string case_name = c.path.stem().string() + "_designed.toml";
     write_file_atomically(f / case_name, case_with_designed_ports(c, t, f));
-    write_timing_chart(f / "timing.svg", table, conditions_);
-    write_rotor_pictures(f / "rotors.svg", pump);
+    write_timing_chart(f / "timing.svg", table, conditions_, 0, c.name);
+    write_rotor_pictures(f / "rotors.svg", pump, c.name);
     set.commit();
     std::cout << connection_intervals_text(intervals, 0);
     for (const Finding& finding : audit.findings)
@@ -362,7 +362,7 @@ public:
     const fs::path f = folder_;
     ResultSet set(f, "gerosim-geom plot");
     write_feature_plots(f / "features.svg", table, dc_);
-    write_rotor_pictures(f / "rotors.svg", pump);
+    write_rotor_pictures(f / "rotors.svg", pump, c.name);
     if (vtk_frames_ > 0) write_vtk_series(f / "vtk", pump, vtk_frames_);
     set.commit();
     std::cerr << fmt::format("wrote {}/features.svg, {}/rotors.svg{}\n", folder_, folder_,

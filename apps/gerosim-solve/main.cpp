@@ -247,7 +247,7 @@ public:
         if (rpm >= speeds.front() && rpm <= speeds.back() && bar >= pressures.front() && bar <= pressures.back())
           marked = std::pair{rpm, bar};
       }
-      write_map_outputs(common_.output, speeds, pressures, rows, marked);
+      write_map_outputs(common_.output, speeds, pressures, rows, marked, geometry.name());
       combitable = write_system_tables(common_.output, speeds, pressures, rows);
       set.commit();
     }
@@ -378,7 +378,7 @@ public:
     }
     if (!common_.output.empty()) {
       ResultSet set(common_.output, "gerosim-solve ripple");
-      write_sensor_ripple(common_.output, results);
+      write_sensor_ripple(common_.output, results, geometry.name());
       set.commit();
       std::cerr << fmt::format("wrote ripple_sensor.svg, ripple_sensor.csv and ripple_sensor.json to {}\n", common_.output);
     }

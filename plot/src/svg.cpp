@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -86,24 +87,52 @@ struct Frame {
 };
 
 // The data ranges, with room for dots on the frame (they look cut off) and nice ticks.
+// Equal units per pixel on both axes: the shorter range grows about its middle.
+void make_equal_aspect(Frame& f) {
+  const double ux = (f.xr.hi - f.xr.lo) / (f.right - f.left), uy = (f.yr.hi - f.yr.lo) / (f.bottom - f.top);
+  const double u = std::max(ux, uy);
+  const double cx = 0.5 * (f.xr.lo + f.xr.hi), cy = 0.5 * (f.yr.lo + f.yr.hi);
+  f.xr.lo = cx - 0.5 * u * (f.right - f.left), f.xr.hi = cx + 0.5 * u * (f.right - f.left);
+  f.yr.lo = cy - 0.5 * u * (f.bottom - f.top), f.yr.hi = cy + 0.5 * u * (f.bottom - f.top);
+  f.xstep = f.ystep = nice_step(std::max(f.xr.hi - f.xr.lo, f.yr.hi - f.yr.lo), 8);
+}
+
 Frame frame_of(const LineChart& chart, double ox, double oy, double w, double h) {
   Frame f{ox, oy, w, h, ox + 70, ox + w - 20, oy + 30, oy + h - 50, {}, {}};
+  if (chart.field) f.right -= 80;  // the colour bar
   for (const Series& s : chart.series) {
     for (double v : s.x) f.xr.add(v);
     for (double v : s.y) f.yr.add(v);
     if (s.stems) f.yr.add(0);
+  }
+  if (chart.field) {
+    for (double v : chart.field->xs) f.xr.add(v);
+    for (double v : chart.field->ys) f.yr.add(v);
   }
   if (chart.y_from_zero) f.yr.add(0);
   if (chart.x_from_zero) f.xr.add(0);
   f.xr.settle(), f.yr.settle();
   bool scatter = false;
   for (const Series& s : chart.series) scatter = scatter || s.markers;
-  if (scatter) {
+  if (chart.field) {
+    // The field fills the frame: no margin.
+  } else if (scatter || chart.equal_aspect) {
     const double mx = 0.03 * (f.xr.hi - f.xr.lo), my = 0.03 * (f.yr.hi - f.yr.lo);
     f.xr.lo -= mx, f.xr.hi += mx, f.yr.lo -= my, f.yr.hi += my;
+  } else {
+    // Room between the data and the frame (a curve on the frame looks clipped); a zero
+    // baseline stays on the frame.
+    const double my = 0.03 * (f.yr.hi - f.yr.lo), mx = 0.02 * (f.xr.hi - f.xr.lo);
+    if (!(chart.y_from_zero && f.yr.lo == 0)) f.yr.lo -= my;
+    f.yr.hi += my;
+    if (!chart.x_from_zero) f.xr.lo -= mx, f.xr.hi += mx;  // a spec line or the last point off the frame
+  }
+  if (chart.equal_aspect) {
+    make_equal_aspect(f);
+    return f;
   }
   f.ystep = nice_step(f.yr.hi - f.yr.lo, 6);
-  f.yr.lo = std::floor(f.yr.lo / f.ystep) * f.ystep, f.yr.hi = std::ceil(f.yr.hi / f.ystep) * f.ystep;
+  if (!chart.field) f.yr.lo = std::floor(f.yr.lo / f.ystep) * f.ystep, f.yr.hi = std::ceil(f.yr.hi / f.ystep) * f.ystep;
   f.xstep = nice_step(f.xr.hi - f.xr.lo, 8);
   return f;
 }
@@ -171,11 +200,15 @@ Legend place_legend(const LineChart& chart, Frame& f) {
 void draw_bands(std::string& svg, const LineChart& chart, const Frame& f) {
   std::vector<std::pair<double, double>> band_labels;  // x extents of the labels drawn
   for (const Band& band : chart.bands) {
-    const double x0 = std::clamp(f.px(std::min(band.x0, band.x1)), f.left, f.right);
-    const double x1 = std::clamp(f.px(std::max(band.x0, band.x1)), f.left, f.right);
-    if (x1 <= x0) continue;
-    svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}" fill-opacity="0.12"/>)" "\n",
-                       x0, f.top, x1 - x0, f.bottom - f.top, band.colour);
+    double x0 = std::clamp(f.px(std::min(band.x0, band.x1)), f.left, f.right);
+    double x1 = std::clamp(f.px(std::max(band.x0, band.x1)), f.left, f.right);
+    if (x1 <= x0 && band.x1 <= band.x0) continue;
+    if (x1 - x0 < 3) {  // a 2 degree trapped stretch must still be seen
+      const double mid = 0.5 * (x0 + x1);
+      x0 = std::max(f.left, mid - 1.5), x1 = std::min(f.right, mid + 1.5);
+    }
+    svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}" fill-opacity="{:.2f}"/>)" "\n",
+                       x0, f.top, x1 - x0, f.bottom - f.top, band.colour, band.opacity);
     if (band.label.empty()) continue;
     const double half = 2.8 * static_cast<double>(band.label.size());
     const double x = std::clamp(0.5 * (x0 + x1), f.left + half, std::max(f.left + half, f.right - half));
@@ -189,15 +222,16 @@ void draw_bands(std::string& svg, const LineChart& chart, const Frame& f) {
 }
 
 void draw_axes(std::string& svg, const LineChart& chart, const Frame& f) {
+  const char* grid = chart.field ? R"(stroke="#fff" stroke-opacity="0.25")" : R"(stroke="#e5e5e5")";
   for (double t = std::ceil(f.xr.lo / f.xstep) * f.xstep; t <= f.xr.hi + 1e-9 * f.xstep; t += f.xstep) {
-    svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="#e5e5e5"/>)"
+    svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" {5}/>)"
                        R"(<text x="{0:.1f}" y="{3:.1f}" text-anchor="middle">{4}</text>)" "\n",
-                       f.px(t), f.top, f.bottom, f.bottom + 16, tick_label(t, f.xstep));
+                       f.px(t), f.top, f.bottom, f.bottom + 16, tick_label(t, f.xstep), grid);
   }
-  for (double t = f.yr.lo; t <= f.yr.hi + 1e-9 * f.ystep; t += f.ystep) {
-    svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{2:.1f}" y2="{1:.1f}" stroke="#e5e5e5"/>)"
+  for (double t = std::ceil(f.yr.lo / f.ystep - 1e-9) * f.ystep; t <= f.yr.hi + 1e-9 * f.ystep; t += f.ystep) {
+    svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{2:.1f}" y2="{1:.1f}" {6}/>)"
                        R"(<text x="{3:.1f}" y="{4:.1f}" text-anchor="end">{5}</text>)" "\n",
-                       f.left, f.py(t), f.right, f.left - 5, f.py(t) + 4, tick_label(t, f.ystep));
+                       f.left, f.py(t), f.right, f.left - 5, f.py(t) + 4, tick_label(t, f.ystep), grid);
   }
   svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold">{}</text>)" "\n",
                      (f.ox + 70 + f.ox + f.w - 20) / 2, f.oy + 14, escape(chart.title));
@@ -247,6 +281,98 @@ void draw_series(std::string& svg, const Series& s, const std::string& colour, c
   }
   svg += fmt::format(R"(<path d="{}" fill="none" stroke="{}" stroke-width="1.5"{}/>)" "\n", path, colour,
                      s.dashed ? R"( stroke-dasharray="5,3")" : "");
+  if (s.dots)
+    for (std::size_t j = 0; j < n; ++j)
+      if (std::isfinite(s.x[j]) && std::isfinite(s.y[j]))
+        svg += fmt::format(R"(<circle cx="{:.2f}" cy="{:.2f}" r="3" fill="{}" stroke="white" stroke-width="0.8"/>)" "\n",
+                           f.px(s.x[j]), f.py(s.y[j]), colour);
+}
+
+// Viridis at t in [0, 1] (five anchors, linear between): perceptually even, readable in grey.
+std::string viridis(double t) {
+  static const double anchors[5][3] = {{68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {94, 201, 98}, {253, 231, 37}};
+  t = std::clamp(t, 0.0, 1.0) * 4;
+  const int i = std::min(3, static_cast<int>(t));
+  const double u = t - i;
+  auto c = [&](int k) { return static_cast<int>(std::lround(anchors[i][k] + u * (anchors[i + 1][k] - anchors[i][k]))); };
+  return fmt::format("#{:02x}{:02x}{:02x}", c(0), c(1), c(2));
+}
+
+// The part of a triangle (corners with values) where lo <= z <= hi: clipped by two half-planes
+// of a linear function, so the piece is convex.
+using Corner = std::array<double, 3>;  // x, y, z
+std::vector<Corner> clip_band(std::vector<Corner> poly, double lo, double hi) {
+  for (int side = 0; side < 2; ++side) {
+    const double level = side == 0 ? lo : hi;
+    if (!std::isfinite(level)) continue;
+    auto inside = [&](const Corner& c) { return side == 0 ? c[2] >= level : c[2] <= level; };
+    std::vector<Corner> out;
+    for (std::size_t i = 0; i < poly.size(); ++i) {
+      const Corner& a = poly[i];
+      const Corner& b = poly[(i + 1) % poly.size()];
+      if (inside(a)) out.push_back(a);
+      if (inside(a) != inside(b)) {
+        const double t = (level - a[2]) / (b[2] - a[2]);
+        out.push_back({a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1]), level});
+      }
+    }
+    poly = std::move(out);
+    if (poly.empty()) break;
+  }
+  return poly;
+}
+
+// Filled bands between the levels (the first and last open-ended), then the colour bar.
+void draw_field(std::string& svg, const ColourField& field, const Frame& f) {
+  const std::size_t nx = field.xs.size(), ny = field.ys.size(), bands = field.levels.size() - 1;
+  if (nx < 2 || ny < 2 || field.z.size() != nx * ny || field.levels.size() < 2) return;
+  auto corner = [&](std::size_t i, std::size_t j) { return Corner{field.xs[i], field.ys[j], field.z[i * ny + j]}; };
+  for (std::size_t i = 0; i + 1 < nx; ++i)
+    for (std::size_t j = 0; j + 1 < ny; ++j) {
+      const Corner c[4] = {corner(i, j), corner(i + 1, j), corner(i + 1, j + 1), corner(i, j + 1)};
+      for (const auto& tri : {std::vector<Corner>{c[0], c[1], c[2]}, std::vector<Corner>{c[0], c[2], c[3]}}) {
+        if (!std::isfinite(tri[0][2]) || !std::isfinite(tri[1][2]) || !std::isfinite(tri[2][2])) continue;
+        for (std::size_t k = 0; k < bands; ++k) {
+          const double lo = k == 0 ? -INFINITY : field.levels[k], hi = k + 1 == bands ? INFINITY : field.levels[k + 1];
+          const std::vector<Corner> piece = clip_band(tri, lo, hi);
+          if (piece.size() < 3) continue;
+          std::string pts;
+          for (const Corner& p : piece) pts += fmt::format("{:.1f},{:.1f} ", f.px(p[0]), f.py(p[1]));
+          const std::string colour = viridis((k + 0.5) / static_cast<double>(bands));
+          svg += fmt::format(R"(<polygon points="{}" fill="{}" stroke="{}" stroke-width="0.6"/>)" "\n", pts, colour, colour);
+        }
+      }
+    }
+  const double bx = f.right + 16, bw = 14, seg = (f.bottom - f.top) / static_cast<double>(bands);
+  const double step = nice_step(field.levels.back() - field.levels.front(), static_cast<int>(bands));
+  for (std::size_t k = 0; k < bands; ++k)
+    svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="{}"/>)" "\n", bx,
+                       f.bottom - seg * static_cast<double>(k + 1), bw, seg + 0.3, viridis((k + 0.5) / static_cast<double>(bands)));
+  svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="none" stroke="#666"/>)" "\n", bx, f.top, bw,
+                     f.bottom - f.top);
+  for (std::size_t k = 1; k < bands; ++k)  // the inner edges; the outer bands are open-ended
+    svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" font-size="10">{}</text>)" "\n", bx + bw + 3,
+                       f.bottom - seg * static_cast<double>(k) + 3.5, tick_label(field.levels[k], step));
+  svg += fmt::format(R"~(<text transform="translate({:.1f},{:.1f}) rotate(-90)" text-anchor="middle" font-size="11">{}</text>)~" "\n",
+                     bx + bw + 44, (f.top + f.bottom) / 2, escape(field.label));
+}
+
+// Events: thin vertical lines with their labels inside the top, staggered when close.
+void draw_events(std::string& svg, const LineChart& chart, const Frame& f) {
+  double last_x = -1e9;
+  int row = 0;
+  for (const Event& e : chart.events) {
+    if (!std::isfinite(e.x) || e.x < f.xr.lo || e.x > f.xr.hi) continue;
+    const double x = f.px(e.x);
+    row = x - last_x < 60 ? (row + 1) % 3 : 0;
+    last_x = x;
+    const bool right = x > f.right - 60;
+    svg += fmt::format(R"(<line x1="{0:.1f}" y1="{1:.1f}" x2="{0:.1f}" y2="{2:.1f}" stroke="{3}" stroke-width="1" stroke-dasharray="3,2"/>)"
+                       R"(<text x="{4:.1f}" y="{5:.1f}" font-size="10" text-anchor="{6}" fill="{3}" stroke="white" stroke-width="3" )"
+                       R"(paint-order="stroke">{7}</text>)" "\n",
+                       x, f.top, f.bottom, e.colour, right ? x - 3 : x + 3, f.top + 12 + 12 * row, right ? "end" : "start",
+                       escape(e.label));
+  }
 }
 
 void draw_legend(std::string& svg, const LineChart& chart, const Legend& g) {
@@ -272,45 +398,64 @@ void render_chart(std::string& svg, const LineChart& chart, double ox, double oy
   const Legend legend = place_legend(chart, f);  // where it goes decides the plot's width
   svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="{:.1f}" fill="white" stroke="#999"/>)"
                      "\n", f.left, f.top, f.right - f.left, f.bottom - f.top);
+  if (chart.field) draw_field(svg, *chart.field, f);
   draw_bands(svg, chart, f);
   draw_axes(svg, chart, f);
+  draw_events(svg, chart, f);
   for (std::size_t i = 0; i < chart.series.size(); ++i) draw_series(svg, chart.series[i], colour_of(chart, i), f);
+  // Notes on a white box, over the line they label (a halo alone lets the line strike them).
   for (const Note& n : chart.notes)
-    if (std::isfinite(n.x) && std::isfinite(n.y))
-      svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="11" fill="{}" stroke="white" )"
-                         R"(stroke-width="3" paint-order="stroke">{}</text>)" "\n",
-                         f.px(n.x), f.py(n.y) + 4, n.colour, escape(n.text));
+    if (std::isfinite(n.x) && std::isfinite(n.y)) {
+      const double w = 6.4 * static_cast<double>(n.text.size()) + 6;
+      const double x = std::clamp(f.px(n.x), f.left + w / 2 + 1, std::max(f.left + w / 2 + 1, f.right - w / 2 - 1));
+      const double y = std::clamp(f.py(n.y), f.top + 8, std::max(f.top + 8, f.bottom - 8));  // inside the frame
+      svg += fmt::format(R"(<rect x="{:.1f}" y="{:.1f}" width="{:.1f}" height="14" rx="3" fill="white" fill-opacity="0.9"/>)"
+                         R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-size="11" fill="{}">{}</text>)" "\n",
+                         x - w / 2, y - 7, w, x, y + 4, n.colour, escape(n.text));
+    }
   if (legend.shown) draw_legend(svg, chart, legend);
 }
 
-std::string open_svg(double width, double height) {
-  return fmt::format(R"(<?xml version="1.0" encoding="UTF-8"?>)" "\n"
-                     R"(<svg xmlns="http://www.w3.org/2000/svg" width="{0:.0f}" height="{1:.0f}" viewBox="0 0 {0:.0f} {1:.0f}" font-family="sans-serif" font-size="12">)"
-                     "\n" R"(<rect width="100%" height="100%" fill="white"/>)" "\n",
-                     width, height);
+double heading_height(const std::string& heading) { return heading.empty() ? 0 : 30; }
+
+// The picture's frame, white, with the figure's heading across its top.
+std::string open_svg(double width, double height, const std::string& heading = "") {
+  std::string svg = fmt::format(R"(<?xml version="1.0" encoding="UTF-8"?>)" "\n"
+                                R"(<svg xmlns="http://www.w3.org/2000/svg" width="{0:.0f}" height="{1:.0f}" viewBox="0 0 {0:.0f} {1:.0f}" font-family="sans-serif" font-size="12">)"
+                                "\n" R"(<rect width="100%" height="100%" fill="white"/>)" "\n",
+                                width, height);
+  if (!heading.empty())
+    svg += fmt::format(R"(<text x="{:.1f}" y="20" text-anchor="middle" font-size="15" font-weight="bold">{}</text>)" "\n",
+                       width / 2, escape(heading));
+  return svg;
 }
 
 }  // namespace
 
 const char* palette(std::size_t i) { return colours[i % std::size(colours)]; }
 
-std::string render_svg(const std::vector<LineChart>& charts, int columns, int cell_width, int cell_height) {
+std::string render_svg(const std::vector<LineChart>& charts, int columns, int cell_width, int cell_height,
+                       const std::string& heading) {
   columns = std::max(1, columns);
   const int rows = (static_cast<int>(charts.size()) + columns - 1) / columns;
-  std::string svg = open_svg(columns * cell_width, std::max(rows, 1) * cell_height);
+  const double top = heading_height(heading);
+  std::string svg = open_svg(columns * cell_width, std::max(rows, 1) * cell_height + top, heading);
   for (std::size_t i = 0; i < charts.size(); ++i)
     render_chart(svg, charts[i], (static_cast<int>(i) % columns) * cell_width,
-                 (static_cast<int>(i) / columns) * cell_height, cell_width, cell_height);
+                 top + (static_cast<int>(i) / columns) * cell_height, cell_width, cell_height);
   return svg + "</svg>\n";
 }
 
-std::string render_svg(const std::vector<BarChart>& charts, int columns, int cell_width, int cell_height) {
+std::string render_svg(const std::vector<BarChart>& charts, int columns, int cell_width, int cell_height,
+                       const std::string& heading) {
   columns = std::max(1, columns);
   const int rows = (static_cast<int>(charts.size()) + columns - 1) / columns;
-  std::string svg = open_svg(columns * cell_width, std::max(rows, 1) * cell_height);
+  const double top_band = heading_height(heading);
+  std::string svg = open_svg(columns * cell_width, std::max(rows, 1) * cell_height + top_band, heading);
   for (std::size_t i = 0; i < charts.size(); ++i) {
     const BarChart& chart = charts[i];
-    const double ox = (static_cast<int>(i) % columns) * cell_width, oy = (static_cast<int>(i) / columns) * cell_height;
+    const double ox = (static_cast<int>(i) % columns) * cell_width;
+    const double oy = top_band + (static_cast<int>(i) / columns) * cell_height;
     const double left = ox + 170, right = ox + cell_width - 30, top = oy + 30, bottom = oy + cell_height - 45;
     double extent = 0;
     for (double v : chart.values)
@@ -349,14 +494,15 @@ std::string render_svg(const std::vector<BarChart>& charts, int columns, int cel
   return svg + "</svg>\n";
 }
 
-std::string render_svg(const std::vector<Drawing>& drawings, int columns, int cell_size) {
+std::string render_svg(const std::vector<Drawing>& drawings, int columns, int cell_size, const std::string& heading) {
   columns = std::max(1, columns);
   const int rows = (static_cast<int>(drawings.size()) + columns - 1) / columns;
-  std::string svg = open_svg(columns * cell_size, std::max(rows, 1) * cell_size);
+  const double top_band = heading_height(heading);
+  std::string svg = open_svg(columns * cell_size, std::max(rows, 1) * cell_size + top_band, heading);
   for (std::size_t i = 0; i < drawings.size(); ++i) {
     const Drawing& d = drawings[i];
     const double ox = (static_cast<int>(i) % columns) * cell_size;
-    const double oy = (static_cast<int>(i) / columns) * cell_size;
+    const double oy = top_band + (static_cast<int>(i) / columns) * cell_size;
     Range xr, yr;
     for (const Shape& s : d.shapes)
       for (auto [x, y] : s.points) xr.add(x), yr.add(y);

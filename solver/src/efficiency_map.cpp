@@ -145,9 +145,15 @@ bool write_system_tables(const std::filesystem::path& folder, const std::vector<
   return true;
 }
 
+namespace {
+std::size_t failed_points(const std::vector<MapRow>& rows) {
+  return static_cast<std::size_t>(std::count_if(rows.begin(), rows.end(), [](const MapRow& r) { return !r.failure.empty(); }));
+}
+}  // namespace
+
 void write_map_outputs(const std::filesystem::path& folder, const std::vector<double>& speeds,
                        const std::vector<double>& pressures, const std::vector<MapRow>& rows,
-                       std::optional<std::pair<double, double>> operating) {
+                       std::optional<std::pair<double, double>> operating, const std::string& pump_name) {
   write_file_atomically(folder / "map.csv", [&](std::ostream& out) {
     out << "speed_rpm,delivery_pressure_bar,status,delivery_flow_lpm,volumetric_efficiency,hydromechanical_efficiency,"
            "total_efficiency,shaft_torque_Nm,friction_torque_Nm,shaft_power_W\n";
@@ -174,7 +180,9 @@ void write_map_outputs(const std::filesystem::path& folder, const std::vector<do
                           {"total efficiency", &MapRow::total_efficiency, 100, "%"},
                           {"shaft torque", &MapRow::shaft_torque_Nm, 1, "N m"}};
   std::vector<plot::LineChart> charts;
-  for (const Field& f : fields) {
+  std::vector<plot::ColourField> filled(std::size(fields));  // the charts point at them
+  for (std::size_t q = 0; q < std::size(fields); ++q) {
+    const Field& f = fields[q];
     std::vector<double> z(ns * np, std::nan(""));
     double lo = 1e300, hi = -1e300;
     for (std::size_t i = 0; i < ns; ++i)
@@ -186,29 +194,41 @@ void write_map_outputs(const std::filesystem::path& folder, const std::vector<do
       }
     plot::LineChart c{fmt::format("{} [{}]", f.title, f.unit), "speed [rpm]", "delivery pressure [bar gauge]", {}, {}};
     if (hi > lo) {
-      // About eight iso-lines at round values.
+      // About eight bands between round values, an iso-line with its value on each edge.
       const double raw = (hi - lo) / 8, mag = std::pow(10, std::floor(std::log10(raw)));
       const double step = raw / mag < 2 ? 2 * mag : raw / mag < 5 ? 5 * mag : 10 * mag;
-      for (double level = std::ceil(lo / step) * step; level <= hi; level += step) {
+      plot::ColourField& field = filled[q];
+      field = {speeds, pressures, z, {}, fmt::format("{} [{}]", f.title, f.unit)};
+      for (double level = std::floor(lo / step) * step; level <= std::ceil(hi / step) * step + 1e-9 * step; level += step)
+        field.levels.push_back(level);
+      c.field = &field;
+      for (double level : field.levels) {
         plot::IsoLine line = plot::iso_line(speeds, pressures, z, level);
         if (!line.found) continue;
-        line.series.colour = "#1f5fa6";
+        line.series.colour = "#222";
         c.series.push_back(line.series);
-        c.notes.push_back({line.label_x, line.label_y, fmt::format("{:g}", level), "#1f5fa6"});
+        c.notes.push_back({line.label_x, line.label_y, fmt::format("{:g}", level), "#222"});
       }
     }
-    plot::Series marks{"", {}, {}, "#555", false, false, true};
+    plot::Series marks{"", {}, {}, "#fff", false, false, true};
     for (const MapRow& r : rows)
       if (r.failure.empty()) marks.x.push_back(r.speed_rpm), marks.y.push_back(r.delivery_pressure_bar);
     c.series.push_back(marks);
+    plot::Series failed{"", {}, {}, "#c00", false, false, true};
+    for (const MapRow& r : rows)
+      if (!r.failure.empty()) failed.x.push_back(r.speed_rpm), failed.y.push_back(r.delivery_pressure_bar);
+    if (!failed.x.empty()) c.series.push_back(failed);
     if (operating) {  // the operating file's own point, when it lies in the map
-      c.series.push_back(plot::Series{"", {operating->first}, {operating->second}, "#c0392b", false, false, true});
-      c.notes.push_back({operating->first, operating->second + 0.04 * (pressures.back() - pressures.front()), "operating point",
+      c.series.push_back(plot::Series{"", {operating->first}, {operating->second}, "#ff2d2d", false, false, true});
+      c.notes.push_back({operating->first, operating->second + 0.05 * (pressures.back() - pressures.front()), "operating point",
                          "#c0392b"});
     }
     charts.push_back(std::move(c));
   }
-  write_file_atomically(folder / "efficiency_map.svg", plot::render_svg(charts, 2, 560, 400));
+  write_file_atomically(folder / "efficiency_map.svg",
+                        plot::render_svg(charts, 2, 600, 420,
+                                         fmt::format("{}: efficiency map over speed and delivery pressure ({} points{})", pump_name,
+                                                     rows.size(), failed_points(rows) ? fmt::format(", {} failed: red", failed_points(rows)) : "")));
 }
 
 MapJournal::MapJournal(std::filesystem::path path, const std::filesystem::path& table, const std::filesystem::path& operating)

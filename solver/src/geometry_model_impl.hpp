@@ -14,6 +14,7 @@ namespace gerosim::solver {
 
 struct GeometryModel::Impl {
   int zo = 0, zi = 0;
+  std::string name;  // the case's, from the table's provenance ("pump" if it has none)
   std::size_t angles = 0;
   double period = 0, step = 0, width_m = 0, displacement = 0;
   std::optional<double> eccentricity_m;                       // from the header; none: centres unknown

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numeric>
 #include <optional>
 #include <nlohmann/json.hpp>
 
@@ -248,9 +249,11 @@ namespace {
 // and the run's tag.
 struct RunPictures {
   std::vector<double> angle;
-  std::vector<plot::Band> bands;
+  std::vector<plot::Band> bands;  ///< DC 0's port openings: only on charts of DC 0 alone
   std::vector<double> pd;  ///< delivery port pressure, bar gauge
   std::string tag, angle_label;
+  std::string pump;  ///< the case's name, for the figures' headings
+  std::string heading(const std::string& what) const { return fmt::format("{}: {} at {}", pump, what, tag); }
 };
 
 // ripple.svg: delivery pressure (with a load), delivery flow and the spectrum's lines that carry
@@ -270,15 +273,13 @@ void write_ripple_plot(const std::filesystem::path& folder, const Result& r, con
   // A fixed delivery pressure is a flat line: only a load (orifice or line) makes a pressure ripple.
   const bool pressure_moves = r.point.load_orifice_area_m2 || r.line;
   if (pressure_moves) {
-    LineChart p{fmt::format("delivery port pressure, {:.3f} bar peak-to-peak ({})", r.ripple_pp_bar, c.tag), c.angle_label,
+    LineChart p{fmt::format("delivery port pressure, {:.3f} bar peak-to-peak", r.ripple_pp_bar), c.angle_label,
                 "pressure [bar gauge]", {{"p_delivery", angle, pd}}};
-    p.bands = c.bands;
     charts.push_back(p);
   }
-  LineChart q{fmt::format("delivery flow, {:.3f} L/min peak-to-peak; dashed: theoretical mean ({})", r.flow_ripple_pp_lpm, c.tag),
-              c.angle_label, "flow [L/min]",
-              {{"delivered", angle, qd}, {"", {0.0, angle.back()}, {r.theoretical_flow_lpm, r.theoretical_flow_lpm}, "#777", true}}};
-  q.bands = c.bands;
+  LineChart q{fmt::format("delivery flow, {:.3f} L/min peak-to-peak", r.flow_ripple_pp_lpm), c.angle_label, "flow [L/min]",
+              {{"delivered", angle, qd},
+               {"theoretical (displacement x speed)", {0.0, angle.back()}, {r.theoretical_flow_lpm, r.theoretical_flow_lpm}, "#777", true}}};
   charts.push_back(q);
   Series stems{"amplitude", hz, amp};
   stems.stems = true;
@@ -286,7 +287,7 @@ void write_ripple_plot(const std::filesystem::path& folder, const Result& r, con
                                 r.ripple_frequency_hz),
                     "frequency [Hz]", pressure_moves ? "amplitude [bar]" : "amplitude [L/min]", {stems}});
   for (LineChart& chart : charts) chart.x_from_zero = true;
-  write_file_atomically(folder / "ripple.svg", plot::render_svg(charts, 1, 900, 340));
+  write_file_atomically(folder / "ripple.svg", plot::render_svg(charts, 1, 900, 340, c.heading("delivery ripple")));
 }
 
 // pv_loop.svg: the chambers are alike (they differ in phase), so one by default, like the
@@ -298,9 +299,8 @@ void write_pv_plot(const std::filesystem::path& folder, const Result& r, const F
   const std::vector<double>& angle = c.angle;
   const std::size_t zo = r.last_cycle.empty() ? 0 : r.last_cycle[0].chamber_pressure_Pa.size();
   const std::size_t shown = options.all_chambers ? zo : std::min<std::size_t>(zo, 1);
-  LineChart pv{"chamber pressure vs volume over one outer-rotor revolution (" + c.tag + ")", "chamber volume [mm³]",
-               "pressure [bar gauge]", {}};
-  LineChart p_angle{"chamber pressure vs shaft angle (" + c.tag + ")", c.angle_label, "pressure [bar gauge]", {}};
+  LineChart pv{"chamber pressure vs volume over one outer-rotor revolution", "chamber volume [mm³]", "pressure [bar gauge]", {}};
+  LineChart p_angle{"chamber pressure vs shaft angle", c.angle_label, "pressure [bar gauge]", {}};
   for (std::size_t k = 0; k < shown; ++k) {
     Series v{fmt::format("DC {}", k), {}, {}}, a{fmt::format("DC {}", k), angle, {}};
     for (const Sample& x : r.last_cycle) {
@@ -317,19 +317,20 @@ void write_pv_plot(const std::filesystem::path& folder, const Result& r, const F
   pv.series.push_back({"saturation pressure", {0, v_max}, {psat, psat}, "#999", true});
   p_angle.series.push_back({"delivery port", angle, pd, "#777", true});
   p_angle.series.push_back({"saturation pressure", {angle.front(), angle.back()}, {psat, psat}, "#999", true});
-  p_angle.bands = c.bands;
+  if (shown == 1) p_angle.bands = c.bands;  // DC 0's port openings mean something for DC 0 alone
   p_angle.x_from_zero = true;
-  write_file_atomically(folder / "pv_loop.svg", plot::render_svg(std::vector<LineChart>{pv, p_angle}, 1, 900, 420));
+  write_file_atomically(folder / "pv_loop.svg", plot::render_svg(std::vector<LineChart>{pv, p_angle}, 1, 900, 420,
+                                                                 c.heading("chamber pressure (paper figure 11)")));
 }
 
 // loads.svg: the forces on both rotors and the shaft torque.
 void write_loads_plot(const std::filesystem::path& folder, const Result& r, const RunPictures& c) {
   using plot::LineChart, plot::Series;
   const std::vector<double>& angle = c.angle;
-  // Nearly equal and opposite (the chambers push the rotors apart): the outer one dashed, so
-  // that both show.
-  Series inner{"on the inner rotor (shaft bearings)", angle, {}}, outer{"on the outer rotor (journal bearing)", angle, {}, "", true};
-  Series contact{"tooth contact force (the inner rotor driving the outer)", angle, {}, "#2a7f62"};
+  // Nearly equal and opposite (the chambers push the rotors apart): each in its own chart, or
+  // the two curves would be one.
+  Series inner{"", angle, {}}, outer{"", angle, {}, "#d62728"};
+  Series contact{"", angle, {}, "#2a7f62"};
   Series torque{"hydraulic torque (without friction)", angle, {}};
   for (const Sample& x : r.last_cycle) {
     inner.y.push_back(std::hypot(x.inner_force_N[0], x.inner_force_N[1]));
@@ -337,23 +338,28 @@ void write_loads_plot(const std::filesystem::path& folder, const Result& r, cons
     contact.y.push_back(x.tooth_contact_N);
     torque.y.push_back(x.hydraulic_torque_Nm);
   }
-  LineChart forces{"pressure force on the rotors (" + c.tag + ")", c.angle_label, "force [N]", {inner, outer}};
-  forces.y_from_zero = forces.x_from_zero = true;
-  LineChart torques{fmt::format("shaft torque: hydraulic mean {:.3f} N m + friction {:.3f} N m ({})", r.hydraulic_torque_mean_Nm,
-                                r.friction_torque_Nm, c.tag),
+  auto mean = [](const std::vector<double>& v) { return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / v.size(); };
+  LineChart on_inner{fmt::format("pressure force on the inner rotor (shaft bearings): mean {:.1f} N", mean(inner.y)), c.angle_label,
+                     "force [N]", {inner}};
+  LineChart on_outer{fmt::format("pressure force on the outer rotor (journal bearing): mean {:.1f} N", mean(outer.y)), c.angle_label,
+                     "force [N]", {outer}};
+  on_inner.x_from_zero = on_outer.x_from_zero = true;
+  LineChart torques{fmt::format("shaft torque: hydraulic mean {:.3f} N m + friction {:.3f} N m", r.hydraulic_torque_mean_Nm,
+                                r.friction_torque_Nm),
                     c.angle_label, "torque [N m]",
                     {torque,
                      {"shaft torque (mean, with friction)", {angle.front(), angle.back()}, {r.shaft_torque_Nm, r.shaft_torque_Nm},
                       "#777", true}}};
   torques.y_from_zero = torques.x_from_zero = true;
-  std::vector<LineChart> charts{forces, torques};
+  std::vector<LineChart> charts{on_inner, on_outer, torques};
   if (r.tooth_contact_max_N > 0) {  // its own chart: ten times smaller than the pressure forces
-    LineChart contacts{fmt::format("tooth contact: {:.1f} N mean, {:.1f} N peak ({})", r.tooth_contact_mean_N, r.tooth_contact_max_N, c.tag),
+    LineChart contacts{fmt::format("tooth contact (the inner rotor driving the outer): {:.1f} N mean, {:.1f} N peak",
+                                   r.tooth_contact_mean_N, r.tooth_contact_max_N),
                        c.angle_label, "force [N]", {contact}};
     contacts.y_from_zero = contacts.x_from_zero = true;
-    charts.insert(charts.begin() + 1, contacts);
+    charts.insert(charts.begin() + 2, contacts);
   }
-  write_file_atomically(folder / "loads.svg", plot::render_svg(charts, 1, 900, 340));
+  write_file_atomically(folder / "loads.svg", plot::render_svg(charts, 1, 900, 300, c.heading("rotor loads and shaft torque")));
 }
 
 // orbit.svg: the outer rotor's centre and the journal bearing's minimum film.
@@ -369,7 +375,17 @@ void write_orbit_plot(const std::filesystem::path& folder, const Result& r, cons
     orbit.x.push_back(x.outer_centre_m[0] * 1e6), orbit.y.push_back(x.outer_centre_m[1] * 1e6);
     film.y.push_back(x.bearing.min_film_m * 1e6);
   }
-  LineChart centre{fmt::format("outer-rotor centre from the bore centre ({})", c.tag), "x [µm]", "y [µm]", {orbit}};
+  LineChart centre{"outer-rotor centre from the bore centre", "x [µm]", "y [µm]", {orbit}};
+  centre.equal_aspect = true;
+  if (!r.last_cycle.empty()) {  // the radial clearance: where the centre can go (h_min = c - e)
+    const Sample& first = r.last_cycle.front();
+    const double clearance_um = (first.bearing.min_film_m + std::hypot(first.outer_centre_m[0], first.outer_centre_m[1])) * 1e6;
+    Series circle{fmt::format("radial clearance {:.1f} µm", clearance_um), {}, {}, "#999", true};
+    for (int i = 0; i <= 180; ++i)
+      circle.x.push_back(clearance_um * std::cos(i * M_PI / 90)), circle.y.push_back(clearance_um * std::sin(i * M_PI / 90));
+    centre.series.push_back(std::move(circle));
+    centre.series.push_back({"bore centre", {0.0}, {0.0}, "#000", false, false, true});
+  }
   LineChart films{fmt::format("journal-bearing minimum film, min {:.2f} µm", r.min_film_thickness_um), c.angle_label,
                   "film thickness [µm]", {film}};
   if (moving) {
@@ -382,9 +398,9 @@ void write_orbit_plot(const std::filesystem::path& folder, const Result& r, cons
     films.series.front().label = "micro-motion";
     films.series.push_back(std::move(held_film));
   }
-  films.bands = c.bands;
   films.x_from_zero = true;
-  write_file_atomically(folder / "orbit.svg", plot::render_svg(std::vector<LineChart>{centre, films}, 2, 560, 520));
+  write_file_atomically(folder / "orbit.svg", plot::render_svg(std::vector<LineChart>{centre, films}, 2, 560, 520,
+                                                               c.heading("outer rotor in its journal bearing")));
 }
 
 // ripple_sensor.svg: the pressure at the delivery line's sensor.
@@ -393,12 +409,12 @@ void write_sensor_plot(const std::filesystem::path& folder, const Result& r, con
   const std::vector<double>& angle = c.angle;
   Series sensor{"sensor", angle, {}};
   for (const Sample& x : r.last_cycle) sensor.y.push_back(gauge_bar(x.sensor_pressure_Pa));
-  LineChart chart{fmt::format("pressure at the line's sensor, mean {:.2f} bar, {:.2f} bar peak-to-peak ({})", r.sensor_pressure_mean_bar,
-                              r.sensor_ripple_pp_bar, c.tag),
+  LineChart chart{fmt::format("pressure at the line's sensor, mean {:.2f} bar, {:.2f} bar peak-to-peak", r.sensor_pressure_mean_bar,
+                              r.sensor_ripple_pp_bar),
                   c.angle_label, "pressure [bar gauge]", {sensor}};
-  chart.bands = c.bands;
   chart.x_from_zero = true;
-  write_file_atomically(folder / "ripple_sensor.svg", plot::render_svg(std::vector<LineChart>{chart}, 1, 900, 380));
+  write_file_atomically(folder / "ripple_sensor.svg",
+                        plot::render_svg(std::vector<LineChart>{chart}, 1, 900, 380, c.heading("pressure at the delivery line's sensor")));
 }
 
 }  // namespace
@@ -410,7 +426,8 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
   c.bands = port_bands(g, c.angle);
   for (const Sample& s : r.last_cycle) c.pd.push_back(gauge_bar(s.delivery_port_pressure_Pa));
   c.tag = fmt::format("{:.0f} rpm, {:.2f} bar", r.point.speed_rpm, r.delivery_pressure_mean_bar);
-  c.angle_label = "shaft angle [deg] (DC 0 at the table's angle)";
+  c.pump = g.name();
+  c.angle_label = fmt::format("shaft angle [deg] over one outer-rotor revolution ({:.1f} deg = 360 z_o / z_i)", g.period_deg());
   write_ripple_plot(folder, r, c);
   write_pv_plot(folder, r, fluid, options, c);
   if (r.forces) write_loads_plot(folder, r, c);
@@ -418,8 +435,8 @@ void write_result_plots(const std::filesystem::path& folder, const Result& r, co
   if (r.line) write_sensor_plot(folder, r, c);
 }
 
-void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<Result>& results) {
-  plot::LineChart chart{"delivery pressure ripple at the sensor (paper figure 10)", "shaft angle [deg]",
+void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<Result>& results, const std::string& pump_name) {
+  plot::LineChart chart{"delivery pressure ripple at the sensor (paper figure 10)", "shaft angle [deg] from the cycle's start",
                         "pressure - mean [bar]", {}};
   json all = json::array();
   std::string csv = "speed_rpm,shaft_angle_deg,p_sensor_bar\n";
@@ -443,12 +460,13 @@ void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<
                    {"ripple_frequency_hz", r.ripple_frequency_hz},
                    {"delivery_flow_lpm", r.delivery_flow_lpm}});
   }
-  write_file_atomically(folder / "ripple_sensor.svg", plot::render_svg(std::vector<plot::LineChart>{chart}, 1, 900, 420));
+  write_file_atomically(folder / "ripple_sensor.svg", plot::render_svg(std::vector<plot::LineChart>{chart}, 1, 900, 420,
+                                                                       fmt::format("{}: delivery line ripple", pump_name)));
   write_file_atomically(folder / "ripple_sensor.csv", csv);
   write_file_atomically(folder / "ripple_sensor.json", all.dump(2) + "\n");
 }
 
-void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<Result>& results, const GeometryModel& /*geometry*/) {
+void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<Result>& results, const GeometryModel& geometry) {
   json all = json::array();
   for (const Result& r : results) all.push_back(summary(r));
   write_file_atomically(folder / "sweep.json", all.dump(2));
@@ -470,19 +488,28 @@ void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<
   std::map<double, std::vector<const Result*>> by_speed;
   for (const Result& r : results)
     if (r.failure.empty()) by_speed[r.point.speed_rpm].push_back(&r);
-  plot::LineChart pq{"steady-state pressure-flow curves (paper figure 9)", "delivery pressure [bar gauge]", "delivery flow [L/min]", {}};
-  plot::LineChart eta{"volumetric efficiency", "delivery pressure [bar gauge]", "volumetric efficiency [-]", {}};
+  plot::LineChart pq{"pressure-flow curves (paper figure 9); dashed: theoretical flow", "delivery pressure [bar gauge]",
+                     "delivery flow [L/min]", {}};
+  plot::LineChart eta{"volumetric efficiency", "delivery pressure [bar gauge]", "volumetric efficiency [%]", {}};
+  pq.y_from_zero = true;
+  std::size_t colour = 0;
   for (auto& [speed, points] : by_speed) {
     std::sort(points.begin(), points.end(), [](auto* a, auto* b) { return a->delivery_pressure_mean_bar < b->delivery_pressure_mean_bar; });
-    plot::Series q{fmt::format("{:.0f} rpm", speed), {}, {}}, e{fmt::format("{:.0f} rpm", speed), {}, {}};
+    const std::string hue = plot::palette(colour++);
+    plot::Series q{fmt::format("{:.0f} rpm", speed), {}, {}, hue}, e{fmt::format("{:.0f} rpm", speed), {}, {}, hue};
+    q.dots = e.dots = true;
+    plot::Series theoretical{"", {}, {}, hue, true};
     for (const Result* r : points) {
       q.x.push_back(r->delivery_pressure_mean_bar), q.y.push_back(r->delivery_flow_lpm);
-      e.x.push_back(r->delivery_pressure_mean_bar), e.y.push_back(r->volumetric_efficiency);
+      e.x.push_back(r->delivery_pressure_mean_bar), e.y.push_back(100 * r->volumetric_efficiency);
+      theoretical.x.push_back(r->delivery_pressure_mean_bar), theoretical.y.push_back(r->theoretical_flow_lpm);
     }
     pq.series.push_back(q);
+    pq.series.push_back(theoretical);
     eta.series.push_back(e);
   }
-  write_file_atomically(folder / "pq_curves.svg", plot::render_svg(std::vector<plot::LineChart>{pq, eta}, 2, 640, 440));
+  write_file_atomically(folder / "pq_curves.svg", plot::render_svg(std::vector<plot::LineChart>{pq, eta}, 2, 640, 440,
+                                                                   fmt::format("{}: steady-state sweep", geometry.name())));
 }
 
 }  // namespace gerosim::solver

@@ -86,8 +86,23 @@ std::string display_name(const std::string& key) {
   return text;
 }
 
+// Tolerances of a few µm read better in µm than as 0.004 mm: values and their axis label.
+void scale_small_millimetres(std::vector<double>& values, std::string& label) {
+  const std::string mm = "[mm]";
+  if (label.size() < mm.size() || label.compare(label.size() - mm.size(), mm.size(), mm) != 0) return;
+  double largest = 0;
+  for (double v : values)
+    if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
+  if (largest == 0 || largest >= 0.1) return;
+  for (double& v : values) v *= 1000;
+  label.replace(label.size() - mm.size(), mm.size(), "[µm]");
+}
+
 plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& values) {
-  plot::LineChart chart{fmt::format("{}: mean {:.4g}, sd {:.3g}, n = {}", display_name(s.name), s.mean, s.sd, s.count),
+  std::string capability;
+  if (s.lower || s.upper)
+    capability = fmt::format(", {:.1f} % out of spec{}", 100 * s.out_of_spec_fraction, s.cpk ? fmt::format(", Cpk {:.2f}", *s.cpk) : "");
+  plot::LineChart chart{fmt::format("{}: mean {:.4g}, sd {:.3g}, n = {}{}", display_name(s.name), s.mean, s.sd, s.count, capability),
                         display_name(s.name), "samples", {}};
   std::vector<double> v;
   for (double x : values)
@@ -265,16 +280,19 @@ void write_study_plots(const std::filesystem::path& folder, const Study& study, 
     tornados.push_back(tornado_of(study, summary, c, columns[c], order));
     if (!order.empty()) {
       const std::size_t j = order.front().second;
-      plot::Series dots{"", input_values(outcomes, j), y, plot::palette(0)};
+      std::vector<double> x = input_values(outcomes, j);
+      std::string x_name = display_name(study.parameters[j].name);
+      scale_small_millimetres(x, x_name);
+      plot::Series dots{"", x, y, plot::palette(0)};
       dots.markers = true;
-      scatters.push_back({fmt::format("{} against {}", display_name(columns[c]), display_name(study.parameters[j].name)),
-                          display_name(study.parameters[j].name), display_name(columns[c]), {dots}});
+      scatters.push_back({fmt::format("{} against {}", display_name(columns[c]), x_name), x_name, display_name(columns[c]), {dots}});
     }
   }
   const int grid = columns.size() > 1 ? 2 : 1;
-  write_file_atomically(folder / "histograms.svg", plot::render_svg(histograms, grid, 620, 340));
-  write_file_atomically(folder / "tornado.svg", plot::render_svg(tornados, grid));
-  write_file_atomically(folder / "scatter.svg", plot::render_svg(scatters, grid, 620, 340));
+  const std::string what = fmt::format("{} ({} samples, {})", study.name, study.samples, method_name(study.method));
+  write_file_atomically(folder / "histograms.svg", plot::render_svg(histograms, grid, 620, 340, what + ": outputs"));
+  write_file_atomically(folder / "tornado.svg", plot::render_svg(tornados, grid, 560, 320, what + ": sensitivities"));
+  write_file_atomically(folder / "scatter.svg", plot::render_svg(scatters, grid, 620, 340, what + ": each output against its strongest parameter"));
 }
 
 }  // namespace

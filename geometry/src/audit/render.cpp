@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/geometry/audit.hpp"
@@ -24,6 +25,14 @@ std::vector<std::pair<double, double>> pairs(const std::vector<Vec2>& pts) {
   return out;
 }
 }  // namespace
+
+std::string case_name(const table::Table& t) {
+  const auto info = nlohmann::json::parse(t.header_json, nullptr, false);
+  if (info.is_object() && info.contains("provenance") && info["provenance"].is_object() && info["provenance"].contains("case_name") &&
+      info["provenance"]["case_name"].is_string())
+    return info["provenance"]["case_name"].get<std::string>().substr(0, 80);
+  return "pump";
+}
 
 void write_feature_plots(const std::filesystem::path& path, const table::Table& t, int dc) {
   const auto& x = t.angle.values;
@@ -74,10 +83,10 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
   }
   charts.push_back({"kinematic delivery flow", "shaft angle [deg]", "flow per shaft speed [cm³/rev]",
                     {{"sum of -dV/dangle over compressing DCs", x, q}}});
-  write_file_atomically(path, plot::render_svg(charts, 2, 640, 360));
+  write_file_atomically(path, plot::render_svg(charts, 2, 640, 360, fmt::format("{}: chamber features over one outer-rotor revolution", case_name(t))));
 }
 
-void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, int count) {
+void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, const std::string& name, int count) {
   std::vector<plot::Drawing> drawings;
   const double pitch = pump.period_deg() / pump.chambers();
   for (int i = 0; i < count; ++i) {
@@ -120,7 +129,7 @@ void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, i
     d.markers.push_back({s.outer_pose.origin.x, s.outer_pose.origin.y, "#000", true, ""});
     drawings.push_back(std::move(d));
   }
-  write_file_atomically(path, plot::render_svg(drawings, 2, 480));
+  write_file_atomically(path, plot::render_svg(drawings, 2, 480, fmt::format("{}: rotors, chambers and ports over one tooth pitch", name)));
 }
 
 }  // namespace gerosim::geometry

@@ -2,6 +2,8 @@
 // estimate and the timing chart (audit.hpp, docs/port-plate.md).
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <nlohmann/json.hpp>
 
@@ -134,7 +136,8 @@ std::string connection_intervals_text(const std::vector<ConnectionInterval>& int
   return s;
 }
 
-void write_timing_chart(const std::filesystem::path& path, const table::Table& t, const TimingConditions& c, int dc) {
+void write_timing_chart(const std::filesystem::path& path, const table::Table& t, const TimingConditions& c, int dc,
+                        const std::string& name) {
   const std::vector<ConnectionInterval> all = connection_intervals(t, c);
   const std::size_t n = t.angle.values.size();
   const double period = t.angle.period, a0 = t.angle.values[0], step = period / static_cast<double>(n);
@@ -151,7 +154,11 @@ void write_timing_chart(const std::filesystem::path& path, const table::Table& t
     if (s.dc != dc) continue;
     const double from = s.from_deg - 0.5 * step, to = s.to_deg + 0.5 * step;
     const std::string label = s.state == "both" ? "both ports" : s.state;
-    auto band = [&](double x0, double x1) { bands.push_back({std::max(x0, a0), std::min(x1, a0 + period), state_colour(s.state), label}); };
+    // A trapped stretch is a degree or two: darker, or it would not be seen.
+    const double opacity = s.state == "trapped" || s.state == "both" ? 0.45 : 0.12;
+    auto band = [&](double x0, double x1) {
+      bands.push_back({std::max(x0, a0), std::min(x1, a0 + period), state_colour(s.state), label, opacity});
+    };
     if (from < a0) band(from + period, a0 + period), band(a0, to);
     else if (to > a0 + period) band(from, a0 + period), band(a0, to - period);
     else band(from, to);
@@ -166,12 +173,20 @@ void write_timing_chart(const std::filesystem::path& path, const table::Table& t
                       "volume [mm³]", {{"volume", x, volume, "#222"}}};
   vol.bands = bands;
   vol.x_from_zero = true;
+  // The dead centres: smallest volume (TDC, where delivery ends) and largest (BDC).
+  const auto [smallest, largest] = std::minmax_element(volume.begin(), volume.end());
+  const std::vector<plot::Event> centres{{x[static_cast<std::size_t>(smallest - volume.begin())],
+                                          fmt::format("TDC {:.1f}°", x[static_cast<std::size_t>(smallest - volume.begin())])},
+                                         {x[static_cast<std::size_t>(largest - volume.begin())],
+                                          fmt::format("BDC {:.1f}°", x[static_cast<std::size_t>(largest - volume.begin())])}};
+  vol.events = centres;
   plot::LineChart p{fmt::format("DC {}: pressure without leakage ({} bar delivery, K = {} bar)", dc,
                                 c.delivery_pressure_bar, c.bulk_modulus_bar),
                     "shaft angle [deg]", "pressure [bar gauge]", {{"chamber pressure", x, pressure, "#222"}}};
   p.bands = bands;
   p.x_from_zero = true;
-  write_file_atomically(path, plot::render_svg({vol, p}, 1, 900, 330));
+  p.events = centres;
+  write_file_atomically(path, plot::render_svg({vol, p}, 1, 900, 330, fmt::format("{}: port timing of DC {}", name.empty() ? case_name(t) : name, dc)));
 }
 
 }  // namespace gerosim::geometry

@@ -85,9 +85,10 @@ std::vector<ConnectionInterval> connection_intervals(const table::Table& table, 
 std::string connection_intervals_json(const std::vector<ConnectionInterval>& intervals, const TimingConditions& conditions);
 std::string connection_intervals_text(const std::vector<ConnectionInterval>& intervals, int dc = 0);
 /// Timing chart as in pump catalogues: DC `dc`'s volume over one period with its connection
-/// stretches as bands, and the trapped stretches' pressure estimate below it.
+/// stretches as bands, the dead centres marked, and the trapped stretches' pressure estimate
+/// below it; headed by `name` (or the table's case name).
 void write_timing_chart(const std::filesystem::path& path, const table::Table& table, const TimingConditions& conditions,
-                        int dc = 0);
+                        int dc = 0, const std::string& name = "");
 
 /// Audit as JSON text (keys carry units), optionally with the pump's profile checks and seals.
 /// `found_placements`: what "auto" axes and rotations of the case found (Case::found_placements).
@@ -98,7 +99,9 @@ std::string audit_text(const Audit& audit, const std::vector<std::string>& found
 /// SVG of the features vs angle of one DC (the paper's figure 6) and the volumes of all DCs.
 void write_feature_plots(const std::filesystem::path& path, const table::Table& table, int dc = 0);
 /// SVG of rotors, ports, chambers and seals at `count` angles over one tooth pitch.
-void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, int count = 4);
+void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, const std::string& name, int count = 4);
+/// The case's name in a table's provenance ("pump" if it has none), for figure headings.
+std::string case_name(const table::Table& table);
 /// ParaView input (audit/vtk.cpp): legacy-VTK polydata of the chambers (cell data dc,
 /// volume_mm3) and of both rotors at `frames` angles over one outer-rotor revolution, each region
 /// as triangles plus its outline as polylines, indexed by chambers.vtk.series and

@@ -15,12 +15,30 @@ struct Series {
   bool filled = false;        ///< fill down to y = 0 (histograms as step outlines)
   bool markers = false;       ///< dots at the points instead of a line (scatter plots)
   bool stems = false;         ///< a vertical line from 0 to each point with a dot (spectra)
+  bool dots = false;          ///< the line with a dot at each point (measured or solved points)
 };
 
 /// A shaded interval of x behind the data (port-timing bands on angle axes), labelled at its top.
 struct Band {
   double x0 = 0, x1 = 0;
   std::string colour = "#1f77b4", label;
+  double opacity = 0.12;  ///< of the fill; a band is drawn at least 3 px wide
+};
+
+/// A vertical line at x across the plot (events: dead centres, port openings), labelled inside
+/// at its top.
+struct Event {
+  double x = 0;
+  std::string label, colour = "#444";
+};
+
+/// A scalar over a rectangular grid, drawn as filled bands between `levels` (linear inside each
+/// grid triangle) with a colour bar right of the plot: z[i * ys.size() + j] at (xs[i], ys[j]),
+/// NaN cells left blank.
+struct ColourField {
+  std::vector<double> xs, ys, z;
+  std::vector<double> levels;  ///< band edges, increasing (at least two)
+  std::string label;           ///< the colour bar's, with its unit
 };
 
 /// A text label at a data point (iso-line values of contour plots), on a white halo.
@@ -36,8 +54,11 @@ struct LineChart {
   std::vector<Series> series;
   std::vector<Note> notes;
   std::vector<Band> bands;
+  std::vector<Event> events;
+  const ColourField* field = nullptr;  ///< filled contours behind the data (not owned)
   bool y_from_zero = false;  ///< the y axis includes 0
   bool x_from_zero = false;  ///< the x axis includes 0 (angle axes over one period, spectra)
+  bool equal_aspect = false;  ///< one unit as long on both axes (orbits, positions)
 };
 
 /// Iso-lines of z over a rectangular grid (marching squares; z[i * ys.size() + j] at (xs[i],
@@ -82,13 +103,15 @@ struct BarChart {
   std::vector<double> values;  ///< signed; non-finite values are drawn as "n/a"
 };
 
-/// Charts laid out in a grid of `columns`, each cell cell_width x cell_height pixels.
+/// Charts laid out in a grid of `columns`, each cell cell_width x cell_height pixels, under a
+/// figure heading when one is given (the pump's name and what the figure is).
 std::string render_svg(const std::vector<LineChart>& charts, int columns = 1,
-                       int cell_width = 720, int cell_height = 420);
+                       int cell_width = 720, int cell_height = 420, const std::string& heading = "");
 /// Equal-aspect drawings laid out in a grid of `columns`, each cell cell_size pixels square.
-std::string render_svg(const std::vector<Drawing>& drawings, int columns, int cell_size = 420);
+std::string render_svg(const std::vector<Drawing>& drawings, int columns, int cell_size = 420, const std::string& heading = "");
 
-std::string render_svg(const std::vector<BarChart>& charts, int columns, int cell_width = 560, int cell_height = 320);
+std::string render_svg(const std::vector<BarChart>& charts, int columns, int cell_width = 560, int cell_height = 320,
+                       const std::string& heading = "");
 /// Palette colour i (cycled).
 const char* palette(std::size_t i);
 

@@ -68,11 +68,13 @@ void solve_map_points(const GeometryModel& geometry, const SolverCase& c, const 
 bool write_system_tables(const std::filesystem::path& folder, const std::vector<double>& speeds_rpm,
                          const std::vector<double>& pressures_bar, const std::vector<MapRow>& rows);
 
-/// map.csv, map.json and efficiency_map.svg (contours of the three efficiencies and of the shaft
-/// torque over speed and pressure, iso-lines labelled, the computed points marked).
-/// `operating` (speed rpm, delivery pressure bar gauge), if given, is marked as the design point.
+/// map.csv, map.json and efficiency_map.svg (filled contours with colour bars of the three
+/// efficiencies (in %; fractions in the CSV and JSON) and of the shaft torque over speed and
+/// pressure, iso-lines labelled, the computed points marked, failed ones red), headed by
+/// `pump_name`. `operating` (speed rpm, delivery pressure bar gauge), if given, is marked as the
+/// design point.
 void write_map_outputs(const std::filesystem::path& folder, const std::vector<double>& speeds_rpm,
                        const std::vector<double>& pressures_bar, const std::vector<MapRow>& rows,
-                       std::optional<std::pair<double, double>> operating = std::nullopt);
+                       std::optional<std::pair<double, double>> operating = std::nullopt, const std::string& pump_name = "pump");
 
 }  // namespace gerosim::solver

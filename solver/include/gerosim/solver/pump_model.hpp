@@ -208,6 +208,8 @@ public:
   GeometryModel(GeometryModel&&) noexcept;
   int chambers() const;
   int inner_teeth() const;
+  /// The case's name (the table's provenance), for figure headings; "pump" if it has none.
+  const std::string& name() const;
   double period_deg() const;
   double width_m() const;
   double displacement_m3_per_rev() const;  ///< sum over DCs of swing x z_i / z_o (at the nominal position)

@@ -55,6 +55,6 @@ void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<
 
 /// The ripple at the line's sensor for several speeds (the paper's figure 10): ripple_sensor.svg
 /// (sensor pressure minus its mean vs shaft angle, one curve per speed), ripple_sensor.csv, .json.
-void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<Result>& results);
+void write_sensor_ripple(const std::filesystem::path& folder, const std::vector<Result>& results, const std::string& pump_name = "pump");
 
 }  // namespace gerosim::solver

@@ -9,12 +9,13 @@ gerosim_warnings(gerosim-geom)
 install(TARGETS gerosim-geom)
 
 add_executable(gerosim-solve gerosim-solve/main.cpp)
-target_link_libraries(gerosim-solve PRIVATE gerosim_app_common gerosim::solver gerosim::table fmt::fmt)
+target_link_libraries(gerosim-solve PRIVATE gerosim_app_common gerosim::solver gerosim::table gerosim::report fmt::fmt
+  nlohmann_json::nlohmann_json)
 gerosim_warnings(gerosim-solve)
 install(TARGETS gerosim-solve)
 
 add_executable(gerosim-stackup gerosim-stackup/main.cpp gerosim-stackup/cluster.cpp)
-target_link_libraries(gerosim-stackup PRIVATE gerosim_app_common gerosim::stackup gerosim::table fmt::fmt
+target_link_libraries(gerosim-stackup PRIVATE gerosim_app_common gerosim::stackup gerosim::table gerosim::report fmt::fmt
   nlohmann_json::nlohmann_json)
 if(MPI_CXX_FOUND)
   target_link_libraries(gerosim-stackup PRIVATE MPI::MPI_CXX)

@@ -48,14 +48,14 @@ done
 
 # Fluid model on the G78 table: 1000 rpm against 10 bar, the orifice-load ripple, the P-Q sweep.
 operating="$root/meshes/g78/g78_operating.toml"
-"$solve" run "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/solve-1000rpm-10bar"
+"$solve" run "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/solve-1000rpm-10bar" --report
 # Its cycle for ParaView: chambers coloured by the solved pressure, gas fraction and flows, in seconds.
 "$geom" vtk "$root/meshes/g78/g78.toml" --solution "$root/out/g78/solve-1000rpm-10bar" \
   -o "$root/out/g78/solve-1000rpm-10bar/vtk" --frames 60
 "$solve" run "$root/out/g78/table.gtb" -c "$operating" --speed-rpm 1000 --load-orifice-mm2 1.8 \
   -o "$root/out/g78/solve-1000rpm-orifice"
-"$solve" sweep "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/sweep"
-"$solve" map "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/map"
+"$solve" sweep "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/sweep" --report
+"$solve" map "$root/out/g78/table.gtb" -c "$operating" -o "$root/out/g78/map" --report
 
 # Mechanics: the table over outer-rotor positions, the micro-motion run (with the fixed rotor for
 # comparison), and the paper's ripple set-up (delivery line + one orifice at 300, 400, 500 rpm).
@@ -65,7 +65,7 @@ operating="$root/meshes/g78/g78_operating.toml"
 "$solve" ripple "$root/out/g78/table.gtb" -c "$root/meshes/g78/g78_ripple.toml" -o "$root/out/g78/ripple"
 # Tolerance stack-up: 200 Latin-hypercube samples of rotor sizes, centre distance, centring,
 # lateral clearance and oil temperature, each built and solved in-process.
-"$stackup" run "$root/meshes/g78/g78_stackup.toml" -o "$root/out/g78/stackup" --fresh
+"$stackup" run "$root/meshes/g78/g78_stackup.toml" -o "$root/out/g78/stackup" --fresh --report
 # Port plate: kidneys designed from the G78 rotors (timing chart, port files, a case using them),
 # the designed plate's pump solved, and the timing optimised with the solver (40 evaluations).
 "$geom" ports "$root/meshes/g78/g78.toml" -o "$root/out/g78/ports"
@@ -73,7 +73,7 @@ operating="$root/meshes/g78/g78_operating.toml"
 "$geom" audit "$root/meshes/g78/g78_designed.toml" --table "$root/out/g78-designed/table.gtb" --plots "$root/out/g78-designed" \
   > "$root/out/g78-designed/audit.txt.tmp" && mv "$root/out/g78-designed/audit.txt.tmp" "$root/out/g78-designed/audit.txt"
 "$solve" run "$root/out/g78-designed/table.gtb" -c "$operating" -o "$root/out/g78-designed/solve-1000rpm-10bar"
-"$stackup" run "$root/meshes/g78/g78_port_optimisation.toml" -o "$root/out/g78/port-optimisation" --fresh
+"$stackup" run "$root/meshes/g78/g78_port_optimisation.toml" -o "$root/out/g78/port-optimisation" --fresh --report
 # The same sweep from Python: the paper's figure 9 with matplotlib (examples/python/figure9.py).
 PYTHONPATH="$root/build/python" MPLBACKEND=Agg /usr/bin/python3 "$root/examples/python/figure9.py" -o "$root/out/python"
 echo "geometry: $root/out/g78 and $root/out/g78-centring-errors (table.gtb, table.csv, audit.json, audit.txt, features.svg, rotors.svg, vtk/)"

@@ -126,3 +126,14 @@ if(GEROSIM_XVFB_RUN)
 else()
   message(WARNING "xvfb-run not found: the VTK render test is not registered (scripts/install-dev-tools.sh installs it)")
 endif()
+
+# The HTML report in Debian's Chromium, headless (installed by scripts/install-dev-tools.sh).
+find_program(GEROSIM_CHROMIUM chromium)
+if(GEROSIM_CHROMIUM)
+  add_test(NAME html_report
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/display/test_html_report.py)
+  set_tests_properties(html_report PROPERTIES TIMEOUT 600 ENVIRONMENT
+    "GEROSIM_GEOM=$<TARGET_FILE:gerosim-geom>;GEROSIM_SOLVE=$<TARGET_FILE:gerosim-solve>")
+else()
+  message(WARNING "chromium not found: the HTML report test is not registered (scripts/install-dev-tools.sh installs it)")
+endif()

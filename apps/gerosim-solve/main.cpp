@@ -1,6 +1,7 @@
 // gerosim-solve: the lumped-parameter fluid model on a geometry table. Commands and exit codes:
 // docs/cli-gerosim-solve.md, docs/exit-codes.md. Never links CGAL: tables are all it reads.
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include <map>
 
@@ -18,9 +19,11 @@
 #include "gerosim/core/folder_lock.hpp"
 #include "gerosim/core/parallel.hpp"
 #include "gerosim/core/sha256.hpp"
+#include "gerosim/core/text_file.hpp"
 #include "gerosim/solver/efficiency_map.hpp"
 #include "gerosim/solver/pump_model.hpp"
 #include "gerosim/solver/report.hpp"
+#include "gerosim/report/html_report.hpp"
 #include "gerosim/solver/solver_case.hpp"
 #include "gerosim/table/table.hpp"
 #include "run_app.hpp"
@@ -42,8 +45,20 @@ struct Common {
     c->add_option("--case", operating_file)->group("");
     c->add_option("-o,--output", output, "folder for CSV, JSON and SVG outputs");
     c->add_option("--set", settings, "KEY=VALUE over the operating file (repeatable), e.g. leakage.film_port_side_um=15");
+    c->add_flag("--report", report, "also write report.html: inputs, validity, key figures, tables and every plot in one page");
   }
   std::vector<std::string> settings;
+  bool report = false;
+  /// What every result set gets before its commit: inputs.json (the table, the operating file,
+  /// the settings), and with --report the page over the whole set.
+  void finish_set(const std::string& command, const SolverCase& c, const GeometryModel& geometry, const std::string& header_json,
+                  const std::string& what) const {
+    std::string line = fmt::format("gerosim-solve {} {} -c {} -o {}", command, c.table ? c.table->string() : "", operating_file, output);
+    for (const std::string& s : settings) line += fmt::format(" --set '{}'", s);
+    report::write_inputs_json(output, line, {{"table", c.table.value_or(fs::path())}, {"operating file", operating_file}}, settings,
+                              header_json);
+    if (report) report::write_html_report(output, fmt::format("{}: {}", geometry.name(), what));
+  }
   bool micro_motion = false, line = false, no_line = false;
   void declare_mechanics(CLI::App* c) {
     c->add_flag("--micro-motion", micro_motion, "move the outer rotor in its journal bearing (needs [bearing] and a table over positions)");
@@ -125,7 +140,9 @@ public:
     const auto lock = common_.lock_output("run");
     if (speed_rpm_) set_speed(c.point, *speed_rpm_);
     set_delivery(c.point, pressure_bar_, orifice_mm2_);
-    const GeometryModel geometry(table::read_table(*c.table));
+    table::Table table = table::read_table(*c.table);
+    const std::string header_json = table.header_json;  // the table's provenance, for inputs.json
+    const GeometryModel geometry(std::move(table));
     require_working_ports(geometry, c.table->string());
     // Micro-motion: the same point with the rotor held at its nominal and at its settled position.
     std::optional<MicroMotionRun> motion;
@@ -187,6 +204,7 @@ public:
       write_file_atomically(out / "summary.json", result_json(r, geometry, 2, compare, settled) + "\n");
       write_time_series_csv(out / "time_series.csv", r);
       write_result_plots(out, r, geometry, c.model.fluid, settled, {all_chambers_});
+      common_.finish_set("run", c, geometry, header_json, fmt::format("operating point at {:.0f} rpm", r.point.speed_rpm));
       set.commit();
       std::cerr << fmt::format("wrote summary.json, time_series.csv, ripple.svg, pv_loop.svg{}{}{} to {}\n", r.forces ? ", loads.svg" : "",
                                r.bearing ? ", orbit.svg" : "", r.line ? ", ripple_sensor.svg" : "", common_.output);
@@ -222,7 +240,9 @@ public:
     std::vector<double> speeds = speeds_.empty() ? c.map.speeds_rpm : speeds_;
     std::vector<double> pressures = pressures_.empty() ? c.map.delivery_pressures_bar : pressures_;
     check_map_grid(speeds, pressures, common_.operating_file);
-    const GeometryModel geometry(table::read_table(*c.table));
+    table::Table table = table::read_table(*c.table);
+    const std::string header_json = table.header_json;  // the table's provenance, for inputs.json
+    const GeometryModel geometry(std::move(table));
     require_working_ports(geometry, c.table->string());
     {
       std::error_code ec;
@@ -249,6 +269,7 @@ public:
       }
       write_map_outputs(common_.output, speeds, pressures, rows, marked, geometry.name());
       combitable = write_system_tables(common_.output, speeds, pressures, rows);
+      common_.finish_set("map", c, geometry, header_json, "efficiency map");
       set.commit();
     }
     journal.finish();
@@ -296,7 +317,9 @@ public:
       throw InputError("sweep: give delivery pressures or load orifice areas (exactly one of them)");
     check_grid("sweep", s.speeds_rpm, s.delivery_pressures_bar, s.load_orifices_mm2);
     const std::vector<OperatingPoint> points = sweep_points(c.point, s);
-    const GeometryModel geometry(table::read_table(*c.table));
+    table::Table table = table::read_table(*c.table);
+    const std::string header_json = table.header_json;  // the table's provenance, for inputs.json
+    const GeometryModel geometry(std::move(table));
     require_working_ports(geometry, c.table->string());
     const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "sweep");
     if (json_) {
@@ -318,6 +341,7 @@ public:
     if (!common_.output.empty()) {
       ResultSet set(common_.output, "gerosim-solve sweep");
       write_sweep_outputs(common_.output, results, geometry);
+      common_.finish_set("sweep", c, geometry, header_json, "sweep");
       set.commit();
       std::cerr << fmt::format("wrote sweep.csv, sweep.json and pq_curves.svg to {}\n", common_.output);
     }
@@ -357,7 +381,9 @@ public:
       throw InputError(fmt::format("{}: the ripple command needs [delivery] load_orifice_mm2 (the line ends at a sharp orifice)", common_.operating_file));
     const std::vector<double> speeds = speeds_.empty() ? c.sweep.speeds_rpm : speeds_;
     if (speeds.empty()) throw InputError("ripple: no speeds: give --speeds-rpm or [sweep] speeds_rpm");
-    const GeometryModel geometry(table::read_table(*c.table));
+    table::Table table = table::read_table(*c.table);
+    const std::string header_json = table.header_json;  // the table's provenance, for inputs.json
+    const GeometryModel geometry(std::move(table));
     require_working_ports(geometry, c.table->string());
     std::vector<OperatingPoint> points;
     for (double speed : speeds) {
@@ -379,6 +405,7 @@ public:
     if (!common_.output.empty()) {
       ResultSet set(common_.output, "gerosim-solve ripple");
       write_sensor_ripple(common_.output, results, geometry.name());
+      common_.finish_set("ripple", c, geometry, header_json, "delivery line ripple");
       set.commit();
       std::cerr << fmt::format("wrote ripple_sensor.svg, ripple_sensor.csv and ripple_sensor.json to {}\n", common_.output);
     }
@@ -393,6 +420,34 @@ private:
 }  // namespace
 }  // namespace gerosim::apps
 
+namespace gerosim::apps {
+namespace {
+// The HTML page of a finished result set (any of gerosim's), added to that set.
+class ReportCommand : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("report", "one HTML page of a result set: inputs, validity, key figures, tables, every plot");
+    c->add_option("folder", folder_, "a result set's folder (gerosim-solve run/sweep/map/ripple, gerosim-stackup run)")->required();
+    c->add_option("--title", title_, "the page's title (default: the set's kind and folder)");
+    return c;
+  }
+  void execute() override {
+    const std::string kind = verify_result_set(folder_);  // a partial or mixed set is not reported on
+    const nlohmann::json manifest = nlohmann::json::parse(read_text_file(fs::path(folder_) / "manifest.json"), nullptr, false);
+    ResultSet set(folder_, kind);
+    for (const auto& f : manifest.value("files", nlohmann::json::array()))
+      if (f.value("name", "") != "report.html") set.add_existing(f.value("name", ""));
+    report::write_html_report(folder_, title_.empty() ? fmt::format("{}: {}", kind, folder_) : title_);
+    set.commit();
+    std::cerr << fmt::format("wrote {}/report.html\n", folder_);
+  }
+
+private:
+  std::string folder_, title_;
+};
+}  // namespace
+}  // namespace gerosim::apps
+
 int main(int argc, char** argv) {
   using namespace gerosim::apps;
   std::vector<std::unique_ptr<Command>> commands;
@@ -400,5 +455,6 @@ int main(int argc, char** argv) {
   commands.push_back(std::make_unique<SweepCommand>());
   commands.push_back(std::make_unique<MapCommand>());
   commands.push_back(std::make_unique<RippleCommand>());
+  commands.push_back(std::make_unique<ReportCommand>());
   return run_app(argc, argv, "gerosim-solve", "Gerotor fluid model on a precomputed geometry table", commands);
 }

@@ -11,6 +11,7 @@
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/core/error.hpp"
 #include "gerosim/core/folder_lock.hpp"
+#include "gerosim/report/html_report.hpp"
 #include "gerosim/stackup/optimise.hpp"
 #include "gerosim/stackup/report.hpp"
 #include "gerosim/stackup/run.hpp"
@@ -69,6 +70,7 @@ public:
     c->add_option("-o,--output", output_, "folder for the database, CSV, JSON and SVG (default out/<study name>)");
     c->add_flag("--resume", resume_, "finish a study that was interrupted (the study files must be unchanged)");
     c->add_flag("--fresh", fresh_, "discard an earlier run's results and start over");
+    c->add_flag("--report", report_, "also write report.html: inputs, counts, output statistics, every plot in one page");
     return c;
   }
   void validate() override {
@@ -134,6 +136,7 @@ public:
                       {"threads_per_rank", threads_}};
     write_study_outputs(folder, study, outcomes);
     write_file_atomically(folder / "run.json", run.dump(2) + "\n");
+    finish_set(study, folder, "tolerance stack-up");
     set.commit();
     print_summary(study, outcomes);
     std::cerr << fmt::format("ran {} samples in {} ({:.2f} samples/s; per sample: geometry {:.2f} s, solve {:.2f} s of one thread); wrote {}\n",
@@ -142,6 +145,14 @@ public:
   }
 
 private:
+  // inputs.json (the study, case and operating files) and, with --report, the page.
+  void finish_set(const Study& study, const fs::path& folder, const std::string& what) const {
+    gerosim::report::write_inputs_json(folder, fmt::format("gerosim-stackup run {} -o {}", study_, folder.string()),
+                                       {{"study file", study.path}, {"case file", study.base_case.path},
+                                        {"operating file", study.base_operating.path}});
+    if (report_) gerosim::report::write_html_report(folder, fmt::format("{}: {}", study.name, what));
+  }
+
   // An optimisation is sequential: one process, each evaluation's geometry on all cores.
   void run_optimisation(const Study& study, const fs::path& folder) {
     if (cluster_.size() > 1)
@@ -170,6 +181,7 @@ private:
     });
     ResultSet set(folder, "gerosim-stackup optimisation");
     write_optimisation_outputs(folder, study, result);
+    finish_set(study, folder, "port timing optimisation");
     set.commit();
     if (result.best < 0) {
       throw NumericalError(fmt::format("{}: no feasible design in {} evaluations (every one failed or cross-connected the "
@@ -194,7 +206,7 @@ private:
   const Cluster& cluster_;
   std::string study_, output_;
   int threads_ = 0;
-  bool resume_ = false, fresh_ = false;
+  bool resume_ = false, fresh_ = false, report_ = false;
 };
 
 class Export : public Command {

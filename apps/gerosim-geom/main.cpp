@@ -374,6 +374,41 @@ private:
   int dc_ = 0, vtk_frames_ = 48;
 };
 
+// An operating file for a user's own case, sized to its pump: the step between writing a case
+// for one's CAD files and a first run (docs/your-own-pump.md).
+class Init : public Command {
+public:
+  CLI::App* declare(CLI::App& app) override {
+    auto* c = app.add_subcommand("init", "write an operating file sized to a case's pump (bearing, slot, map), ready to edit and run");
+    c->add_option("case", case_, "case file (TOML)")->required();
+    c->add_option("-o,--output", output_, "operating file to write (default: CASE_operating.toml beside the case)");
+    c->add_option("--table", table_, "the table the operating file names (default: CASE.gtb beside it)");
+    c->add_flag("--force", force_, "replace an existing operating file");
+    return c;
+  }
+  void execute() override {
+    const Case c = load_case_noting(case_);
+    const Pump pump(c.design);  // refuses a case that cannot make a pump before anything is written
+    const fs::path case_path = case_;
+    const fs::path out = output_.empty() ? case_path.parent_path() / (case_path.stem().string() + "_operating.toml") : fs::path(output_);
+    if (fs::exists(out) && !force_)
+      throw IoError(fmt::format("{} exists: edit it, or give --force to replace it (or -o another file)", out.string()));
+    // The operating file names the table relative to itself (as gerosim-solve reads it).
+    const fs::path table = table_.empty() ? fs::path(case_path.stem().string() + ".gtb") : fs::path(table_);
+    const OperatingSizes sizes = operating_sizes(c, table.string());
+    for (const std::string& note : sizes.notes) std::cerr << fmt::format("gerosim-geom init: note: {}\n", note);
+    write_file_atomically(out, operating_text(sizes));
+    std::cerr << fmt::format("wrote {} (bearing {:.1f} mm x {:.1f} mm, oil at 50 degC, 10 bar at 1000 rpm); next:\n"
+                             "  gerosim-geom build {} -o {}\n  gerosim-solve run -c {} -o run/ --report\n",
+                             out.string(), sizes.outer_diameter_mm, sizes.width_mm, case_, (out.parent_path() / table).string(),
+                             out.string());
+  }
+
+private:
+  std::string case_, output_, table_;
+  bool force_ = false;
+};
+
 class Vtk : public Command {
 public:
   CLI::App* declare(CLI::App& app) override {
@@ -419,6 +454,7 @@ int main(int argc, char** argv) {
   commands.push_back(std::make_unique<Generate>());
   commands.push_back(std::make_unique<Build>());
   commands.push_back(std::make_unique<AuditCommand>());
+  commands.push_back(std::make_unique<Init>());
   commands.push_back(std::make_unique<Vtk>());
   commands.push_back(std::make_unique<Ports>());
   commands.push_back(std::make_unique<Export>());

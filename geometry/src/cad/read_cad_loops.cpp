@@ -90,13 +90,19 @@ std::vector<Profile> read_cad_loops(const std::filesystem::path& path, const Cad
 Profile pick_loop(const std::vector<Profile>& loops, LoopRole role, std::optional<Vec2> pick_point,
                   const std::string& file) {
   auto area = [](const Profile& p) { return std::abs(signed_area(p.points)); };
+  // Each loop with where it lies (its box), so that a pick point can be read off: a rotor's
+  // material lies between its outline and its bore, an outer rotor's working loop is the one
+  // nested in its outside loop.
   auto listing = [&] {
     std::string text;
-    for (std::size_t i = 0; i < loops.size(); ++i)
-      text += fmt::format("\n  loop {}: {} points, area {:.3f}, first point ({:.4f}, {:.4f})", i,
-                          loops[i].points.size(), area(loops[i]),
+    for (std::size_t i = 0; i < loops.size(); ++i) {
+      double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+      for (Vec2 q : loops[i].points) x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+      text += fmt::format("\n  loop {}: {} points, area {:.3f}, x {:.3f} .. {:.3f}, y {:.3f} .. {:.3f}, first point ({:.4f}, {:.4f})", i,
+                          loops[i].points.size(), area(loops[i]), x0, x1, y0, y1,
                           loops[i].points.empty() ? 0.0 : loops[i].points[0].x,
                           loops[i].points.empty() ? 0.0 : loops[i].points[0].y);
+    }
     return text;
   };
   if (loops.empty()) throw InputError(fmt::format("{}: no closed loop found", file));

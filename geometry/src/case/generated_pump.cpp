@@ -53,37 +53,6 @@ std::string case_text(const GerotorParameters& p, const GeneratedPumpOptions& o,
       fmt::arg("r2", trochoid.rolling_circle_radius_mm), fmt::arg("K", trochoid.curtate_ratio));
 }
 
-// The operating point and models of a first run, scaled to the pump: the journal bearing is the
-// outer rotor's outside (its diameter and the rotor width, a radial clearance of 1 per mille of
-// the radius), the paper's slot runs round the arc-centre circle with a land of 0.15 root radii.
-std::string operating_text(const GerotorParameters& p, const GeneratedPumpOptions& o) {
-  const double clearance_um = std::max(10.0, std::round(o.outer_diameter_mm / 2));  // 1e-3 of the radius, in um
-  return fmt::format(
-      "# Operating data written by gerosim-geom generate for {n}.toml (docs/operating-file.md): mineral oil at\n"
-      "# 50 degC, 10 bar at 1000 rpm. Pressures are gauge (relative to 1 bar) unless _abs.\n"
-      "name = \"{n} operating points\"\n"
-      "table = \"{n}.gtb\"   # written by `gerosim-geom build {n}.toml -o {n}.gtb`\n\n"
-      "[fluid]\ndensity_kg_m3 = 860.0\nviscosity_Pa_s = 0.02\nbulk_modulus_GPa = 1.5\nair_fraction = 0.0\n"
-      "saturation_pressure_bar_abs = 0.2\ntemperature_C = 50.0\n\n"
-      "[suction]\npressure_bar_abs = 1.0\n\n"
-      "[delivery]\npressure_bar = 10.0\nvolume_cm3 = 50.0\nload_cd = 0.62\n\n"
-      "[operating]\nspeed_rpm = 1000.0\n\n"
-      "[leakage]\nlateral = \"reynolds\"       # 2-D films of both faces from the table\n"
-      "film_port_side_um = 20.0\nfilm_cover_side_um = 20.0\n"
-      "lateral_gap_height_um = 20.0      # the slot of lateral = \"slot\"\n"
-      "lateral_gap_width_mm = {slot_width:.6g}    # 2 pi R\n"
-      "lateral_gap_length_mm = {slot_length:.6g}     # 0.15 R_root\n\n"
-      "[gaps]\nmodel = \"lubrication\"\ncouette = \"relative\"\n\n"
-      "[friction]\nseals_Nm = 0.0\nseals_Nm_per_krpm = 0.0\n\n"
-      "[map]\nspeeds_rpm = [500.0, 1000.0, 1500.0, 2000.0, 3000.0]\ndelivery_pressures_bar = [2.0, 5.0, 10.0, 15.0, 20.0]\n\n"
-      "[sweep]\nspeeds_rpm = [500.0, 1000.0, 1500.0, 2000.0]\ndelivery_pressures_bar = [0.5, 2.0, 4.0, 6.0, 8.0, 10.0]\n\n"
-      "[bearing]            # the outer rotor in the housing bore\n"
-      "diameter_mm = {od:.6g}\nwidth_mm = {b:.6g}\nradial_clearance_um = {clearance:.6g}   # 1e-3 of the radius\n"
-      "micro_motion = false\n",
-      fmt::arg("n", o.name), fmt::arg("slot_width", 2 * pi * p.arc_centre_radius_mm),
-      fmt::arg("slot_length", 0.15 * p.root_radius_mm), fmt::arg("od", o.outer_diameter_mm), fmt::arg("b", p.width_mm),
-      fmt::arg("clearance", clearance_um));
-}
 }  // namespace
 
 void resolve_diameters(const GerotorParameters& p, const GerotorProfiles& rotors, GeneratedPumpOptions& o) {
@@ -129,8 +98,61 @@ GeneratedPump write_generated_pump(const GerotorParameters& p, GeneratedPumpOpti
   out.case_file = file(".toml");
   write_file_atomically(out.case_file, [&](std::ostream& s) { s << case_text(p, o, params); });
   out.operating_file = file("_operating.toml");
-  write_file_atomically(out.operating_file, [&](std::ostream& s) { s << operating_text(p, o); });
+  const OperatingSizes sizes{o.name, o.name + ".gtb", o.outer_diameter_mm, p.width_mm, 2 * pi * p.arc_centre_radius_mm,
+                             0.15 * p.root_radius_mm, "gerosim-geom generate"};
+  write_file_atomically(out.operating_file, [&](std::ostream& s) { s << operating_text(sizes); });
   return out;
+}
+
+// The operating point and models of a first run, scaled to the pump: the journal bearing is the
+// outer rotor's outside (its diameter and the rotor width, a radial clearance of 1 per mille of
+// the radius, at least 10 um), the paper's slot round the chambers' mean radius.
+std::string operating_text(const OperatingSizes& z) {
+  const double clearance_um = std::max(10.0, std::round(z.outer_diameter_mm / 2));  // 1e-3 of the radius, in um
+  return fmt::format(
+      "# Operating data written by {by} for {n} (docs/operating-file.md): mineral oil at 50 degC,\n"
+      "# 10 bar at 1000 rpm. Pressures are gauge (relative to 1 bar) unless _abs. Every value here is a\n"
+      "# starting point: the oil, the clearances and the bearing are yours to set (docs/your-own-pump.md).\n"
+      "name = \"{n} operating points\"\n"
+      "table = \"{table}\"   # written by `gerosim-geom build`\n\n"
+      "[fluid]\ndensity_kg_m3 = 860.0\nviscosity_Pa_s = 0.02\nbulk_modulus_GPa = 1.5\nair_fraction = 0.0\n"
+      "saturation_pressure_bar_abs = 0.2\ntemperature_C = 50.0\n\n"
+      "[suction]\npressure_bar_abs = 1.0\n\n"
+      "[delivery]\npressure_bar = 10.0\nvolume_cm3 = 50.0\nload_cd = 0.62\n\n"
+      "[operating]\nspeed_rpm = 1000.0\n\n"
+      "[leakage]\nlateral = \"reynolds\"       # 2-D films of both faces from the table\n"
+      "film_port_side_um = 20.0\nfilm_cover_side_um = 20.0\n"
+      "lateral_gap_height_um = 20.0      # the slot of lateral = \"slot\"\n"
+      "lateral_gap_width_mm = {slot_width:.6g}    # the slot of lateral = \"slot\": its width\n"
+      "lateral_gap_length_mm = {slot_length:.6g}\n\n"
+      "[gaps]\nmodel = \"lubrication\"\ncouette = \"relative\"\n\n"
+      "[friction]\nseals_Nm = 0.0\nseals_Nm_per_krpm = 0.0\n\n"
+      "[map]\nspeeds_rpm = [500.0, 1000.0, 1500.0, 2000.0, 3000.0]\ndelivery_pressures_bar = [2.0, 5.0, 10.0, 15.0, 20.0]\n\n"
+      "[sweep]\nspeeds_rpm = [500.0, 1000.0, 1500.0, 2000.0]\ndelivery_pressures_bar = [0.5, 2.0, 4.0, 6.0, 8.0, 10.0]\n\n"
+      "[bearing]            # the outer rotor in the housing bore\n"
+      "diameter_mm = {od:.6g}\nwidth_mm = {b:.6g}\nradial_clearance_um = {clearance:.6g}   # 1e-3 of the radius\n"
+      "micro_motion = false\n",
+      fmt::arg("by", z.written_by), fmt::arg("n", z.name), fmt::arg("table", z.table_file), fmt::arg("slot_width", z.slot_width_mm),
+      fmt::arg("slot_length", z.slot_length_mm), fmt::arg("od", z.outer_diameter_mm), fmt::arg("b", z.width_mm),
+      fmt::arg("clearance", clearance_um));
+}
+
+OperatingSizes operating_sizes(const Case& c, const std::string& table_file) {
+  double r_min = 1e300, r_max = 0;
+  for (Vec2 q : c.design.outer.points) r_min = std::min(r_min, norm(q)), r_max = std::max(r_max, norm(q));
+  OperatingSizes z;
+  z.name = c.name, z.table_file = table_file, z.width_mm = c.design.width_mm, z.written_by = "gerosim-geom init";
+  // The outer rotor's outside: the case's faces (or the CAD file's outside loop), else assumed.
+  const bool rim = c.design.faces && c.design.faces->rim_radius_mm > 0;
+  z.outer_diameter_mm = std::round((rim ? 2 * c.design.faces->rim_radius_mm : 2 * 1.25 * r_max) * 10) / 10;
+  if (!rim)
+    z.notes.push_back(fmt::format("the case gives no outer-rotor outside (no [faces] rim_radius_mm, no outside loop in its CAD "
+                                  "file): the bearing diameter {:.1f} mm is 1.25 x the working outline's largest radius; set "
+                                  "[bearing] diameter_mm to the real one",
+                                  z.outer_diameter_mm));
+  z.slot_width_mm = 2 * pi * 0.5 * (r_min + r_max);
+  z.slot_length_mm = 0.15 * r_max;
+  return z;
 }
 
 }  // namespace gerosim::geometry

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "gerosim/geometry/case_file.hpp"
 #include "gerosim/geometry/generator.hpp"
 #include "gerosim/geometry/port_plate.hpp"
 
@@ -34,5 +35,21 @@ void resolve_diameters(const GerotorParameters& p, const GerotorProfiles& rotors
 /// 10 bar at 1000 rpm, films of 20 um, the journal bearing from the outer diameter and width, the
 /// slot and map from the rotor size) into `folder`.
 GeneratedPump write_generated_pump(const GerotorParameters& p, GeneratedPumpOptions options, const std::filesystem::path& folder);
+
+/// What an operating file for a first run needs to know of the pump.
+struct OperatingSizes {
+  std::string name, table_file;
+  double outer_diameter_mm = 0, width_mm = 0;  ///< the journal bearing: the outer rotor's outside
+  double slot_width_mm = 0, slot_length_mm = 0;  ///< the paper's slot (lateral = "slot")
+  std::string written_by;
+  std::vector<std::string> notes;  ///< what had to be assumed (no outside diameter in the case)
+};
+/// The sizes of a case's pump (gerosim-geom init): the bearing from its faces' rim or its CAD
+/// file's outside loop (else 1.25 x the working outline, with a note), the slot round the
+/// chambers' mean radius.
+OperatingSizes operating_sizes(const Case& c, const std::string& table_file);
+/// An operating file for a first run (docs/operating-file.md): oil at 50 degC, 10 bar at
+/// 1000 rpm, films of 20 um, the journal bearing, slot, map and sweep from the sizes.
+std::string operating_text(const OperatingSizes& sizes);
 
 }  // namespace gerosim::geometry

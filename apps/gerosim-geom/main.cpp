@@ -148,7 +148,7 @@ public:
     BuildOptions options;
     options.angle_steps = steps_.value_or(c.angle_steps);
     options.threads = threads_;
-    if (!quiet_) options.progress = [](int done, int total) { print_progress("build", done, total); };
+    if (!quiet_) options.progress = [](int done, int total) { print_progress("build: table angles", done, total); };
     const table::Table table = build_case_table(c, options, "gerosim-geom build", [this](const std::string& warning) {
       if (!quiet_) std::cerr << fmt::format("gerosim-geom: warning: {}\n", warning);
     });
@@ -194,7 +194,7 @@ public:
       BuildOptions options;
       options.angle_steps = steps_.value_or(c.angle_steps);
       options.threads = threads_;
-      options.progress = [](int done, int total) { print_progress("audit", done, total); };
+      options.progress = [](int done, int total) { print_progress("audit: table angles", done, total); };
       table = build_table(pump, options);
     } else {
       table = table::read_table(table_);
@@ -273,7 +273,7 @@ public:
     BuildOptions options;
     options.angle_steps = steps_.value_or(c.angle_steps);
     options.threads = threads_;
-    options.progress = [](int done, int total) { print_progress("ports", done, total); };
+    options.progress = [](int done, int total) { print_progress("ports: table angles", done, total); };
     const table::Table table = table::nominal_position(build_table(pump, options));
     const Audit audit = audit_table(table);
     const auto intervals = connection_intervals(table, conditions_);

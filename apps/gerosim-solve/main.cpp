@@ -178,7 +178,7 @@ public:
                                r.lateral_leakage_lpm, r.drain_flow_lpm, r.axial_force_mean_N, 100 * r.max_gas_fraction,
                                100 * r.cavitating_share);
       if (r.bearing)
-        std::cout << fmt::format("journal bearing{}: min film {:.2f} um, eccentricity ratio up to {:.3f}, friction torque {:.4f} N m{}\n",
+        std::cout << fmt::format("journal bearing{}: min film {:.2f} µm, eccentricity ratio up to {:.3f}, friction torque {:.4f} N m{}\n",
                                  motion ? " (micro-motion)" : " (quasi-static)", r.min_film_thickness_um, r.max_eccentricity_ratio,
                                  r.bearing_friction_torque_mean_Nm,
                                  r.bearing_min_film_parameter < 3
@@ -189,8 +189,8 @@ public:
                                      : "");
       if (motion)
         for (const auto& [what, held] : {std::pair{"nominal", &motion->nominal}, std::pair{"settled", &motion->settled}})
-          std::cout << fmt::format("held at the {} position ({:.2f}, {:.2f}) um: flow {:.4f} L/min (volumetric efficiency {:.4f} "
-                                   "of {:.5f} cm3/rev), mean tip gap {:.2f} um; micro-motion changes the efficiency by {:+.4f}\n",
+          std::cout << fmt::format("held at the {} position ({:.2f}, {:.2f}) µm: flow {:.4f} L/min (volumetric efficiency {:.4f} "
+                                   "of {:.5f} cm³/rev), mean tip gap {:.2f} µm; micro-motion changes the efficiency by {:+.4f}\n",
                                    what, held->mean_outer_position_um[0], held->mean_outer_position_um[1], held->delivery_flow_lpm,
                                    held->volumetric_efficiency, held->displacement_cm3_per_rev, held->mean_tip_gap_um,
                                    r.volumetric_efficiency - held->volumetric_efficiency);
@@ -255,7 +255,7 @@ public:
     if (resume_) std::cerr << journal.resume(speeds, pressures, rows, done);
     journal.start(rows, done);
     solve_map_points(geometry, c, speeds, pressures, rows, done, journal, common_.threads,
-                     [](int finished, int total) { print_progress("map", finished, total); });
+                     [](int finished, int total) { print_progress("map: points solved", finished, total); });
     int failed = 0;
     for (const MapRow& r : rows) failed += !r.failure.empty();
     bool combitable = false;
@@ -321,7 +321,7 @@ public:
     const std::string header_json = table.header_json;  // the table's provenance, for inputs.json
     const GeometryModel geometry(std::move(table));
     require_working_ports(geometry, c.table->string());
-    const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "sweep");
+    const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "sweep: points solved");
     if (json_) {
       std::cout << "[";
       for (std::size_t i = 0; i < results.size(); ++i) std::cout << (i ? ",\n" : "\n") << result_json(results[i], geometry);
@@ -390,7 +390,7 @@ public:
       points.push_back(c.point);
       points.back().speed_rpm = speed;
     }
-    const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "ripple");
+    const std::vector<Result> results = solve_all(geometry, c, points, common_.threads, "ripple: speeds solved");
     int failed = 0;
     for (const Result& r : results) {
       if (!r.failure.empty()) {

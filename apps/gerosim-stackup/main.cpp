@@ -117,7 +117,7 @@ public:
       geometry_s += o.geometry_s, solve_s += o.solve_s;
       const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const double rate = finished / std::max(elapsed, 1e-9);
-      print_progress("samples", finished, total,
+      print_progress("stack-up: samples", finished, total,
                      fmt::format(", {:.2f} samples/s, {} left", rate, duration((total - finished) / rate)));
     });
     if (cluster_.rank() != 0) return;

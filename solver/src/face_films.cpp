@@ -19,7 +19,7 @@ FaceFilms::FaceFilms(const table::Table& t, double hp, double hc, double mu) {
                      "bore_radius_mm and rim_radius_mm to the case (or give CAD files with the bore and outside loops) "
                      "and rebuild it, or set [leakage] lateral = \"slot\" in the operating file");
   if (!(hp >= 0 && hc >= 0 && mu > 0))
-    throw InputError(fmt::format("lateral films: heights {} and {} um must be >= 0, viscosity > 0", hp * 1e6, hc * 1e6));
+    throw InputError(fmt::format("lateral films: heights {} and {} µm must be >= 0, viscosity > 0", hp * 1e6, hc * 1e6));
   zo_ = t.chambers;
   zi_ = zo_ - 1;
   // The port-level values sit in the first three chamber slots (table_build.cpp).

@@ -178,14 +178,14 @@ void GeometryModel::Impl::check_values(const table::Table& t) const {
   const auto& volume_mm3 = t.column("volume").data;
   for (std::size_t i = 0; i < volume_mm3.size(); ++i)
     if (!(volume_mm3[i] > 0))
-      throw InputError(fmt::format("table: chamber {} has a non-positive volume ({} mm3 at angle {} deg)", where(i).second,
+      throw InputError(fmt::format("table: chamber {} has a non-positive volume ({} mm³ at angle {} deg)", where(i).second,
                                    volume_mm3[i], where(i).first));
   const double largest_mm2 = *std::max_element(volume_mm3.begin(), volume_mm3.end()) / (width_m * 1e3);
   for (const char* name : {"area_suction", "area_delivery"}) {
     const auto& data = t.column(name).data;
     for (std::size_t i = 0; i < data.size(); ++i)
       if (data[i] > 1e3 * largest_mm2)
-        throw InputError(fmt::format("table column '{}' holds {:.6g} mm2 at angle {} deg, chamber {}: a thousand times "
+        throw InputError(fmt::format("table column '{}' holds {:.6g} mm² at angle {} deg, chamber {}: a thousand times "
                                      "more than the largest chamber's own area {:.6g} mm2",
                                      name, data[i], where(i).first, where(i).second, largest_mm2));
   }

@@ -224,7 +224,7 @@ std::shared_ptr<const JournalBearing::Table> table_for(double length_over_diamet
 
 void SurfaceParameters::check() const {
   if (!(roughness_m >= 0 && roughness_m <= 1e-4))
-    throw InputError(fmt::format("surfaces: roughness {} um: expected 0 (smooth, no asperity contact) to 100 um", roughness_m * 1e6));
+    throw InputError(fmt::format("surfaces: roughness {} µm: expected 0 (smooth, no asperity contact) to 100 µm", roughness_m * 1e6));
   if (!(boundary_friction >= 0 && boundary_friction <= 1))
     throw InputError(fmt::format("surfaces: boundary_friction = {}: expected a friction coefficient from 0 to 1", boundary_friction));
   if (!(composite_modulus_Pa > 0 && composite_modulus_Pa <= 1e13))
@@ -250,7 +250,7 @@ void BearingParameters::check() const {
     throw InputError(fmt::format("journal bearing: radius {} m, width {} m and clearance {} m must all be > 0", radius_m,
                                  width_m, clearance_m));
   if (clearance_m > 0.05 * radius_m)
-    throw InputError(fmt::format("journal bearing: clearance {} um is not small against the radius {} mm (film theory needs c << R)",
+    throw InputError(fmt::format("journal bearing: clearance {} µm is not small against the radius {} mm (film theory needs c << R)",
                                  clearance_m * 1e6, radius_m * 1e3));
   const double ld = width_m / (2 * radius_m);
   if (ld < 0.05 || ld > 2)
@@ -340,7 +340,7 @@ Vec JournalBearing::velocity(const Vec& e, const Vec& load_force, double omega, 
   const double eps = norm(e) / p_.clearance_m, theta_e = norm(e) > 0 ? std::atan2(e[1], e[0]) : 0.0;
   if (eps > contact_eccentricity_ratio())
     throw NumericalError(fmt::format("journal bearing: eccentricity ratio {:.4f} beyond {:.4f}: the outer rotor runs on the "
-                                     "bore; neither the film nor asperity contact at roughness {:.3g} um carries the load at "
+                                     "bore; neither the film nor asperity contact at roughness {:.3g} µm carries the load at "
                                      "this clearance, width and viscosity",
                                      eps, contact_eccentricity_ratio(), p_.surfaces.roughness_m * 1e6));
   // What the asperities carry does not move the journal: the film carries the rest.
@@ -447,7 +447,7 @@ Vec JournalBearing::steady_position(const Vec& load_force, double omega, double 
     const double hi = contact_eccentricity_ratio();
     lo = film_only, g_lo = g_top, top = hi, g_top = excess(hi);
     if (g_top < 0)
-      throw NumericalError(fmt::format("journal bearing: the film and asperity contact (roughness {:.3g} um) carry at most {:.1f} "
+      throw NumericalError(fmt::format("journal bearing: the film and asperity contact (roughness {:.3g} µm) carry at most {:.1f} "
                                        "N at eps = {:.4f}, the load is {:.1f} N: the outer rotor would run on the bore",
                                        p_.surfaces.roughness_m * 1e6, g_top + load, hi, load));
   }

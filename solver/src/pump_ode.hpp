@@ -341,7 +341,7 @@ public:
       if (!(y[chamber(k)] > 0) || !std::isfinite(y[chamber(k)])) return 1;  // recoverable: CVODE retries smaller
     if (!(y[suction_index_] > 0) || !(y[delivery_index_] > 0)) return 1;
     if (motion_ && !inside_grid(y[x_index_], y[x_index_ + 1])) {
-      problem_ = fmt::format("the outer-rotor centre reached ({:.2f}, {:.2f}) um, outside the table's position grid "
+      problem_ = fmt::format("the outer-rotor centre reached ({:.2f}, {:.2f}) µm, outside the table's position grid "
                              "[{:.1f}, {:.1f}] x [{:.1f}, {:.1f}] um: widen [positions] in the case",
                              y[x_index_] * 1e6, y[x_index_ + 1] * 1e6, range_[0] * 1e6, range_[1] * 1e6, range_[2] * 1e6,
                              range_[3] * 1e6);

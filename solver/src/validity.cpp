@@ -28,7 +28,7 @@ void omitted_terms(const ModelParameters& m, const GeometryModel& g, const Resul
     warn("omitted.face_drag", "the table has no face films ([faces] in the case): the faces' drag is left out of the "
                               "friction, and their axial force");
   if (m.lateral_leakage && m.lateral == ModelParameters::Lateral::slot)
-    note("assumed.lateral_slot", fmt::format("lateral leakage through the paper's one laminar slot ({:.0f} um high, {:.1f} mm "
+    note("assumed.lateral_slot", fmt::format("lateral leakage through the paper's one laminar slot ({:.0f} µm high, {:.1f} mm "
                                              "wide, {:.1f} mm long) instead of the faces' films",
                                              m.lateral_gap_height_m * 1e6, m.lateral_gap_width_m * 1e3, m.lateral_gap_length_m * 1e3));
   if (!m.lateral_leakage) warn("omitted.lateral_leakage", "no lateral leakage (leakage.lateral = false)");
@@ -36,7 +36,7 @@ void omitted_terms(const ModelParameters& m, const GeometryModel& g, const Resul
   if (m.seal_drag_Nm == 0 && m.seal_drag_Nm_per_krpm == 0)
     note("assumed.shaft_seals", "no shaft seal or bushing friction given ([friction] seals_Nm): none is included");
   if (g.has_face_films() && m.lateral == ModelParameters::Lateral::reynolds)
-    note("assumed.film_split", fmt::format("the face films' heights are inputs ({:.1f} um port side, {:.1f} um cover side): "
+    note("assumed.film_split", fmt::format("the face films' heights are inputs ({:.1f} µm port side, {:.1f} µm cover side): "
                                            "the rotors' axial balance is not solved",
                                            m.film_port_side_m * 1e6, m.film_cover_side_m * 1e6));
   if (m.bearing)

@@ -74,6 +74,10 @@ TEST(GerosimSolve, SweepGivesPressureFlowCurves) {
   EXPECT_GT(j[0].at("delivery_flow_lpm").get<double>(), j[1].at("delivery_flow_lpm").get<double>());  // falls with pressure
   EXPECT_GT(j[2].at("delivery_flow_lpm").get<double>(), j[0].at("delivery_flow_lpm").get<double>());  // rises with speed
   EXPECT_NE(r.err.find("100%"), std::string::npos) << "progress on stderr";
+  // Progress names its phase and its time (lines between say how long is left, when the
+  // reporting thread gets to them).
+  EXPECT_NE(r.err.find("sweep: points solved: 100% (4/4), "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find(" s\n"), std::string::npos) << r.err;
   for (const char* f : {"sweep.csv", "sweep.json", "pq_curves.svg"}) EXPECT_TRUE(fs::exists(out / f)) << f;
 }
 

@@ -63,10 +63,10 @@ void add_design_rule_findings(Audit& a, const table::Table& t) {
     if (!cross_connected[static_cast<std::size_t>(f.dc)])
       add("warning", f.kind == "trapped" ? "trapped_chamber" : "cross_porting",
           f.kind == "trapped"
-              ? fmt::format("DC {} is trapped (no port) from {:.2f} to {:.2f} deg while its volume changes by {:.4g} mm3: "
+              ? fmt::format("DC {} is trapped (no port) from {:.2f} to {:.2f} deg while its volume changes by {:.4g} mm³: "
                             "pressure peaks or cavitation; shorten the land or add a relief groove",
                             f.dc, f.from_deg, f.to_deg, f.worst)
-              : fmt::format("DC {} connects both ports from {:.2f} to {:.2f} deg (up to {:.4g} mm2): a short circuit "
+              : fmt::format("DC {} connects both ports from {:.2f} to {:.2f} deg (up to {:.4g} mm²): a short circuit "
                             "from delivery to suction; widen the land between the kidneys",
                             f.dc, f.from_deg, f.to_deg, f.worst));
   if (a.volume_continuity_residual > 1e-2)
@@ -79,7 +79,7 @@ void add_design_rule_findings(Audit& a, const table::Table& t) {
     swing_lo = std::min(swing_lo, c.volume_max_mm3 - c.volume_min_mm3), swing_hi = std::max(swing_hi, c.volume_max_mm3 - c.volume_min_mm3);
   if (swing_hi > 0 && (swing_hi - swing_lo) > 0.01 * swing_hi)
     add("warning", "unequal_chambers",
-        fmt::format("the chambers' volume swings differ by {:.2f} % ({:.4g} to {:.4g} mm3): the rotors are not alike "
+        fmt::format("the chambers' volume swings differ by {:.2f} % ({:.4g} to {:.4g} mm³): the rotors are not alike "
                     "tooth to tooth (profile errors, or centring errors if intended)",
                     100 * (swing_hi - swing_lo) / swing_hi, swing_lo, swing_hi));
   if (a.kinematic_flow_irregularity > 0.5)

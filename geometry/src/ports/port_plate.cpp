@@ -168,8 +168,8 @@ private:
         const auto x = areas(a);
         if (x[0] > 0 && x[1] > 0)
           throw InputError(fmt::format(
-              "port plate: with its grooves DC 0 is open to both ports at {:.2f} deg shaft angle (suction {:.4g} mm2, of "
-              "which grooves {:.4g}; delivery {:.4g} mm2, of which grooves {:.4g}): shorten the grooves or lengthen the "
+              "port plate: with its grooves DC 0 is open to both ports at {:.2f} deg shaft angle (suction {:.4g} mm², of "
+              "which grooves {:.4g}; delivery {:.4g} mm², of which grooves {:.4g}): shorten the grooves or lengthen the "
               "land (land_tdc_deg = {:.3f}, land_bdc_deg = {:.3f})",
               std::fmod(a, period_), x[0], x[2], x[1], x[3], plate.land_tdc_deg, plate.land_bdc_deg));
       }
@@ -494,7 +494,7 @@ void PortTiming::check(const std::string& prefix) const {
                                      g.section_mm2.size()));
       for (double a : g.section_mm2)
         if (!(a >= 0 && a <= g.width_mm * 100))
-          throw InputError(fmt::format("'{}section_mm2' holds {}: sections must be >= 0 mm2 (and below width x 100 mm)", at, a));
+          throw InputError(fmt::format("'{}section_mm2' holds {}: sections must be >= 0 mm² (and below width x 100 mm)", at, a));
       if (!(g.section_mm2.front() > 0))
         throw InputError(fmt::format("'{}section_mm2' starts with 0: the groove must be open at the kidney end", at));
     } else if (!g.section_mm2.empty()) {

@@ -65,7 +65,7 @@ std::string describe(const SealJump& j) {
   return fmt::format(
       "the seal at outer tooth {} jumps between shaft angles {:.4f} and {:.4f} deg by {:.4f} mm (the steps either side "
       "move it at most {:.4f} mm), from ({:.4f}, {:.4f}) mm with gap {:.5f} mm to ({:.4f}, {:.4f}) mm with gap {:.5f} mm "
-      "(outer points, housing frame), handing {:.4g} mm3 ({:.3g} % of a chamber's volume swing) from one chamber to the "
+      "(outer points, housing frame), handing {:.4g} mm³ ({:.3g} % of a chamber's volume swing) from one chamber to the "
       "next: two places on the tooth come about equally close to the inner rotor (e.g. a lobe contact and an inner tip "
       "passing the root circle), and which one seals is not decided by the geometry; give the tip more clearance from "
       "the root circle (root_radius_mm) or the lobes less (tip_clearance_mm)",

@@ -23,7 +23,7 @@ CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
 
 
 def run(*args):
-    r = subprocess.run([str(a) for a in args], capture_output=True, text=True)
+    r = subprocess.run([str(a) for a in args], capture_output=True, text=True, encoding="utf-8", errors="replace")
     assert r.returncode == 0, r.stderr
     return r
 
@@ -31,7 +31,7 @@ def run(*args):
 def chromium(*args):
     return subprocess.run([CHROMIUM, "--headless=new", "--no-sandbox", "--disable-gpu", "--hide-scrollbars",
                            "--enable-logging=stderr", "--v=0", *map(str, args)],
-                          capture_output=True, text=True, timeout=120)
+                          capture_output=True, text=True, encoding="utf-8", errors="replace", timeout=120)
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +66,7 @@ def test_every_report_loads_with_all_its_plots(sets, name, tmp_path):
     folder = sets / name
     page = folder / "report.html"
     assert page.is_file()
-    manifest = json.loads((folder / "manifest.json").read_text())
+    manifest = json.loads((folder / "manifest.json").read_text(encoding="utf-8"))
     assert "report.html" in [f["name"] for f in manifest["files"]]  # part of the set, checked like it
     dom, console = load(page)
     plots = sorted(p.name for p in folder.glob("*.svg"))
@@ -89,11 +89,11 @@ def test_every_report_loads_with_all_its_plots(sets, name, tmp_path):
 
 
 def test_a_broken_plot_is_caught(sets, tmp_path):
-    html = (sets / "run" / "report.html").read_text()
+    html = (sets / "run" / "report.html").read_text(encoding="utf-8")
     broken = re.sub(r'src="data:image/svg\+xml;base64,[^"]+"', 'src="data:image/svg+xml;base64,PHN2Zz4="', html, count=1)
     assert broken != html
     page = tmp_path / "broken.html"
-    page.write_text(broken)
+    page.write_text(broken, encoding="utf-8")
     dom, console = load(page)
     loaded, total = images_loaded(dom)
     assert loaded == total - 1
@@ -102,7 +102,7 @@ def test_a_broken_plot_is_caught(sets, tmp_path):
 
 
 def test_the_key_figures_are_the_summary_s(sets):
-    summary = json.loads((sets / "run" / "summary.json").read_text())
+    summary = json.loads((sets / "run" / "summary.json").read_text(encoding="utf-8"))
     dom, _ = load(sets / "run" / "report.html")
     assert f"{100 * summary['volumetric_efficiency']:.2f} %" in dom
     assert f"{summary['delivery_flow_lpm']:.4g}" in dom

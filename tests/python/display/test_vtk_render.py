@@ -28,7 +28,7 @@ PIXELS = 1200
 
 
 def run(*args):
-    r = subprocess.run([str(a) for a in args], capture_output=True, text=True)
+    r = subprocess.run([str(a) for a in args], capture_output=True, text=True, encoding="utf-8", errors="replace")
     assert r.returncode == 0, r.stderr
     return r
 
@@ -195,9 +195,9 @@ def test_chambers_rotors_and_ports_cover_their_areas(solved, window):
 
 
 def test_solution_fields_and_times(solved):
-    series = json.loads((solved / "vtk" / "chambers.vtk.series").read_text())
+    series = json.loads((solved / "vtk" / "chambers.vtk.series").read_text(encoding="utf-8"))
     times = [f["time"] for f in series["files"]]
-    summary = json.loads((solved / "solve" / "summary.json").read_text())
+    summary = json.loads((solved / "solve" / "summary.json").read_text(encoding="utf-8"))
     speed = summary["speed_rpm"]
     cycle_s = 60.0 / speed * 8 / 7  # one outer-rotor revolution of G78 (z_i 7, z_o 8)
     assert times[0] == 0 and all(b > a for a, b in zip(times, times[1:])) and times[-1] < cycle_s

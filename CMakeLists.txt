@@ -41,7 +41,12 @@ configure_package_config_file(cmake/gerosimConfig.cmake.in ${PROJECT_BINARY_DIR}
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/gerosimConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/gerosimConfig.cmake ${PROJECT_BINARY_DIR}/gerosimConfigVersion.cmake
         DESTINATION ${GEROSIM_CMAKE_DIR})
-install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gerosim)
+install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gerosim)
+# The docs and the bundled pumps go with the binaries: --version names docs/licences.md, and a
+# user of an installed gerosim starts from share/gerosim/examples (docs/your-own-pump.md).
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gerosim FILES_MATCHING PATTERN "*.md" PATTERN "*.toml")
+install(DIRECTORY meshes/g78 meshes/step78 DESTINATION ${CMAKE_INSTALL_DATADIR}/gerosim/examples)
+install(DIRECTORY examples/python examples/cpp DESTINATION ${CMAKE_INSTALL_DATADIR}/gerosim/examples)
 
 if(GEROSIM_BUILD_TESTS)
   enable_testing()

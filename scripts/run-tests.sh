@@ -19,6 +19,12 @@ cmake --install "$root/build" --prefix "$prefix" > /dev/null
 cmake -S "$root/examples/cpp" -B "$root/build/example-cpp" -DCMAKE_PREFIX_PATH="$prefix" > /dev/null
 cmake --build "$root/build/example-cpp" --parallel "$(nproc)" > /dev/null
 "$root/build/example-cpp/solve_one" "$root/meshes/g78/g78.toml"
+# The docs and example pumps under the prefix, and an installed example that builds from there.
+for f in share/doc/gerosim/licences.md share/doc/gerosim/your-own-pump.md share/doc/gerosim/README.md \
+         share/gerosim/examples/g78/g78.toml share/gerosim/examples/step78/g78_pair.step share/gerosim/examples/python/figure9.py; do
+  [[ -f "$prefix/$f" ]] || { echo "run-tests: cmake --install put no $f under $prefix" >&2; exit 1; }
+done
+"$prefix/bin/gerosim-geom" audit "$prefix/share/gerosim/examples/step78/step78.toml" --angle-steps 180 > /dev/null
 # The installed Python package, imported from the prefix alone (outside the source tree).
 module="$(find "$prefix" -name '_gerosim*.so' | head -1)"
 [[ -n "$module" ]] || { echo "run-tests: cmake --install put no Python module under $prefix" >&2; exit 1; }

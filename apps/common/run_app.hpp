@@ -73,7 +73,8 @@ inline int run_app(int argc, char** argv, const std::string& name, const std::st
   hold_closed_standard_streams();
   CLI::App app{description, name};
   app.set_version_flag("--version", fmt::format("{} {} (git {})\nLicence: GPL-3.0-or-later (LICENSE; the dependencies' licences: "
-                                                 "docs/licences.md). There is no warranty.",
+                                                 "docs/licences.md, installed in share/doc/gerosim/ under the prefix). "
+                                                 "There is no warranty.",
                                                  name, version(), git_commit()));
   app.require_subcommand(1);
   std::vector<std::pair<CLI::App*, Command*>> registered;

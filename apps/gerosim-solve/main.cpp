@@ -262,8 +262,8 @@ public:
     {
       ResultSet set(common_.output, "gerosim-solve map");
       std::optional<std::pair<double, double>> marked;
-      if (c.point.delivery_pressure_Pa) {
-        const double rpm = c.point.speed_rpm, bar = *c.point.delivery_pressure_Pa / 1e5 - 1;
+      if (c.point.delivery_pressure_Pa_abs) {
+        const double rpm = c.point.speed_rpm, bar = *c.point.delivery_pressure_Pa_abs / 1e5 - 1;
         if (rpm >= speeds.front() && rpm <= speeds.back() && bar >= pressures.front() && bar <= pressures.back())
           marked = std::pair{rpm, bar};
       }

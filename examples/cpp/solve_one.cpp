@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
     gerosim::solver::ModelParameters model;
     gerosim::solver::OperatingPoint point;
     point.speed_rpm = 1500;
-    point.delivery_pressure_Pa = 11e5;  // absolute: 10 bar gauge
+    point.delivery_pressure_Pa_abs = 11e5;  // absolute: 10 bar gauge
     const gerosim::solver::Result r = gerosim::solver::solve(geometry, model, point);
     std::printf("%.0f rpm, %.1f bar: delivery %.4f L/min of %.4f (volumetric %.4f, hydromechanical %.4f), shaft torque %.4f N m\n",
                 point.speed_rpm, r.delivery_pressure_mean_bar, r.delivery_flow_lpm, r.theoretical_flow_lpm,

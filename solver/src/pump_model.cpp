@@ -43,11 +43,11 @@ void ModelParameters::check() const {
 void OperatingPoint::check() const {
   require(std::isfinite(speed_rpm) && speed_rpm > 0, fmt::format("speed {} rpm must be > 0", speed_rpm));
   require(speed_rpm <= 30000, fmt::format("speed {} rpm is beyond 30000 rpm", speed_rpm));
-  require(suction_pressure_Pa > 0, fmt::format("suction pressure {} Pa abs must be > 0", suction_pressure_Pa));
-  require(delivery_pressure_Pa.has_value() != load_orifice_area_m2.has_value(),
+  require(suction_pressure_Pa_abs > 0, fmt::format("suction pressure {} Pa abs must be > 0", suction_pressure_Pa_abs));
+  require(delivery_pressure_Pa_abs.has_value() != load_orifice_area_m2.has_value(),
           "give exactly one delivery condition: a delivery pressure or a load orifice area");
-  if (delivery_pressure_Pa)
-    require(*delivery_pressure_Pa > 0, fmt::format("delivery pressure {} Pa abs must be > 0", *delivery_pressure_Pa));
+  if (delivery_pressure_Pa_abs)
+    require(*delivery_pressure_Pa_abs > 0, fmt::format("delivery pressure {} Pa abs must be > 0", *delivery_pressure_Pa_abs));
   if (load_orifice_area_m2)
     require(*load_orifice_area_m2 > 0, fmt::format("load orifice area {} m2 must be > 0", *load_orifice_area_m2));
   if (inlet_orifice_area_m2) require(*inlet_orifice_area_m2 > 0, "inlet orifice area must be > 0");
@@ -79,16 +79,16 @@ std::vector<double> starting_state(const steady::RunContext& run) {
   const PumpOde& ode = run.ode;
   const OperatingPoint& point = run.point;
   std::vector<double> y(ode.size(), 0.0);
-  for (int k = 0; k < run.zo; ++k) y[ode.chamber(k)] = point.suction_pressure_Pa;
-  y[ode.suction_index()] = point.suction_pressure_Pa;
-  if (point.delivery_pressure_Pa) {
-    y[ode.delivery_index()] = *point.delivery_pressure_Pa;
+  for (int k = 0; k < run.zo; ++k) y[ode.chamber(k)] = point.suction_pressure_Pa_abs;
+  y[ode.suction_index()] = point.suction_pressure_Pa_abs;
+  if (point.delivery_pressure_Pa_abs) {
+    y[ode.delivery_index()] = *point.delivery_pressure_Pa_abs;
   } else {
-    const double rho = run.fluid.density(point.suction_pressure_Pa);
+    const double rho = run.fluid.density(point.suction_pressure_Pa_abs);
     const double v = run.q_theoretical / (run.model.load_discharge_coefficient * *point.load_orifice_area_m2);
     // Leakage holds a nearly closed orifice far below that estimate (a dead-headed pump): start
     // no higher than the top of the pressure range, where the integrator still takes steps.
-    y[ode.delivery_index()] = point.suction_pressure_Pa + std::min(0.5 * rho * v * v, ranges::pressure_bar.hi * 1e5);
+    y[ode.delivery_index()] = point.suction_pressure_Pa_abs + std::min(0.5 * rho * v * v, ranges::pressure_bar.hi * 1e5);
   }
   if (const DeliveryLine* line = ode.line()) {
     const double p_end = y[ode.delivery_index()];
@@ -108,7 +108,7 @@ void place_at_start(const steady::RunContext& run, double t_start, std::vector<d
     if (at.area_m2[1] > at.area_m2[0]) y[ode.chamber(k)] = y[ode.delivery_index()];
   }
   if (ode.moving()) {
-    const Vec centre = steady_start(run.geometry, *ode.bearing(), run.point.suction_pressure_Pa, y[ode.delivery_index()],
+    const Vec centre = steady_start(run.geometry, *ode.bearing(), run.point.suction_pressure_Pa_abs, y[ode.delivery_index()],
                                     ode.outer_speed(), run.fluid.viscosity());
     y[ode.position_index()] = centre[0], y[ode.position_index() + 1] = centre[1];
   }

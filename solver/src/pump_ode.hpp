@@ -259,7 +259,7 @@ private:
       double* p = pressures_.data();
       for (int k = 0; k < zo_; ++k) p[k] = y[chamber(k)];
       double* into = film_into_.data();
-      const FaceFilms::Flows f = films_->flows(angle, p, ps, pd, point_.suction_pressure_Pa, omega_, into);
+      const FaceFilms::Flows f = films_->flows(angle, p, ps, pd, point_.suction_pressure_Pa_abs, omega_, into);
       const double rho = fluid_.density(0.5 * (ps + pd));
       for (int k = 0; k < zo_; ++k) b.net[k] += rho * into[k];
       b.into_suction_port += rho * f.suction;
@@ -279,7 +279,7 @@ private:
   void add_boundary_flows(const double* y, Balance& b, Flows& flows) const {
     const double ps = y[suction_index()], pd = y[delivery_index()];
     if (point_.inlet_orifice_area_m2) {
-      const double inflow = orifice(point_.suction_pressure_Pa, ps, *point_.inlet_orifice_area_m2, inlet_dh_, model_.cd_max);
+      const double inflow = orifice(point_.suction_pressure_Pa_abs, ps, *point_.inlet_orifice_area_m2, inlet_dh_, model_.cd_max);
       flows.from_suction_boundary = inflow;
       b.into_suction_port += inflow;
     } else {
@@ -288,13 +288,13 @@ private:
     }
     if (line_) {
       const double p_end = line_->outlet_pressure(y + line_index_);
-      const double out = orifice(p_end, point_.suction_pressure_Pa, *point_.load_orifice_area_m2, load_dh_,
+      const double out = orifice(p_end, point_.suction_pressure_Pa_abs, *point_.load_orifice_area_m2, load_dh_,
                                  model_.load_discharge_coefficient);
       flows.to_delivery_boundary = out;
       b.line_outflow = out / fluid_.density(p_end);
       b.into_delivery_port -= fluid_.density(pd) * line_->inlet_flow(y + line_index_);
     } else if (point_.load_orifice_area_m2) {
-      const double out = orifice(pd, point_.suction_pressure_Pa, *point_.load_orifice_area_m2, load_dh_,
+      const double out = orifice(pd, point_.suction_pressure_Pa_abs, *point_.load_orifice_area_m2, load_dh_,
                                  model_.load_discharge_coefficient);
       flows.to_delivery_boundary = out;
       b.into_delivery_port -= out;

@@ -45,7 +45,7 @@ json held_baseline(const Result& r, const Result* held) {
 json hydraulic_summary(const Result& r) {
   json spectrum = json::array();
   for (const auto& [hz, amplitude] : r.spectrum) spectrum.push_back({{"frequency_hz", hz}, {"amplitude", amplitude}});
-  return {{"suction_pressure_bar", gauge_bar(r.point.suction_pressure_Pa)},
+  return {{"suction_pressure_bar", gauge_bar(r.point.suction_pressure_Pa_abs)},
           {"delivery_pressure_bar", r.delivery_pressure_mean_bar},
           {"delivery_flow_lpm", r.delivery_flow_lpm},
           {"suction_flow_lpm", r.suction_flow_lpm},
@@ -136,7 +136,7 @@ json summary(const Result& r, const Result* fixed = nullptr, const Result* settl
   json j = delivery_condition(r);
   j["speed_rpm"] = r.point.speed_rpm;
   if (!r.failure.empty()) {
-    j["delivery_pressure_bar"] = r.point.delivery_pressure_Pa ? json(gauge_bar(*r.point.delivery_pressure_Pa)) : json(nullptr);
+    j["delivery_pressure_bar"] = r.point.delivery_pressure_Pa_abs ? json(gauge_bar(*r.point.delivery_pressure_Pa_abs)) : json(nullptr);
     j["status"] = "failed", j["error"] = r.failure;
     return j;
   }
@@ -477,7 +477,7 @@ void write_sweep_outputs(const std::filesystem::path& folder, const std::vector<
       if (!r.failure.empty())
         out << fmt::format("failed,{},{},{},,,,,,,,,\n", r.point.speed_rpm,
                            r.point.load_orifice_area_m2 ? fmt::format("{:.6g}", *r.point.load_orifice_area_m2 * 1e6) : "",
-                           r.point.delivery_pressure_Pa ? fmt::format("{:.6g}", gauge_bar(*r.point.delivery_pressure_Pa)) : "");
+                           r.point.delivery_pressure_Pa_abs ? fmt::format("{:.6g}", gauge_bar(*r.point.delivery_pressure_Pa_abs)) : "");
       else
       out << fmt::format("ok,{},{},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.4g}\n", r.point.speed_rpm,
                          r.point.load_orifice_area_m2 ? fmt::format("{:.6g}", *r.point.load_orifice_area_m2 * 1e6) : "",

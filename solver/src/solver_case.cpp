@@ -48,7 +48,7 @@ void read_suction(const Section& top, SolverCase& c) {
   suction.allow({"pressure_bar", "pressure_bar_abs", "inlet_orifice_mm2", "port_volume_cm3"});
   if (suction.has("pressure_bar") && suction.has("pressure_bar_abs"))
     suction.fail(suction.table().get("pressure_bar_abs"), "give pressure_bar (gauge) or pressure_bar_abs, not both");
-  c.point.suction_pressure_Pa = suction.has("pressure_bar_abs") ? suction.number("pressure_bar_abs", std::nullopt, 0, 1e3, true) * 1e5
+  c.point.suction_pressure_Pa_abs = suction.has("pressure_bar_abs") ? suction.number("pressure_bar_abs", std::nullopt, 0, 1e3, true) * 1e5
                                                                 : (1 + suction.number("pressure_bar", 0.0, -0.99, 1e3)) * 1e5;
   if (suction.has("inlet_orifice_mm2")) c.point.inlet_orifice_area_m2 = suction.number("inlet_orifice_mm2", std::nullopt, 0, 1e6, true) * 1e-6;
   c.model.suction_port_volume_m3 = suction.number("port_volume_cm3", 20.0, 0, 1e6, true) * 1e-6;
@@ -63,7 +63,7 @@ void read_delivery(const Section& top, SolverCase& c) {
   if (delivery.has("load_orifice_mm2"))
     c.point.load_orifice_area_m2 = delivery.number("load_orifice_mm2", std::nullopt, ranges::orifice_mm2) * 1e-6;
   else
-    c.point.delivery_pressure_Pa = (1 + delivery.number("pressure_bar", 10.0, ranges::pressure_bar)) * 1e5;
+    c.point.delivery_pressure_Pa_abs = (1 + delivery.number("pressure_bar", 10.0, ranges::pressure_bar)) * 1e5;
   c.model.delivery_port_volume_m3 = delivery.number("volume_cm3", 50.0, 0, 1e6, true) * 1e-6;
   c.model.load_discharge_coefficient = delivery.number("load_cd", 0.62, 0, 1, true);
 }
@@ -270,8 +270,8 @@ void set_delivery(OperatingPoint& point, std::optional<double> pressure_bar, std
   if (pressure_bar && orifice_mm2) throw InputError(fmt::format("give {} or {}, not both", pressure_name, orifice_name));
   if (pressure_bar) check_override(pressure_name, *pressure_bar, ranges::pressure_bar);
   if (orifice_mm2) check_override(orifice_name, *orifice_mm2, ranges::orifice_mm2);
-  if (pressure_bar) point.delivery_pressure_Pa = (1 + *pressure_bar) * 1e5, point.load_orifice_area_m2.reset();
-  if (orifice_mm2) point.load_orifice_area_m2 = *orifice_mm2 * 1e-6, point.delivery_pressure_Pa.reset();
+  if (pressure_bar) point.delivery_pressure_Pa_abs = (1 + *pressure_bar) * 1e5, point.load_orifice_area_m2.reset();
+  if (orifice_mm2) point.load_orifice_area_m2 = *orifice_mm2 * 1e-6, point.delivery_pressure_Pa_abs.reset();
 }
 
 void set_mechanics(SolverCase& c, std::optional<bool> line, bool micro_motion, const std::string& line_name,

@@ -283,15 +283,15 @@ void read_point(const Section& p, Study& s) {
   if (p.has("delivery_pressure_bar") && p.has("load_orifice_mm2"))
     p.fail(p.table().get("load_orifice_mm2"), "give delivery_pressure_bar or load_orifice_mm2, not both");
   if (p.has("delivery_pressure_bar")) {
-    lp.point.delivery_pressure_Pa = (1 + p.number("delivery_pressure_bar", std::nullopt, ranges::pressure_bar)) * 1e5;
+    lp.point.delivery_pressure_Pa_abs = (1 + p.number("delivery_pressure_bar", std::nullopt, ranges::pressure_bar)) * 1e5;
     lp.point.load_orifice_area_m2.reset();
   }
   if (p.has("load_orifice_mm2")) {
     lp.point.load_orifice_area_m2 = p.number("load_orifice_mm2", std::nullopt, ranges::orifice_mm2) * 1e-6;
-    lp.point.delivery_pressure_Pa.reset();
+    lp.point.delivery_pressure_Pa_abs.reset();
   }
-  const std::string delivery = lp.point.delivery_pressure_Pa
-                                   ? fmt::format("{:g}bar", *lp.point.delivery_pressure_Pa / 1e5 - 1)
+  const std::string delivery = lp.point.delivery_pressure_Pa_abs
+                                   ? fmt::format("{:g}bar", *lp.point.delivery_pressure_Pa_abs / 1e5 - 1)
                                    : fmt::format("{:g}mm2", *lp.point.load_orifice_area_m2 * 1e6);
   lp.label = p.text("label", fmt::format("{:g}rpm_{}", lp.point.speed_rpm, delivery));
   if (lp.label.empty() || lp.label.find_first_of(",@\" \n") != std::string::npos)
@@ -409,7 +409,7 @@ Study load_study(const fs::path& path) {
   for_each_table(top, path, "points", false, [&](const Section& p, const toml::node*) { read_point(p, s); });
   if (s.points.empty()) {
     const solver::OperatingPoint& b = s.base_operating.point;
-    s.points.push_back({b.delivery_pressure_Pa ? fmt::format("{:g}rpm_{:g}bar", b.speed_rpm, *b.delivery_pressure_Pa / 1e5 - 1)
+    s.points.push_back({b.delivery_pressure_Pa_abs ? fmt::format("{:g}rpm_{:g}bar", b.speed_rpm, *b.delivery_pressure_Pa_abs / 1e5 - 1)
                                                : fmt::format("{:g}rpm_{:g}mm2", b.speed_rpm, *b.load_orifice_area_m2 * 1e6),
                         b});
   }

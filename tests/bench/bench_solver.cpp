@@ -34,7 +34,7 @@ const SolverCase& operating() {
 void OnePoint(benchmark::State& state) {
   OperatingPoint p = operating().point;
   p.speed_rpm = 1000;
-  p.delivery_pressure_Pa = 11e5;
+  p.delivery_pressure_Pa_abs = 11e5;
   Result r;
   for (auto _ : state) r = solve(g78(), operating().model, p, operating().options);
   state.counters["revolutions"] = r.revolutions;
@@ -49,7 +49,7 @@ BENCHMARK(OnePoint)->Unit(benchmark::kMillisecond)->UseRealTime();
 void LateralModel(benchmark::State& state) {
   OperatingPoint p = operating().point;
   p.speed_rpm = 1000;
-  p.delivery_pressure_Pa = 11e5;
+  p.delivery_pressure_Pa_abs = 11e5;
   ModelParameters m = operating().model;
   if (state.range(0) >= 1) m.lateral = ModelParameters::Lateral::slot;
   if (state.range(0) == 2) m.gap_form = GapForm::paper_relative;
@@ -66,7 +66,7 @@ void Sweep4x6(benchmark::State& state) {
     for (double bar : {0.5, 2.0, 4.0, 6.0, 8.0, 10.0}) {
       OperatingPoint p = operating().point;
       p.speed_rpm = rpm;
-      p.delivery_pressure_Pa = (1 + bar) * 1e5;
+      p.delivery_pressure_Pa_abs = (1 + bar) * 1e5;
       points.push_back(p);
     }
   for (auto _ : state) {

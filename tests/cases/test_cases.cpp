@@ -61,8 +61,8 @@ TEST_P(ExpectedCase, GivesItsExpectedValues) {
       const toml::table& point = *node.as_table();
       auto op = operating.point;
       op.speed_rpm = point["speed_rpm"].value_or(1000.0);
-      if (auto bar = point["delivery_pressure_bar"].value<double>()) op.delivery_pressure_Pa = (1 + *bar) * 1e5, op.load_orifice_area_m2.reset();
-      if (auto mm2 = point["load_orifice_mm2"].value<double>()) op.load_orifice_area_m2 = *mm2 * 1e-6, op.delivery_pressure_Pa.reset();
+      if (auto bar = point["delivery_pressure_bar"].value<double>()) op.delivery_pressure_Pa_abs = (1 + *bar) * 1e5, op.load_orifice_area_m2.reset();
+      if (auto mm2 = point["load_orifice_mm2"].value<double>()) op.load_orifice_area_m2 = *mm2 * 1e-6, op.delivery_pressure_Pa_abs.reset();
       const auto result = gerosim::solver::solve(model, operating.model, op, operating.options);
       check(point["expect"].as_array(), nlohmann::json::parse(gerosim::solver::result_json(result, model)),
             fmt::format("{} at {} rpm", file.filename().string(), op.speed_rpm));

@@ -9,7 +9,7 @@ namespace gerosim::solver::steady {
 
 HeldChambers::HeldChambers(const RunContext& run, double delivery_at_cycle_start_Pa)
     : run_(run),
-      tolerance_Pa_(run.options.steady_tolerance * std::max(delivery_at_cycle_start_Pa - run.point.suction_pressure_Pa, 1e5)) {}
+      tolerance_Pa_(run.options.steady_tolerance * std::max(delivery_at_cycle_start_Pa - run.point.suction_pressure_Pa_abs, 1e5)) {}
 
 void HeldChambers::judge(const std::vector<double>& cycle_start, const std::vector<double>& end, double, double,
                          Verdict& verdict) {
@@ -28,7 +28,7 @@ double DeliveryVolume::decay_per_cycle(double cycle_s, double compliance_m3_per_
 void DeliveryVolume::judge(const std::vector<double>&, const std::vector<double>&, double mean_delivery_Pa,
                            double mean_mass_out_kg_s, Verdict& verdict) {
   const double flow_m3_s = mean_mass_out_kg_s / run_.fluid.density(mean_delivery_Pa);
-  const double resistance = 2 * std::max(mean_delivery_Pa - run_.point.suction_pressure_Pa, 0.0) / std::max(flow_m3_s, 1e-15);
+  const double resistance = 2 * std::max(mean_delivery_Pa - run_.point.suction_pressure_Pa_abs, 0.0) / std::max(flow_m3_s, 1e-15);
   verdict.decay = std::max(verdict.decay, decay_per_cycle(run_.cycle_s, side_.compliance(mean_delivery_Pa), resistance));
 }
 
@@ -80,7 +80,7 @@ std::optional<LineStart::Mode> LineStart::geometric_mode(const std::vector<doubl
 
 bool LineStart::pre_roll(CvodeIntegrator& integrator, std::vector<double>& y, double t_start) {
   const PumpOde& ode = run_.ode;
-  const double suction_Pa = run_.point.suction_pressure_Pa;
+  const double suction_Pa = run_.point.suction_pressure_Pa_abs;
   std::vector<double> means;  // of the delivery pressure per pitch, since the start or the last jump
   double integral = ode.integrals(y, integrator)[3];
   for (int k = 1; k <= pitches_; ++k) {

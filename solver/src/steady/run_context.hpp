@@ -16,7 +16,7 @@ struct RunContext {
       : geometry(g), model(m), point(p), options(o), ode(e), fluid(e.fluid()), zo(g.chambers()),
         cycle_s(g.period_deg() / (6 * p.speed_rpm)), pitch_s(cycle_s / zo),
         q_theoretical(g.displacement_m3_per_rev() * p.speed_rpm / 60),
-        fixed_pressures(p.delivery_pressure_Pa && !p.inlet_orifice_area_m2 && !e.line()) {}
+        fixed_pressures(p.delivery_pressure_Pa_abs && !p.inlet_orifice_area_m2 && !e.line()) {}
   const GeometryModel& geometry;
   const ModelParameters& model;
   const OperatingPoint& point;
@@ -49,7 +49,7 @@ public:
   /// C R with R = 2 (pd - ps) / Q, the turbulent orifice's resistance at the theoretical flow and
   /// the start's delivery pressure: an upper bound (its laminar law and the leakage are faster).
   double time_constant(double compliance_m3_per_Pa, double delivery_start_Pa) const {
-    return compliance_m3_per_Pa * 2 * (delivery_start_Pa - run_.point.suction_pressure_Pa) / std::max(run_.q_theoretical, 1e-15);
+    return compliance_m3_per_Pa * 2 * (delivery_start_Pa - run_.point.suction_pressure_Pa_abs) / std::max(run_.q_theoretical, 1e-15);
   }
 
 private:

@@ -84,7 +84,7 @@ Sample sample_at(const RunContext& run, double time, const std::vector<double>& 
   s.sensor_pressure_Pa = ode.line() ? ode.line()->sensor_pressure(s.delivery_port_pressure_Pa, state.data() + ode.line_index()) : nan;
   if (const FaceFilms* films = ode.films()) {
     const FaceFilms::Loads l = films->loads(s.shaft_angle_deg, s.chamber_pressure_Pa.data(), s.suction_port_pressure_Pa,
-                                            s.delivery_port_pressure_Pa, run.point.suction_pressure_Pa, ode.omega());
+                                            s.delivery_port_pressure_Pa, run.point.suction_pressure_Pa_abs, ode.omega());
     s.axial_force_N = l.axial_force_N, s.face_drag_inner_Nm = l.drag_inner_Nm, s.face_drag_outer_Nm = l.drag_outer_Nm;
   }
   add_tooth_contact_and_bearing(run, flows, s);
@@ -95,10 +95,10 @@ Sample sample_at(const RunContext& run, double time, const std::vector<double>& 
 // displaced outer rotor changes it: -0.3 % at 14 um on G78).
 void add_flows(const RunContext& run, const PeriodicCycle& c, const std::vector<Sample>& samples, Result& r) {
   const Fluid& fluid = run.fluid;
-  const double rho_d = fluid.density(c.mean_delivery_Pa), rho_s = fluid.density(run.point.suction_pressure_Pa);
+  const double rho_d = fluid.density(c.mean_delivery_Pa), rho_s = fluid.density(run.point.suction_pressure_Pa_abs);
   r.delivery_flow_lpm = c.mean_mass_out / rho_d * to_lpm;
   r.suction_flow_lpm = c.mean_mass_in / rho_s * to_lpm;
-  r.lateral_leakage_lpm = c.mean_lateral / fluid.density(0.5 * (c.mean_delivery_Pa + run.point.suction_pressure_Pa)) * to_lpm;
+  r.lateral_leakage_lpm = c.mean_lateral / fluid.density(0.5 * (c.mean_delivery_Pa + run.point.suction_pressure_Pa_abs)) * to_lpm;
   std::array<double, 2> mean_position{};
   if (run.ode.moving()) {
     for (const Sample& s : samples)
@@ -114,7 +114,7 @@ void add_flows(const RunContext& run, const PeriodicCycle& c, const std::vector<
   r.volumetric_efficiency = r.delivery_flow_lpm / r.theoretical_flow_lpm;
   r.delivery_pressure_mean_bar = (c.mean_delivery_Pa - 1e5) / 1e5;
   // Relative to the theoretical mass flow, which is never zero (a closed pump delivers nothing).
-  r.drain_flow_lpm = c.mean_drain / fluid.density(run.point.suction_pressure_Pa) * to_lpm;
+  r.drain_flow_lpm = c.mean_drain / fluid.density(run.point.suction_pressure_Pa_abs) * to_lpm;
   r.mass_balance_error = (c.mean_mass_in - c.mean_mass_out - c.mean_drain) / (run.q_theoretical * rho_s);
 }
 
@@ -199,7 +199,7 @@ void add_friction(const RunContext& run, const PeriodicCycle& c, const std::vect
   f.tip_drag_Nm = run.model.radial_leakage ? run.fluid.viscosity() * omega * run.geometry.tip_drag_m3() : 0.0;
   f.seals_Nm = run.model.seal_drag_Nm + run.model.seal_drag_Nm_per_krpm * run.point.speed_rpm / 1000;
   r.friction_torque_Nm = f.face_drag_inner_Nm + f.face_drag_outer_Nm + f.bearing_Nm + f.tip_drag_Nm + f.seals_Nm;
-  const double dp = c.mean_delivery_Pa - run.point.suction_pressure_Pa;
+  const double dp = c.mean_delivery_Pa - run.point.suction_pressure_Pa_abs;
   r.hydraulic_power_W = r.delivery_flow_lpm / to_lpm * dp;
   if (run.geometry.has_forces()) {
     r.shaft_torque_Nm = r.hydraulic_torque_mean_Nm + r.friction_torque_Nm;

@@ -25,11 +25,11 @@ StartPlan plan_start(const RunContext& run, const std::vector<double>& y) {
   const OperatingPoint& point = run.point;
   const double delivery_start_Pa = y[ode.delivery_index()];
   StartPlan plan;
-  bool fast_delivery_volume = !point.delivery_pressure_Pa && point.load_orifice_area_m2 && !point.inlet_orifice_area_m2 && !ode.line();
+  bool fast_delivery_volume = !point.delivery_pressure_Pa_abs && point.load_orifice_area_m2 && !point.inlet_orifice_area_m2 && !ode.line();
   if (fast_delivery_volume || ode.line()) plan.delivery_side = std::make_unique<DeliverySide>(run);
   plan.t_start = run.fixed_pressures && !ode.moving() ? -run.pitch_s : 0.0;
   if (fast_delivery_volume) {
-    const double tau = plan.delivery_side->time_constant(plan.delivery_side->compliance(point.suction_pressure_Pa), delivery_start_Pa);
+    const double tau = plan.delivery_side->time_constant(plan.delivery_side->compliance(point.suction_pressure_Pa_abs), delivery_start_Pa);
     const double start = std::max(run.pitch_s, 10 * tau);
     fast_delivery_volume = start <= 1.5 * run.cycle_s;
     if (fast_delivery_volume) plan.t_start = -start;
@@ -44,8 +44,8 @@ StartPlan plan_start(const RunContext& run, const std::vector<double>& y) {
   }
   if (fast_delivery_volume) plan.memories.push_back(std::make_unique<DeliveryVolume>(run, *plan.delivery_side));
   if (const DeliveryLine* line = ode.line(); line && !point.inlet_orifice_area_m2) {
-    const double tau = plan.delivery_side->time_constant(plan.delivery_side->compliance(point.suction_pressure_Pa) +
-                                                             line->compliance_m3_per_Pa(point.suction_pressure_Pa),
+    const double tau = plan.delivery_side->time_constant(plan.delivery_side->compliance(point.suction_pressure_Pa_abs) +
+                                                             line->compliance_m3_per_Pa(point.suction_pressure_Pa_abs),
                                                          delivery_start_Pa);
     const int pitches = std::clamp(static_cast<int>(std::ceil(9 * tau / run.pitch_s)), 3, run.zo + run.zo / 4);
     plan.t_start = -pitches * run.pitch_s;
@@ -72,7 +72,7 @@ bool CycleMeans::settled(bool settled_already) const {
   if (flow_history_.size() < 2) return settled_already;
   // A slowly filling delivery volume changes little per cycle long before it has settled.
   const double flow_error = remaining(flow_history_, std::max(std::abs(flow_history_.back()), 1e-12));
-  const double pressure_error = remaining(pressure_history_, std::max(pressure_history_.back() - run_.point.suction_pressure_Pa, 1e5));
+  const double pressure_error = remaining(pressure_history_, std::max(pressure_history_.back() - run_.point.suction_pressure_Pa_abs, 1e5));
   return settled_already || (flow_error < run_.options.steady_tolerance && pressure_error < run_.options.steady_tolerance);
 }
 

@@ -270,7 +270,7 @@ const gerosim::table::Table& small_g78() {
 solver::OperatingPoint point(double rpm, double bar) {
   solver::OperatingPoint op;
   op.speed_rpm = rpm;
-  op.delivery_pressure_Pa = (1 + bar) * 1e5;
+  op.delivery_pressure_Pa_abs = (1 + bar) * 1e5;
   return op;
 }
 

@@ -297,7 +297,7 @@ TEST(MixedLubrication, ALoadBeyondTheFilmRunsMixedInsteadOfAborting) {
   ModelParameters m = operating().model;
   m.bearing->clearance_m = 60e-6;
   OperatingPoint point = operating().point;
-  point.delivery_pressure_Pa = 121e5;
+  point.delivery_pressure_Pa_abs = 121e5;
   const Result r = solve(g78_table(), m, point, operating().options);
   ASSERT_TRUE(r.bearing);
   EXPECT_LT(r.bearing_min_film_parameter, 3);
@@ -313,7 +313,7 @@ TEST(PumpLoads, MeanShaftTorqueIsPressureRiseTimesDisplacementOverTwoPiWithoutLe
   ModelParameters m = operating().model;
   m.radial_leakage = m.lateral_leakage = false;
   OperatingPoint point = operating().point;
-  point.delivery_pressure_Pa = 11e5;
+  point.delivery_pressure_Pa_abs = 11e5;
   const Result r = solve(g78_table(), m, point, operating().options);
   ASSERT_TRUE(r.forces);
   const double ideal = 10e5 * g78_table().displacement_m3_per_rev() / (2 * pi);
@@ -457,7 +457,7 @@ TEST(MicroMotion, ARunAcceptedOnItsRepeatingStateIsPeriodicToTheTolerance) {
   ModelParameters m = operating().model;
   m.micro_motion = true;
   OperatingPoint point = operating().point;
-  point.delivery_pressure_Pa.reset();
+  point.delivery_pressure_Pa_abs.reset();
   point.load_orifice_area_m2 = 1.8e-6;
   SolveOptions tight = operating().options;
   tight.steady_tolerance = operating().options.steady_tolerance / 100;

@@ -52,7 +52,7 @@ ModelParameters g78_model() {
 OperatingPoint fixed(double rpm, double delivery_bar) {
   OperatingPoint p;
   p.speed_rpm = rpm;
-  p.delivery_pressure_Pa = (1 + delivery_bar) * 1e5;
+  p.delivery_pressure_Pa_abs = (1 + delivery_bar) * 1e5;
   return p;
 }
 
@@ -120,7 +120,7 @@ TEST(Solver, ClosedChamberCompressionFollowsThePressureBuildUpLaw) {
   m.radial_leakage = m.lateral_leakage = false;
   // Start at 200 bar so that the expansion stroke (-75 bar) stays far above saturation.
   OperatingPoint op = fixed(600, 200);
-  op.suction_pressure_Pa = 201e5;
+  op.suction_pressure_Pa_abs = 201e5;
   const Result r = solve(model, m, op, {});
   const double K = m.fluid.bulk_modulus_Pa;
   // The chambers start at the suction pressure wherever the run starts (a pitch before the

@@ -74,7 +74,7 @@ const gerosim::solver::GeometryModel& small_pump() {
 
 struct PumpRun {
   explicit PumpRun(bool moving) {
-    point.speed_rpm = 1000, point.suction_pressure_Pa = 1e5, point.delivery_pressure_Pa = 11e5;  // 10 bar across
+    point.speed_rpm = 1000, point.suction_pressure_Pa_abs = 1e5, point.delivery_pressure_Pa_abs = 11e5;  // 10 bar across
     options.steady_tolerance = 1e-5;
     model.lateral = gerosim::solver::ModelParameters::Lateral::slot;  // the generated table has no face films
     if (moving) model.bearing = gerosim::solver::BearingParameters{}, model.micro_motion = true;  // 20 um clearance

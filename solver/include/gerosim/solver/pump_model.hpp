@@ -1,7 +1,9 @@
 #pragma once
 // Lumped-parameter fluid model of a gerotor on a precomputed geometry table (paper section 2.2,
 // eqs. 3-5; docs/theory-solver.md). One control volume per displacement chamber plus the
-// suction and delivery port volumes; SI units inside, pressures absolute.
+// suction and delivery port volumes; SI units inside, pressures absolute. The rule of this API:
+// a pressure in Pa (`*_Pa`, `*_Pa_abs` where it is set by a caller) is absolute, a pressure in
+// bar (`*_bar`, every Result figure and output file) is gauge, relative to 1 bar.
 #include <array>
 #include <memory>
 #include <optional>
@@ -76,11 +78,11 @@ struct ModelParameters {
 /// One operating point.
 struct OperatingPoint {
   double speed_rpm = 1000;
-  double suction_pressure_Pa = 1e5;               ///< absolute, at the suction boundary
+  double suction_pressure_Pa_abs = 1e5;               ///< absolute, at the suction boundary
   std::optional<double> inlet_orifice_area_m2;    ///< none: the suction port is at the boundary pressure
   /// Delivery: a fixed pressure, or a delivery volume discharging to the suction (tank)
   /// pressure through a sharp orifice of this area.
-  std::optional<double> delivery_pressure_Pa;     ///< absolute
+  std::optional<double> delivery_pressure_Pa_abs;     ///< absolute
   std::optional<double> load_orifice_area_m2;
   void check() const;                              ///< exactly one delivery condition, positive values
 };

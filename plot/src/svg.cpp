@@ -233,8 +233,12 @@ void draw_axes(std::string& svg, const LineChart& chart, const Frame& f) {
                        R"(<text x="{3:.1f}" y="{4:.1f}" text-anchor="end">{5}</text>)" "\n",
                        f.left, f.py(t), f.right, f.left - 5, f.py(t) + 4, tick_label(t, f.ystep), grid);
   }
-  svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold">{}</text>)" "\n",
-                     (f.ox + 70 + f.ox + f.w - 20) / 2, f.oy + 14, escape(chart.title));
+  // A long title shrinks to its cell (bold 12 px is about 7 px a character) instead of running
+  // into the next chart.
+  const double room = f.w - 30, needed = 7.0 * static_cast<double>(chart.title.size());
+  const double title_px = needed > room ? std::max(8.0, 12.0 * room / needed) : 12.0;
+  svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle" font-weight="bold" font-size="{:.1f}">{}</text>)" "\n",
+                     f.ox + f.w / 2, f.oy + 14, title_px, escape(chart.title));
   svg += fmt::format(R"(<text x="{:.1f}" y="{:.1f}" text-anchor="middle">{}</text>)" "\n", (f.left + f.right) / 2, f.bottom + 36,
                      escape(chart.x_label));
   svg += fmt::format(R"~(<text transform="translate({:.1f},{:.1f}) rotate(-90)" text-anchor="middle">{}</text>)~" "\n",

@@ -314,10 +314,13 @@ void write_optimisation_outputs(const fs::path& folder, const Study& study, cons
     }
   }
   write_file_atomically(folder / "optimisation.json", j.dump(2) + "\n");
-  write_file_atomically(folder / "history.svg", plot::render_svg({charts.front()}, 1, 800, 360));
+  const std::string what = fmt::format("{} ({}, {} evaluations)", study.name, study.optimisation ? study.optimisation->algorithm : "",
+                                       result.history.size());
+  write_file_atomically(folder / "history.svg", plot::render_svg({charts.front()}, 1, 800, 360, what + ": objective per evaluation"));
   if (charts.size() > 1)
     write_file_atomically(folder / "before_after.svg",
-                          plot::render_svg(std::vector<plot::LineChart>(charts.begin() + 1, charts.end()), 1, 800, 330));
+                          plot::render_svg(std::vector<plot::LineChart>(charts.begin() + 1, charts.end()), 1, 800, 330,
+                                           what + ": the start and the best design"));
 }
 
 }  // namespace gerosim::stackup

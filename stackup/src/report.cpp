@@ -104,6 +104,7 @@ plot::LineChart histogram(const OutputStatistics& s, const std::vector<double>& 
     capability = fmt::format(", {:.1f} % out of spec{}", 100 * s.out_of_spec_fraction, s.cpk ? fmt::format(", Cpk {:.2f}", *s.cpk) : "");
   plot::LineChart chart{fmt::format("{}: mean {:.4g}, sd {:.3g}, n = {}{}", display_name(s.name), s.mean, s.sd, s.count, capability),
                         display_name(s.name), "samples", {}};
+  chart.y_from_zero = true;  // counts: the bars stand on the frame
   std::vector<double> v;
   for (double x : values)
     if (std::isfinite(x)) v.push_back(x);

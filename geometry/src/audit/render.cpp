@@ -72,6 +72,8 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
     }
   }
   for (LineChart& chart : charts) chart.bands = bands;
+  // Angle axes over exactly one period; quantities that cannot be negative from zero.
+  for (std::size_t i : {std::size_t(0), std::size_t(2), std::size_t(3), std::size_t(5)}) charts[i].y_from_zero = true;
   LineChart all{"volume of every DC", "shaft angle [deg]", "volume [mm³]", {}};
   for (int k = 0; k < t.chambers; ++k) all.series.push_back({fmt::format("DC {}", k), x, column_of(t, "volume", k)});
   charts.push_back(all);
@@ -83,6 +85,8 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
   }
   charts.push_back({"kinematic delivery flow", "shaft angle [deg]", "flow per shaft speed [cm³/rev]",
                     {{"sum of -dV/dangle over compressing DCs", x, q}}});
+  for (LineChart& chart : charts) chart.x_from_zero = true;
+  charts[6].y_from_zero = true;  // every DC's volume
   write_file_atomically(path, plot::render_svg(charts, 2, 640, 360, fmt::format("{}: chamber features over one outer-rotor revolution", case_name(t))));
 }
 

@@ -172,7 +172,7 @@ void write_timing_chart(const std::filesystem::path& path, const table::Table& t
   plot::LineChart vol{fmt::format("DC {}: volume and port connection (timing chart)", dc), "shaft angle [deg]",
                       "volume [mm³]", {{"volume", x, volume, "#222"}}};
   vol.bands = bands;
-  vol.x_from_zero = true;
+  vol.x_from_zero = vol.y_from_zero = true;
   // The dead centres: smallest volume (TDC, where delivery ends) and largest (BDC).
   const auto [smallest, largest] = std::minmax_element(volume.begin(), volume.end());
   const std::vector<plot::Event> centres{{x[static_cast<std::size_t>(smallest - volume.begin())],

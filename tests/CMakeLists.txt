@@ -41,7 +41,7 @@ target_link_libraries(test_safety PRIVATE gerosim::geometry gerosim::table geros
 gerosim_test(test_cad_io unit/geometry/test_cad_io.cpp)
 target_link_libraries(test_cad_io PRIVATE gerosim::geometry)
 
-gerosim_test(test_solver unit/solver/test_solver.cpp)
+gerosim_test(test_solver unit/solver/test_solver.cpp unit/solver/test_fluid_datasheet.cpp)
 target_link_libraries(test_solver PRIVATE gerosim::solver gerosim::geometry nlohmann_json::nlohmann_json)
 gerosim_test(test_steady_periodic unit/solver/test_steady_periodic.cpp)
 target_link_libraries(test_steady_periodic PRIVATE gerosim::solver gerosim::geometry)

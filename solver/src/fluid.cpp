@@ -38,26 +38,81 @@ void FluidProperties::check() const {
           "cavitation width must be > 0 and below the saturation pressure");
 }
 
-FluidProperties iso_vg_oil(int grade, double temperature_C) {
-  double nu40 = 0, nu100 = 0;  // mm^2/s
-  switch (grade) {
-    case 32: nu40 = 32, nu100 = 5.4; break;
-    case 46: nu40 = 46, nu100 = 6.8; break;
-    case 68: nu40 = 68, nu100 = 8.7; break;
-    default: throw InputError(fmt::format("ISO VG {} is not a known preset: use 32, 46 or 68", grade));
+Walther Walther::through(const std::vector<std::pair<double, double>>& points) {
+  if (points.size() < 2) throw InputError("a viscosity law needs the kinematic viscosity at two temperatures at least");
+  // Least squares of w = A - B t in Walther's coordinates (exact through two points).
+  double st = 0, sw = 0, stt = 0, stw = 0;
+  for (auto [temperature, nu] : points) {
+    if (!(nu > 0.3) || !(temperature > -273.15)) throw InputError(fmt::format("viscosity {} cSt at {} degC: expected above 0.3 cSt", nu, temperature));
+    const double t = std::log10(temperature + 273.15), w = std::log10(std::log10(nu + 0.7));
+    st += t, sw += w, stt += t * t, stw += t * w;
   }
-  if (temperature_C < -20 || temperature_C > 150)
-    throw InputError(fmt::format("temperature {} degC is outside the presets' range -20..150 degC", temperature_C));
-  // Walther (ASTM D341): log10 log10(nu + 0.7) = A - B log10(T), T in kelvin.
-  auto ww = [](double nu) { return std::log10(std::log10(nu + 0.7)); };
-  const double t40 = std::log10(313.15), t100 = std::log10(373.15);
-  const double B = (ww(nu40) - ww(nu100)) / (t100 - t40), A = ww(nu40) + B * t40;
-  const double nu = std::pow(10.0, std::pow(10.0, A - B * std::log10(temperature_C + 273.15))) - 0.7;
+  const double n = static_cast<double>(points.size()), d = n * stt - st * st;
+  if (std::abs(d) < 1e-18) throw InputError("the viscosities must be given at two different temperatures at least");
+  Walther law;
+  law.B = -(n * stw - st * sw) / d;
+  law.A = (sw + law.B * st) / n;
+  if (!(law.B > 0))
+    throw InputError("the viscosity must fall with temperature: the data sheet's values rise or stay (check the temperatures)");
+  return law;
+}
+
+double Walther::viscosity_cSt(double temperature_C) const {
+  return std::pow(10.0, std::pow(10.0, A - B * std::log10(temperature_C + 273.15))) - 0.7;
+}
+
+FluidProperties fluid_from_datasheet(const Datasheet& sheet, double temperature_C) {
+  const Walther law = Walther::through(sheet.viscosity_cSt);
+  double lo = 1e300, hi = -1e300;
+  for (auto [t, nu] : sheet.viscosity_cSt) lo = std::min(lo, t), hi = std::max(hi, t);
+  if (temperature_C < -40 || temperature_C > 200 || temperature_C < lo - 60 || temperature_C > hi + 60)
+    throw InputError(fmt::format("temperature {} degC is too far from the data sheet's {}..{} degC (the viscosity law is "
+                                 "extrapolated at most 60 K, within -40..200 degC)",
+                                 temperature_C, lo, hi));
   FluidProperties p;
-  p.name = fmt::format("ISO VG {} mineral oil at {} degC", grade, temperature_C);
-  p.density_kg_m3 = 870.0 / (1 + 6.5e-4 * (temperature_C - 15));
-  p.viscosity_Pa_s = nu * 1e-6 * p.density_kg_m3;
+  p.name = fmt::format("{} at {} degC", sheet.name, temperature_C);
+  p.density_kg_m3 = sheet.density_15C_kg_m3 / (1 + sheet.thermal_expansion_per_K * (temperature_C - 15));
+  p.viscosity_Pa_s = law.viscosity_cSt(temperature_C) * 1e-6 * p.density_kg_m3;
+  p.bulk_modulus_Pa = sheet.bulk_modulus_Pa;
   p.temperature_C = temperature_C;
+  return p;
+}
+
+namespace {
+// Mineral hydraulic oils: ISO 3448 mid-points at 40 degC; at 100 degC a viscosity index of
+// about 100 (the values of typical HM/HLP data sheets, e.g. ISO VG 46: 6.8 cSt).
+const std::vector<Datasheet>& library() {
+  static const std::vector<Datasheet> sheets = [] {
+    std::vector<Datasheet> out;
+    const std::pair<int, double> grades[] = {{22, 4.3}, {32, 5.4}, {46, 6.8}, {68, 8.7}, {100, 11.1}};
+    for (auto [grade, nu100] : grades)
+      out.push_back({fmt::format("ISO VG {}", grade), {{40.0, double(grade)}, {100.0, nu100}}, 870, 6.5e-4, 1.5e9,
+                     "ISO 3448 mid-point at 40 degC; 100 degC from a typical viscosity-index-100 mineral oil data sheet"});
+    return out;
+  }();
+  return sheets;
+}
+}  // namespace
+
+const Datasheet* library_fluid(const std::string& name) {
+  for (const Datasheet& d : library())
+    if (d.name == name) return &d;
+  return nullptr;
+}
+
+std::vector<std::string> library_names() {
+  std::vector<std::string> out;
+  for (const Datasheet& d : library()) out.push_back(d.name);
+  return out;
+}
+
+FluidProperties iso_vg_oil(int grade, double temperature_C) {
+  const Datasheet* sheet = library_fluid(fmt::format("ISO VG {}", grade));
+  if (!sheet) throw InputError(fmt::format("ISO VG {} is not a known grade: use 22, 32, 46, 68 or 100", grade));
+  if (temperature_C < -20 || temperature_C > 150)
+    throw InputError(fmt::format("temperature {} degC is outside the grades' range -20..150 degC", temperature_C));
+  FluidProperties p = fluid_from_datasheet(*sheet, temperature_C);
+  p.name = fmt::format("ISO VG {} mineral oil at {} degC", grade, temperature_C);
   return p;
 }
 

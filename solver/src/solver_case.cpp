@@ -14,26 +14,99 @@ namespace gerosim::solver {
 namespace {
 
 // [fluid]: a preset (ISO VG grade at a temperature) or the properties themselves; air and vapour.
+// Values no hydraulic fluid has are read as the unit slip they most likely are, and said so.
+void check_fluid_units(const Section& fluid, const FluidProperties& f) {
+  if (fluid.has("viscosity_Pa_s") && f.viscosity_Pa_s > 5)
+    fluid.fail(fluid.table().get("viscosity_Pa_s"),
+               fmt::format("viscosity_Pa_s = {0}: no hydraulic fluid is that thick (ISO VG 46 at 40 degC: 0.040 Pa s, at -20 degC "
+                           "about 2 Pa s). If {0} is a kinematic viscosity in cSt (mm²/s), give viscosity_cSt = {{40 = {0}, 100 = ...}} "
+                           "from the data sheet, or viscosity_Pa_s = {1:.4g} ({0} cSt x {2:.0f} kg/m³); if it is in mPa s (cP), {3:.4g}",
+                           f.viscosity_Pa_s, f.viscosity_Pa_s * 1e-6 * f.density_kg_m3, f.density_kg_m3, f.viscosity_Pa_s * 1e-3));
+  if (fluid.has("viscosity_Pa_s") && f.viscosity_Pa_s < 2e-4)
+    fluid.fail(fluid.table().get("viscosity_Pa_s"),
+               fmt::format("viscosity_Pa_s = {}: thinner than any hydraulic fluid (water at 80 degC: 0.00035 Pa s); a dynamic "
+                           "viscosity in Pa s is expected (1 cP = 0.001 Pa s)", f.viscosity_Pa_s));
+}
+
+// A density in kg/m³, with the slip to g/cm³ (0.87) named.
+double density_value(const Section& fluid, const char* key) {
+  const toml::node* node = fluid.table().get(key);
+  const double raw = node ? node->value<double>().value_or(0) : 0;
+  if (raw > 0 && raw < 5)
+    fluid.fail(node, fmt::format("{} = {}: expected kg/m³ (mineral oil about 870, water-glycol about 1070); {} g/cm³ is {:.0f} kg/m³",
+                                 key, raw, raw, raw * 1000));
+  return fluid.number(key, std::nullopt, ranges::density_kg_m3);
+}
+
 void read_fluid(const Section& top, SolverCase& c) {
   const Section fluid = top.sub("fluid", true);
-  fluid.allow({"preset", "temperature_C", "density_kg_m3", "viscosity_Pa_s", "bulk_modulus_GPa", "air_fraction",
-               "polytropic_exponent", "saturation_pressure_bar_abs", "cavitation_bulk_modulus_bar"});
+  fluid.allow({"preset", "grade", "temperature_C", "density_kg_m3", "viscosity_Pa_s", "viscosity_cSt", "density_15C_kg_m3",
+               "thermal_expansion_per_K", "bulk_modulus_GPa", "air_fraction", "polytropic_exponent", "saturation_pressure_bar_abs",
+               "cavitation_bulk_modulus_bar"});
   FluidProperties& f = c.model.fluid;
-  if (fluid.has("preset")) {
-    const std::string preset = fluid.text("preset", std::nullopt);
-    int grade = 0;
-    if (std::sscanf(preset.c_str(), "ISO VG %d", &grade) != 1)
-      fluid.fail(fluid.table().get("preset"), fmt::format("preset '{}' is not known: expected \"ISO VG 32\", \"ISO VG 46\" or \"ISO VG 68\"", preset));
+  // Three ways to give the oil, one at a time: a grade of the library, a data sheet, or the
+  // properties at the working temperature.
+  const bool by_grade = fluid.has("preset") || fluid.has("grade"), by_sheet = fluid.has("viscosity_cSt");
+  if (fluid.has("preset") && fluid.has("grade")) fluid.fail(fluid.table().get("grade"), "give grade (or its old name preset), not both");
+  auto refuse = [&](std::initializer_list<const char*> keys, const char* why) {
+    for (const char* k : keys)
+      if (fluid.has(k)) fluid.fail(fluid.table().get(k), fmt::format("'{}' does not go with {}", k, why));
+  };
+  if (by_grade)
+    refuse({"viscosity_cSt", "density_kg_m3", "viscosity_Pa_s", "density_15C_kg_m3", "thermal_expansion_per_K"},
+           "a grade: the library's data sheet gives the oil");
+  else if (by_sheet)
+    refuse({"density_kg_m3", "viscosity_Pa_s"}, "a data sheet (viscosity_cSt): its density is density_15C_kg_m3");
+  else
+    refuse({"density_15C_kg_m3", "thermal_expansion_per_K"},
+           "the properties at temperature_C (density_kg_m3, viscosity_Pa_s): a data sheet gives viscosity_cSt");
+  if (by_grade) {
+    const char* key = fluid.has("grade") ? "grade" : "preset";
+    const std::string name = fluid.text(key, std::nullopt);
+    const Datasheet* sheet = library_fluid(name);
+    if (!sheet) {
+      std::string known;
+      for (const std::string& n : library_names()) known += (known.empty() ? "\"" : ", \"") + n + "\"";
+      fluid.fail(fluid.table().get(key), fmt::format("{} '{}' is not known: expected one of {}, or a data sheet (viscosity_cSt = "
+                                                     "{{40 = ..., 100 = ...}}, density_15C_kg_m3)", key, name, known));
+    }
     try {
-      f = iso_vg_oil(grade, fluid.number("temperature_C", 40.0, -20, 150));
+      f = fluid_from_datasheet(*sheet, fluid.number("temperature_C", 40.0, -20, 150));
     } catch (const InputError& e) {
-      fluid.fail(fluid.table().get("preset"), e.what());
+      fluid.fail(fluid.table().get(key), e.what());
+    }
+    f.bulk_modulus_Pa = fluid.number("bulk_modulus_GPa", f.bulk_modulus_Pa / 1e9, ranges::bulk_modulus_GPa) * 1e9;
+  } else if (by_sheet) {
+    Datasheet sheet;
+    sheet.name = "data-sheet fluid";
+    const toml::node* node = fluid.table().get("viscosity_cSt");
+    if (!node->is_table()) fluid.fail(node, "viscosity_cSt: expected a table of temperature (degC) = kinematic viscosity (cSt), e.g. {40 = 46, 100 = 6.8}");
+    for (const auto& [key, value] : *node->as_table()) {
+      char* end = nullptr;
+      const std::string t(key.str());
+      const double temperature = std::strtod(t.c_str(), &end);
+      if (end == t.c_str() || *end != '\0' || !value.is_number())
+        fluid.fail(&value, fmt::format("viscosity_cSt: '{} = ...': expected temperature (degC) = kinematic viscosity (cSt), e.g. 40 = 46.0", t));
+      const double nu = value.value<double>().value_or(0);
+      if (!(nu >= 0.3 && nu <= 1e6))
+        fluid.fail(&value, fmt::format("viscosity_cSt at {} degC = {}: expected a kinematic viscosity of 0.3 to 1e6 cSt (mm²/s){}", t, nu,
+                                       nu < 0.3 && nu > 0 ? "; a dynamic viscosity in Pa s goes in viscosity_Pa_s" : ""));
+      sheet.viscosity_cSt.push_back({temperature, nu});
+    }
+    sheet.density_15C_kg_m3 = density_value(fluid, "density_15C_kg_m3");
+    sheet.thermal_expansion_per_K = fluid.number("thermal_expansion_per_K", 6.5e-4, 0, 3e-3);
+    sheet.bulk_modulus_Pa = fluid.number("bulk_modulus_GPa", std::nullopt, ranges::bulk_modulus_GPa) * 1e9;
+    try {
+      f = fluid_from_datasheet(sheet, fluid.number("temperature_C", 40.0, -40, 200));
+    } catch (const InputError& e) {
+      fluid.fail(node, fmt::format("viscosity_cSt: {}", e.what()));
     }
   } else {
-    f.density_kg_m3 = fluid.number("density_kg_m3", std::nullopt, ranges::density_kg_m3);
+    f.density_kg_m3 = density_value(fluid, "density_kg_m3");
     f.viscosity_Pa_s = fluid.number("viscosity_Pa_s", std::nullopt, ranges::viscosity_Pa_s);
     f.bulk_modulus_Pa = fluid.number("bulk_modulus_GPa", std::nullopt, ranges::bulk_modulus_GPa) * 1e9;
     f.temperature_C = fluid.number("temperature_C", 40.0, -50, 300);
+    check_fluid_units(fluid, f);
   }
   f.air_fraction = fluid.number("air_fraction", f.air_fraction, 0, 0.49);
   f.polytropic_exponent = fluid.number("polytropic_exponent", f.polytropic_exponent, 1, 1.4);

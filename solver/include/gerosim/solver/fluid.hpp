@@ -15,6 +15,8 @@
 // the pressure negative; the factor p_sat / p makes the vapour volume grow without bound as
 // p -> 0 (like a gas), so the pressure stays positive however far such a chamber expands.
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace gerosim::solver {
 
@@ -34,10 +36,37 @@ struct FluidProperties {
   void check() const;
 };
 
-/// ISO VG 32, 46 and 68 mineral hydraulic oils at a temperature (docs/theory-solver.md cites
-/// the sources): kinematic viscosity at 40 and 100 degC from ISO 3448 mid-points and typical
-/// data sheets (viscosity index ~100), interpolated in temperature with the Walther equation of
-/// ASTM D341; density 870 kg/m^3 at 15 degC with expansion 6.5e-4 /K; K_l = 1.5 GPa.
+/// A fluid as its data sheet gives it: kinematic viscosity at two or more temperatures, density
+/// at 15 degC and its thermal expansion, the bulk modulus.
+struct Datasheet {
+  std::string name;
+  std::vector<std::pair<double, double>> viscosity_cSt;  ///< (temperature degC, kinematic viscosity mm^2/s)
+  double density_15C_kg_m3 = 870;
+  double thermal_expansion_per_K = 6.5e-4;  ///< rho(T) = rho_15 / (1 + alpha (T - 15))
+  double bulk_modulus_Pa = 1.5e9;
+  std::string source;  ///< where the numbers come from
+};
+
+/// The Walther equation of ASTM D341, log10 log10(nu + 0.7) = A - B log10(T / K): through two
+/// data-sheet points exactly, or the least-squares line through more.
+struct Walther {
+  double A = 0, B = 0;
+  static Walther through(const std::vector<std::pair<double, double>>& points_C_cSt);
+  double viscosity_cSt(double temperature_C) const;
+};
+
+/// The fluid at `temperature_C`: the viscosity from the Walther line (InputError outside -40 ..
+/// 200 degC, or more than 60 K beyond the data sheet's own temperatures), the density expanded.
+FluidProperties fluid_from_datasheet(const Datasheet& sheet, double temperature_C);
+
+/// The bundled data sheets: mineral hydraulic oils "ISO VG 22", "ISO VG 32", "ISO VG 46",
+/// "ISO VG 68" and "ISO VG 100" (kinematic viscosity at 40 degC the ISO 3448 mid-point, at
+/// 100 degC that of a typical viscosity-index-100 mineral oil data sheet; 870 kg/m^3 at 15 degC,
+/// 6.5e-4 /K, 1.5 GPa). Null for another name. library_names() lists them.
+const Datasheet* library_fluid(const std::string& name);
+std::vector<std::string> library_names();
+
+/// ISO VG 22 .. 100 mineral hydraulic oil at a temperature (library_fluid("ISO VG <grade>")).
 /// Throws InputError for an unknown grade or a temperature outside -20..150 degC.
 FluidProperties iso_vg_oil(int grade, double temperature_C);
 

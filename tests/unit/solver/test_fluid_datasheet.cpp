@@ -1,0 +1,92 @@
+// Fluids from data sheets: the Walther law of ASTM D341 against its closed form, the library
+// against the data sheets it names, thermal expansion, and the operating file's three ways to
+// give an oil, with the unit slips it names.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
+
+#include "gerosim/core/error.hpp"
+#include "gerosim/solver/fluid.hpp"
+#include "gerosim/solver/solver_case.hpp"
+
+using namespace gerosim::solver;
+
+namespace {
+// A Walther line chosen in closed form: log10 log10(nu + 0.7) = A - B log10(T).
+double walther_nu(double A, double B, double temperature_C) {
+  return std::pow(10.0, std::pow(10.0, A - B * std::log10(temperature_C + 273.15))) - 0.7;
+}
+
+std::string operating_with(const std::string& fluid) {
+  static int n = 0;
+  const auto path = std::filesystem::temp_directory_path() / ("gerosim_fluid_" + std::to_string(::getpid()) + "_" + std::to_string(n++) + ".toml");
+  std::ofstream(path) << "[fluid]\n" << fluid << "\n[delivery]\npressure_bar = 10.0\n";
+  return path.string();
+}
+
+std::string error_of(const std::string& fluid) {
+  const std::string path = operating_with(fluid);
+  try {
+    load_solver_case(path);
+  } catch (const gerosim::InputError& e) {
+    std::filesystem::remove(path);
+    return e.what();
+  }
+  std::filesystem::remove(path);
+  return "";
+}
+}  // namespace
+
+TEST(Walther, TwoPointsOfAnExactLineGiveTheLineAtEveryTemperature) {
+  const double A = 10.0, B = 3.8;
+  const Walther law = Walther::through({{40.0, walther_nu(A, B, 40)}, {100.0, walther_nu(A, B, 100)}});
+  EXPECT_NEAR(law.A, A, 1e-10);
+  EXPECT_NEAR(law.B, B, 1e-10);
+  for (double t : {-20.0, 0.0, 25.0, 70.0, 150.0}) EXPECT_NEAR(law.viscosity_cSt(t), walther_nu(A, B, t), 1e-9 * walther_nu(A, B, t)) << t;
+  // More points on the same line: the least-squares fit is the line.
+  const Walther three = Walther::through({{0.0, walther_nu(A, B, 0)}, {40.0, walther_nu(A, B, 40)}, {100.0, walther_nu(A, B, 100)}});
+  EXPECT_NEAR(three.B, B, 1e-10);
+  EXPECT_THROW(Walther::through({{40.0, 46.0}}), gerosim::InputError);
+  EXPECT_THROW(Walther::through({{40.0, 46.0}, {100.0, 60.0}}), gerosim::InputError);  // thicker when hot
+}
+
+TEST(Datasheet, TheLibraryGivesItsDataSheetsPointsAndExpandsTheDensity) {
+  // ISO 3448 mid-points at 40 degC; typical VI-100 values at 100 degC (ISO VG 46: 6.8 cSt).
+  for (auto [grade, nu100] : {std::pair{22, 4.3}, {32, 5.4}, {46, 6.8}, {68, 8.7}, {100, 11.1}}) {
+    const FluidProperties at40 = iso_vg_oil(grade, 40), at100 = iso_vg_oil(grade, 100);
+    EXPECT_NEAR(at40.viscosity_Pa_s / at40.density_kg_m3 * 1e6, grade, 1e-9 * grade);
+    EXPECT_NEAR(at100.viscosity_Pa_s / at100.density_kg_m3 * 1e6, nu100, 1e-9 * nu100);
+    EXPECT_NEAR(at40.density_kg_m3, 870.0 / (1 + 6.5e-4 * 25), 1e-9);
+  }
+  EXPECT_EQ(library_names().size(), 5u);
+  EXPECT_EQ(library_fluid("ISO VG 47"), nullptr);
+  // A data sheet far outside its temperatures is refused, not extrapolated.
+  const Datasheet sheet{"test", {{40.0, 46.0}, {100.0, 6.8}}, 870, 6.5e-4, 1.5e9, ""};
+  EXPECT_THROW(fluid_from_datasheet(sheet, 190), gerosim::InputError);
+  EXPECT_NO_THROW(fluid_from_datasheet(sheet, 150));
+}
+
+TEST(Datasheet, TheOperatingFilesThreeFormsAgreeAndTheirSlipsAreNamed) {
+  const std::string grade = operating_with("grade = \"ISO VG 46\"\ntemperature_C = 60.0\n");
+  const std::string sheet =
+      operating_with("viscosity_cSt = {40 = 46.0, 100 = 6.8}\ndensity_15C_kg_m3 = 870.0\nbulk_modulus_GPa = 1.5\ntemperature_C = 60.0\n");
+  const FluidProperties a = load_solver_case(grade).model.fluid, b = load_solver_case(sheet).model.fluid;
+  EXPECT_NEAR(a.viscosity_Pa_s, b.viscosity_Pa_s, 1e-12);
+  EXPECT_NEAR(a.density_kg_m3, b.density_kg_m3, 1e-9);
+  std::filesystem::remove(grade), std::filesystem::remove(sheet);
+  // cSt written as Pa s: named, with the conversion.
+  const std::string cst = error_of("density_kg_m3 = 870.0\nviscosity_Pa_s = 46.0\nbulk_modulus_GPa = 1.5\n");
+  EXPECT_NE(cst.find("If 46 is a kinematic viscosity in cSt"), std::string::npos) << cst;
+  EXPECT_NE(cst.find("0.04002"), std::string::npos) << cst;  // 46e-6 m2/s x 870 kg/m3
+  const std::string gcm3 = error_of("density_kg_m3 = 0.87\nviscosity_Pa_s = 0.04\nbulk_modulus_GPa = 1.5\n");
+  EXPECT_NE(gcm3.find("0.87 g/cm³ is 870 kg/m³"), std::string::npos) << gcm3;
+  const std::string mixed = error_of("grade = \"ISO VG 46\"\nviscosity_Pa_s = 0.04\n");
+  EXPECT_NE(mixed.find("'viscosity_Pa_s' does not go with a grade"), std::string::npos) << mixed;
+  const std::string unknown = error_of("grade = \"ISO VG 47\"\n");
+  EXPECT_NE(unknown.find("\"ISO VG 22\", \"ISO VG 32\""), std::string::npos) << unknown;
+  const std::string bad_sheet = error_of("viscosity_cSt = {40 = 46.0}\ndensity_15C_kg_m3 = 870.0\nbulk_modulus_GPa = 1.5\n");
+  EXPECT_NE(bad_sheet.find("two temperatures"), std::string::npos) << bad_sheet;
+}

@@ -13,7 +13,7 @@ if(GIT_FOUND)
 endif()
 configure_file(src/version.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/version.cpp @ONLY)
 
-add_library(gerosim_core src/error.cpp src/atomic_file.cpp src/folder_lock.cpp src/sha256.cpp src/parallel.cpp src/json_limits.cpp src/toml_limits.cpp src/toml_overrides.cpp src/text_file.cpp src/ranges.cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
+add_library(gerosim_core src/error.cpp src/atomic_file.cpp src/folder_lock.cpp src/sha256.cpp src/parallel.cpp src/json_limits.cpp src/toml_limits.cpp src/toml_overrides.cpp src/readable.cpp src/text_file.cpp src/ranges.cpp ${CMAKE_CURRENT_BINARY_DIR}/version.cpp)
 add_library(gerosim::core ALIAS gerosim_core)
 target_include_directories(gerosim_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(gerosim_core PUBLIC fmt::fmt tomlplusplus::tomlplusplus PRIVATE OpenSSL::Crypto Threads::Threads nlohmann_json::nlohmann_json)

@@ -4,7 +4,7 @@
 add_library(gerosim_report src/html_report.cpp src/inputs.cpp)
 add_library(gerosim::report ALIAS gerosim_report)
 target_include_directories(gerosim_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(gerosim_report PUBLIC gerosim::core PRIVATE fmt::fmt nlohmann_json::nlohmann_json)
+target_link_libraries(gerosim_report PUBLIC gerosim::core PRIVATE gerosim::plot fmt::fmt nlohmann_json::nlohmann_json)
 gerosim_warnings(gerosim_report)
 
 set_target_properties(gerosim_report PROPERTIES EXPORT_NAME report POSITION_INDEPENDENT_CODE ON)

@@ -9,12 +9,7 @@
 
 namespace gerosim::plot {
 
-namespace {
-
-const char* const colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
-                               "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
-
-std::string escape(const std::string& text) {
+std::string escape_markup(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
@@ -27,6 +22,13 @@ std::string escape(const std::string& text) {
   }
   return out;
 }
+
+namespace {
+
+const char* const colours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd",
+                               "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
+
+std::string escape(const std::string& text) { return escape_markup(text); }
 
 // "Nice" tick step (1, 2 or 5 times a power of ten) giving about `target` ticks over span.
 double nice_step(double span, int target) {

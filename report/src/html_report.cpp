@@ -13,6 +13,8 @@
 #include <sstream>
 
 #include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/readable.hpp"
+#include "gerosim/plot/svg.hpp"
 #include "gerosim/core/version.hpp"
 
 namespace gerosim::report {
@@ -28,19 +30,7 @@ std::string read_file(const fs::path& path) {
   return s.str();
 }
 
-std::string escape(const std::string& text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '&': out += "&amp;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+std::string escape(const std::string& text) { return plot::escape_markup(text); }
 
 std::string base64(const std::string& bytes) {
   static const char* digits = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -80,23 +70,7 @@ std::string shown(const std::string& key, const json& v) {
   return fmt::format("{:.4g}", x);
 }
 
-// "delivery_flow_lpm" -> "delivery flow [L/min]": the key's unit suffix as a unit.
-std::string label(std::string key) {
-  static const std::pair<const char*, const char*> units[] = {
-      {"_cm3_per_rev", "cm³/rev"}, {"_lpm", "L/min"}, {"_bar", "bar"}, {"_mm3", "mm³"}, {"_mm2", "mm²"}, {"_um", "µm"},
-      {"_mm", "mm"}, {"_Nm", "N m"}, {"_W", "W"}, {"_N", "N"}, {"_hz", "Hz"}, {"_Hz", "Hz"}, {"_deg", "deg"}, {"_rpm", "rpm"},
-      {"_s", "s"}, {"_C", "°C"}};
-  std::string unit;
-  for (auto [suffix, symbol] : units) {
-    const std::string tail = suffix;
-    if (key.size() > tail.size() && key.compare(key.size() - tail.size(), tail.size(), tail) == 0) {
-      key.erase(key.size() - tail.size()), unit = symbol;
-      break;
-    }
-  }
-  std::replace(key.begin(), key.end(), '_', ' ');
-  return unit.empty() ? escape(key) : fmt::format("{} [{}]", escape(key), unit);
-}
+std::string label(const std::string& key) { return escape(readable_key(key)); }
 
 std::string key_table(const json& object, const std::vector<std::string>& keys) {
   std::string rows;

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "gerosim/core/atomic_file.hpp"
+#include "gerosim/core/readable.hpp"
 #include "gerosim/plot/svg.hpp"
 
 namespace gerosim::stackup {
@@ -53,21 +54,8 @@ std::vector<double> input_values(const std::vector<SampleOutcome>& outcomes, std
 // What a reader sees instead of a column key: "delivery_flow_lpm@1000rpm_10bar" is
 // "delivery flow [L/min] at 1000 rpm, 10 bar", "inner_profile_offset_mm" "inner profile offset [mm]".
 std::string display_name(const std::string& key) {
-  static const std::pair<const char*, const char*> units[] = {
-      {"_cm3_per_rev", "cm³/rev"}, {"_lpm", "L/min"}, {"_bar", "bar"}, {"_cm3", "cm³"}, {"_mm3", "mm³"}, {"_mm2", "mm²"}, {"_um", "µm"},
-      {"_mm", "mm"},     {"_Nm", "N m"},  {"_W", "W"},     {"_N", "N"},     {"_Hz", "Hz"},   {"_hz", "Hz"},
-      {"_deg", "deg"},   {"_C", "°C"},    {"_K", "K"},     {"_rpm", "rpm"}, {"_s", "s"}};
   const std::size_t at = key.find('@');
-  std::string name = key.substr(0, at), unit;
-  for (auto [suffix, symbol] : units) {
-    const std::string tail = suffix;
-    if (name.size() > tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0) {
-      name.erase(name.size() - tail.size()), unit = symbol;
-      break;
-    }
-  }
-  std::replace(name.begin(), name.end(), '_', ' ');
-  std::string text = unit.empty() ? name : fmt::format("{} [{}]", name, unit);
+  std::string text = readable_key(key.substr(0, at));
   if (at != std::string::npos) {  // the point: "1000rpm_10bar" or "1000rpm_orifice1.8mm2"
     std::string point = key.substr(at + 1);
     std::string pretty;

@@ -112,6 +112,8 @@ std::string render_svg(const std::vector<Drawing>& drawings, int columns, int ce
 
 std::string render_svg(const std::vector<BarChart>& charts, int columns, int cell_width = 560, int cell_height = 320,
                        const std::string& heading = "");
+/// Text with &, <, > and " escaped for SVG (XML) and HTML.
+std::string escape_markup(const std::string& text);
 /// Palette colour i (cycled).
 const char* palette(std::size_t i);
 

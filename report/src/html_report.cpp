@@ -161,7 +161,7 @@ table { border-collapse: collapse; margin: .5em 0; font-size: .9em; }
 th, td { border: 1px solid #ddd; padding: .25em .6em; text-align: right; }
 table.keys th { text-align: left; background: #f6f6f6; font-weight: normal; }
 table.rows th { background: #f0f0f0; }
-ul.validity li { margin: .2em 0; } li.warning { color: #9a5b00; } li.error { color: #b00; } li.note { color: #555; }
+ul.validity li { margin: .2em 0; } li.warning { color: #9a5b00; } li.error { color: #b00; } li.note { color: #555; } li.passed { color: #2a7f62; }
 p.ok { color: #2a7f62; } figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #eee; }
 figcaption { font-size: .85em; color: #555; } pre { background: #f7f7f7; padding: .6em; overflow-x: auto; font-size: .85em; }
 .missing { color: #b00; font-weight: bold; }

@@ -28,6 +28,7 @@ GeometryModel::~GeometryModel() = default;
 GeometryModel::GeometryModel(GeometryModel&&) noexcept = default;
 int GeometryModel::chambers() const { return impl_->zo; }
 int GeometryModel::inner_teeth() const { return impl_->zi; }
+double GeometryModel::angle_step_deg() const { return impl_->step; }
 const std::string& GeometryModel::name() const { return impl_->name; }
 double GeometryModel::period_deg() const { return impl_->period; }
 double GeometryModel::width_m() const { return impl_->width_m; }

@@ -239,6 +239,7 @@ SurfaceParameters read_surfaces(const Section& top) {
 // [bearing]: the outer rotor's journal bearing, and whether the rotor moves in it.
 void read_bearing(const Section& top, SolverCase& c) {
   const SurfaceParameters surfaces = read_surfaces(top);
+  c.model.surfaces = surfaces;
   if (!top.has("bearing")) return;
   const Section bearing = top.sub("bearing", true);
   bearing.allow({"diameter_mm", "width_mm", "radial_clearance_um", "micro_motion"});

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "gerosim/solver/pump_model.hpp"
@@ -47,12 +48,68 @@ void omitted_terms(const ModelParameters& m, const GeometryModel& g, const Resul
                                       "contact enters its loads and outputs, not its motion");
 }
 
-// Checks of the run's own numbers against what the model covers.
-void checks(const Result& r, std::vector<ValidityNote>& out) {
+// The shortest stretch of DC 0's port timing (open to suction, to delivery, to both, to
+// neither) over the table's grid, in degrees: the events the angle grid must resolve.
+double shortest_port_stretch_deg(const GeometryModel& g) {
+  const double step = g.angle_step_deg();
+  const int n = static_cast<int>(std::lround(g.period_deg() / step));
+  auto state = [&](int j) {
+    const GeometryModel::At at = g.at(0, j * step);
+    return (at.area_m2[0] > 0 ? 1 : 0) + (at.area_m2[1] > 0 ? 2 : 0);
+  };
+  std::vector<int> states;
+  for (int j = 0; j < n; ++j) states.push_back(state(j));
+  int first_change = -1;
+  for (int j = 0; j < n && first_change < 0; ++j)
+    if (states[static_cast<std::size_t>(j)] != states[static_cast<std::size_t>((j + n - 1) % n)]) first_change = j;
+  if (first_change < 0) return g.period_deg();  // one state all round
+  int shortest = n, run = 0;
+  for (int k = 0; k < n; ++k) {  // runs of equal states, starting at a change so none is split
+    const int j = (first_change + k) % n, next = (j + 1) % n;
+    ++run;
+    if (states[static_cast<std::size_t>(next)] != states[static_cast<std::size_t>(j)]) shortest = std::min(shortest, run), run = 0;
+  }
+  return shortest * step;
+}
+
+// Checks of the run's own numbers against what the model covers, failed and passed.
+void checks(const ModelParameters& m, const GeometryModel& g, const SolveOptions& options, const Result& r,
+            std::vector<ValidityNote>& out) {
+  out.push_back({"check.periodic", "passed",
+                 fmt::format("periodic steady state after {} outer-rotor revolution{} ({:.2f} shaft revolutions): the cycle means "
+                             "of delivery flow and pressure repeat to {:.0e}",
+                             r.cycles, r.cycles == 1 ? "" : "s", r.revolutions, options.steady_tolerance)});
   // Beyond 1e-3 the run is refused (run_outputs.cpp); a tenth of that is worth a word.
   if (std::abs(r.mass_balance_error) > 1e-4)
     out.push_back({"check.mass_balance", "warning",
                    fmt::format("the cycle's mass balance is off by {:.2g} of the theoretical flow (more than 1e-4)", r.mass_balance_error)});
+  else
+    out.push_back({"check.mass_balance", "passed",
+                   fmt::format("the cycle's mass balance closes to {:.1e} of the theoretical flow", std::abs(r.mass_balance_error))});
+  const double stretch = shortest_port_stretch_deg(g), step = g.angle_step_deg();
+  if (stretch < 2.5 * step)
+    out.push_back({"check.angle_grid", "warning",
+                   fmt::format("the table's angle step {:.3f} deg resolves DC 0's shortest port stretch ({:.2f} deg) with fewer than "
+                               "3 steps: the port events are smeared; build the table with more angle_steps",
+                               step, stretch)});
+  else
+    out.push_back({"check.angle_grid", "passed",
+                   fmt::format("the table's angle step {:.3f} deg resolves DC 0's shortest port stretch ({:.2f} deg) with {:.0f} steps",
+                               step, stretch, stretch / step)});
+  out.push_back({"check.seal_continuity", "passed",
+                 "every seal moves continuously over the revolution (the table build checks it and refuses a jump)"});
+  if (g.has_face_films() && m.lateral == ModelParameters::Lateral::reynolds && m.surfaces.roughness_m > 0) {
+    const double h = std::min(m.film_port_side_m, m.film_cover_side_m), lambda = h / m.surfaces.roughness_m;
+    if (lambda < 3)
+      out.push_back({"check.face_film_roughness", "warning",
+                     fmt::format("a face film of {:.1f} µm is only {:.1f} roughnesses ({:.2f} µm, [surfaces]): the faces run in "
+                                 "mixed lubrication, which the face films do not model (their leakage and drag are full-film)",
+                                 h * 1e6, lambda, m.surfaces.roughness_m * 1e6)});
+    else
+      out.push_back({"check.face_film_roughness", "passed",
+                     fmt::format("the face films ({:.1f} µm and more) are {:.0f} roughnesses thick or more: full film",
+                                 h * 1e6, lambda)});
+  }
   if (r.delivery_flow_lpm < 0)
     out.push_back({"check.backflow", "warning",
                    fmt::format("the pump does not deliver: its leakage {:.4g} L/min exceeds the kinematic flow {:.4g} L/min, "
@@ -79,10 +136,11 @@ std::vector<std::string> warning_codes(const std::vector<ValidityNote>& notes) {
   return codes;
 }
 
-std::vector<ValidityNote> validity_of(const ModelParameters& model, const GeometryModel& geometry, const Result& r) {
+std::vector<ValidityNote> validity_of(const ModelParameters& model, const GeometryModel& geometry, const SolveOptions& options,
+                                      const Result& r) {
   std::vector<ValidityNote> out;
   omitted_terms(model, geometry, r, out);
-  checks(r, out);
+  checks(model, geometry, options, r, out);
   return out;
 }
 

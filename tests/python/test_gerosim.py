@@ -422,7 +422,8 @@ def test_a_result_warns_once_with_what_it_left_out(tmp_path, cli_table):
         warnings.simplefilter("always")
         full = gerosim.solve(table, str(OPERATING))
     assert not [w for w in caught if issubclass(w.category, gerosim.GerosimWarning)]
-    assert all(v["severity"] == "note" for v in full["validity"])
+    assert all(v["severity"] in ("note", "passed") for v in full["validity"])
+    assert {"check.periodic", "check.mass_balance"} <= {v["code"] for v in full["validity"] if v["severity"] == "passed"}
 
 
 def test_paths_dicts_and_overrides_are_the_file_edited(tmp_path, cli_table):

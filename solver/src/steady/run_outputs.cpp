@@ -312,7 +312,7 @@ Result report_of(const RunContext& run, const PeriodicCycle& cycle, double t_sta
   add_friction(run, cycle, samples, r);
   add_spectrum(run, cycle, samples, r);
   refuse_unphysical(run, r);
-  r.validity = validity_of(run.model, run.geometry, r);
+  r.validity = validity_of(run.model, run.geometry, run.options, r);
   r.last_cycle = std::move(samples);
   return r;
 }

@@ -111,3 +111,21 @@ TEST(Validity, BackflowIsAResultAndSwappedPortsAreRefused) {
     EXPECT_NE(std::string(e.what()).find("the ports open to the chambers against their volume change"), std::string::npos) << e.what();
   }
 }
+
+TEST(Validity, APointListsTheChecksItPassedWithTheirFigures) {
+  const auto r = solver::solve(g78_with_films(), operating().model, operating().point, operating().options);
+  for (const char* code : {"check.periodic", "check.mass_balance", "check.angle_grid", "check.seal_continuity", "check.face_film_roughness"})
+    EXPECT_TRUE(has(r, code, "passed")) << code;
+}
+
+TEST(Validity, ACoarseAngleGridAndAThinFaceFilmAreWarned) {
+  // 16 angles over 411 deg: 25.7 deg steps, coarser than DC 0's port stretches.
+  const auto c = geometry::load_case(std::string(test::meshes_dir) + "/g78/g78.toml");
+  const solver::GeometryModel coarse(geometry::build_table(geometry::Pump(c.design), {16, 0, {}}));
+  const auto coarse_result = solver::solve(coarse, operating().model, operating().point, operating().options);
+  EXPECT_TRUE(has(coarse_result, "check.angle_grid", "warning"));
+  solver::ModelParameters thin = operating().model;
+  thin.film_port_side_m = 2e-6;  // 2.5 roughnesses of 0.8 um
+  const auto r = solver::solve(g78_with_films(), thin, operating().point, operating().options);
+  EXPECT_TRUE(has(r, "check.face_film_roughness", "warning"));
+}

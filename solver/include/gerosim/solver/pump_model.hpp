@@ -56,6 +56,9 @@ struct ModelParameters {
   /// Lateral leakage: 2-D Reynolds films of both sides from the table (FaceFilms), or the slot above.
   enum class Lateral { reynolds, slot } lateral = Lateral::reynolds;
   double film_port_side_m = 20e-6, film_cover_side_m = 20e-6;  ///< axial film heights of the two sides
+  /// The film-bearing surfaces' roughness and asperities ([surfaces]): the journal's mixed
+  /// lubrication, and the validity check of the face films against their roughness.
+  SurfaceParameters surfaces;
   /// Friction of shaft seals and bushings at the shaft: a constant plus a speed-proportional part.
   double seal_drag_Nm = 0, seal_drag_Nm_per_krpm = 0;
   /// The outer rotor's journal bearing in the housing bore: film figures for every run (at the
@@ -213,6 +216,7 @@ public:
   /// The case's name (the table's provenance), for figure headings; "pump" if it has none.
   const std::string& name() const;
   double period_deg() const;
+  double angle_step_deg() const;  ///< of the table's uniform angle grid
   double width_m() const;
   double displacement_m3_per_rev() const;  ///< sum over DCs of swing x z_i / z_o (at the nominal position)
   /// The same with the outer rotor displaced by (dx, dy) m (the nominal value without positions).

@@ -29,6 +29,7 @@ GeometryModel::GeometryModel(GeometryModel&&) noexcept = default;
 int GeometryModel::chambers() const { return impl_->zo; }
 int GeometryModel::inner_teeth() const { return impl_->zi; }
 double GeometryModel::angle_step_deg() const { return impl_->step; }
+double GeometryModel::shortest_port_stretch_deg() const { return impl_->shortest_port_stretch_deg; }
 const std::string& GeometryModel::name() const { return impl_->name; }
 double GeometryModel::period_deg() const { return impl_->period; }
 double GeometryModel::width_m() const { return impl_->width_m; }

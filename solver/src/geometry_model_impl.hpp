@@ -21,6 +21,8 @@ struct GeometryModel::Impl {
   std::array<double, 2> inner_offset_m{}, outer_offset_m{};   // centring errors (housing frame)
   bool forces = false;
   double max_port_area_m2[2] = {0, 0};  // [suction, delivery], over chambers, angles, positions
+  double shortest_port_stretch_deg = 0;  // of DC 0 at the nominal position
+  double port_stretch_deg(const table::Table& t) const;
   std::vector<double> dx, dy;  // position axes (m); empty: one position
   double tip_drag_m3 = 0;
   table::Table films;          // the lateral-film columns at the nominal position, if any

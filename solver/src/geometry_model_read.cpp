@@ -318,12 +318,37 @@ void GeometryModel::Impl::fill_volume_knots() {
       }
 }
 
+// The shortest stretch of DC 0's port timing (open to suction, to delivery, to both, to neither)
+// over the table's grid, in degrees: the events the angle grid must resolve (validity.cpp).
+double GeometryModel::Impl::port_stretch_deg(const table::Table& t) const {
+  const auto& s = t.column("area_suction").data;
+  const auto& d = t.column("area_delivery").data;
+  std::vector<int> states;
+  for (std::size_t j = 0; j < angles; ++j) {
+    const std::size_t i = t.index(0, j, 0);
+    states.push_back((s[i] > 0 ? 1 : 0) + (d[i] > 0 ? 2 : 0));
+  }
+  const std::size_t n = states.size();
+  std::size_t first_change = n;
+  for (std::size_t j = 0; j < n && first_change == n; ++j)
+    if (states[j] != states[(j + n - 1) % n]) first_change = j;
+  if (first_change == n) return period;  // one state all round
+  std::size_t shortest = n, run = 0;
+  for (std::size_t k = 0; k < n; ++k) {  // runs of equal states, from a change so that none is split
+    const std::size_t j = (first_change + k) % n;
+    ++run;
+    if (states[(j + 1) % n] != states[j]) shortest = std::min(shortest, run), run = 0;
+  }
+  return static_cast<double>(shortest) * step;
+}
+
 // At the grid point nearest the nominal position (the table's own for a fixed one, without a
 // copy of its megabytes): the tip drag, the lateral-film columns and the displacement.
 void GeometryModel::Impl::read_nominal(const table::Table& t, table::Table* owned) {
   std::optional<table::Table> nominal_copy;
   const table::Table& nominal = t.position_axes.empty() ? t : nominal_copy.emplace(table::nominal_position(t));
   const std::size_t n = angles;
+  shortest_port_stretch_deg = port_stretch_deg(nominal);
   if (const table::Column* shear = nominal.find_column("gap_shear_integral"); shear && lubrication) {
     const auto& rate_n = nominal.column("contact_rotation_rate").data;
     const auto& ui = nominal.column("gap_inner_wall_speed").data;

@@ -150,23 +150,25 @@ public:
     Vec inner_force{0, 0}, outer_force{0, 0};
     double inner_torque = 0, outer_torque = 0;
     Vec centre{0, 0}, centre_velocity{0, 0};
-    /// Mass flow into each chamber from the suction and from the delivery port (kg/s); filled
-    /// for the outputs only (evaluate with loads).
-    std::vector<double> from_suction_port, from_delivery_port;
+  };
+  /// Mass flow into each chamber from the suction and from the delivery port (kg/s), for the
+  /// outputs: filled by evaluate() when given (kept out of Flows, which every RHS call makes).
+  struct PortInflows {
+    std::vector<double> from_suction, from_delivery;
   };
 
   // Computes ydot (if given); returns the boundary flows and the loads for the outputs.
-  Flows evaluate(double t, const double* y, double* ydot, bool loads = false) const {
+  Flows evaluate(double t, const double* y, double* ydot, bool loads = false, PortInflows* inflows = nullptr) const {
     const double angle = angle_at(t);
     Flows flows{};
-    if (loads) flows.from_suction_port.assign(static_cast<std::size_t>(zo_), 0.0), flows.from_delivery_port = flows.from_suction_port;
+    if (inflows) inflows->from_suction.assign(static_cast<std::size_t>(zo_), 0.0), inflows->from_delivery = inflows->from_suction;
     if (motion_) flows.centre = {y[x_index_], y[x_index_ + 1]};
     else if (m_held_) flows.centre = *m_held_;
     const std::vector<GeometryModel::At>& at = features(angle, flows.centre, loads);
     if (motion_) flows.centre_velocity = centre_velocity(y, at, flows.centre);
     Balance balance{net_scratch_};
     balance.net.assign(static_cast<std::size_t>(zo_), 0.0);
-    add_chamber_flows(y, at, (motion_ || loads) && geometry_.has_forces(), balance, flows);
+    add_chamber_flows(y, at, (motion_ || loads) && geometry_.has_forces(), balance, flows, inflows);
     add_lateral_flows(angle, y, balance, flows);
     add_boundary_flows(y, balance, flows);
     if (ydot) rates(y, at, balance, flows, ydot);
@@ -221,14 +223,15 @@ private:
   }
 
   // Each chamber's ports and tip gap, and (for the outputs or a moving rotor) its loads.
-  void add_chamber_flows(const double* y, const std::vector<GeometryModel::At>& at, bool with_forces, Balance& b, Flows& flows) const {
+  void add_chamber_flows(const double* y, const std::vector<GeometryModel::At>& at, bool with_forces, Balance& b, Flows& flows,
+                         PortInflows* inflows) const {
     const double ps = y[suction_index()], pd = y[delivery_index()];
     for (int k = 0; k < zo_; ++k) {
       const double pk = y[chamber(k)];
       const double from_s = orifice(ps, pk, at[k].area_m2[0], at[k].dh_m[0], model_.cd_max);
       const double from_d = orifice(pd, pk, at[k].area_m2[1], at[k].dh_m[1], model_.cd_max);
       b.net[k] += from_s + from_d;
-      if (!flows.from_suction_port.empty()) flows.from_suction_port[k] = from_s, flows.from_delivery_port[k] = from_d;
+      if (inflows) inflows->from_suction[k] = from_s, inflows->from_delivery[k] = from_d;
       b.into_suction_port -= from_s;
       b.into_delivery_port -= from_d;
       if (model_.radial_leakage) {

@@ -48,30 +48,6 @@ void omitted_terms(const ModelParameters& m, const GeometryModel& g, const Resul
                                       "contact enters its loads and outputs, not its motion");
 }
 
-// The shortest stretch of DC 0's port timing (open to suction, to delivery, to both, to
-// neither) over the table's grid, in degrees: the events the angle grid must resolve.
-double shortest_port_stretch_deg(const GeometryModel& g) {
-  const double step = g.angle_step_deg();
-  const int n = static_cast<int>(std::lround(g.period_deg() / step));
-  auto state = [&](int j) {
-    const GeometryModel::At at = g.at(0, j * step);
-    return (at.area_m2[0] > 0 ? 1 : 0) + (at.area_m2[1] > 0 ? 2 : 0);
-  };
-  std::vector<int> states;
-  for (int j = 0; j < n; ++j) states.push_back(state(j));
-  int first_change = -1;
-  for (int j = 0; j < n && first_change < 0; ++j)
-    if (states[static_cast<std::size_t>(j)] != states[static_cast<std::size_t>((j + n - 1) % n)]) first_change = j;
-  if (first_change < 0) return g.period_deg();  // one state all round
-  int shortest = n, run = 0;
-  for (int k = 0; k < n; ++k) {  // runs of equal states, starting at a change so none is split
-    const int j = (first_change + k) % n, next = (j + 1) % n;
-    ++run;
-    if (states[static_cast<std::size_t>(next)] != states[static_cast<std::size_t>(j)]) shortest = std::min(shortest, run), run = 0;
-  }
-  return shortest * step;
-}
-
 // Checks of the run's own numbers against what the model covers, failed and passed.
 void checks(const ModelParameters& m, const GeometryModel& g, const SolveOptions& options, const Result& r,
             std::vector<ValidityNote>& out) {
@@ -86,7 +62,7 @@ void checks(const ModelParameters& m, const GeometryModel& g, const SolveOptions
   else
     out.push_back({"check.mass_balance", "passed",
                    fmt::format("the cycle's mass balance closes to {:.1e} of the theoretical flow", std::abs(r.mass_balance_error))});
-  const double stretch = shortest_port_stretch_deg(g), step = g.angle_step_deg();
+  const double stretch = g.shortest_port_stretch_deg(), step = g.angle_step_deg();
   if (stretch < 2.5 * step)
     out.push_back({"check.angle_grid", "warning",
                    fmt::format("the table's angle step {:.3f} deg resolves DC 0's shortest port stretch ({:.2f} deg) with fewer than "

@@ -59,15 +59,16 @@ Sample sample_at(const RunContext& run, double time, const std::vector<double>& 
   s.shaft_angle_deg = ode.angle_at(time);
   s.suction_port_pressure_Pa = state[ode.suction_index()];
   s.delivery_port_pressure_Pa = state[ode.delivery_index()];
-  const auto flows = ode.evaluate(time, state.data(), nullptr, true);
+  PumpOde::PortInflows inflows;
+  const auto flows = ode.evaluate(time, state.data(), nullptr, true, &inflows);
   for (int k = 0; k < run.zo; ++k) {
     const GeometryModel::At at = run.geometry.at(k, s.shaft_angle_deg, flows.centre[0], flows.centre[1]);
     s.chamber_pressure_Pa.push_back(state[ode.chamber(k)]);
     s.chamber_volume_m3.push_back(at.volume_m3);
     const double p = state[ode.chamber(k)], rho = run.fluid.density(p);
     s.chamber_gas_fraction.push_back(run.fluid.gas_volume_fraction(p));
-    s.chamber_suction_inflow_m3_s.push_back(flows.from_suction_port[static_cast<std::size_t>(k)] / rho);
-    s.chamber_delivery_inflow_m3_s.push_back(flows.from_delivery_port[static_cast<std::size_t>(k)] / rho);
+    s.chamber_suction_inflow_m3_s.push_back(inflows.from_suction[static_cast<std::size_t>(k)] / rho);
+    s.chamber_delivery_inflow_m3_s.push_back(inflows.from_delivery[static_cast<std::size_t>(k)] / rho);
     s.mean_gap_height_m += at.gap_height_m / run.zo;
   }
   s.delivery_flow_m3_s = flows.to_delivery_boundary / run.fluid.density(s.delivery_port_pressure_Pa);

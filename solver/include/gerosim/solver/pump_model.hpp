@@ -217,6 +217,8 @@ public:
   const std::string& name() const;
   double period_deg() const;
   double angle_step_deg() const;  ///< of the table's uniform angle grid
+  /// DC 0's shortest stretch open to one port, both or none (deg, on the table's grid).
+  double shortest_port_stretch_deg() const;
   double width_m() const;
   double displacement_m3_per_rev() const;  ///< sum over DCs of swing x z_i / z_o (at the nominal position)
   /// The same with the outer rotor displaced by (dx, dy) m (the nominal value without positions).

@@ -9,8 +9,7 @@ gerosim_warnings(gerosim-geom)
 install(TARGETS gerosim-geom)
 
 add_executable(gerosim-solve gerosim-solve/main.cpp)
-target_link_libraries(gerosim-solve PRIVATE gerosim_app_common gerosim::solver gerosim::table gerosim::report fmt::fmt
-  nlohmann_json::nlohmann_json)
+target_link_libraries(gerosim-solve PRIVATE gerosim_app_common gerosim::solver gerosim::table gerosim::report fmt::fmt)
 gerosim_warnings(gerosim-solve)
 install(TARGETS gerosim-solve)
 

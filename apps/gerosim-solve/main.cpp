@@ -1,7 +1,6 @@
 // gerosim-solve: the lumped-parameter fluid model on a geometry table. Commands and exit codes:
 // docs/cli-gerosim-solve.md, docs/exit-codes.md. Never links CGAL: tables are all it reads.
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 
 #include <map>
 
@@ -19,7 +18,6 @@
 #include "gerosim/core/folder_lock.hpp"
 #include "gerosim/core/parallel.hpp"
 #include "gerosim/core/sha256.hpp"
-#include "gerosim/core/text_file.hpp"
 #include "gerosim/solver/efficiency_map.hpp"
 #include "gerosim/solver/pump_model.hpp"
 #include "gerosim/solver/report.hpp"
@@ -433,10 +431,8 @@ public:
   }
   void execute() override {
     const std::string kind = verify_result_set(folder_);  // a partial or mixed set is not reported on
-    const nlohmann::json manifest = nlohmann::json::parse(read_text_file(fs::path(folder_) / "manifest.json"), nullptr, false);
     ResultSet set(folder_, kind);
-    for (const auto& f : manifest.value("files", nlohmann::json::array()))
-      if (f.value("name", "") != "report.html") set.add_existing(f.value("name", ""));
+    set.keep_earlier("report.html");
     report::write_html_report(folder_, title_.empty() ? fmt::format("{}: {}", kind, folder_) : title_);
     set.commit();
     std::cerr << fmt::format("wrote {}/report.html\n", folder_);

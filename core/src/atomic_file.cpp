@@ -417,6 +417,11 @@ void ResultSet::record(const fs::path& written, std::uintmax_t bytes, const std:
   files_.push_back({*name, bytes, sha256});
 }
 
+void ResultSet::keep_earlier(const std::string& except) {
+  for (const std::string& name : earlier_)
+    if (name != except) add_existing(name);
+}
+
 void ResultSet::add_existing(const std::string& name) {
   if (!fs::is_regular_file(folder_ / name))
     throw IoError(fmt::format("{}: missing from the result set", (folder_ / name).string()));

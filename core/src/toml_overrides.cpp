@@ -37,7 +37,7 @@ TomlOverride parse_override(const std::string& assignment) {
 
 void apply_overrides(toml::table& root, const std::vector<TomlOverride>& overrides) {
   for (const TomlOverride& o : overrides) {
-    const std::string origin = fmt::format("override '{} = {}'", o.key, o.value);
+    const std::string origin = fmt::format("{}'{} = {}'", override_origin_prefix, o.key, o.value);
     if (o.key.empty() || o.key.find_first_of(" \t\n=[]\"'#") != std::string::npos)
       throw InputError(fmt::format("{}: the key must be dotted names such as leakage.film_port_side_um", origin));
     const std::string text = o.key + " = " + o.value;

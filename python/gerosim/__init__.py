@@ -141,13 +141,14 @@ def solve(table, operating, *, speed_rpm=None, delivery_pressure_bar=None, load_
 class _Grid(list):
     """Rows (one dict per point, speed slowest) that are also a grid over speed x load."""
 
-    _load_key = "delivery_pressure_bar"
-
-    def __init__(self, rows, speeds, loads, load_key):
+    def __init__(self, rows, load_key, load_axis):
+        """The axes from the rows themselves (every row, a failed one too, names its point):
+        speeds in order, and `load_axis` (e.g. delivery_pressures_bar) from the first speed's."""
         super().__init__(rows)
+        speeds = list(dict.fromkeys(row["speed_rpm"] for row in rows))
         self.speeds_rpm = _np.asarray(speeds, dtype=float)
-        self._load_key = load_key
-        setattr(self, load_key.replace("_bar", "s_bar").replace("_mm2", "s_mm2"), _np.asarray(loads, dtype=float))
+        per_speed = len(rows) // max(len(speeds), 1)
+        setattr(self, load_axis, _np.asarray([rows[i][load_key] for i in range(per_speed)], dtype=float))
 
     def keys(self):
         """The numeric keys every point has (what grid() can give)."""
@@ -183,15 +184,6 @@ class MapResult(_Grid):
     to_dataframe()."""
 
 
-def _axis(rows, key):
-    seen = []
-    for row in rows:
-        value = row.get(key, row.get("point", {}).get(key) if isinstance(row.get("point"), dict) else None)
-        if value is not None and value not in seen:
-            seen.append(value)
-    return seen
-
-
 def sweep(table, operating, *, speeds_rpm=None, delivery_pressures_bar=None, load_orifices_mm2=None, threads=0,
           overrides=None):
     """Speeds x loads on all cores, as gerosim-solve sweep: a SweepResult (a list of summary
@@ -200,10 +192,9 @@ def sweep(table, operating, *, speeds_rpm=None, delivery_pressures_bar=None, loa
     path, pairs = _settings(operating, overrides, "operating file")
     rows = _gerosim.sweep(_table(table), path, speeds_rpm=speeds_rpm, delivery_pressures_bar=delivery_pressures_bar,
                           load_orifices_mm2=load_orifices_mm2, threads=threads, overrides=pairs)
-    load_key = "load_orifice_mm2" if rows and "load_orifice_mm2" in rows[0] and rows[0]["load_orifice_mm2"] else \
-        "delivery_pressure_bar"
-    speeds = _axis(rows, "speed_rpm")
-    return SweepResult(rows, speeds, [rows[i][load_key] for i in range(len(rows) // max(len(speeds), 1))], load_key)
+    if rows and rows[0].get("load_orifice_mm2"):
+        return SweepResult(rows, "load_orifice_mm2", "load_orifices_mm2")
+    return SweepResult(rows, "delivery_pressure_bar", "delivery_pressures_bar")
 
 
 def efficiency_map(table, operating, *, speeds_rpm=None, delivery_pressures_bar=None, threads=0, overrides=None):
@@ -212,9 +203,7 @@ def efficiency_map(table, operating, *, speeds_rpm=None, delivery_pressures_bar=
     path, pairs = _settings(operating, overrides, "operating file")
     rows = _gerosim.efficiency_map(_table(table), path, speeds_rpm=speeds_rpm,
                                    delivery_pressures_bar=delivery_pressures_bar, threads=threads, overrides=pairs)
-    speeds = _axis(rows, "speed_rpm")
-    return MapResult(rows, speeds, [rows[i]["delivery_pressure_bar"] for i in range(len(rows) // max(len(speeds), 1))],
-                     "delivery_pressure_bar")
+    return MapResult(rows, "delivery_pressure_bar", "delivery_pressures_bar")
 
 
 class StackupResults:

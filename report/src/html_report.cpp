@@ -219,12 +219,13 @@ const std::vector<std::string> run_keys = {
 // The figures of whatever set this is, with its validity.
 std::string results_sections(const fs::path& folder) {
   std::string out;
-  if (auto s = read_json(folder / "summary.json"); s && s->is_object() && s->contains("delivery_flow_lpm")) {
+  const std::optional<json> summary = read_json(folder / "summary.json");  // a run's or a stack-up's
+  if (const auto& s = summary; s && s->is_object() && s->contains("delivery_flow_lpm")) {
     out += "<h2>Validity</h2>\n";
     out += s->contains("validity") ? validity_list((*s)["validity"]) : "<p>No validity notes in summary.json.</p>\n";
     out += "<h2>Key figures</h2>\n" + key_table(*s, run_keys) + all_scalars(*s);
   }
-  if (auto s = read_json(folder / "summary.json"); s && s->is_object() && s->contains("outputs")) {
+  if (const auto& s = summary; s && s->is_object() && s->contains("outputs")) {
     out += "<h2>Samples</h2>\n" + key_table(s->value("counts", json::object()), {"samples", "ok", "invalid_geometry", "failed"});
     out += "<h2>Outputs</h2>\n" + rows_table((*s)["outputs"], {"output", "count", "mean", "sd", "min", "max", "p05", "p95", "lower_spec",
                                                               "upper_spec", "out_of_spec_fraction", "cpk"});

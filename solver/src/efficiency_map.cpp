@@ -225,10 +225,11 @@ void write_map_outputs(const std::filesystem::path& folder, const std::vector<do
     }
     charts.push_back(std::move(c));
   }
+  const std::size_t failed = failed_points(rows);
   write_file_atomically(folder / "efficiency_map.svg",
                         plot::render_svg(charts, 2, 600, 420,
                                          fmt::format("{}: efficiency map over speed and delivery pressure ({} points{})", pump_name,
-                                                     rows.size(), failed_points(rows) ? fmt::format(", {} failed: red", failed_points(rows)) : "")));
+                                                     rows.size(), failed ? fmt::format(", {} failed: red", failed) : "")));
 }
 
 MapJournal::MapJournal(std::filesystem::path path, const std::filesystem::path& table, const std::filesystem::path& operating)

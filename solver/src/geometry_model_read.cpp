@@ -151,11 +151,7 @@ void GeometryModel::Impl::read_pump(const table::Table& t) {
   inner_offset_m = {pump.inner_offset_mm[0] * 1e-3, pump.inner_offset_mm[1] * 1e-3};
   outer_offset_m = {pump.outer_offset_mm[0] * 1e-3, pump.outer_offset_mm[1] * 1e-3};
   zo = t.chambers;
-  const auto info = nlohmann::json::parse(t.header_json, nullptr, false);
-  const auto* provenance = info.is_object() && info.contains("provenance") && info["provenance"].is_object() ? &info["provenance"] : nullptr;
-  name = provenance && provenance->contains("case_name") && (*provenance)["case_name"].is_string()
-             ? (*provenance)["case_name"].get<std::string>().substr(0, 80)
-             : "pump";
+  name = table::case_name(t);
   if (zo != zi + 1) throw InputError(fmt::format("table has {} chambers for {} inner teeth", zo, zi));
 }
 

@@ -398,6 +398,14 @@ Table read_table(const std::filesystem::path& path) {
   return TableReader(where, file.bytes()).read();
 }
 
+std::string case_name(const Table& table) {
+  const nlohmann::json info = nlohmann::json::parse(table.header_json, nullptr, false);
+  if (info.is_object() && info.contains("provenance") && info["provenance"].is_object() &&
+      info["provenance"].contains("case_name") && info["provenance"]["case_name"].is_string())
+    return info["provenance"]["case_name"].get<std::string>().substr(0, 80);
+  return "pump";
+}
+
 Table nominal_position(const Table& table) {
   if (table.position_axes.empty()) return table;
   std::size_t position = 0;

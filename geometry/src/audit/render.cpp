@@ -3,11 +3,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <nlohmann/json.hpp>
 
 #include "gerosim/core/atomic_file.hpp"
 #include "gerosim/geometry/audit.hpp"
 #include "gerosim/plot/svg.hpp"
+#include "rotor_bodies.hpp"
 
 namespace gerosim::geometry {
 
@@ -25,14 +25,6 @@ std::vector<std::pair<double, double>> pairs(const std::vector<Vec2>& pts) {
   return out;
 }
 }  // namespace
-
-std::string case_name(const table::Table& t) {
-  const auto info = nlohmann::json::parse(t.header_json, nullptr, false);
-  if (info.is_object() && info.contains("provenance") && info["provenance"].is_object() && info["provenance"].contains("case_name") &&
-      info["provenance"]["case_name"].is_string())
-    return info["provenance"]["case_name"].get<std::string>().substr(0, 80);
-  return "pump";
-}
 
 void write_feature_plots(const std::filesystem::path& path, const table::Table& t, int dc) {
   const auto& x = t.angle.values;
@@ -87,7 +79,7 @@ void write_feature_plots(const std::filesystem::path& path, const table::Table& 
                     {{"sum of -dV/dangle over compressing DCs", x, q}}});
   for (LineChart& chart : charts) chart.x_from_zero = true;
   charts[6].y_from_zero = true;  // every DC's volume
-  write_file_atomically(path, plot::render_svg(charts, 2, 640, 360, fmt::format("{}: chamber features over one outer-rotor revolution", case_name(t))));
+  write_file_atomically(path, plot::render_svg(charts, 2, 640, 360, fmt::format("{}: chamber features over one outer-rotor revolution", table::case_name(t))));
 }
 
 void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, const std::string& name, int count) {
@@ -99,22 +91,12 @@ void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, c
     plot::Drawing d;
     d.title = fmt::format("shaft angle {:.2f} deg (dots: seals, crosses: rotor axes)", angle);
     const PumpDesign& design = pump.design();
-    // The rotors as solid bodies: the outer one a ring from its outline to its outside radius
-    // (the faces' rim, else a little beyond its largest radius), the inner one with its bore.
-    auto circle_about = [](Vec2 centre, double radius) {
-      std::vector<Vec2> c;
-      for (int j = 0; j < 144; ++j) c.push_back(centre + radius * Vec2{std::cos(j * M_PI / 72), std::sin(j * M_PI / 72)});
-      return c;
-    };
-    double outer_max = 0;
-    for (Vec2 p : design.outer.points) outer_max = std::max(outer_max, norm(p));
-    const double rim = design.faces && design.faces->rim_radius_mm > 0 ? design.faces->rim_radius_mm : 1.12 * outer_max;
-    plot::Shape outer{pairs(circle_about(s.outer_pose.origin, rim)), "#d9d9d9", "#000", 1.0, 1.0, true, ""};
-    outer.holes.push_back(pairs(transformed(design.outer.points, s.outer_pose)));
+    const RotorBodies bodies = rotor_bodies(design, s);
+    plot::Shape outer{pairs(bodies.rim), "#d9d9d9", "#000", 1.0, 1.0, true, ""};
+    outer.holes.push_back(pairs(bodies.outer));
     d.shapes.push_back(std::move(outer));
-    plot::Shape inner{pairs(transformed(design.inner.points, s.inner_pose)), "#969696", "#000", 1.0, 1.0, true, ""};
-    if (design.faces && design.faces->bore_radius_mm > 0)
-      inner.holes.push_back(pairs(circle_about(s.inner_pose.origin, design.faces->bore_radius_mm)));
+    plot::Shape inner{pairs(bodies.inner), "#969696", "#000", 1.0, 1.0, true, ""};
+    if (!bodies.bore.empty()) inner.holes.push_back(pairs(bodies.bore));
     d.shapes.push_back(std::move(inner));
     for (int k = 0; k < pump.chambers(); ++k)
       d.shapes.push_back({pairs(s.chamber_polygons[k]), plot::palette(k), "#222", 0.55, 0.6, true,

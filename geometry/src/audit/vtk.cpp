@@ -15,6 +15,7 @@
 #include "gerosim/core/text_file.hpp"
 #include "gerosim/geometry/audit.hpp"
 #include "outline/exact.hpp"
+#include "rotor_bodies.hpp"
 
 namespace gerosim::geometry {
 
@@ -81,22 +82,12 @@ std::string vtk_regions(const std::string& title, const std::vector<Region>& reg
   return out;
 }
 
-std::vector<Vec2> circle(Vec2 centre, double radius) {
-  std::vector<Vec2> c;
-  for (int j = 0; j < 180; ++j) c.push_back(centre + radius * Vec2{std::cos(j * M_PI / 90), std::sin(j * M_PI / 90)});
-  return c;
-}
-
-// Both rotors as solids at one angle: the inner rotor with its bore, the outer one as a ring out
-// to the faces' rim (or a little beyond its largest radius when the case gives none).
+// Both rotors as solids at one angle (rotor_bodies.hpp).
 std::string rotors_vtk(const Pump& pump, const Snapshot& s, const std::string& when) {
-  const PumpDesign& design = pump.design();
-  double outer_max = 0;
-  for (Vec2 p : design.outer.points) outer_max = std::max(outer_max, norm(p));
-  const double rim = design.faces && design.faces->rim_radius_mm > 0 ? design.faces->rim_radius_mm : 1.12 * outer_max;
-  Region inner{transformed(design.inner.points, s.inner_pose), {}, {0}};
-  if (design.faces && design.faces->bore_radius_mm > 0) inner.holes.push_back(circle(s.inner_pose.origin, design.faces->bore_radius_mm));
-  Region outer{circle(s.outer_pose.origin, rim), {transformed(design.outer.points, s.outer_pose)}, {1}};
+  RotorBodies b = rotor_bodies(pump.design(), s);
+  Region inner{std::move(b.inner), {}, {0}};
+  if (!b.bore.empty()) inner.holes.push_back(std::move(b.bore));
+  Region outer{std::move(b.rim), {std::move(b.outer)}, {1}};
   return vtk_regions(fmt::format("gerosim rotors {} (rotor: 0 inner, 1 outer; mm)", when), {inner, outer}, {{"rotor", true}});
 }
 

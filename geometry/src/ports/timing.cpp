@@ -186,7 +186,7 @@ void write_timing_chart(const std::filesystem::path& path, const table::Table& t
   p.bands = bands;
   p.x_from_zero = true;
   p.events = centres;
-  write_file_atomically(path, plot::render_svg({vol, p}, 1, 900, 330, fmt::format("{}: port timing of DC {}", name.empty() ? case_name(t) : name, dc)));
+  write_file_atomically(path, plot::render_svg({vol, p}, 1, 900, 330, fmt::format("{}: port timing of DC {}", name.empty() ? table::case_name(t) : name, dc)));
 }
 
 }  // namespace gerosim::geometry

@@ -65,6 +65,9 @@ public:
   ResultSet& operator=(const ResultSet&) = delete;
   /// Records a file written by other means (it must exist).
   void add_existing(const std::string& name);
+  /// Keeps every file of the earlier set (but `except`) in this one, as written: a set that
+  /// adds a file to a finished one (gerosim-solve report).
+  void keep_earlier(const std::string& except = "");
   /// Removes the files the earlier set listed and this one did not write (a run without a
   /// bearing writes no orbit.svg), then writes manifest.json last.
   void commit();

@@ -31,6 +31,10 @@ struct TomlPair {
   double x = 0, y = 0;
 };
 
+/// How a value set from outside a file names its source (apply_overrides): errors on it point
+/// at the override, not at a line of the file.
+inline constexpr std::string_view override_origin_prefix = "override ";
+
 // Typed access to one TOML table with errors that point at the offending line.
 class Section {
 public:
@@ -51,7 +55,7 @@ public:
   }
   /// The file a node came from: this section's, or the override that set it (apply_overrides).
   std::string origin(const toml::source_region& source) const {
-    return source.path && source.path->rfind("override ", 0) == 0 ? *source.path : file_.string();
+    return source.path && source.path->rfind(override_origin_prefix, 0) == 0 ? *source.path : file_.string();
   }
   const std::string& name() const { return name_; }
 

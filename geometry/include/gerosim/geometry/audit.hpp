@@ -100,8 +100,6 @@ std::string audit_text(const Audit& audit, const std::vector<std::string>& found
 void write_feature_plots(const std::filesystem::path& path, const table::Table& table, int dc = 0);
 /// SVG of rotors, ports, chambers and seals at `count` angles over one tooth pitch.
 void write_rotor_pictures(const std::filesystem::path& path, const Pump& pump, const std::string& name, int count = 4);
-/// The case's name in a table's provenance ("pump" if it has none), for figure headings.
-std::string case_name(const table::Table& table);
 /// ParaView input (audit/vtk.cpp): legacy-VTK polydata of the chambers (cell data dc,
 /// volume_mm3) and of both rotors at `frames` angles over one outer-rotor revolution, each region
 /// as triangles plus its outline as polylines, indexed by chambers.vtk.series and

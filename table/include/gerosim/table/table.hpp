@@ -54,6 +54,10 @@ struct Table {
   std::vector<std::string> validate() const;
 };
 
+/// The case's name in the header's provenance (at most 80 characters), for figure headings;
+/// "pump" when the table has none (a table built in memory, an old or edited file).
+std::string case_name(const Table& table);
+
 /// The fixed-position table at the grid point nearest to zero displacement on every position
 /// axis (the table itself if it has no position axes): what audits and plots look at.
 Table nominal_position(const Table& table);
